@@ -1,0 +1,48 @@
+# Vista: real-time multimodal volume renderer for radiation treatment planning and tracked ultrasound.
+cmake_minimum_required(VERSION 3.25)
+project(vista VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo)
+endif()
+
+option(VISTA_WERROR "Treat compiler warnings as errors" OFF)
+option(VISTA_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(VISTA_BUILD_TESTS "Build the test suite" ON)
+
+add_library(vista_warnings INTERFACE)
+target_compile_options(vista_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
+                                                -Wno-sign-conversion -Wnon-virtual-dtor)
+if(VISTA_WERROR)
+  target_compile_options(vista_warnings INTERFACE -Werror)
+endif()
+if(VISTA_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(PkgConfig REQUIRED)
+find_package(Threads REQUIRED)
+find_package(glm REQUIRED)
+find_package(tomlplusplus REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(SDL2 REQUIRED)
+pkg_check_modules(SPNG REQUIRED IMPORTED_TARGET spng)
+
+add_subdirectory(core)
+add_subdirectory(render)
+add_subdirectory(io)
+add_subdirectory(sim)
+add_subdirectory(drivers)
+add_subdirectory(firmware-host)
+
+if(VISTA_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  add_subdirectory(tests)
+endif()

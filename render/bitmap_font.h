@@ -1,0 +1,21 @@
+// A 5x7 bitmap font for on-image labels (legend, picked values).
+#pragma once
+
+#include <string>
+#include <glm/glm.hpp>
+
+#include "render/image.h"
+
+namespace vista {
+
+// Hand-made because the labels must render identically on machines with no font packages
+// and inside the frame path, where loading a font library per frame is not an option.
+inline constexpr int kGlyphWidth = 5, kGlyphHeight = 7;
+
+// Draws text with its top-left corner at (x, y), each font pixel scale x scale image pixels.
+// Lower-case letters other than 'y' are drawn as capitals; unknown characters as a box.
+void draw_text(RgbImage& img, int x, int y, const std::string& text, const glm::vec3& color,
+               int scale = 1);
+int text_width(const std::string& text, int scale = 1);
+
+}  // namespace vista

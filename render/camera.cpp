@@ -1,0 +1,111 @@
+// Ray generation and projection for perspective, orthographic and off-axis stereo cameras.
+#include "render/camera.h"
+
+#include <cmath>
+
+#include "core/error.h"
+
+namespace vista {
+namespace {
+
+void set_basis(Camera& c, const glm::dvec3& eye, const glm::dvec3& target, const glm::dvec3& up) {
+  const glm::dvec3 f = target - eye;
+  if (!(glm::length(f) > 0.0)) throw InputError("camera", "eye and target coincide");
+  c.eye = eye;
+  c.forward = glm::normalize(f);
+  glm::dvec3 r = glm::cross(c.forward, up);
+  if (!(glm::length(r) > 1e-9 * glm::length(up)))
+    throw InputError("camera", "the up vector is parallel to the viewing direction");
+  c.right = glm::normalize(r);
+  // Screen up is the projection of `up`; with pixel y growing downwards the image is upright.
+  c.up = glm::cross(c.right, c.forward);
+}
+
+}  // namespace
+
+Ray Camera::ray(double px, double py) const {
+  const double sx = left + (px / width) * (right_edge - left);
+  const double sy = top - (py / height) * (top - bottom);
+  if (projection == Projection::orthographic)
+    return {eye + right * sx + up * sy, forward};
+  return {eye, glm::normalize(forward * focal + right * sx + up * sy)};
+}
+
+bool Camera::project(const glm::dvec3& p, glm::dvec2* pixel) const {
+  const glm::dvec3 v = p - eye;
+  double sx = glm::dot(v, right), sy = glm::dot(v, up);
+  if (projection == Projection::perspective) {
+    const double z = glm::dot(v, forward);
+    if (!(z > 1e-9)) return false;
+    sx *= focal / z;
+    sy *= focal / z;
+  }
+  pixel->x = (sx - left) / (right_edge - left) * width;
+  pixel->y = (top - sy) / (top - bottom) * height;
+  return true;
+}
+
+double Camera::depth_along_ray(const glm::dvec2& pixel, const glm::dvec3& p) const {
+  const Ray r = ray(pixel.x, pixel.y);
+  return glm::dot(p - r.origin, r.direction);
+}
+
+double Camera::pixel_footprint(double t) const {
+  const double per_pixel = (top - bottom) / height;
+  return projection == Projection::orthographic ? per_pixel : per_pixel * t / focal;
+}
+
+Camera perspective_camera(const glm::dvec3& eye, const glm::dvec3& target, const glm::dvec3& up,
+                          double vertical_fov_deg, int width, int height) {
+  if (!(vertical_fov_deg > 0.0 && vertical_fov_deg < 179.0))
+    throw InputError("camera", "field of view must lie in (0, 179) degrees");
+  Camera c;
+  set_basis(c, eye, target, up);
+  c.projection = Camera::Projection::perspective;
+  c.width = width;
+  c.height = height;
+  c.focal = 1.0;
+  c.top = std::tan(vertical_fov_deg * M_PI / 360.0);
+  c.bottom = -c.top;
+  c.right_edge = c.top * width / height;
+  c.left = -c.right_edge;
+  return c;
+}
+
+Camera orthographic_camera(const glm::dvec3& eye, const glm::dvec3& target, const glm::dvec3& up,
+                           double height_mm, int width, int height) {
+  if (!(height_mm > 0.0)) throw InputError("camera", "orthographic height must be > 0");
+  Camera c;
+  set_basis(c, eye, target, up);
+  c.projection = Camera::Projection::orthographic;
+  c.width = width;
+  c.height = height;
+  c.top = height_mm / 2;
+  c.bottom = -c.top;
+  c.right_edge = c.top * width / height;
+  c.left = -c.right_edge;
+  return c;
+}
+
+std::array<Camera, 2> stereo_pair(const Camera& centre, double ipd_mm, double convergence_mm) {
+  if (!(convergence_mm > 0.0)) throw InputError("stereo", "convergence distance must be > 0");
+  if (!(ipd_mm >= 0.0)) throw InputError("stereo", "interpupillary distance must be >= 0");
+  std::array<Camera, 2> eyes{centre, centre};
+  const double scale = convergence_mm / centre.focal;
+  for (int e = 0; e < 2; ++e) {
+    const double offset = (e == 0 ? -0.5 : 0.5) * ipd_mm;  // left eye sits to the left
+    Camera& c = eyes[e];
+    c.eye = centre.eye + centre.right * offset;
+    if (centre.projection == Camera::Projection::perspective) {
+      // Same window, in the plane at the convergence distance, seen from the shifted eye.
+      c.focal = convergence_mm;
+      c.left = centre.left * scale - offset;
+      c.right_edge = centre.right_edge * scale - offset;
+      c.top = centre.top * scale;
+      c.bottom = centre.bottom * scale;
+    }
+  }
+  return eyes;
+}
+
+}  // namespace vista

@@ -1,0 +1,48 @@
+// Pinhole and orthographic cameras with off-axis screen windows, and stereo pairs built on them.
+#pragma once
+
+#include <array>
+#include <glm/glm.hpp>
+
+namespace vista {
+
+struct Ray {
+  glm::dvec3 origin;
+  glm::dvec3 direction;  // unit
+};
+
+// The image is a window on a plane `focal` mm ahead of the eye, spanning [left, right] x
+// [bottom, top] (mm, relative to the forward axis). A symmetric window is an ordinary
+// camera; a shifted one is an off-axis frustum (stereo eyes, head-tracked displays).
+// Pixel (x, y) counts from the top-left corner; its centre is at (x + 0.5, y + 0.5).
+struct Camera {
+  enum class Projection { perspective, orthographic };
+  Projection projection = Projection::perspective;
+  glm::dvec3 eye{0.0};
+  glm::dvec3 forward{0.0, 0.0, 1.0}, right{1.0, 0.0, 0.0}, up{0.0, -1.0, 0.0};
+  double focal = 1.0;
+  double left = -1.0, right_edge = 1.0, bottom = -1.0, top = 1.0;
+  int width = 640, height = 512;
+
+  Ray ray(double px, double py) const;
+  // Pixel coordinates of a point and its distance along that pixel's ray; false behind the
+  // eye (perspective).
+  bool project(const glm::dvec3& p, glm::dvec2* pixel) const;
+  // Distance along the ray through `pixel` at which the ray passes closest to p.
+  double depth_along_ray(const glm::dvec2& pixel, const glm::dvec3& p) const;
+  // Size of one pixel (mm) at distance t along a ray.
+  double pixel_footprint(double t) const;
+};
+
+Camera perspective_camera(const glm::dvec3& eye, const glm::dvec3& target, const glm::dvec3& up,
+                          double vertical_fov_deg, int width, int height);
+// height_mm: the patient-space height of the image.
+Camera orthographic_camera(const glm::dvec3& eye, const glm::dvec3& target, const glm::dvec3& up,
+                           double height_mm, int width, int height);
+
+// Left and right eyes separated by ipd_mm along the camera's right axis, each with an
+// asymmetric frustum so both windows coincide on the plane convergence_mm ahead: objects on
+// that plane have zero parallax.
+std::array<Camera, 2> stereo_pair(const Camera& centre, double ipd_mm, double convergence_mm);
+
+}  // namespace vista

@@ -1,0 +1,24 @@
+// An 8-bit RGB image: what the renderer hands to files and windows.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+#include <glm/glm.hpp>
+
+namespace vista {
+
+struct RgbImage {
+  int width = 0, height = 0;
+  std::vector<uint8_t> rgb;  // row-major, top row first
+  RgbImage() = default;
+  RgbImage(int w, int h) : width(w), height(h), rgb(size_t(w) * h * 3, 0) {}
+  uint8_t* at(int x, int y) { return &rgb[(size_t(y) * width + x) * 3]; }
+  const uint8_t* at(int x, int y) const { return &rgb[(size_t(y) * width + x) * 3]; }
+  void blend(int x, int y, const glm::vec3& c, float a);
+};
+
+struct Framebuffer;
+// Composites the premultiplied frame over the background and quantises it.
+RgbImage resolve(const Framebuffer& fb, const glm::vec3& background);
+
+}  // namespace vista

@@ -1,0 +1,84 @@
+// Line rasterisation: coverage from the distance to the projected segment, depth from the
+// closest approach of the 3D segment to each pixel's ray.
+#include "render/lines.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace vista {
+namespace {
+
+// Parameter u in [0,1] of the point on segment ab closest to the ray.
+double closest_on_segment(const Ray& r, const glm::dvec3& a, const glm::dvec3& b) {
+  const glm::dvec3 e = b - a, w = a - r.origin;
+  const double ee = glm::dot(e, e), ed = glm::dot(e, r.direction);
+  const double denom = ee - ed * ed;  // direction is unit
+  if (!(denom > 1e-12 * ee)) return 0.0;  // segment parallel to the ray
+  const double u = (ed * glm::dot(w, r.direction) - glm::dot(w, e)) / denom;
+  return std::clamp(u, 0.0, 1.0);
+}
+
+void composite_line(PixelResult& p, double t, const glm::vec3& line, float a) {
+  glm::vec3 c_front(0.0f);
+  float a_front = 0.0f;
+  for (int k = 0; k < p.knot_count && p.knots[k].t <= t; ++k) {
+    c_front = p.knots[k].color;
+    a_front = p.knots[k].alpha;
+  }
+  const float vis = 1.0f - a_front;
+  auto insert = [&](glm::vec3& c, float& alpha) {
+    c = c_front + vis * a * line + (1.0f - a) * (c - c_front);
+    alpha = a_front + vis * a + (1.0f - a) * (alpha - a_front);
+  };
+  insert(p.color, p.alpha);
+  for (int k = 0; k < p.knot_count; ++k)
+    if (p.knots[k].t > t) insert(p.knots[k].color, p.knots[k].alpha);
+}
+
+}  // namespace
+
+void draw_lines(const std::vector<LineSegment>& lines, const Camera& camera, Framebuffer& fb,
+                std::vector<float>& line_depth) {
+  line_depth.assign(size_t(fb.width) * fb.height, INFINITY);
+  const bool persp = camera.projection == Camera::Projection::perspective;
+  const double near = 1e-3;
+  for (const LineSegment& seg : lines) {
+    glm::dvec3 a = seg.a, b = seg.b;
+    if (persp) {
+      // Clip to the part in front of the eye.
+      const double za = glm::dot(a - camera.eye, camera.forward);
+      const double zb = glm::dot(b - camera.eye, camera.forward);
+      if (za < near && zb < near) continue;
+      if (za < near) a = a + (b - a) * ((near - za) / (zb - za));
+      if (zb < near) b = b + (a - b) * ((near - zb) / (za - zb));
+    }
+    glm::dvec2 pa, pb;
+    if (!camera.project(a, &pa) || !camera.project(b, &pb)) continue;
+    const double half = 0.5 * seg.width_px;
+    const int x0 = std::max(0, int(std::floor(std::min(pa.x, pb.x) - half - 1)));
+    const int x1 = std::min(fb.width - 1, int(std::ceil(std::max(pa.x, pb.x) + half + 1)));
+    const int y0 = std::max(0, int(std::floor(std::min(pa.y, pb.y) - half - 1)));
+    const int y1 = std::min(fb.height - 1, int(std::ceil(std::max(pa.y, pb.y) + half + 1)));
+    const glm::dvec2 e = pb - pa;
+    const double ee = glm::dot(e, e);
+    for (int y = y0; y <= y1; ++y) {
+      for (int x = x0; x <= x1; ++x) {
+        const glm::dvec2 c(x + 0.5, y + 0.5);
+        const double u2 = ee > 0.0 ? std::clamp(glm::dot(c - pa, e) / ee, 0.0, 1.0) : 0.0;
+        const double dist = glm::length(c - (pa + e * u2));
+        const float cov = float(std::clamp(half + 0.5 - dist, 0.0, 1.0));
+        if (cov <= 0.0f) continue;
+        const Ray r = camera.ray(c.x, c.y);
+        const glm::dvec3 p3 = a + (b - a) * closest_on_segment(r, a, b);
+        const double t = glm::dot(p3 - r.origin, r.direction);
+        float& ld = line_depth[size_t(y) * fb.width + x];
+        if (t > ld) continue;  // a nearer line already covers this pixel
+        const float alpha = cov * seg.opacity;
+        composite_line(fb.at(x, y), t, seg.color, alpha);
+        if (alpha >= 0.5f) ld = float(t);
+      }
+    }
+  }
+}
+
+}  // namespace vista

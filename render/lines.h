@@ -1,0 +1,26 @@
+// Antialiased 3D line segments composited into a ray-cast frame, depth-tested against the
+// volume's visibility and against each other.
+#pragma once
+
+#include <vector>
+#include <glm/glm.hpp>
+
+#include "render/camera.h"
+#include "render/framebuffer.h"
+
+namespace vista {
+
+struct LineSegment {
+  glm::dvec3 a{0.0}, b{0.0};
+  glm::vec3 color{1.0f};
+  float width_px = 1.5f;
+  float opacity = 1.0f;
+};
+
+// Draws every segment into fb. A line fragment at depth t is seen through whatever the ray
+// had composited in front of t (the pixel's visibility knots), and a nearer line hides a
+// farther one. line_depth is scratch of fb's size (reused to avoid allocating per frame).
+void draw_lines(const std::vector<LineSegment>& lines, const Camera& camera, Framebuffer& fb,
+                std::vector<float>& line_depth);
+
+}  // namespace vista

@@ -1,0 +1,69 @@
+// Octahedral normal quantisation and the gradient pass that fills a NormalVolume.
+#include "render/normals.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace vista {
+namespace {
+double sign_not_zero(double v) { return v >= 0.0 ? 1.0 : -1.0; }
+}  // namespace
+
+uint16_t encode_normal(const glm::dvec3& n) {
+  const double l1 = std::abs(n.x) + std::abs(n.y) + std::abs(n.z);
+  if (!(l1 > 0.0) || !std::isfinite(l1)) return kNoNormal;
+  double x = n.x / l1, y = n.y / l1;
+  if (n.z < 0.0) {
+    const double ox = x;
+    x = (1.0 - std::abs(y)) * sign_not_zero(ox);
+    y = (1.0 - std::abs(ox)) * sign_not_zero(y);
+  }
+  const int levels = (1 << kNormalCodeBits) - 1;
+  const int qx = std::clamp(int(std::lround((x * 0.5 + 0.5) * levels)), 0, levels);
+  const int qy = std::clamp(int(std::lround((y * 0.5 + 0.5) * levels)), 0, levels);
+  uint16_t code = uint16_t(qx | (qy << kNormalCodeBits));
+  // (0,0) is a -z corner; its neighbour on the other axis of the same corner set is (0,255).
+  if (code == kNoNormal) code = uint16_t(levels << kNormalCodeBits);
+  return code;
+}
+
+glm::dvec3 decode_normal(uint16_t code) {
+  if (code == kNoNormal) return glm::dvec3(0.0);
+  const int levels = (1 << kNormalCodeBits) - 1;
+  const double x = double(code & levels) / levels * 2.0 - 1.0;
+  const double y = double(code >> kNormalCodeBits) / levels * 2.0 - 1.0;
+  glm::dvec3 n(x, y, 1.0 - std::abs(x) - std::abs(y));
+  if (n.z < 0.0) {
+    const double ox = n.x;
+    n.x = (1.0 - std::abs(n.y)) * sign_not_zero(ox);
+    n.y = (1.0 - std::abs(ox)) * sign_not_zero(n.y);
+  }
+  return glm::normalize(n);
+}
+
+NormalVolume NormalVolume::compute(const RenderVolume& v) {
+  const glm::ivec3 d = v.geometry().dims;
+  const glm::dmat3 to_patient = glm::transpose(glm::dmat3(v.T_index_patient()));
+  NormalVolume out;
+  out.codes.resize(size_t(v.geometry().voxel_count()));
+  // Relative threshold: a gradient below it is numerical noise in a flat region.
+  const double flat = 1e-6 * std::max(1.0, double(std::abs(v.max_value() - v.min_value())));
+  for (int k = 0; k < d.z; ++k) {
+    for (int j = 0; j < d.y; ++j) {
+      for (int i = 0; i < d.x; ++i) {
+        auto diff = [&](int axis) {
+          glm::ivec3 a(i, j, k), b(i, j, k);
+          a[axis] = std::max(a[axis] - 1, 0);
+          b[axis] = std::min(b[axis] + 1, d[axis] - 1);
+          return (double(v.at(b.x, b.y, b.z)) - v.at(a.x, a.y, a.z)) / double(b[axis] - a[axis]);
+        };
+        glm::dvec3 g = to_patient * glm::dvec3(diff(0), diff(1), diff(2));
+        const double len = glm::length(g);
+        out.codes[size_t(v.offset(i, j, k))] = len > flat ? encode_normal(g / len) : kNoNormal;
+      }
+    }
+  }
+  return out;
+}
+
+}  // namespace vista

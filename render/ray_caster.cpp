@@ -1,0 +1,441 @@
+// The per-ray integrator: walks anatomy and dose grids in step, finds every surface crossing
+// in each cell exactly, and composites crossings, DVR pieces and polygons in depth order.
+#include "render/ray_caster.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "core/error.h"
+#include "render/grid_walker.h"
+#include "render/trilinear.h"
+
+namespace vista {
+namespace {
+
+enum class EventKind : uint8_t { anatomy, structure, dose, polygon };
+
+struct Event {
+  double t;
+  EventKind kind;
+  uint8_t index;
+  bool rising;  // the ray moves towards higher values through the surface
+};
+
+// Upper bound on crossings in one segment: three per surface plus every polygon.
+inline constexpr int kMaxEvents =
+    3 * (kMaxAnatomySurfaces + kMaxStructures + kMaxDoseSurfaces) + kMaxPolygons;
+
+struct Accumulator {
+  glm::vec3 color{0.0f};
+  float alpha = 0.0f;
+  float last_knot_alpha = 0.0f;
+  PixelResult* out;
+
+  void add(double t, const glm::vec3& c, float a) {
+    if (!(a > 0.0f)) return;
+    const float w = (1.0f - alpha) * a;
+    color += w * c;
+    alpha += w;
+    if (out->depth == INFINITY && alpha >= 0.5f) out->depth = float(t);
+    // Knots where visibility has changed noticeably; when full, the last one follows along.
+    if (alpha - last_knot_alpha >= 0.02f) {
+      int k = out->knot_count < kVisibilityKnots ? out->knot_count++ : kVisibilityKnots - 1;
+      out->knots[k] = {float(t), alpha, color};
+      last_knot_alpha = alpha;
+    }
+  }
+};
+
+void sort_events(Event* e, int n) {
+  // Insertion sort: n is small, and equal depths keep their detection order.
+  for (int i = 1; i < n; ++i) {
+    Event x = e[i];
+    int j = i - 1;
+    while (j >= 0 && e[j].t > x.t) {
+      e[j + 1] = e[j];
+      --j;
+    }
+    e[j + 1] = x;
+  }
+}
+
+glm::vec3 lit(const glm::vec3& base, const ShadeTerms& s) {
+  return base * s.diffuse + glm::vec3(s.specular);
+}
+
+// Shading from a gradient computed on the fly (dose, structures): the normal faces the eye.
+ShadeTerms shade_gradient(const Lighting& lighting, const glm::dmat3& to_patient,
+                          const glm::dvec3& grad_index, bool rising, const glm::dvec3& dir) {
+  glm::dvec3 g = to_patient * grad_index;
+  const double len = glm::length(g);
+  const glm::dvec3 n = (len > 0.0 && std::isfinite(len)) ? (rising ? -g : g) / len : -dir;
+  return shade(lighting, n, dir);
+}
+
+}  // namespace
+
+void validate_render_scene(const RenderScene& s) {
+  if (s.anatomy_surfaces.size() > size_t(kMaxAnatomySurfaces))
+    throw InputError("scene", "at most " + std::to_string(kMaxAnatomySurfaces) +
+                                  " anatomy isosurfaces are supported");
+  if (s.dose_surfaces.size() > size_t(kMaxDoseSurfaces))
+    throw InputError("scene", "at most 3 dose isosurfaces are supported");
+  if (s.structures.size() > size_t(kMaxStructures))
+    throw InputError("scene", "at most 32 structures are supported");
+  if (s.polygons.size() > size_t(kMaxPolygons))
+    throw InputError("scene", "at most 16 polygons are supported");
+  if (s.cut_plane.contour_levels.size() > size_t(kMaxContourLevels))
+    throw InputError("scene", "at most 7 isocontour levels are supported");
+  if (s.cut_plane.contour_colors.size() < s.cut_plane.contour_levels.size())
+    throw InputError("scene", "every isocontour level needs a colour");
+  if (s.anatomy && !s.anatomy_normals)
+    throw InputError("scene", "anatomy needs its precomputed normals");
+  if (s.labels && (!s.anatomy || s.labels->geometry.dims != s.anatomy->geometry().dims))
+    throw InputError("scene", "the label volume must share the anatomy grid");
+  if ((s.mode == RenderMode::dvr || s.mode == RenderMode::dvr_shaded) &&
+      s.transfer_function.empty())
+    throw InputError("scene", "direct volume rendering needs a transfer function");
+  if (!(s.dvr_step_mm > 0.0f)) throw InputError("scene", "DVR step must be > 0");
+}
+
+RayCaster::RayCaster() : table_(std::make_unique<ShadingTable>()) {}
+
+void RayCaster::begin_frame(const RenderScene& scene, const Camera& camera) {
+  validate_render_scene(scene);
+  scene_ = &scene;
+  camera_ = &camera;
+  table_->rebuild(scene.lighting, camera.forward);
+  visible_structures_ = 0;
+  for (size_t k = 0; k < scene.structures.size(); ++k)
+    if (scene.structures[k].visible && scene.structures[k].opacity > 0.0f)
+      visible_structures_ |= 1u << k;
+  const int cp = scene.cut_plane.polygon_index;
+  cut_away_ = scene.cut_plane.cut_away_viewer_side && cp >= 0 && cp < int(scene.polygons.size());
+  if (cut_away_) {
+    const Plane& plane = scene.polygons[cp].plane;
+    // For an orthographic view the viewer is far back along -forward.
+    const glm::dvec3 viewer = camera.projection == Camera::Projection::orthographic
+                                  ? camera.eye - camera.forward * 1e9
+                                  : camera.eye;
+    eye_side_ = plane.signed_distance(viewer) >= 0.0 ? 1.0 : -1.0;
+  }
+}
+
+PixelResult RayCaster::cast(const Ray& ray) const {
+  const RenderScene& s = *scene_;
+  PixelResult result;
+  Accumulator acc;
+  acc.out = &result;
+  const glm::dvec3 dir = ray.direction;
+
+  // The volume part of the ray, cut away on the viewer's side of the cut plane if asked.
+  double t_min = 0.0, t_max = INFINITY;
+  if (cut_away_) {
+    const Plane& plane = s.polygons[s.cut_plane.polygon_index].plane;
+    const double d0 = plane.signed_distance(ray.origin) * eye_side_;
+    const double dn = glm::dot(dir, plane.normal) * eye_side_;
+    // Keep where the signed distance (eye side positive) is <= 0.
+    if (dn < 0.0) t_min = std::max(t_min, -d0 / dn);
+    else if (d0 > 0.0 || dn == 0.0) t_max = (d0 <= 0.0) ? INFINITY : -1.0;
+    else t_max = std::min(t_max, -d0 / dn);
+  }
+
+  const bool mip = s.mode == RenderMode::mip;
+  const bool dvr = s.mode == RenderMode::dvr || s.mode == RenderMode::dvr_shaded;
+  GridWalker anat, dose;
+  glm::dmat3 anat_to_patient(1.0), dose_to_patient(1.0);
+  if (s.anatomy) {
+    const glm::dmat4& T = s.anatomy->T_index_patient();
+    anat.start(glm::dvec3(T * glm::dvec4(ray.origin, 1.0)), glm::dmat3(T) * dir,
+               s.anatomy->geometry().dims, t_min, t_max);
+    anat_to_patient = glm::transpose(glm::dmat3(T));
+  }
+  if (s.dose && !s.dose_surfaces.empty() && !mip) {
+    const glm::dmat4& T = s.dose->T_index_patient();
+    dose.start(glm::dvec3(T * glm::dvec4(ray.origin, 1.0)), glm::dmat3(T) * dir,
+               s.dose->geometry().dims, t_min, t_max);
+    dose_to_patient = glm::transpose(glm::dmat3(T));
+  }
+
+  // Polygon hits, found once at ray set-up and sorted by depth.
+  double poly_t[kMaxPolygons];
+  uint8_t poly_i[kMaxPolygons];
+  int n_poly = 0;
+  if (!mip) {
+    for (size_t p = 0; p < s.polygons.size(); ++p) {
+      const double t = s.polygons[p].intersect(ray);
+      if (t < 0.0) continue;
+      int j = n_poly++;
+      while (j > 0 && poly_t[j - 1] > t) {
+        poly_t[j] = poly_t[j - 1];
+        poly_i[j] = poly_i[j - 1];
+        --j;
+      }
+      poly_t[j] = t;
+      poly_i[j] = uint8_t(p);
+    }
+  }
+  int next_poly = 0;
+
+  Event events[kMaxEvents];
+  double mip_max = -INFINITY;
+  const double dvr_origin = anat.t_in;
+  const double h = s.dvr_step_mm;
+  double t = 0.0;
+  bool first_anat_segment = true, first_dose_segment = true;
+
+  while (acc.alpha < s.opacity_cutoff) {
+    const bool anat_active = anat.entered && !anat.done;
+    const bool dose_active = dose.entered && !dose.done;
+    double t_end = std::max(t, std::min(anat.next_boundary(), dose.next_boundary()));
+    const bool grids_left = !anat.done || !dose.done;
+    if (!grids_left) {
+      if (next_poly >= n_poly) break;
+      t_end = INFINITY;
+    }
+    int n = 0;
+    const double len = t_end - t;
+
+    // Anatomy: isosurfaces, structures, and the cubic reused by DVR and MIP.
+    float ac[8];
+    RayCubic a_cubic;
+    glm::dvec3 a_p0(0.0);
+    bool have_a_cubic = false;
+    if (anat_active && len > 0.0) {
+      s.anatomy->cell_corners(anat.cell.x, anat.cell.y, anat.cell.z, ac);
+      float lo = ac[0], hi = ac[0];
+      for (int c = 1; c < 8; ++c) {
+        lo = std::min(lo, ac[c]);
+        hi = std::max(hi, ac[c]);
+      }
+      a_p0 = anat.local(t);
+      auto cubic = [&] {
+        if (!have_a_cubic) a_cubic = trilinear_along_ray(ac, a_p0, anat.d);
+        have_a_cubic = true;
+        return a_cubic;
+      };
+      if (mip) {
+        mip_max = std::max(mip_max, ray_cubic_max(cubic(), len));
+      } else if (s.mode == RenderMode::isosurface) {
+        for (size_t i = 0; i < s.anatomy_surfaces.size(); ++i) {
+          const float iso = s.anatomy_surfaces[i].value;
+          if (iso < lo || iso > hi) continue;  // threshold test: no crossing in this cell
+          double r[3];
+          const int m = ray_cubic_crossings(cubic(), iso, len, first_anat_segment, r);
+          for (int q = 0; q < m; ++q)
+            events[n++] = {t + r[q], EventKind::anatomy, uint8_t(i), a_cubic.derivative(r[q]) > 0};
+        }
+      } else if (dvr && !s.transfer_function.transparent_over(lo, hi)) {
+        cubic();
+      }
+      if (s.labels && visible_structures_ && !mip) {
+        uint32_t any = 0, all = ~0u;
+        const uint32_t* bits = s.labels->bits.data() + s.anatomy->offset(anat.cell.x, anat.cell.y,
+                                                                         anat.cell.z);
+        const int64_t sy = s.anatomy->geometry().dims.x;
+        const int64_t sz = sy * s.anatomy->geometry().dims.y;
+        uint32_t cb[8];
+        for (int c = 0; c < 8; ++c) {
+          cb[c] = bits[(c & 1) + ((c >> 1) & 1) * sy + ((c >> 2) & 1) * sz];
+          any |= cb[c];
+          all &= cb[c];
+        }
+        uint32_t boundary = (any & ~all) & visible_structures_;
+        while (boundary) {
+          const int k = __builtin_ctz(boundary);
+          boundary &= boundary - 1;
+          float ind[8];
+          for (int c = 0; c < 8; ++c) ind[c] = float((cb[c] >> k) & 1u);
+          const RayCubic f = trilinear_along_ray(ind, a_p0, anat.d);
+          double r[3];
+          const int m = ray_cubic_crossings(f, 0.5, len, first_anat_segment, r);
+          for (int q = 0; q < m; ++q)
+            events[n++] = {t + r[q], EventKind::structure, uint8_t(k), f.derivative(r[q]) > 0};
+        }
+      }
+      first_anat_segment = false;
+    }
+
+    // Dose isosurfaces, with gradients computed on the fly at each crossing.
+    float dc[8];
+    glm::dvec3 d_p0(0.0);
+    if (dose_active && len > 0.0) {
+      s.dose->cell_corners(dose.cell.x, dose.cell.y, dose.cell.z, dc);
+      float lo = dc[0], hi = dc[0];
+      for (int c = 1; c < 8; ++c) {
+        lo = std::min(lo, dc[c]);
+        hi = std::max(hi, dc[c]);
+      }
+      d_p0 = dose.local(t);
+      bool have = false;
+      RayCubic f;
+      for (size_t i = 0; i < s.dose_surfaces.size(); ++i) {
+        const float iso = s.dose_surfaces[i].value;
+        if (iso < lo || iso > hi) continue;
+        if (!have) f = trilinear_along_ray(dc, d_p0, dose.d);
+        have = true;
+        double r[3];
+        const int m = ray_cubic_crossings(f, iso, len, first_dose_segment, r);
+        for (int q = 0; q < m; ++q)
+          events[n++] = {t + r[q], EventKind::dose, uint8_t(i), f.derivative(r[q]) > 0};
+      }
+      first_dose_segment = false;
+    }
+
+    // Polygons whose hit lies in this segment (the first segment includes its start).
+    while (next_poly < n_poly && (poly_t[next_poly] < t_end || t_end == INFINITY) &&
+           poly_t[next_poly] >= t)
+      events[n++] = {poly_t[next_poly], EventKind::polygon, poly_i[next_poly++], false};
+    while (next_poly < n_poly && poly_t[next_poly] < t) ++next_poly;  // cannot occur; safety
+
+    sort_events(events, n);
+
+    // Composite in depth order, with DVR pieces between events.
+    double cursor = t;
+    auto integrate_dvr = [&](double until) {
+      if (!have_a_cubic || !dvr) return;
+      while (cursor < until && acc.alpha < s.opacity_cutoff) {
+        const double k = std::floor((cursor - dvr_origin) / h);
+        double piece_end = std::min(until, dvr_origin + (k + 1.0) * h);
+        if (!(piece_end > cursor)) piece_end = until;  // rounding at a step boundary
+        const double mid = 0.5 * (cursor + piece_end) - t;
+        const float v = float(a_cubic(mid));
+        glm::vec3 c;
+        float ext;
+        s.transfer_function.lookup(v, &c, &ext);
+        if (ext > 0.0f) {
+          if (s.mode == RenderMode::dvr_shaded) {
+            const glm::dvec3 u = a_p0 + anat.d * mid;
+            const bool rising = a_cubic.derivative(mid) > 0;
+            ShadeTerms st{0.f, 0.f};
+            double wsum = 0.0;
+            for (int q = 0; q < 8; ++q) {
+              const double w = ((q & 1) ? u.x : 1 - u.x) * ((q & 2) ? u.y : 1 - u.y) *
+                               ((q & 4) ? u.z : 1 - u.z);
+              const auto& e = (*table_)[s.anatomy_normals->codes[size_t(
+                  s.anatomy->offset(anat.cell.x + (q & 1), anat.cell.y + ((q >> 1) & 1),
+                                    anat.cell.z + ((q >> 2) & 1)))]];
+              const ShadeTerms& tt = rising ? e.opposite : e.along;
+              st.diffuse += float(w) * tt.diffuse;
+              st.specular += float(w) * tt.specular;
+              wsum += w;
+            }
+            (void)wsum;
+            c = lit(c, st);
+          }
+          acc.add(piece_end, c, 1.0f - std::exp(-ext * float(piece_end - cursor)));
+        }
+        cursor = piece_end;
+      }
+      cursor = std::max(cursor, until);
+    };
+
+    for (int e = 0; e < n && acc.alpha < s.opacity_cutoff; ++e) {
+      const Event& ev = events[e];
+      integrate_dvr(ev.t);
+      glm::vec3 color;
+      float alpha;
+      switch (ev.kind) {
+        case EventKind::anatomy: {
+          const IsoSurface& surf = s.anatomy_surfaces[ev.index];
+          const glm::dvec3 u = anat.local(ev.t);
+          ShadeTerms st{0.f, 0.f};
+          for (int q = 0; q < 8; ++q) {
+            const double w = ((q & 1) ? u.x : 1 - u.x) * ((q & 2) ? u.y : 1 - u.y) *
+                             ((q & 4) ? u.z : 1 - u.z);
+            const auto& entry = (*table_)[s.anatomy_normals->codes[size_t(
+                s.anatomy->offset(anat.cell.x + (q & 1), anat.cell.y + ((q >> 1) & 1),
+                                  anat.cell.z + ((q >> 2) & 1)))]];
+            const ShadeTerms& tt = ev.rising ? entry.opposite : entry.along;
+            st.diffuse += float(w) * tt.diffuse;
+            st.specular += float(w) * tt.specular;
+          }
+          color = lit(surf.color, st);
+          alpha = surf.opacity;
+          break;
+        }
+        case EventKind::structure: {
+          const StructureStyle& st = s.structures[ev.index];
+          const glm::dvec3 u = glm::clamp(anat.local(ev.t), 0.0, 1.0);
+          float ind[8];
+          const uint32_t* bits = s.labels->bits.data() +
+                                 s.anatomy->offset(anat.cell.x, anat.cell.y, anat.cell.z);
+          const int64_t sy = s.anatomy->geometry().dims.x;
+          const int64_t sz = sy * s.anatomy->geometry().dims.y;
+          for (int c = 0; c < 8; ++c)
+            ind[c] = float((bits[(c & 1) + ((c >> 1) & 1) * sy + ((c >> 2) & 1) * sz] >>
+                            ev.index) & 1u);
+          color = lit(st.color, shade_gradient(s.lighting, anat_to_patient,
+                                               trilinear_gradient(ind, u), ev.rising, dir));
+          alpha = st.opacity;
+          break;
+        }
+        case EventKind::dose: {
+          const IsoSurface& surf = s.dose_surfaces[ev.index];
+          const glm::dvec3 u = glm::clamp(dose.local(ev.t), 0.0, 1.0);
+          color = lit(surf.color, shade_gradient(s.lighting, dose_to_patient,
+                                                 trilinear_gradient(dc, u), ev.rising, dir));
+          alpha = surf.opacity;
+          break;
+        }
+        case EventKind::polygon:
+        default: {
+          const Polygon& poly = s.polygons[ev.index];
+          const glm::dvec3 p = ray.origin + dir * ev.t;
+          if (poly.is_cut_plane) {
+            color = poly.color;
+            float v;
+            if (s.anatomy && s.anatomy->sample(p, &v)) {
+              const float lo = s.cut_plane.level - 0.5f * s.cut_plane.window;
+              color = glm::vec3(std::clamp((v - lo) / s.cut_plane.window, 0.0f, 1.0f));
+            }
+            glm::dvec3 g;
+            if (s.dose && !s.cut_plane.contour_levels.empty() &&
+                s.dose->sample_with_gradient(p, &v, &g)) {
+              // Distance to each isocontour from the in-plane gradient: exact for linear
+              // dose, and independent of how the plane is oriented.
+              const glm::dvec3 gp = g - poly.plane.normal * glm::dot(g, poly.plane.normal);
+              const double gl = glm::length(gp);
+              const double foot = camera_->pixel_footprint(ev.t);
+              const double half = 0.5 * s.cut_plane.contour_width_px * foot;
+              for (size_t L = 0; L < s.cut_plane.contour_levels.size(); ++L) {
+                const double diff = std::abs(double(v) - s.cut_plane.contour_levels[L]);
+                const double dist = gl > 0.0 ? diff / gl : (diff == 0.0 ? 0.0 : INFINITY);
+                const float cov = float(std::clamp((half - dist) / foot + 0.5, 0.0, 1.0));
+                color += (s.cut_plane.contour_colors[L] - color) * cov;
+              }
+            }
+          } else {
+            const glm::dvec3 facing = glm::dot(poly.plane.normal, dir) < 0.0 ? poly.plane.normal
+                                                                              : -poly.plane.normal;
+            color = lit(poly.color, shade(s.lighting, facing, dir));
+          }
+          alpha = poly.opacity;
+          break;
+        }
+      }
+      acc.add(ev.t, color, alpha);
+    }
+    if (t_end != INFINITY) integrate_dvr(t_end);
+
+    if (!grids_left) break;
+    // Advance every grid whose boundary is here.
+    const double tb = t_end;
+    if (anat.next_boundary() <= tb) anat.advance();
+    if (dose.next_boundary() <= tb) dose.advance();
+    t = tb;
+  }
+
+  result.color = acc.color;
+  result.alpha = acc.alpha;
+  if (mip && mip_max > -INFINITY) {
+    const float lo = s.mip_level - 0.5f * s.mip_window;
+    const float g = std::clamp((float(mip_max) - lo) / s.mip_window, 0.0f, 1.0f);
+    result.color = glm::vec3(g);
+    result.alpha = 1.0f;
+    result.mip_value = float(mip_max);
+  }
+  return result;
+}
+
+}  // namespace vista

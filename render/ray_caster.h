@@ -1,0 +1,33 @@
+// Casts one ray through the scene: isosurfaces by exact root finding, DVR, MIP, polygons.
+#pragma once
+
+#include <memory>
+
+#include "render/camera.h"
+#include "render/framebuffer.h"
+#include "render/render_scene.h"
+
+namespace vista {
+
+class RayCaster {
+ public:
+  RayCaster();
+  // Per-frame set-up: rebuilds the shading table for the frame's lights and view, and
+  // precomputes what every ray shares. The scene and camera must outlive the frame.
+  void begin_frame(const RenderScene& scene, const Camera& camera);
+  // Thread-safe after begin_frame; allocates nothing.
+  PixelResult cast(const Ray& ray) const;
+
+  const RenderScene& scene() const { return *scene_; }
+  const Camera& camera() const { return *camera_; }
+
+ private:
+  const RenderScene* scene_ = nullptr;
+  const Camera* camera_ = nullptr;
+  std::unique_ptr<ShadingTable> table_;
+  uint32_t visible_structures_ = 0;
+  bool cut_away_ = false;
+  double eye_side_ = 0.0;  // sign of the eye's distance to the cut plane
+};
+
+}  // namespace vista

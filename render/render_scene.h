@@ -1,0 +1,72 @@
+// Everything one frame renders, as plain data the ray caster reads (it owns nothing).
+#pragma once
+
+#include <string>
+#include <vector>
+#include <glm/glm.hpp>
+
+#include "render/normals.h"
+#include "render/polygon.h"
+#include "render/shading.h"
+#include "render/transfer_function.h"
+#include "render/volume.h"
+
+namespace vista {
+
+enum class RenderMode { isosurface, dvr, dvr_shaded, mip };
+
+struct IsoSurface {
+  float value = 0;
+  glm::vec3 color{1.0f};
+  float opacity = 1.0f;
+};
+
+struct StructureStyle {
+  std::string name;
+  glm::vec3 color{1.0f};
+  float opacity = 0.5f;
+  bool visible = true;
+};
+
+inline constexpr int kMaxAnatomySurfaces = 8;
+inline constexpr int kMaxDoseSurfaces = 3;
+inline constexpr int kMaxContourLevels = 7;
+inline constexpr int kMaxPolygons = 16;
+
+struct CutPlaneStyle {
+  float window = 400.0f, level = 40.0f;  // anatomy grey scale, in anatomy units
+  std::vector<float> contour_levels;     // dose levels, at most kMaxContourLevels
+  std::vector<glm::vec3> contour_colors;
+  float contour_width_px = 1.5f;
+  bool cut_away_viewer_side = false;
+  int polygon_index = -1;  // which polygon in RenderScene::polygons is the cut plane
+};
+
+struct RenderScene {
+  RenderMode mode = RenderMode::isosurface;
+  // Anatomy: scalar volume, its precomputed normals, and the label volume on the same grid.
+  const RenderVolume* anatomy = nullptr;
+  const NormalVolume* anatomy_normals = nullptr;
+  std::vector<IsoSurface> anatomy_surfaces;
+  TransferFunction transfer_function;  // DVR modes
+  float dvr_step_mm = 1.0f;
+  float mip_window = 2000.0f, mip_level = 1000.0f;
+  const LabelVolume* labels = nullptr;
+  std::vector<StructureStyle> structures;  // index = bit in the label volume
+  // Dose: dynamic, gradients computed on the fly.
+  const RenderVolume* dose = nullptr;
+  std::vector<IsoSurface> dose_surfaces;
+
+  std::vector<Polygon> polygons;
+  CutPlaneStyle cut_plane;
+
+  Lighting lighting;
+  glm::vec3 background{0.0f};
+  float opacity_cutoff = 0.98f;  // early ray termination
+};
+
+// Throws InputError when the scene breaks a limit or two volumes that must share a grid do
+// not.
+void validate_render_scene(const RenderScene& scene);
+
+}  // namespace vista

@@ -1,0 +1,50 @@
+// Directional lighting (Lambert diffuse + Blinn specular) and the per-frame shading table.
+#pragma once
+
+#include <array>
+#include <vector>
+#include <glm/glm.hpp>
+
+#include "render/normals.h"
+
+namespace vista {
+
+struct DirectionalLight {
+  glm::dvec3 direction{0.0, 0.0, -1.0};  // direction the light travels, patient space
+  double intensity = 1.0;
+};
+
+struct Lighting {
+  std::vector<DirectionalLight> lights;
+  double ambient = 0.15;
+  double diffuse = 0.85;
+  double specular = 0.35;
+  double shininess = 24.0;
+};
+
+struct ShadeTerms {
+  float diffuse = 0;   // multiplies the surface colour (ambient included)
+  float specular = 0;  // added as white
+};
+
+// Shading of a surface whose normal (unit, towards the viewer) is n, seen along view_dir.
+ShadeTerms shade(const Lighting& lighting, const glm::dvec3& n, const glm::dvec3& view_dir);
+
+// Built at the start of each frame for the frame's lights and view direction, so anatomy
+// shading per sample is a table lookup. Each code holds the terms for the gradient
+// direction and for its opposite, since which side faces the viewer is known only per ray.
+class ShadingTable {
+ public:
+  struct Entry {
+    ShadeTerms along;     // normal = decoded gradient direction
+    ShadeTerms opposite;  // normal = minus it
+  };
+  ShadingTable() : entries_(kNormalTableSize) {}
+  void rebuild(const Lighting& lighting, const glm::dvec3& view_dir);
+  const Entry& operator[](uint16_t code) const { return entries_[code]; }
+
+ private:
+  std::vector<Entry> entries_;
+};
+
+}  // namespace vista

@@ -1,0 +1,111 @@
+// Cubic restriction of the trilinear interpolant to a ray, and robust root isolation on it.
+#include "render/trilinear.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace vista {
+
+RayCubic trilinear_along_ray(const float c[8], const glm::dvec3& p0, const glm::dvec3& d) {
+  // f = k0 + k1 u + k2 v + k3 w + k4 uv + k5 uw + k6 vw + k7 uvw with u = p0.x + s d.x, ...
+  const double k0 = c[0], k1 = c[1] - c[0], k2 = c[2] - c[0], k3 = c[4] - c[0];
+  const double k4 = c[3] - c[2] - c[1] + c[0], k5 = c[5] - c[4] - c[1] + c[0];
+  const double k6 = c[6] - c[4] - c[2] + c[0];
+  const double k7 = c[7] - c[6] - c[5] - c[3] + c[4] + c[2] + c[1] - c[0];
+  const double ua = p0.x, ub = d.x, va = p0.y, vb = d.y, wa = p0.z, wb = d.z;
+  RayCubic f;
+  f.a0 = k0 + k1 * ua + k2 * va + k3 * wa + k4 * ua * va + k5 * ua * wa + k6 * va * wa +
+         k7 * ua * va * wa;
+  f.a1 = k1 * ub + k2 * vb + k3 * wb + k4 * (ua * vb + ub * va) + k5 * (ua * wb + ub * wa) +
+         k6 * (va * wb + vb * wa) + k7 * (ub * va * wa + ua * vb * wa + ua * va * wb);
+  f.a2 = k4 * ub * vb + k5 * ub * wb + k6 * vb * wb +
+         k7 * (ua * vb * wb + ub * va * wb + ub * vb * wa);
+  f.a3 = k7 * ub * vb * wb;
+  return f;
+}
+
+namespace {
+
+// Critical points of f in (0, s_end), sorted; returns the count (0..2).
+int critical_points(const RayCubic& f, double s_end, double out[2]) {
+  const double a = 3.0 * f.a3, b = 2.0 * f.a2, c = f.a1;
+  double r[2];
+  int n = 0;
+  if (a == 0.0) {
+    if (b != 0.0) r[n++] = -c / b;
+  } else {
+    const double disc = b * b - 4.0 * a * c;
+    if (disc >= 0.0) {
+      // The stable form avoids cancellation when b*b >> 4ac.
+      const double q = -0.5 * (b + std::copysign(std::sqrt(disc), b));
+      if (q != 0.0) {
+        r[n++] = q / a;
+        r[n++] = c / q;
+      } else {
+        r[n++] = 0.0;  // b == 0 and disc == 0: a double critical point at 0
+      }
+    }
+  }
+  int m = 0;
+  for (int i = 0; i < n; ++i)
+    if (r[i] > 0.0 && r[i] < s_end && std::isfinite(r[i])) out[m++] = r[i];
+  if (m == 2 && out[0] > out[1]) std::swap(out[0], out[1]);
+  return m;
+}
+
+int sign_of(double x) { return (x > 0.0) - (x < 0.0); }
+
+// f is monotonic on [a, b] with a sign change: safeguarded Newton with bisection fallback.
+double refine_root(const RayCubic& f, double iso, double a, double b, double fa) {
+  double lo = a, hi = b;
+  const bool rising = fa < 0.0;
+  double s = 0.5 * (lo + hi);
+  for (int it = 0; it < 60; ++it) {
+    const double g = f(s) - iso;
+    if (g == 0.0) return s;
+    if ((g < 0.0) == rising) lo = s; else hi = s;
+    const double dg = f.derivative(s);
+    double next = (dg != 0.0) ? s - g / dg : 0.5 * (lo + hi);
+    if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);
+    if (std::abs(next - s) <= 1e-12 * (1.0 + std::abs(s)) || hi - lo <= 1e-13 * (1.0 + hi))
+      return next;
+    s = next;
+  }
+  return s;
+}
+
+}  // namespace
+
+int ray_cubic_crossings(const RayCubic& f, double iso, double s_end, bool include_start,
+                        double roots[3]) {
+  if (!(s_end > 0.0)) return 0;
+  double knots[4];
+  int nk = 0;
+  knots[nk++] = 0.0;
+  double crit[2];
+  const int nc = critical_points(f, s_end, crit);
+  for (int i = 0; i < nc; ++i) knots[nk++] = crit[i];
+  knots[nk++] = s_end;
+
+  int count = 0;
+  double ga = f(knots[0]) - iso;
+  if (include_start && ga == 0.0 && sign_of(f(knots[1]) - iso) != 0) roots[count++] = 0.0;
+  for (int i = 0; i + 1 < nk; ++i) {
+    const double a = knots[i], b = knots[i + 1];
+    const double gb = f(b) - iso;
+    const int sa = sign_of(ga), sb = sign_of(gb);
+    if (sa != 0 && sb != sa) roots[count++] = (sb == 0) ? b : refine_root(f, iso, a, b, ga);
+    ga = gb;
+  }
+  return count;
+}
+
+double ray_cubic_max(const RayCubic& f, double s_end) {
+  double m = std::max(f(0.0), f(s_end));
+  double crit[2];
+  const int nc = critical_points(f, s_end, crit);
+  for (int i = 0; i < nc; ++i) m = std::max(m, f(crit[i]));
+  return m;
+}
+
+}  // namespace vista

@@ -1,0 +1,45 @@
+// The trilinear interpolant of one cell: value, gradient, and its cubic restriction to a ray.
+#pragma once
+
+#include <glm/glm.hpp>
+
+namespace vista {
+
+// Corners are indexed by bits: bit 0 = +i, bit 1 = +j, bit 2 = +k. Local coordinates in [0,1].
+inline double trilinear(const float c[8], const glm::dvec3& u) {
+  const double x0 = c[0] + (c[1] - c[0]) * u.x, x1 = c[2] + (c[3] - c[2]) * u.x;
+  const double x2 = c[4] + (c[5] - c[4]) * u.x, x3 = c[6] + (c[7] - c[6]) * u.x;
+  const double y0 = x0 + (x1 - x0) * u.y, y1 = x2 + (x3 - x2) * u.y;
+  return y0 + (y1 - y0) * u.z;
+}
+
+// Gradient with respect to the local (index-space) coordinates.
+inline glm::dvec3 trilinear_gradient(const float c[8], const glm::dvec3& u) {
+  const double k1 = c[1] - c[0], k2 = c[2] - c[0], k3 = c[4] - c[0];
+  const double k4 = c[3] - c[2] - c[1] + c[0], k5 = c[5] - c[4] - c[1] + c[0];
+  const double k6 = c[6] - c[4] - c[2] + c[0];
+  const double k7 = c[7] - c[6] - c[5] - c[3] + c[4] + c[2] + c[1] - c[0];
+  return {k1 + k4 * u.y + k5 * u.z + k7 * u.y * u.z, k2 + k4 * u.x + k6 * u.z + k7 * u.x * u.z,
+          k3 + k5 * u.x + k6 * u.y + k7 * u.x * u.y};
+}
+
+// f(s) = a3 s^3 + a2 s^2 + a1 s + a0: the interpolant along p(s) = p0 + s * d inside a cell.
+struct RayCubic {
+  double a3 = 0, a2 = 0, a1 = 0, a0 = 0;
+  double operator()(double s) const { return ((a3 * s + a2) * s + a1) * s + a0; }
+  double derivative(double s) const { return (3.0 * a3 * s + 2.0 * a2) * s + a1; }
+};
+
+RayCubic trilinear_along_ray(const float c[8], const glm::dvec3& p0, const glm::dvec3& d);
+
+// Roots of f(s) - iso in the interval, in increasing s, found by splitting at the critical
+// points into monotonic pieces and bracketing each sign change (never by comparing two
+// samples). A root exactly at s = 0 counts only when include_start is set, so a root on a
+// shared cell face is reported once. Returns the count (at most 3).
+int ray_cubic_crossings(const RayCubic& f, double iso, double s_end, bool include_start,
+                        double roots[3]);
+
+// The exact maximum of f on [0, s_end] (endpoints and interior critical points).
+double ray_cubic_max(const RayCubic& f, double s_end);
+
+}  // namespace vista

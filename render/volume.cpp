@@ -1,0 +1,110 @@
+// Validation of loaded volumes and construction of the renderer's float copies.
+#include "render/volume.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "core/error.h"
+#include "render/trilinear.h"
+
+namespace vista {
+
+size_t ScalarVolume::size() const {
+  return std::visit([](const auto& v) { return v.size(); }, voxels);
+}
+
+float ScalarVolume::at(int64_t linear_index) const {
+  return std::visit([&](const auto& v) { return static_cast<float>(v[linear_index]); }, voxels);
+}
+
+void ScalarVolume::validate(const std::string& where) const {
+  geometry.validate(where);
+  if (int64_t(size()) != geometry.voxel_count())
+    throw InputError(where, "volume holds " + std::to_string(size()) + " voxels but its grid " +
+                                "needs " + std::to_string(geometry.voxel_count()));
+  if (const auto* f = std::get_if<std::vector<float>>(&voxels)) {
+    for (size_t n = 0; n < f->size(); ++n) {
+      if (!std::isfinite((*f)[n])) {
+        const int64_t nx = geometry.dims.x, nxy = nx * geometry.dims.y;
+        const int64_t k = int64_t(n) / nxy, j = (int64_t(n) % nxy) / nx, i = int64_t(n) % nx;
+        throw InputError(where, "voxel (" + std::to_string(i) + ", " + std::to_string(j) + ", " +
+                                    std::to_string(k) + ") is " + std::to_string((*f)[n]) +
+                                    "; voxels must be finite");
+      }
+    }
+  }
+}
+
+void LabelVolume::validate(const std::string& where) const {
+  geometry.validate(where);
+  if (int64_t(bits.size()) != geometry.voxel_count())
+    throw InputError(where, "label volume size does not match its grid");
+}
+
+RenderVolume::RenderVolume(const ScalarVolume& source) : geometry_(source.geometry) {
+  voxels_.resize(source.size());
+  std::visit([&](const auto& v) { std::copy(v.begin(), v.end(), voxels_.begin()); },
+             source.voxels);
+  init();
+}
+
+RenderVolume::RenderVolume(const GridGeometry& geometry, std::vector<float> voxels)
+    : geometry_(geometry), voxels_(std::move(voxels)) {
+  init();
+}
+
+void RenderVolume::init() {
+  T_index_patient_ = geometry_.T_index_patient();
+  gradient_to_patient_ = glm::transpose(glm::dmat3(T_index_patient_));
+  stride_y_ = geometry_.dims.x;
+  stride_z_ = int64_t(geometry_.dims.x) * geometry_.dims.y;
+  for (int c = 0; c < 8; ++c)
+    corner_offset_[c] = (c & 1) + ((c >> 1) & 1) * stride_y_ + ((c >> 2) & 1) * stride_z_;
+  if (!voxels_.empty()) {
+    auto [lo, hi] = std::minmax_element(voxels_.begin(), voxels_.end());
+    min_ = *lo;
+    max_ = *hi;
+  }
+}
+
+namespace {
+// Splits a continuous index into a cell and local coordinates; false outside the box.
+bool locate(const glm::ivec3& dims, const glm::dvec3& ijk, glm::ivec3* cell, glm::dvec3* local) {
+  for (int a = 0; a < 3; ++a) {
+    // A small tolerance keeps points on the box faces (up to rounding) inside.
+    if (!(ijk[a] >= -1e-9 && ijk[a] <= dims[a] - 1 + 1e-9)) return false;
+    int c = std::clamp(int(std::floor(ijk[a])), 0, dims[a] - 2);
+    (*cell)[a] = c;
+    (*local)[a] = std::clamp(ijk[a] - c, 0.0, 1.0);
+  }
+  return true;
+}
+}  // namespace
+
+bool RenderVolume::sample(const glm::dvec3& p_patient, float* value) const {
+  glm::ivec3 cell;
+  glm::dvec3 local;
+  if (!locate(geometry_.dims, glm::dvec3(T_index_patient_ * glm::dvec4(p_patient, 1.0)), &cell,
+              &local))
+    return false;
+  float c[8];
+  cell_corners(cell.x, cell.y, cell.z, c);
+  *value = float(trilinear(c, local));
+  return true;
+}
+
+bool RenderVolume::sample_with_gradient(const glm::dvec3& p_patient, float* value,
+                                        glm::dvec3* gradient) const {
+  glm::ivec3 cell;
+  glm::dvec3 local;
+  if (!locate(geometry_.dims, glm::dvec3(T_index_patient_ * glm::dvec4(p_patient, 1.0)), &cell,
+              &local))
+    return false;
+  float c[8];
+  cell_corners(cell.x, cell.y, cell.z, c);
+  *value = float(trilinear(c, local));
+  *gradient = gradient_to_patient_ * trilinear_gradient(c, local);
+  return true;
+}
+
+}  // namespace vista

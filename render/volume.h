@@ -1,0 +1,74 @@
+// Voxel volumes in patient space: typed scalar grids as loaded, and the render-side copies.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <variant>
+#include <vector>
+
+#include "core/grid_geometry.h"
+
+namespace vista {
+
+enum class VoxelType { u8, u16, f32 };
+
+// A scalar grid as it comes from a file or a simulation: x fastest, then y, then z.
+struct ScalarVolume {
+  GridGeometry geometry;
+  std::variant<std::vector<uint8_t>, std::vector<uint16_t>, std::vector<float>> voxels;
+
+  VoxelType type() const { return static_cast<VoxelType>(voxels.index()); }
+  size_t size() const;
+  float at(int64_t linear_index) const;
+  // Throws InputError if the geometry is invalid, the voxel count does not match it, or a
+  // float voxel is NaN or infinite (named by its index), so none reaches the renderer.
+  void validate(const std::string& where) const;
+};
+
+// Structure membership: bit k of a voxel is set when the voxel lies inside structure k.
+inline constexpr int kMaxStructures = 32;
+struct LabelVolume {
+  GridGeometry geometry;
+  std::vector<uint32_t> bits;
+  void validate(const std::string& where) const;
+};
+
+// The renderer's copy of a scalar grid: float voxels plus the transform from patient space
+// into index space, laid out so one cell's eight corners are fixed offsets apart.
+class RenderVolume {
+ public:
+  RenderVolume() = default;
+  explicit RenderVolume(const ScalarVolume& source);
+  RenderVolume(const GridGeometry& geometry, std::vector<float> voxels);
+
+  const GridGeometry& geometry() const { return geometry_; }
+  const glm::dmat4& T_index_patient() const { return T_index_patient_; }
+  const float* data() const { return voxels_.data(); }
+  int64_t offset(int i, int j, int k) const { return i + j * stride_y_ + k * stride_z_; }
+  float at(int i, int j, int k) const { return voxels_[offset(i, j, k)]; }
+  // Corner c of cell (i,j,k): bit 0 of c steps in i, bit 1 in j, bit 2 in k.
+  void cell_corners(int i, int j, int k, float out[8]) const {
+    const float* p = voxels_.data() + offset(i, j, k);
+    for (int c = 0; c < 8; ++c) out[c] = p[corner_offset_[c]];
+  }
+  float min_value() const { return min_; }
+  float max_value() const { return max_; }
+
+  // Trilinear value at a patient-space point; false outside the voxel-centre box.
+  bool sample(const glm::dvec3& p_patient, float* value) const;
+  // Trilinear value and its patient-space gradient; false outside.
+  bool sample_with_gradient(const glm::dvec3& p_patient, float* value, glm::dvec3* gradient) const;
+
+ private:
+  void init();
+
+  GridGeometry geometry_;
+  glm::dmat4 T_index_patient_{1.0};
+  glm::dmat3 gradient_to_patient_{1.0};  // inverse transpose of the index->patient linear part
+  std::vector<float> voxels_;
+  int64_t stride_y_ = 0, stride_z_ = 0;
+  int64_t corner_offset_[8] = {};
+  float min_ = 0, max_ = 0;
+};
+
+}  // namespace vista
