@@ -1,1 +1,10 @@
-# placeholder
+# firmware-host: session assembly and the `vista` program.
+file(READ ${PROJECT_SOURCE_DIR}/scenes/demo.toml DEMO_SCENE)
+configure_file(session/builtin_scenes.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/builtin_scenes.cpp @ONLY)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/scenes/demo.toml)
+
+add_library(vista_session session/scene_loader.cpp ${CMAKE_CURRENT_BINARY_DIR}/builtin_scenes.cpp)
+target_link_libraries(vista_session PUBLIC vista_io vista_sim vista_render PRIVATE vista_warnings)
+
+add_executable(vista vista_main.cpp)
+target_link_libraries(vista PRIVATE vista_session vista_display CLI11::CLI11 vista_warnings)

@@ -13,7 +13,7 @@ namespace vista {
 inline constexpr int kGlyphWidth = 5, kGlyphHeight = 7;
 
 // Draws text with its top-left corner at (x, y), each font pixel scale x scale image pixels.
-// Lower-case letters other than 'y' are drawn as capitals; unknown characters as a box.
+// Unknown characters are drawn as a box.
 void draw_text(RgbImage& img, int x, int y, const std::string& text, const glm::vec3& color,
                int scale = 1);
 int text_width(const std::string& text, int scale = 1);

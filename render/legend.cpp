@@ -18,10 +18,10 @@ std::vector<LegendEntry> legend_entries(const RenderScene& scene, const std::str
   std::vector<LegendEntry> out;
   if (scene.dose) {
     for (const auto& s : scene.dose_surfaces)
-      out.push_back({s.color, "DOSE " + format_dose(s.value, unit)});
+      out.push_back({s.color, "Dose " + format_dose(s.value, unit)});
     const auto& cp = scene.cut_plane;
     for (size_t i = 0; i < cp.contour_levels.size(); ++i)
-      out.push_back({cp.contour_colors[i], "LINE " + format_dose(cp.contour_levels[i], unit)});
+      out.push_back({cp.contour_colors[i], "Line " + format_dose(cp.contour_levels[i], unit)});
   }
   if (scene.labels)
     for (const auto& s : scene.structures)

@@ -382,12 +382,17 @@ PixelResult RayCaster::cast(const Ray& ray) const {
         default: {
           const Polygon& poly = s.polygons[ev.index];
           const glm::dvec3 p = ray.origin + dir * ev.t;
+          alpha = poly.opacity;
           if (poly.is_cut_plane) {
             color = poly.color;
             float v;
             if (s.anatomy && s.anatomy->sample(p, &v)) {
               const float lo = s.cut_plane.level - 0.5f * s.cut_plane.window;
-              color = glm::vec3(std::clamp((v - lo) / s.cut_plane.window, 0.0f, 1.0f));
+              const float grey = std::clamp((v - lo) / s.cut_plane.window, 0.0f, 1.0f);
+              color = glm::vec3(grey);
+              // Below the window (air) the plane fades out, so it does not hide the scene
+              // behind it with a black sheet.
+              alpha *= std::min(1.0f, grey * 8.0f);
             }
             glm::dvec3 g;
             if (s.dose && !s.cut_plane.contour_levels.empty() &&
@@ -403,6 +408,7 @@ PixelResult RayCaster::cast(const Ray& ray) const {
                 const double dist = gl > 0.0 ? diff / gl : (diff == 0.0 ? 0.0 : INFINITY);
                 const float cov = float(std::clamp((half - dist) / foot + 0.5, 0.0, 1.0));
                 color += (s.cut_plane.contour_colors[L] - color) * cov;
+                alpha = std::max(alpha, cov);  // isocontours stay opaque on a translucent plane
               }
             }
           } else {
@@ -410,7 +416,6 @@ PixelResult RayCaster::cast(const Ray& ray) const {
                                                                               : -poly.plane.normal;
             color = lit(poly.color, shade(s.lighting, facing, dir));
           }
-          alpha = poly.opacity;
           break;
         }
       }

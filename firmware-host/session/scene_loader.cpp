@@ -1,0 +1,188 @@
+// Scene assembly: loads or synthesises volumes, rasterises structures, derives cut plane,
+// beam outlines and cameras.
+#include "firmware-host/session/scene_loader.h"
+
+#include <cmath>
+
+#include "core/error.h"
+#include "io/raw_slices.h"
+#include "render/beam_outline.h"
+#include "render/legend.h"
+#include "sim/dose/analytic_beam_dose.h"
+#include "sim/phantom/head_phantom.h"
+
+namespace vista {
+namespace {
+
+bool inside_shape(const StructureDescription& s, const glm::dvec3& p) {
+  const glm::dvec3 q = (p - s.centre) / s.radii;
+  if (s.shape == StructureDescription::Shape::box)
+    return std::abs(q.x) <= 1.0 && std::abs(q.y) <= 1.0 && std::abs(q.z) <= 1.0;
+  return glm::dot(q, q) <= 1.0;
+}
+
+void rasterise(const StructureDescription& s, int bit, LabelVolume& labels) {
+  const GridGeometry& g = labels.geometry;
+  size_t n = 0;
+  for (int k = 0; k < g.dims.z; ++k)
+    for (int j = 0; j < g.dims.y; ++j)
+      for (int i = 0; i < g.dims.x; ++i, ++n)
+        if (inside_shape(s, g.patient_from_index({i, j, k}))) labels.bits[n] |= 1u << bit;
+}
+
+}  // namespace
+
+LoadedScene load_scene(const SceneDescription& d, const Progress& progress) {
+  auto say = [&](const std::string& m) {
+    if (progress) progress(m);
+  };
+  LoadedScene out;
+  out.description = d;
+  RenderScene& rs = out.render;
+  rs.mode = d.mode;
+  rs.background = d.background;
+  rs.opacity_cutoff = d.opacity_cutoff;
+  rs.dvr_step_mm = d.dvr_step_mm;
+  rs.mip_window = d.mip_window;
+  rs.mip_level = d.mip_level;
+  rs.lighting = d.lighting;
+  if (!d.transfer_points.empty()) rs.transfer_function = TransferFunction(d.transfer_points, d.transfer_where);
+
+  if (d.anatomy) {
+    const AnatomyDescription& a = *d.anatomy;
+    ScalarVolume ct;
+    if (a.source == AnatomyDescription::Source::phantom) {
+      say("anatomy: synthesising the head phantom");
+      Phantom ph = make_head_phantom();
+      ct = std::move(ph.ct);
+      out.labels = std::make_unique<LabelVolume>(std::move(ph.labels));
+      rs.structures = ph.structures;
+    } else {
+      say("anatomy: reading " + std::to_string(a.slices.count) + " slices from " +
+          a.slices.directory.string());
+      ct = read_raw_slices(a.slices);
+      if (a.centre_on_origin)
+        ct.geometry.origin = -0.5 * glm::dvec3(ct.geometry.dims - 1) * ct.geometry.spacing;
+    }
+    ct.validate(a.where);
+    out.anatomy = std::make_unique<RenderVolume>(ct);
+    say("anatomy: precomputing quantised normals for " + std::to_string(ct.geometry.voxel_count()) +
+        " voxels");
+    out.normals = std::make_unique<NormalVolume>(NormalVolume::compute(*out.anatomy));
+    for (const auto& s : a.surfaces) rs.anatomy_surfaces.push_back(s.style);
+  }
+
+  // Structures: restyle the phantom's, or rasterise analytic shapes onto the anatomy grid.
+  for (const StructureDescription& s : d.structures) {
+    if (!out.anatomy) throw InputError(s.where, "structures need an [anatomy] grid");
+    int bit = -1;
+    for (size_t k = 0; k < rs.structures.size(); ++k)
+      if (rs.structures[k].name == s.style.name) bit = int(k);
+    if (bit < 0) {
+      if (s.shape == StructureDescription::Shape::none)
+        throw InputError(s.where, "structure '" + s.style.name + "' has no shape and is not one " +
+                                      "the anatomy provides");
+      if (rs.structures.size() >= size_t(kMaxStructures))
+        throw InputError(s.where, "at most 32 structures are supported");
+      bit = int(rs.structures.size());
+      rs.structures.push_back(s.style);
+    } else {
+      rs.structures[bit] = s.style;
+    }
+    if (s.shape != StructureDescription::Shape::none) {
+      if (!out.labels) {
+        out.labels = std::make_unique<LabelVolume>();
+        out.labels->geometry = out.anatomy->geometry();
+        out.labels->bits.assign(size_t(out.anatomy->geometry().voxel_count()), 0u);
+      }
+      say("structures: rasterising " + s.style.name);
+      rasterise(s, bit, *out.labels);
+    }
+  }
+
+  std::vector<Beam> beams;
+  for (const auto& b : d.beams) beams.push_back(b.beam);
+  if (d.dose) {
+    if (!out.anatomy) throw InputError(d.dose->where, "analytic dose needs an [anatomy] grid");
+    say("dose: computing the analytic dose of " + std::to_string(beams.size()) + " beams at " +
+        std::to_string(d.dose->spacing_mm) + " mm");
+    try {
+      ScalarVolume dose = analytic_beam_dose(beams, *out.anatomy, d.dose->body_threshold,
+                                             d.dose->spacing_mm, d.dose->prescription_gy);
+      out.dose = std::make_unique<RenderVolume>(dose);
+    } catch (const InputError& e) {
+      throw InputError(d.dose->where, e.message());
+    }
+    for (const auto& s : d.dose->surfaces) rs.dose_surfaces.push_back(s.style);
+  }
+  if (out.anatomy) {
+    rs.anatomy = out.anatomy.get();
+    rs.anatomy_normals = out.normals.get();
+  }
+  rs.labels = out.labels.get();
+  rs.dose = out.dose.get();
+
+  rs.polygons = d.polygons;
+  if (d.cut_plane) {
+    const RenderVolume* grid = out.anatomy ? out.anatomy.get() : out.dose.get();
+    if (!grid) throw InputError(d.file.string(), "a cut plane needs an anatomy or dose grid");
+    Polygon p;
+    p.vertices = clip_plane_to_box(d.cut_plane->plane, grid->geometry().T_patient_index(),
+                                   grid->geometry().dims);
+    if (!p.vertices.empty()) {
+      p.is_cut_plane = true;
+      p.opacity = d.cut_plane->opacity;
+      p.color = glm::vec3(0.5f);
+      p.finalize("cut_plane");
+      rs.cut_plane = d.cut_plane->style;
+      rs.cut_plane.polygon_index = int(rs.polygons.size());
+      rs.polygons.push_back(std::move(p));
+    } else {
+      say("cut plane: misses the volume; not drawn");
+    }
+  }
+  for (const auto& b : d.beams)
+    if (b.outline) {
+      auto seg = beam_outline(b.beam, b.beam.sad_mm + 150.0, b.color, 1.5f);
+      out.lines.insert(out.lines.end(), seg.begin(), seg.end());
+    }
+  out.lines.insert(out.lines.end(), d.lines.begin(), d.lines.end());
+  validate_render_scene(rs);
+  return out;
+}
+
+std::vector<Camera> scene_cameras(const LoadedScene& scene, int width, int height) {
+  const CameraDescription& c = scene.description.camera;
+  Camera centre = c.projection == Camera::Projection::perspective
+                      ? perspective_camera(c.eye, c.target, c.up, c.fov_deg, width, height)
+                      : orthographic_camera(c.eye, c.target, c.up, c.height_mm, width, height);
+  if (!c.ipd_mm) return {centre};
+  auto eyes = stereo_pair(centre, *c.ipd_mm, *c.convergence_mm);
+  return {eyes[0], eyes[1]};
+}
+
+void resolve_lights(LoadedScene& scene, const Camera& cam) {
+  scene.render.lighting.lights.clear();
+  for (const auto& l : scene.description.lights) {
+    const glm::dvec3 d = l.camera_frame ? cam.right * l.direction.x + cam.up * l.direction.y +
+                                              cam.forward * l.direction.z
+                                        : l.direction;
+    scene.render.lighting.lights.push_back({glm::normalize(d), l.intensity});
+  }
+}
+
+RgbImage render_image(LoadedScene& scene, TileRenderer& renderer, const Camera& camera,
+                      Framebuffer& fb) {
+  fb.resize(camera.width, camera.height);
+  renderer.render(scene.render, camera, fb);
+  std::vector<float> scratch;
+  draw_lines(scene.lines, camera, fb, scratch);
+  RgbImage img = resolve(fb, scene.render.background);
+  if (scene.description.legend) {
+    const std::string unit = scene.description.dose ? scene.description.dose->unit : "Gy";
+    draw_legend(img, legend_entries(scene.render, unit), camera.height >= 400 ? 2 : 1);
+  }
+  return img;
+}
+
+}  // namespace vista

@@ -1,0 +1,43 @@
+// Turns a scene description into loaded volumes and the RenderScene that points into them.
+#pragma once
+
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "io/scene_description.h"
+#include "render/camera.h"
+#include "render/image.h"
+#include "render/lines.h"
+#include "render/render_scene.h"
+#include "render/tile_renderer.h"
+
+namespace vista {
+
+struct LoadedScene {
+  SceneDescription description;
+  std::unique_ptr<RenderVolume> anatomy;
+  std::unique_ptr<NormalVolume> normals;
+  std::unique_ptr<LabelVolume> labels;
+  std::unique_ptr<RenderVolume> dose;
+  RenderScene render;
+  std::vector<LineSegment> lines;  // beam outlines and annotations
+};
+
+using Progress = std::function<void(const std::string&)>;
+
+// Loads everything the description names. Throws InputError naming the file, line and field
+// of whatever is wrong; nothing is returned from a half-loaded scene.
+LoadedScene load_scene(const SceneDescription& description, const Progress& progress = {});
+
+// The scene's camera (or its left and right eyes) for an image of width x height pixels,
+// with camera-frame lights resolved into patient space.
+std::vector<Camera> scene_cameras(const LoadedScene& scene, int width, int height);
+void resolve_lights(LoadedScene& scene, const Camera& camera);
+
+// Ray casting, then lines, then the legend: one finished image per camera.
+RgbImage render_image(LoadedScene& scene, TileRenderer& renderer, const Camera& camera,
+                      Framebuffer& fb);
+
+}  // namespace vista

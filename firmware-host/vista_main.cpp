@@ -1,0 +1,144 @@
+// The `vista` command line: render scenes to images and windows, answer point queries.
+#include <CLI/CLI.hpp>
+
+#include <chrono>
+#include <cstdio>
+#include <iostream>
+
+#include "core/error.h"
+#include "drivers/display/image_window.h"
+#include "firmware-host/session/builtin_scenes.h"
+#include "firmware-host/session/scene_loader.h"
+#include "io/png_file.h"
+#include "io/scene_file.h"
+#include "render/bitmap_font.h"
+#include "render/legend.h"
+#include "render/pick.h"
+
+namespace {
+
+using namespace vista;
+
+SceneDescription load_description(const std::string& scene) {
+  if (const char* text = builtin_scene(scene)) return parse_scene(text, "builtin:" + scene);
+  return read_scene_file(scene);
+}
+
+void report(const PointQuery& q, const std::string& unit) {
+  std::printf("point (%.1f, %.1f, %.1f) mm LPS: ", q.point.x, q.point.y, q.point.z);
+  if (q.dose) std::printf("dose %s", format_dose(*q.dose, unit).c_str());
+  else std::printf("dose: outside the dose grid");
+  if (q.anatomy) std::printf(", anatomy value %.0f", double(*q.anatomy));
+  std::printf(", structures:");
+  if (q.structures.empty()) std::printf(" none");
+  for (const auto& s : q.structures) std::printf(" [%s]", s.c_str());
+  std::printf("\n");
+}
+
+RgbImage side_by_side(const std::vector<RgbImage>& eyes) {
+  RgbImage out(eyes[0].width * int(eyes.size()), eyes[0].height);
+  for (size_t e = 0; e < eyes.size(); ++e)
+    for (int y = 0; y < eyes[e].height; ++y)
+      for (int x = 0; x < eyes[e].width; ++x) {
+        const uint8_t* s = eyes[e].at(x, y);
+        uint8_t* d = out.at(x + int(e) * eyes[0].width, y);
+        d[0] = s[0];
+        d[1] = s[1];
+        d[2] = s[2];
+      }
+  return out;
+}
+
+int run_render(const std::string& scene_name, const std::string& out_path, int width, int height,
+               int threads, bool window, double window_timeout, const std::vector<int>& pick) {
+  auto t0 = std::chrono::steady_clock::now();
+  SceneDescription desc = load_description(scene_name);
+  std::fprintf(stderr, "scene: %s (%s)\n", desc.title.c_str(), desc.file.c_str());
+  LoadedScene scene = load_scene(desc, [](const std::string& m) {
+    std::fprintf(stderr, "  %s\n", m.c_str());
+  });
+  auto t1 = std::chrono::steady_clock::now();
+  std::vector<Camera> cams = scene_cameras(scene, width, height);
+  resolve_lights(scene, cams[0]);
+  TileRenderer renderer(threads);
+  Framebuffer fb;
+  std::vector<RgbImage> images;
+  for (const Camera& cam : cams) images.push_back(render_image(scene, renderer, cam, fb));
+  auto t2 = std::chrono::steady_clock::now();
+  const std::string unit = desc.dose ? desc.dose->unit : "Gy";
+  if (pick.size() == 2) {
+    RayCaster caster;
+    caster.begin_frame(scene.render, cams[0]);
+    if (auto q = pick_pixel(caster, pick[0], pick[1])) {
+      std::printf("pick pixel (%d, %d): ", pick[0], pick[1]);
+      report(*q, unit);
+      const glm::vec3 mark(1.0f, 1.0f, 1.0f);
+      for (int d = -6; d <= 6; ++d) {
+        images[0].blend(pick[0] + d, pick[1], mark, 1.0f);
+        images[0].blend(pick[0], pick[1] + d, mark, 1.0f);
+      }
+      if (q->dose) draw_text(images[0], pick[0] + 8, pick[1] + 4, format_dose(*q->dose, unit), mark, 2);
+    } else {
+      std::printf("pick pixel (%d, %d): the ray meets nothing opaque\n", pick[0], pick[1]);
+    }
+  }
+  RgbImage img = images.size() == 1 ? images[0] : side_by_side(images);
+  write_png(out_path, img);
+  const double load_s = std::chrono::duration<double>(t1 - t0).count();
+  const double render_s = std::chrono::duration<double>(t2 - t1).count();
+  std::fprintf(stderr, "wrote %s (%dx%d%s); load %.2f s, render %.2f s on %d threads\n",
+               out_path.c_str(), img.width, img.height, cams.size() > 1 ? ", stereo left|right" : "",
+               load_s, render_s, renderer.threads());
+  if (window) {
+    if (display_available()) show_image(img, "Vista - " + desc.title, window_timeout);
+    else std::fprintf(stderr, "no display: image written only (set DISPLAY to see a window)\n");
+  }
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"Vista: multimodal volume rendering for radiation treatment planning"};
+  app.require_subcommand(1);
+
+  auto* render = app.add_subcommand("render", "render a scene to a PNG (and a window)");
+  std::string scene, out = "vista.png";
+  int width = 640, height = 512, threads = 0;
+  bool window = false;
+  double window_timeout = 0.0;
+  std::vector<int> pick;
+  render->add_option("scene", scene, "scene file (TOML), or a built-in scene: demo")->required();
+  render->add_option("-o,--output", out, "output PNG");
+  render->add_option("--width", width, "image width in pixels")->check(CLI::Range(8, 8192));
+  render->add_option("--height", height, "image height in pixels")->check(CLI::Range(8, 8192));
+  render->add_option("--threads", threads, "render threads (0: all cores)")->check(CLI::Range(0, 256));
+  render->add_flag("--window", window, "also show the image in a window when a display exists");
+  render->add_option("--window-timeout", window_timeout, "close the window after this many s");
+  render->add_option("--pick", pick, "report dose and tissue at pixel X Y")->expected(2);
+
+  auto* probe = app.add_subcommand("probe", "dose, anatomy and structures at a patient point");
+  std::string probe_scene;
+  std::vector<double> point;
+  probe->add_option("scene", probe_scene, "scene file or built-in name")->required();
+  probe->add_option("--point", point, "x y z in mm (patient LPS)")->expected(3)->required();
+
+  CLI11_PARSE(app, argc, argv);
+  try {
+    if (*render) return run_render(scene, out, width, height, threads, window, window_timeout, pick);
+    if (*probe) {
+      SceneDescription desc = load_description(probe_scene);
+      LoadedScene s = load_scene(desc);
+      report(query_point(s.render, {point[0], point[1], point[2]}),
+             desc.dose ? desc.dose->unit : "Gy");
+      return 0;
+    }
+  } catch (const InputError& e) {
+    std::fprintf(stderr, "error: %s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "error: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}

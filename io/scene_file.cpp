@@ -1,0 +1,458 @@
+// TOML scene parsing with toml++: typed field readers that report file, line and field.
+#include "io/scene_file.h"
+
+#include <toml++/toml.h>
+
+#include <cmath>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include "core/error.h"
+
+namespace vista {
+namespace {
+
+class Reader {
+ public:
+  explicit Reader(std::filesystem::path file) : file_(std::move(file)) {}
+
+  std::string where(const toml::node& n) const {
+    const auto& b = n.source().begin;
+    return file_.string() + ":" + std::to_string(b.line) + ":" + std::to_string(b.column);
+  }
+  [[noreturn]] void fail(const toml::node& n, const std::string& field,
+                         const std::string& what) const {
+    throw InputError(where(n), "field '" + field + "': " + what);
+  }
+
+  // Every key of the table must be one of `known`.
+  void only(const toml::table& t, const std::string& ctx, std::initializer_list<const char*> known) {
+    std::set<std::string> k(known.begin(), known.end());
+    for (auto&& [key, node] : t)
+      if (!k.count(std::string(key.str())))
+        fail(node, join(ctx, key.str()), "unknown setting (misspelt?)");
+  }
+
+  static std::string join(const std::string& ctx, std::string_view key) {
+    return ctx.empty() ? std::string(key) : ctx + "." + std::string(key);
+  }
+
+  double number(const toml::node& n, const std::string& f) const {
+    if (auto v = n.value<double>()) {
+      if (!std::isfinite(*v)) fail(n, f, "must be finite");
+      return *v;
+    }
+    fail(n, f, "expected a number");
+  }
+  double number(const toml::table& t, const std::string& ctx, const char* key, double def) const {
+    const toml::node* n = t.get(key);
+    return n ? number(*n, join(ctx, key)) : def;
+  }
+  double positive(const toml::table& t, const std::string& ctx, const char* key, double def) const {
+    const toml::node* n = t.get(key);
+    if (!n) return def;
+    const double v = number(*n, join(ctx, key));
+    if (!(v > 0.0)) fail(*n, join(ctx, key), "must be > 0");
+    return v;
+  }
+  double unit_interval(const toml::table& t, const std::string& ctx, const char* key,
+                       double def) const {
+    const toml::node* n = t.get(key);
+    if (!n) return def;
+    const double v = number(*n, join(ctx, key));
+    if (v < 0.0 || v > 1.0) fail(*n, join(ctx, key), "must lie in [0, 1]");
+    return v;
+  }
+  int integer(const toml::table& t, const std::string& ctx, const char* key, int def) const {
+    const toml::node* n = t.get(key);
+    if (!n) return def;
+    if (auto v = n->value_exact<int64_t>()) return int(*v);
+    fail(*n, join(ctx, key), "expected an integer");
+  }
+  bool boolean(const toml::table& t, const std::string& ctx, const char* key, bool def) const {
+    const toml::node* n = t.get(key);
+    if (!n) return def;
+    if (auto v = n->value_exact<bool>()) return *v;
+    fail(*n, join(ctx, key), "expected true or false");
+  }
+  std::string string(const toml::table& t, const std::string& ctx, const char* key,
+                     const std::string& def) const {
+    const toml::node* n = t.get(key);
+    if (!n) return def;
+    if (auto v = n->value_exact<std::string>()) return *v;
+    fail(*n, join(ctx, key), "expected a string");
+  }
+  std::vector<double> numbers(const toml::node& n, const std::string& f, size_t count) const {
+    const toml::array* a = n.as_array();
+    if (!a || (count && a->size() != count))
+      fail(n, f, "expected an array of " + (count ? std::to_string(count) + " " : "") + "numbers");
+    std::vector<double> out;
+    for (const auto& e : *a) out.push_back(number(e, f));
+    return out;
+  }
+  glm::dvec3 vec3(const toml::table& t, const std::string& ctx, const char* key,
+                  glm::dvec3 def) const {
+    const toml::node* n = t.get(key);
+    if (!n) return def;
+    auto v = numbers(*n, join(ctx, key), 3);
+    return {v[0], v[1], v[2]};
+  }
+  glm::dvec3 required_vec3(const toml::table& t, const std::string& ctx, const char* key) const {
+    if (!t.get(key)) missing(t, ctx, key);
+    return vec3(t, ctx, key, {});
+  }
+  glm::dvec3 direction(const toml::table& t, const std::string& ctx, const char* key,
+                       glm::dvec3 def) const {
+    glm::dvec3 v = vec3(t, ctx, key, def);
+    if (!(glm::length(v) > 0.0)) fail(*t.get(key), join(ctx, key), "must not be the zero vector");
+    return glm::normalize(v);
+  }
+  glm::vec3 color(const toml::table& t, const std::string& ctx, const char* key,
+                  glm::vec3 def) const {
+    const toml::node* n = t.get(key);
+    if (!n) return def;
+    auto v = numbers(*n, join(ctx, key), 3);
+    for (double c : v)
+      if (c < 0.0 || c > 1.0) fail(*n, join(ctx, key), "colour components must lie in [0, 1]");
+    return {float(v[0]), float(v[1]), float(v[2])};
+  }
+  [[noreturn]] void missing(const toml::table& t, const std::string& ctx, const char* key) const {
+    fail(t, join(ctx, key), "is required");
+  }
+  const toml::table* table(const toml::table& t, const std::string& ctx, const char* key) const {
+    const toml::node* n = t.get(key);
+    if (!n) return nullptr;
+    if (!n->is_table()) fail(*n, join(ctx, key), "expected a table");
+    return n->as_table();
+  }
+  // An array of tables ([[key]]), each passed to f with its context name.
+  template <class F>
+  void tables(const toml::table& t, const std::string& ctx, const char* key, F f) const {
+    const toml::node* n = t.get(key);
+    if (!n) return;
+    const toml::array* a = n->as_array();
+    if (!a) fail(*n, join(ctx, key), "expected an array of tables ([[" + join(ctx, key) + "]])");
+    for (size_t i = 0; i < a->size(); ++i) {
+      const std::string c = join(ctx, key) + "[" + std::to_string(i) + "]";
+      if (!(*a)[i].is_table()) fail((*a)[i], c, "expected a table");
+      f(*(*a)[i].as_table(), c);
+    }
+  }
+  std::filesystem::path path(const std::string& p) const {
+    std::filesystem::path q(p);
+    return q.is_absolute() ? q : file_.parent_path() / q;
+  }
+
+ private:
+  std::filesystem::path file_;
+};
+
+SurfaceDescription read_surface(Reader& r, const toml::table& t, const std::string& c) {
+  r.only(t, c, {"value", "color", "opacity"});
+  if (!t.get("value")) r.missing(t, c, "value");
+  SurfaceDescription s;
+  s.style.value = float(r.number(t, c, "value", 0.0));
+  s.style.color = r.color(t, c, "color", glm::vec3(1.0f));
+  s.style.opacity = float(r.unit_interval(t, c, "opacity", 1.0));
+  s.where = r.where(t);
+  return s;
+}
+
+AnatomyDescription read_anatomy(Reader& r, const toml::table& t) {
+  const std::string c = "anatomy";
+  r.only(t, c, {"source", "path", "pattern", "first", "count", "width", "height", "type", "endian",
+                "spacing", "origin", "surface"});
+  AnatomyDescription a;
+  a.where = r.where(t);
+  const std::string src = r.string(t, c, "source", "phantom");
+  if (src == "phantom") {
+    a.source = AnatomyDescription::Source::phantom;
+  } else if (src == "raw_slices") {
+    a.source = AnatomyDescription::Source::raw_slices;
+    auto& s = a.slices;
+    if (!t.get("path")) r.missing(t, c, "path");
+    s.directory = r.path(r.string(t, c, "path", ""));
+    s.pattern = r.string(t, c, "pattern", "{}");
+    s.first = r.integer(t, c, "first", 1);
+    s.count = r.integer(t, c, "count", 0);
+    s.width = r.integer(t, c, "width", 0);
+    s.height = r.integer(t, c, "height", 0);
+    const std::string type = r.string(t, c, "type", "u16");
+    if (type == "u8") s.type = VoxelType::u8;
+    else if (type == "u16") s.type = VoxelType::u16;
+    else if (type == "f32") s.type = VoxelType::f32;
+    else r.fail(*t.get("type"), "anatomy.type", "expected \"u8\", \"u16\" or \"f32\"");
+    const std::string endian = r.string(t, c, "endian", "little");
+    if (endian != "little" && endian != "big")
+      r.fail(*t.get("endian"), "anatomy.endian", "expected \"little\" or \"big\"");
+    s.big_endian = endian == "big";
+    s.geometry.spacing = r.vec3(t, c, "spacing", glm::dvec3(1.0));
+    for (int i = 0; i < 3; ++i)
+      if (!(s.geometry.spacing[i] > 0.0)) r.fail(*t.get("spacing"), "anatomy.spacing", "must be > 0");
+    if (t.get("origin")) {
+      s.geometry.origin = r.vec3(t, c, "origin", {});
+      a.centre_on_origin = false;
+    }
+  } else {
+    r.fail(*t.get("source"), "anatomy.source", "expected \"phantom\" or \"raw_slices\"");
+  }
+  r.tables(t, c, "surface", [&](const toml::table& s, const std::string& sc) {
+    a.surfaces.push_back(read_surface(r, s, sc));
+  });
+  return a;
+}
+
+StructureDescription read_structure(Reader& r, const toml::table& t, const std::string& c) {
+  r.only(t, c, {"name", "color", "opacity", "visible", "shape", "centre", "radius", "radii"});
+  StructureDescription s;
+  s.where = r.where(t);
+  if (!t.get("name")) r.missing(t, c, "name");
+  s.style.name = r.string(t, c, "name", "");
+  s.style.color = r.color(t, c, "color", glm::vec3(1.0f, 0.3f, 0.3f));
+  s.style.opacity = float(r.unit_interval(t, c, "opacity", 0.6));
+  s.style.visible = r.boolean(t, c, "visible", true);
+  const std::string shape = r.string(t, c, "shape", "none");
+  if (shape == "none") return s;
+  if (shape == "sphere") s.shape = StructureDescription::Shape::sphere;
+  else if (shape == "ellipsoid") s.shape = StructureDescription::Shape::ellipsoid;
+  else if (shape == "box") s.shape = StructureDescription::Shape::box;
+  else r.fail(*t.get("shape"), c + ".shape", "expected \"sphere\", \"ellipsoid\" or \"box\"");
+  s.centre = r.required_vec3(t, c, "centre");
+  if (s.shape == StructureDescription::Shape::sphere) {
+    if (!t.get("radius")) r.missing(t, c, "radius");
+    s.radii = glm::dvec3(r.positive(t, c, "radius", 1.0));
+  } else {
+    s.radii = r.required_vec3(t, c, "radii");
+    if (!(s.radii.x > 0 && s.radii.y > 0 && s.radii.z > 0))
+      r.fail(*t.get("radii"), c + ".radii", "must be > 0");
+  }
+  return s;
+}
+
+DoseDescription read_dose(Reader& r, const toml::table& t) {
+  const std::string c = "dose";
+  r.only(t, c, {"source", "spacing", "prescription", "body_threshold", "unit", "surface"});
+  DoseDescription d;
+  d.where = r.where(t);
+  const std::string src = r.string(t, c, "source", "analytic");
+  if (src != "analytic") r.fail(*t.get("source"), "dose.source", "expected \"analytic\"");
+  d.spacing_mm = r.positive(t, c, "spacing", 3.0);
+  d.prescription_gy = r.positive(t, c, "prescription", 60.0);
+  d.body_threshold = r.number(t, c, "body_threshold", 0.0);
+  d.unit = r.string(t, c, "unit", "Gy");
+  r.tables(t, c, "surface", [&](const toml::table& s, const std::string& sc) {
+    if (d.surfaces.size() == size_t(kMaxDoseSurfaces))
+      r.fail(s, sc, "at most 3 dose isosurfaces are supported");
+    d.surfaces.push_back(read_surface(r, s, sc));
+  });
+  return d;
+}
+
+BeamDescription read_beam(Reader& r, const toml::table& t, const std::string& c) {
+  r.only(t, c, {"name", "isocentre", "gantry", "collimator", "couch", "sad", "jaws", "weight",
+                "color", "outline"});
+  BeamDescription b;
+  b.beam.name = r.string(t, c, "name", c);
+  b.beam.isocentre = r.required_vec3(t, c, "isocentre");
+  b.beam.gantry_deg = r.number(t, c, "gantry", 0.0);
+  b.beam.collimator_deg = r.number(t, c, "collimator", 0.0);
+  b.beam.couch_deg = r.number(t, c, "couch", 0.0);
+  b.beam.sad_mm = r.positive(t, c, "sad", 1000.0);
+  if (const toml::node* j = t.get("jaws")) {
+    auto v = r.numbers(*j, c + ".jaws", 4);
+    if (!(v[0] < v[1] && v[2] < v[3]))
+      r.fail(*j, c + ".jaws", "expected [x1, x2, y1, y2] with x1 < x2 and y1 < y2");
+    b.beam.x1_mm = v[0];
+    b.beam.x2_mm = v[1];
+    b.beam.y1_mm = v[2];
+    b.beam.y2_mm = v[3];
+  }
+  b.beam.weight = r.positive(t, c, "weight", 1.0);
+  b.color = r.color(t, c, "color", b.color);
+  b.outline = r.boolean(t, c, "outline", true);
+  return b;
+}
+
+CutPlaneDescription read_cut_plane(Reader& r, const toml::table& t) {
+  const std::string c = "cut_plane";
+  r.only(t, c, {"point", "normal", "window", "level", "opacity", "cut_away", "contours",
+                "contour_colors", "contour_width_px"});
+  CutPlaneDescription p;
+  p.plane.point = r.required_vec3(t, c, "point");
+  p.plane.normal = r.direction(t, c, "normal", {0.0, 0.0, 1.0});
+  p.style.window = float(r.positive(t, c, "window", 400.0));
+  p.style.level = float(r.number(t, c, "level", 40.0));
+  p.opacity = float(r.unit_interval(t, c, "opacity", 1.0));
+  p.style.cut_away_viewer_side = r.boolean(t, c, "cut_away", false);
+  p.style.contour_width_px = float(r.positive(t, c, "contour_width_px", 1.5));
+  if (const toml::node* n = t.get("contours")) {
+    for (double v : r.numbers(*n, c + ".contours", 0)) p.style.contour_levels.push_back(float(v));
+    if (p.style.contour_levels.size() > size_t(kMaxContourLevels))
+      r.fail(*n, c + ".contours", "at most 7 isocontour levels are supported");
+  }
+  // A palette of distinct colours for levels given without colours.
+  static const glm::vec3 palette[kMaxContourLevels] = {
+      {1.0f, 0.15f, 0.15f}, {1.0f, 0.6f, 0.0f}, {1.0f, 1.0f, 0.0f}, {0.2f, 1.0f, 0.2f},
+      {0.0f, 0.9f, 1.0f},   {0.3f, 0.4f, 1.0f}, {1.0f, 0.3f, 1.0f}};
+  if (const toml::node* n = t.get("contour_colors")) {
+    const toml::array* a = n->as_array();
+    if (!a || a->size() != p.style.contour_levels.size())
+      r.fail(*n, c + ".contour_colors", "expected one [r, g, b] per contour level");
+    for (size_t i = 0; i < a->size(); ++i) {
+      auto v = r.numbers((*a)[i], c + ".contour_colors", 3);
+      p.style.contour_colors.push_back({float(v[0]), float(v[1]), float(v[2])});
+    }
+  } else {
+    for (size_t i = 0; i < p.style.contour_levels.size(); ++i)
+      p.style.contour_colors.push_back(palette[i]);
+  }
+  return p;
+}
+
+void read_camera(Reader& r, const toml::table& t, CameraDescription& cam) {
+  const std::string c = "camera";
+  r.only(t, c, {"projection", "eye", "target", "up", "fov_deg", "height_mm", "ipd_mm",
+                "convergence_mm"});
+  const std::string proj = r.string(t, c, "projection", "perspective");
+  if (proj == "perspective") cam.projection = Camera::Projection::perspective;
+  else if (proj == "orthographic") cam.projection = Camera::Projection::orthographic;
+  else r.fail(*t.get("projection"), "camera.projection",
+              "expected \"perspective\" or \"orthographic\"");
+  cam.eye = r.vec3(t, c, "eye", cam.eye);
+  cam.target = r.vec3(t, c, "target", cam.target);
+  cam.up = r.direction(t, c, "up", cam.up);
+  cam.fov_deg = r.positive(t, c, "fov_deg", cam.fov_deg);
+  if (cam.fov_deg >= 179.0) r.fail(*t.get("fov_deg"), "camera.fov_deg", "must be < 179");
+  cam.height_mm = r.positive(t, c, "height_mm", cam.height_mm);
+  if (glm::length(cam.target - cam.eye) == 0.0)
+    r.fail(t, "camera.target", "must differ from camera.eye");
+  if (t.get("ipd_mm")) {
+    const toml::node* n = t.get("ipd_mm");
+    cam.ipd_mm = r.number(*n, "camera.ipd_mm");
+    if (*cam.ipd_mm < 0.0) r.fail(*n, "camera.ipd_mm", "must be >= 0");
+    cam.convergence_mm = r.positive(t, c, "convergence_mm", glm::length(cam.target - cam.eye));
+  }
+}
+
+}  // namespace
+
+SceneDescription parse_scene(std::string_view text, const std::filesystem::path& path) {
+  toml::table root;
+  try {
+    root = toml::parse(text, path.string());
+  } catch (const toml::parse_error& e) {
+    const auto& b = e.source().begin;
+    throw InputError(path.string() + ":" + std::to_string(b.line) + ":" + std::to_string(b.column),
+                     std::string(e.description()));
+  }
+  Reader r(path);
+  r.only(root, "", {"title", "mode", "background", "opacity_cutoff", "legend", "anatomy",
+                    "structure", "dose", "beam", "cut_plane", "transfer_function", "mip",
+                    "camera", "light", "lighting", "polygon", "line"});
+  SceneDescription s;
+  s.file = path;
+  s.title = r.string(root, "", "title", path.stem().string());
+  const std::string mode = r.string(root, "", "mode", "isosurface");
+  if (mode == "isosurface") s.mode = RenderMode::isosurface;
+  else if (mode == "dvr") s.mode = RenderMode::dvr;
+  else if (mode == "dvr_shaded") s.mode = RenderMode::dvr_shaded;
+  else if (mode == "mip") s.mode = RenderMode::mip;
+  else r.fail(*root.get("mode"), "mode", "expected \"isosurface\", \"dvr\", \"dvr_shaded\" or \"mip\"");
+  s.background = r.color(root, "", "background", s.background);
+  s.opacity_cutoff = float(r.unit_interval(root, "", "opacity_cutoff", 0.98));
+  s.legend = r.boolean(root, "", "legend", true);
+
+  if (const toml::table* a = r.table(root, "", "anatomy")) {
+    s.anatomy = read_anatomy(r, *a);
+    if (s.anatomy->surfaces.size() > size_t(kMaxAnatomySurfaces))
+      r.fail(*a, "anatomy.surface", "at most 8 anatomy isosurfaces are supported");
+  }
+  r.tables(root, "", "structure", [&](const toml::table& t, const std::string& c) {
+    s.structures.push_back(read_structure(r, t, c));
+  });
+  if (const toml::table* d = r.table(root, "", "dose")) s.dose = read_dose(r, *d);
+  r.tables(root, "", "beam", [&](const toml::table& t, const std::string& c) {
+    s.beams.push_back(read_beam(r, t, c));
+  });
+  if (s.dose && s.beams.empty()) r.fail(*root.get("dose"), "dose", "analytic dose needs [[beam]]s");
+  if (const toml::table* p = r.table(root, "", "cut_plane")) s.cut_plane = read_cut_plane(r, *p);
+  if (const toml::table* tf = r.table(root, "", "transfer_function")) {
+    r.only(*tf, "transfer_function", {"points", "step_mm"});
+    s.transfer_where = r.where(*tf);
+    s.dvr_step_mm = float(r.positive(*tf, "transfer_function", "step_mm", 1.0));
+    const toml::node* pts = tf->get("points");
+    if (!pts || !pts->as_array())
+      r.fail(*tf, "transfer_function.points", "expected [[value, r, g, b, extinction], ...]");
+    for (const auto& e : *pts->as_array()) {
+      auto v = r.numbers(e, "transfer_function.points", 5);
+      s.transfer_points.push_back(
+          {float(v[0]), {float(v[1]), float(v[2]), float(v[3])}, float(v[4])});
+    }
+  }
+  if (const toml::table* m = r.table(root, "", "mip")) {
+    r.only(*m, "mip", {"window", "level"});
+    s.mip_window = float(r.positive(*m, "mip", "window", 2000.0));
+    s.mip_level = float(r.number(*m, "mip", "level", 1000.0));
+  }
+  if (const toml::table* c = r.table(root, "", "camera")) read_camera(r, *c, s.camera);
+  r.tables(root, "", "light", [&](const toml::table& t, const std::string& c) {
+    r.only(t, c, {"direction", "intensity", "frame"});
+    LightDescription l;
+    l.direction = r.direction(t, c, "direction", l.direction);
+    l.intensity = r.number(t, c, "intensity", 1.0);
+    const std::string frame = r.string(t, c, "frame", "camera");
+    if (frame != "camera" && frame != "patient")
+      r.fail(*t.get("frame"), c + ".frame", "expected \"camera\" or \"patient\"");
+    l.camera_frame = frame == "camera";
+    s.lights.push_back(l);
+  });
+  if (const toml::table* l = r.table(root, "", "lighting")) {
+    r.only(*l, "lighting", {"ambient", "diffuse", "specular", "shininess"});
+    s.lighting.ambient = r.unit_interval(*l, "lighting", "ambient", s.lighting.ambient);
+    s.lighting.diffuse = r.unit_interval(*l, "lighting", "diffuse", s.lighting.diffuse);
+    s.lighting.specular = r.unit_interval(*l, "lighting", "specular", s.lighting.specular);
+    s.lighting.shininess = r.positive(*l, "lighting", "shininess", s.lighting.shininess);
+  }
+  r.tables(root, "", "polygon", [&](const toml::table& t, const std::string& c) {
+    r.only(t, c, {"vertices", "color", "opacity"});
+    Polygon p;
+    const toml::node* v = t.get("vertices");
+    if (!v || !v->as_array()) r.fail(t, c + ".vertices", "expected [[x, y, z], ...]");
+    for (const auto& e : *v->as_array()) {
+      auto xyz = r.numbers(e, c + ".vertices", 3);
+      p.vertices.push_back({xyz[0], xyz[1], xyz[2]});
+    }
+    p.color = r.color(t, c, "color", glm::vec3(0.8f));
+    p.opacity = float(r.unit_interval(t, c, "opacity", 1.0));
+    try {
+      p.finalize("polygon");
+    } catch (const InputError& e) {
+      r.fail(*v, c + ".vertices", e.message());
+    }
+    if (s.polygons.size() + 1 >= size_t(kMaxPolygons)) r.fail(t, c, "too many polygons");
+    s.polygons.push_back(std::move(p));
+  });
+  r.tables(root, "", "line", [&](const toml::table& t, const std::string& c) {
+    r.only(t, c, {"from", "to", "color", "width_px", "opacity"});
+    LineSegment l;
+    l.a = r.required_vec3(t, c, "from");
+    l.b = r.required_vec3(t, c, "to");
+    l.color = r.color(t, c, "color", glm::vec3(1.0f));
+    l.width_px = float(r.positive(t, c, "width_px", 1.5));
+    l.opacity = float(r.unit_interval(t, c, "opacity", 1.0));
+    s.lines.push_back(l);
+  });
+  if (s.lights.empty()) s.lights.push_back({glm::normalize(glm::dvec3(0.3, -0.4, 1.0)), 1.0, true});
+  return s;
+}
+
+SceneDescription read_scene_file(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path.string(), "cannot open scene file");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return parse_scene(ss.str(), path);
+}
+
+}  // namespace vista
