@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "io/data_directory.h"
 
 namespace vista {
 namespace {
@@ -139,7 +140,16 @@ class Reader {
       f(*(*a)[i].as_table(), c);
     }
   }
-  std::filesystem::path path(const std::string& p) const {
+  // "@data/..." names the shared data directory; other relative paths are relative to the
+  // scene file.
+  std::filesystem::path path(const toml::node& n, const std::string& field,
+                             const std::string& p) const {
+    if (p.rfind("@data/", 0) == 0) {
+      auto data = find_data_directory(file_.parent_path().empty() ? "." : file_.parent_path());
+      if (!data)
+        fail(n, field, "the shared data directory was not found; set VISTA_DATA_DIR");
+      return *data / p.substr(6);
+    }
     std::filesystem::path q(p);
     return q.is_absolute() ? q : file_.parent_path() / q;
   }
@@ -162,7 +172,7 @@ SurfaceDescription read_surface(Reader& r, const toml::table& t, const std::stri
 AnatomyDescription read_anatomy(Reader& r, const toml::table& t) {
   const std::string c = "anatomy";
   r.only(t, c, {"source", "path", "pattern", "first", "count", "width", "height", "type", "endian",
-                "spacing", "origin", "surface"});
+                "spacing", "origin", "direction", "surface"});
   AnatomyDescription a;
   a.where = r.where(t);
   const std::string src = r.string(t, c, "source", "phantom");
@@ -172,7 +182,7 @@ AnatomyDescription read_anatomy(Reader& r, const toml::table& t) {
     a.source = AnatomyDescription::Source::raw_slices;
     auto& s = a.slices;
     if (!t.get("path")) r.missing(t, c, "path");
-    s.directory = r.path(r.string(t, c, "path", ""));
+    s.directory = r.path(*t.get("path"), "anatomy.path", r.string(t, c, "path", ""));
     s.pattern = r.string(t, c, "pattern", "{}");
     s.first = r.integer(t, c, "first", 1);
     s.count = r.integer(t, c, "count", 0);
@@ -190,6 +200,21 @@ AnatomyDescription read_anatomy(Reader& r, const toml::table& t) {
     s.geometry.spacing = r.vec3(t, c, "spacing", glm::dvec3(1.0));
     for (int i = 0; i < 3; ++i)
       if (!(s.geometry.spacing[i] > 0.0)) r.fail(*t.get("spacing"), "anatomy.spacing", "must be > 0");
+    if (const toml::node* dn = t.get("direction")) {
+      const toml::array* cols = dn->as_array();
+      if (!cols || cols->size() != 3)
+        r.fail(*dn, "anatomy.direction", "expected the i, j and k axis directions [[..], [..], [..]]");
+      for (int axis = 0; axis < 3; ++axis) {
+        auto v = r.numbers((*cols)[size_t(axis)], "anatomy.direction", 3);
+        s.geometry.direction[axis] = glm::dvec3(v[0], v[1], v[2]);
+      }
+      try {
+        s.geometry.dims = glm::ivec3(2);
+        s.geometry.validate("");
+      } catch (const InputError& e) {
+        r.fail(*dn, "anatomy.direction", e.message());
+      }
+    }
     if (t.get("origin")) {
       s.geometry.origin = r.vec3(t, c, "origin", {});
       a.centre_on_origin = false;

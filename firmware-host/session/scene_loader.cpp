@@ -61,8 +61,10 @@ LoadedScene load_scene(const SceneDescription& d, const Progress& progress) {
       say("anatomy: reading " + std::to_string(a.slices.count) + " slices from " +
           a.slices.directory.string());
       ct = read_raw_slices(a.slices);
-      if (a.centre_on_origin)
-        ct.geometry.origin = -0.5 * glm::dvec3(ct.geometry.dims - 1) * ct.geometry.spacing;
+      if (a.centre_on_origin) {
+        ct.geometry.origin = glm::dvec3(0.0);
+        ct.geometry.origin = -ct.geometry.patient_from_index(0.5 * glm::dvec3(ct.geometry.dims - 1));
+      }
     }
     ct.validate(a.where);
     out.anatomy = std::make_unique<RenderVolume>(ct);
