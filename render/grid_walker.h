@@ -37,7 +37,8 @@ struct GridWalker {
       lo = std::max(lo, ta);
       hi = std::min(hi, tb);
     }
-    if (!(lo < hi)) return (done = true, false);
+    // Non-finite bounds come only from a non-finite ray; such a ray sees nothing.
+    if (!(lo < hi) || !std::isfinite(lo) || !std::isfinite(hi)) return (done = true, false);
     t_in = lo;
     t_out = hi;
     entered = false;

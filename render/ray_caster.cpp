@@ -23,7 +23,16 @@ struct Event {
 
 // Upper bound on crossings in one segment: three per surface plus every polygon.
 inline constexpr int kMaxEvents =
-    3 * (kMaxAnatomySurfaces + kMaxStructures + kMaxDoseSurfaces) + kMaxPolygons;
+    kMaxCubicCrossings * (kMaxAnatomySurfaces + kMaxStructures + kMaxDoseSurfaces) + kMaxPolygons;
+
+// Which side of a surface a cell lies on when its corners all lie on one side (+1: all >=
+// iso, -1: all < iso), or 0 when the cell must be solved. Keeps `side` current in skipped
+// cells, and reports a crossing at the shared face if rounding put the previous cell's end
+// on the other side.
+int8_t side_without_solving(float lo, float hi, float iso) {
+  // A corner exactly at the iso is solved: the ray may start on the surface there.
+  return lo > iso ? 1 : (hi < iso ? -1 : 0);
+}
 
 struct Accumulator {
   glm::vec3 color{0.0f};
@@ -127,6 +136,8 @@ PixelResult RayCaster::cast(const Ray& ray) const {
   Accumulator acc;
   acc.out = &result;
   const glm::dvec3 dir = ray.direction;
+  for (int a = 0; a < 3; ++a)
+    if (!std::isfinite(ray.origin[a]) || !std::isfinite(dir[a])) return result;
 
   // The volume part of the ray, cut away on the viewer's side of the cut plane if asked.
   double t_min = 0.0, t_max = INFINITY;
@@ -182,7 +193,9 @@ PixelResult RayCaster::cast(const Ray& ray) const {
   const double dvr_origin = anat.t_in;
   const double h = s.dvr_step_mm;
   double t = 0.0;
-  bool first_anat_segment = true, first_dose_segment = true;
+  // Side of each surface at the end of the last segment (0: not yet known on this ray).
+  int8_t anat_side[kMaxAnatomySurfaces] = {}, dose_side[kMaxDoseSurfaces] = {};
+  uint32_t struct_inside = 0, struct_known = 0;
 
   while (acc.alpha < s.opacity_cutoff) {
     const bool anat_active = anat.entered && !anat.done;
@@ -219,9 +232,15 @@ PixelResult RayCaster::cast(const Ray& ray) const {
       } else if (s.mode == RenderMode::isosurface) {
         for (size_t i = 0; i < s.anatomy_surfaces.size(); ++i) {
           const float iso = s.anatomy_surfaces[i].value;
-          if (iso < lo || iso > hi) continue;  // threshold test: no crossing in this cell
-          double r[3];
-          const int m = ray_cubic_crossings(cubic(), iso, len, first_anat_segment, r);
+          // Threshold test: with every corner on one side, the cell holds no crossing.
+          if (const int8_t known = side_without_solving(lo, hi, iso)) {
+            if (anat_side[i] != 0 && anat_side[i] != known)
+              events[n++] = {t, EventKind::anatomy, uint8_t(i), known > 0};
+            anat_side[i] = known;
+            continue;
+          }
+          double r[kMaxCubicCrossings];
+          const int m = ray_cubic_crossings(cubic(), iso, len, &anat_side[i], r);
           for (int q = 0; q < m; ++q)
             events[n++] = {t + r[q], EventKind::anatomy, uint8_t(i), a_cubic.derivative(r[q]) > 0};
         }
@@ -240,6 +259,16 @@ PixelResult RayCaster::cast(const Ray& ray) const {
           any |= cb[c];
           all &= cb[c];
         }
+        // Cells wholly inside or outside a structure only update which side the ray is on.
+        const uint32_t uniform = ~(any & ~all) & visible_structures_;
+        uint32_t flipped = (uniform & struct_known) & (struct_inside ^ all);
+        while (flipped) {
+          const int k = __builtin_ctz(flipped);
+          flipped &= flipped - 1;
+          events[n++] = {t, EventKind::structure, uint8_t(k), ((all >> k) & 1u) != 0};
+        }
+        struct_inside = (struct_inside & ~uniform) | (all & uniform);
+        struct_known |= uniform;
         uint32_t boundary = (any & ~all) & visible_structures_;
         while (boundary) {
           const int k = __builtin_ctz(boundary);
@@ -247,13 +276,15 @@ PixelResult RayCaster::cast(const Ray& ray) const {
           float ind[8];
           for (int c = 0; c < 8; ++c) ind[c] = float((cb[c] >> k) & 1u);
           const RayCubic f = trilinear_along_ray(ind, a_p0, anat.d);
-          double r[3];
-          const int m = ray_cubic_crossings(f, 0.5, len, first_anat_segment, r);
+          int8_t side = (struct_known >> k) & 1u ? (((struct_inside >> k) & 1u) ? 1 : -1) : 0;
+          double r[kMaxCubicCrossings];
+          const int m = ray_cubic_crossings(f, 0.5, len, &side, r);
           for (int q = 0; q < m; ++q)
             events[n++] = {t + r[q], EventKind::structure, uint8_t(k), f.derivative(r[q]) > 0};
+          struct_known |= 1u << k;
+          struct_inside = side > 0 ? (struct_inside | (1u << k)) : (struct_inside & ~(1u << k));
         }
       }
-      first_anat_segment = false;
     }
 
     // Dose isosurfaces, with gradients computed on the fly at each crossing.
@@ -271,15 +302,19 @@ PixelResult RayCaster::cast(const Ray& ray) const {
       RayCubic f;
       for (size_t i = 0; i < s.dose_surfaces.size(); ++i) {
         const float iso = s.dose_surfaces[i].value;
-        if (iso < lo || iso > hi) continue;
+        if (const int8_t known = side_without_solving(lo, hi, iso)) {
+          if (dose_side[i] != 0 && dose_side[i] != known)
+            events[n++] = {t, EventKind::dose, uint8_t(i), known > 0};
+          dose_side[i] = known;
+          continue;
+        }
         if (!have) f = trilinear_along_ray(dc, d_p0, dose.d);
         have = true;
-        double r[3];
-        const int m = ray_cubic_crossings(f, iso, len, first_dose_segment, r);
+        double r[kMaxCubicCrossings];
+        const int m = ray_cubic_crossings(f, iso, len, &dose_side[i], r);
         for (int q = 0; q < m; ++q)
           events[n++] = {t + r[q], EventKind::dose, uint8_t(i), f.derivative(r[q]) > 0};
       }
-      first_dose_segment = false;
     }
 
     // Polygons whose hit lies in this segment (the first segment includes its start).

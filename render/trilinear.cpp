@@ -6,7 +6,9 @@
 
 namespace vista {
 
-RayCubic trilinear_along_ray(const float c[8], const glm::dvec3& p0, const glm::dvec3& d) {
+RayCubic trilinear_along_ray(const float cf[8], const glm::dvec3& p0, const glm::dvec3& d) {
+  double c[8];
+  for (int i = 0; i < 8; ++i) c[i] = cf[i];
   // f = k0 + k1 u + k2 v + k3 w + k4 uv + k5 uw + k6 vw + k7 uvw with u = p0.x + s d.x, ...
   const double k0 = c[0], k1 = c[1] - c[0], k2 = c[2] - c[0], k3 = c[4] - c[0];
   const double k4 = c[3] - c[2] - c[1] + c[0], k5 = c[5] - c[4] - c[1] + c[0];
@@ -53,9 +55,9 @@ int critical_points(const RayCubic& f, double s_end, double out[2]) {
   return m;
 }
 
-int sign_of(double x) { return (x > 0.0) - (x < 0.0); }
+int8_t side_of(double g) { return g >= 0.0 ? 1 : -1; }
 
-// f is monotonic on [a, b] with a sign change: safeguarded Newton with bisection fallback.
+// f - iso is monotonic on [a, b] and changes side: safeguarded Newton with bisection.
 double refine_root(const RayCubic& f, double iso, double a, double b, double fa) {
   double lo = a, hi = b;
   const bool rising = fa < 0.0;
@@ -76,9 +78,9 @@ double refine_root(const RayCubic& f, double iso, double a, double b, double fa)
 
 }  // namespace
 
-int ray_cubic_crossings(const RayCubic& f, double iso, double s_end, bool include_start,
-                        double roots[3]) {
-  if (!(s_end > 0.0)) return 0;
+int ray_cubic_crossings(const RayCubic& f, double iso, double s_end, int8_t* side,
+                        double roots[kMaxCubicCrossings]) {
+  if (!(s_end >= 0.0)) return 0;
   double knots[4];
   int nk = 0;
   knots[nk++] = 0.0;
@@ -88,15 +90,31 @@ int ray_cubic_crossings(const RayCubic& f, double iso, double s_end, bool includ
   knots[nk++] = s_end;
 
   int count = 0;
-  double ga = f(knots[0]) - iso;
-  if (include_start && ga == 0.0 && sign_of(f(knots[1]) - iso) != 0) roots[count++] = 0.0;
-  for (int i = 0; i + 1 < nk; ++i) {
-    const double a = knots[i], b = knots[i + 1];
-    const double gb = f(b) - iso;
-    const int sa = sign_of(ga), sb = sign_of(gb);
-    if (sa != 0 && sb != sa) roots[count++] = (sb == 0) ? b : refine_root(f, iso, a, b, ga);
+  double ga = f(0.0) - iso;
+  int8_t prev = side_of(ga);
+  int first = 0;
+  if (*side == 0) {
+    const double g1 = f(knots[1]) - iso;
+    if (ga == 0.0 && g1 != 0.0) {
+      // The ray starts on the surface and leaves it. f - iso is monotonic up to the next
+      // knot, so the side just after the start is the side there.
+      roots[count++] = 0.0;
+      ga = g1;
+      prev = side_of(ga);
+      first = 1;
+    }
+  } else if (prev != *side) {
+    roots[count++] = 0.0;  // crossed exactly at the face shared with the previous cell
+  }
+  for (int i = first; i + 1 < nk && count < kMaxCubicCrossings; ++i) {
+    const double gb = f(knots[i + 1]) - iso;
+    const int8_t sb = side_of(gb);
+    if (sb != prev)
+      roots[count++] = gb == 0.0 ? knots[i + 1] : refine_root(f, iso, knots[i], knots[i + 1], ga);
+    prev = sb;
     ga = gb;
   }
+  *side = prev;
   return count;
 }
 

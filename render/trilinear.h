@@ -1,12 +1,16 @@
 // The trilinear interpolant of one cell: value, gradient, and its cubic restriction to a ray.
 #pragma once
 
+#include <cstdint>
 #include <glm/glm.hpp>
 
 namespace vista {
 
 // Corners are indexed by bits: bit 0 = +i, bit 1 = +j, bit 2 = +k. Local coordinates in [0,1].
-inline double trilinear(const float c[8], const glm::dvec3& u) {
+// Arithmetic is in double: corner differences in float would lose low bits of large values.
+inline double trilinear(const float cf[8], const glm::dvec3& u) {
+  double c[8];
+  for (int i = 0; i < 8; ++i) c[i] = cf[i];
   const double x0 = c[0] + (c[1] - c[0]) * u.x, x1 = c[2] + (c[3] - c[2]) * u.x;
   const double x2 = c[4] + (c[5] - c[4]) * u.x, x3 = c[6] + (c[7] - c[6]) * u.x;
   const double y0 = x0 + (x1 - x0) * u.y, y1 = x2 + (x3 - x2) * u.y;
@@ -14,7 +18,9 @@ inline double trilinear(const float c[8], const glm::dvec3& u) {
 }
 
 // Gradient with respect to the local (index-space) coordinates.
-inline glm::dvec3 trilinear_gradient(const float c[8], const glm::dvec3& u) {
+inline glm::dvec3 trilinear_gradient(const float cf[8], const glm::dvec3& u) {
+  double c[8];
+  for (int i = 0; i < 8; ++i) c[i] = cf[i];
   const double k1 = c[1] - c[0], k2 = c[2] - c[0], k3 = c[4] - c[0];
   const double k4 = c[3] - c[2] - c[1] + c[0], k5 = c[5] - c[4] - c[1] + c[0];
   const double k6 = c[6] - c[4] - c[2] + c[0];
@@ -32,12 +38,16 @@ struct RayCubic {
 
 RayCubic trilinear_along_ray(const float c[8], const glm::dvec3& p0, const glm::dvec3& d);
 
-// Roots of f(s) - iso in the interval, in increasing s, found by splitting at the critical
+// Roots of f(s) - iso on [0, s_end], in increasing s, found by splitting at the critical
 // points into monotonic pieces and bracketing each sign change (never by comparing two
-// samples). A root exactly at s = 0 counts only when include_start is set, so a root on a
-// shared cell face is reported once. Returns the count (at most 3).
-int ray_cubic_crossings(const RayCubic& f, double iso, double s_end, bool include_start,
-                        double roots[3]);
+// samples). `side` carries the side of the surface (+1: f >= iso, -1: f < iso) from the end
+// of the previous segment of the same ray, so a crossing that falls exactly on a cell face
+// is found once even when the two cells' cubics round to opposite sides of it; 0 means the
+// ray starts here, and a ray starting exactly on the surface reports a root at 0. On return
+// `side` holds the side at s_end. Returns the count (at most kMaxCubicCrossings).
+inline constexpr int kMaxCubicCrossings = 4;
+int ray_cubic_crossings(const RayCubic& f, double iso, double s_end, int8_t* side,
+                        double roots[kMaxCubicCrossings]);
 
 // The exact maximum of f on [0, s_end] (endpoints and interior critical points).
 double ray_cubic_max(const RayCubic& f, double s_end);

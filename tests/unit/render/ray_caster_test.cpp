@@ -1,0 +1,403 @@
+// Analytic tests of the ray caster: sphere hits, depth-ordered compositing of surfaces in one
+// cell (paper Fig. 8), a camera inside the volume, MIP, Beer-Lambert DVR, and hard cases.
+#include "render/ray_caster.h"
+
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "core/error.h"
+#include "render/trilinear.h"
+#include "tests/support/test_volumes.h"
+
+namespace vista {
+namespace {
+
+using test::cube_grid;
+using test::IsoScene;
+using test::sampled_volume;
+
+Camera any_camera() {
+  return perspective_camera({0, 0, -100}, {0, 0, 0}, {0, 1, 0}, 40, 64, 64);
+}
+
+// Sphere of radius R around c as the isosurface |p - c| = R of a sampled distance field.
+struct SphereCase {
+  GridGeometry grid;
+  glm::dvec3 centre;
+  double radius;
+};
+
+SphereCase sphere_case(double spacing, glm::dmat3 direction = glm::dmat3(1.0)) {
+  SphereCase s;
+  s.grid = cube_grid(48, spacing, glm::dvec3(-10.0 * spacing));
+  s.grid.direction = direction;
+  s.centre = s.grid.patient_from_index({23.3, 24.1, 22.7});
+  s.radius = 15.0 * spacing;
+  return s;
+}
+
+// Random rays aimed at impact parameter b from the centre; returns the worst distance (in
+// voxels) of a hit point from the true sphere, and counts rays that should hit but missed.
+void check_sphere(const SphereCase& sc, double b_lo, double b_hi, int rays, double* worst,
+                  int* missed, uint32_t seed) {
+  IsoScene s(sampled_volume(sc.grid, [&](const glm::dvec3& p) { return glm::length(p - sc.centre); }),
+             {{float(sc.radius), glm::vec3(1.0f), 1.0f}});
+  RayCaster caster;
+  const Camera cam = any_camera();
+  caster.begin_frame(s.scene, cam);
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> n(0.0, 1.0);
+  std::uniform_real_distribution<double> ub(b_lo, b_hi);
+  const double voxel = std::max({sc.grid.spacing.x, sc.grid.spacing.y, sc.grid.spacing.z});
+  *worst = 0.0;
+  *missed = 0;
+  for (int i = 0; i < rays; ++i) {
+    const glm::dvec3 dir = glm::normalize(glm::dvec3(n(rng), n(rng), n(rng)));
+    glm::dvec3 side = glm::normalize(glm::cross(dir, glm::dvec3(n(rng), n(rng), n(rng))));
+    const glm::dvec3 closest = sc.centre + side * (ub(rng) * sc.radius);
+    const Ray r{closest - dir * (20.0 * voxel), dir};
+    const PixelResult px = caster.cast(r);
+    if (!std::isfinite(px.depth)) {
+      ++*missed;
+      continue;
+    }
+    const glm::dvec3 hit = r.origin + r.direction * double(px.depth);
+    *worst = std::max(*worst, std::abs(glm::length(hit - sc.centre) - sc.radius) / voxel);
+  }
+}
+
+TEST(RayCasterSphere, HitsWithinFiveHundredthsOfAVoxel) {
+  double worst;
+  int missed;
+  check_sphere(sphere_case(1.0), 0.0, 0.98, 3000, &worst, &missed, 1);
+  EXPECT_EQ(missed, 0);
+  EXPECT_LT(worst, 0.05);
+}
+
+TEST(RayCasterSphere, GrazingRaysStayAccurate) {
+  double worst;
+  int missed;
+  // Impact parameters within 2 % of the radius: the rays meet the surface almost tangentially.
+  check_sphere(sphere_case(1.0), 0.98, 0.998, 3000, &worst, &missed, 2);
+  EXPECT_EQ(missed, 0);
+  EXPECT_LT(worst, 0.05);
+}
+
+TEST(RayCasterSphere, RaysOutsideMiss) {
+  double worst;
+  int missed;
+  check_sphere(sphere_case(1.0), 1.01, 1.5, 1000, &worst, &missed, 3);
+  EXPECT_EQ(missed, 1000);
+}
+
+TEST(RayCasterSphere, ExtremeSpacingsAndObliqueGrids) {
+  const double a = 0.7;
+  const glm::dmat3 rot(std::cos(a), std::sin(a), 0, -std::sin(a) * 0.8, std::cos(a) * 0.8, 0.6,
+                       std::sin(a) * 0.6, -std::cos(a) * 0.6, 0.8);
+  for (double spacing : {1e-3, 1e3}) {
+    double worst;
+    int missed;
+    check_sphere(sphere_case(spacing), 0.0, 0.99, 500, &worst, &missed, 4);
+    EXPECT_EQ(missed, 0) << spacing;
+    EXPECT_LT(worst, 0.05) << spacing;
+  }
+  double worst;
+  int missed;
+  check_sphere(sphere_case(0.9, rot), 0.0, 0.99, 1000, &worst, &missed, 5);
+  EXPECT_EQ(missed, 0);
+  EXPECT_LT(worst, 0.05);
+  SphereCase aniso = sphere_case(1.0);
+  aniso.grid.spacing = {0.5, 1.0, 1.5};
+  aniso.grid.dims = {96, 48, 32};
+  aniso.grid.origin = {-5.0, -10.0, -15.0};
+  aniso.centre = {20.0, 14.0, 12.0};
+  check_sphere(aniso, 0.0, 0.99, 1000, &worst, &missed, 6);
+  EXPECT_EQ(missed, 0);
+  EXPECT_LT(worst, 0.05);
+}
+
+// Fig. 8: three surfaces inside one cell, detected in order <1,2,3>, lying in depth order
+// <2,1,3>. One 2x2x2 cell whose value rises linearly from 0 to 100 along x.
+TEST(RayCasterCompositing, SurfacesInOneCellCompositeInDepthOrder) {
+  const GridGeometry g = cube_grid(2);
+  auto ramp = [](const glm::dvec3& p) { return 100.0 * p.x; };
+  IsoScene s(sampled_volume(g, ramp), {{50.0f, {1, 0, 0}, 0.5f},    // surface 1, at x = 0.5
+                                       {30.0f, {0, 1, 0}, 0.5f}});  // surface 2, at x = 0.3
+  RenderVolume dose = sampled_volume(g, ramp);
+  s.scene.dose = &dose;
+  s.scene.dose_surfaces = {{70.0f, {0, 0, 1}, 0.5f}};  // surface 3, at x = 0.7
+  s.scene.opacity_cutoff = 1.0f;
+  RayCaster caster;
+  const Camera cam = any_camera();
+  caster.begin_frame(s.scene, cam);
+  const PixelResult px = caster.cast({{-1.0, 0.5, 0.5}, {1.0, 0.0, 0.0}});
+  // Front to back: green (x=0.3), red (0.5), blue (0.7), each with opacity 0.5.
+  EXPECT_NEAR(px.color.g, 0.5f, 1e-5);
+  EXPECT_NEAR(px.color.r, 0.25f, 1e-5);
+  EXPECT_NEAR(px.color.b, 0.125f, 1e-5);
+  EXPECT_NEAR(px.alpha, 0.875f, 1e-5);
+  // Composited in detection order, red would weigh 0.5 and green 0.25.
+  EXPECT_GT(px.color.g - px.color.r, 0.2f);
+  // The depth is where opacity first reaches one half: at the first surface, x = 0.3.
+  EXPECT_NEAR(px.depth, 1.3f, 1e-5);
+  // Seen from the other side the order reverses: blue first.
+  const PixelResult back = caster.cast({{2.0, 0.5, 0.5}, {-1.0, 0.0, 0.0}});
+  EXPECT_NEAR(back.color.b, 0.5f, 1e-5);
+  EXPECT_NEAR(back.color.r, 0.25f, 1e-5);
+  EXPECT_NEAR(back.color.g, 0.125f, 1e-5);
+}
+
+TEST(RayCasterCompositing, OneSurfaceCrossedThreeTimesInOneCell) {
+  // Corner values chosen so the interpolant along the diagonal ray oscillates.
+  GridGeometry g = cube_grid(2);
+  std::vector<float> v = {10, -30, -30, 30, -30, 30, 30, -10};
+  IsoScene s(RenderVolume(g, v), {{0.0f, {1, 1, 1}, 0.3f}});
+  s.scene.opacity_cutoff = 1.0f;
+  RayCaster caster;
+  const Camera cam = any_camera();
+  caster.begin_frame(s.scene, cam);
+  const glm::dvec3 dir = glm::normalize(glm::dvec3(1, 1, 1));
+  const PixelResult px = caster.cast({glm::dvec3(-0.5) , dir});
+  // Along the diagonal f(s) = 10 - 90 s' + ... has three roots in the cell.
+  const float c[8] = {10, -30, -30, 30, -30, 30, 30, -10};
+  const RayCubic f = trilinear_along_ray(c, glm::dvec3(0.0), glm::dvec3(1.0));
+  double r[kMaxCubicCrossings];
+  int8_t side = 0;
+  ASSERT_EQ(ray_cubic_crossings(f, 0.0, 1.0, &side, r), 3);
+  const float expect_alpha = 1.0f - 0.7f * 0.7f * 0.7f;
+  EXPECT_NEAR(px.alpha, expect_alpha, 1e-5);
+  EXPECT_EQ(px.knot_count, 3);
+}
+
+TEST(RayCasterCamera, InsideTheVolume) {
+  SphereCase sc = sphere_case(1.0);
+  IsoScene s(sampled_volume(sc.grid, [&](const glm::dvec3& p) { return glm::length(p - sc.centre); }),
+             {{float(sc.radius), glm::vec3(1.0f), 1.0f}});
+  // A wide-angle camera at the sphere's centre: every ray meets the surface at distance R.
+  const Camera cam = perspective_camera(sc.centre, sc.centre + glm::dvec3(0.3, 0.2, 1.0),
+                                        {0, 1, 0}, 100.0, 48, 40);
+  RayCaster caster;
+  caster.begin_frame(s.scene, cam);
+  for (int y = 0; y < cam.height; ++y)
+    for (int x = 0; x < cam.width; ++x) {
+      const PixelResult px = caster.cast(cam.ray(x + 0.5, y + 0.5));
+      ASSERT_TRUE(std::isfinite(px.depth));
+      EXPECT_NEAR(px.depth, sc.radius, 0.05);
+    }
+}
+
+TEST(RayCasterMip, EqualsBruteForceMaximumAlongTheRay) {
+  std::mt19937 rng(9);
+  std::uniform_real_distribution<float> val(0, 1000);
+  GridGeometry g = cube_grid(12, 1.5, {-8.25, -8.25, -8.25});
+  std::vector<float> v(size_t(g.voxel_count()));
+  for (float& x : v) x = val(rng);
+  IsoScene s(RenderVolume(g, v), {});
+  s.scene.mode = RenderMode::mip;
+  RayCaster caster;
+  const Camera cam = any_camera();
+  caster.begin_frame(s.scene, cam);
+  std::normal_distribution<double> n(0, 1);
+  for (int i = 0; i < 40; ++i) {
+    const glm::dvec3 dir = glm::normalize(glm::dvec3(n(rng), n(rng), n(rng)));
+    const glm::dvec3 through(n(rng) * 3, n(rng) * 3, n(rng) * 3);
+    const Ray r{through - dir * 40.0, dir};
+    const PixelResult px = caster.cast(r);
+    double brute = -INFINITY;
+    const int N = 100000;
+    for (int k = 0; k <= N; ++k) {
+      float sample;
+      if (s.volume->sample(r.origin + r.direction * (80.0 * k / N), &sample))
+        brute = std::max(brute, double(sample));
+    }
+    if (brute == -INFINITY) {
+      EXPECT_EQ(px.mip_value, -INFINITY);
+      continue;
+    }
+    // The exact maximum can only exceed a sampled one, by at most slope * step.
+    EXPECT_GE(px.mip_value, brute - 1e-3);
+    EXPECT_LE(px.mip_value, brute + 2.0);
+  }
+}
+
+double slab_chord(const Ray& r, double lo, double hi) {
+  double t0 = 0.0, t1 = INFINITY;
+  for (int a = 0; a < 3; ++a) {
+    double ta = (lo - r.origin[a]) / r.direction[a], tb = (hi - r.origin[a]) / r.direction[a];
+    if (ta > tb) std::swap(ta, tb);
+    t0 = std::max(t0, ta);
+    t1 = std::min(t1, tb);
+  }
+  return std::max(0.0, t1 - t0);
+}
+
+TEST(RayCasterDvr, HomogeneousSlabMatchesBeerLambert) {
+  const GridGeometry g = cube_grid(11);
+  IsoScene s(sampled_volume(g, [](const glm::dvec3&) { return 500.0; }), {});
+  s.scene.mode = RenderMode::dvr;
+  const float sigma = 0.05f;
+  s.scene.transfer_function =
+      TransferFunction({{0.f, {1, 1, 1}, sigma}, {1000.f, {1, 1, 1}, sigma}}, "test");
+  s.scene.opacity_cutoff = 1.0f;
+  std::mt19937 rng(13);
+  std::normal_distribution<double> n(0, 1);
+  for (float step : {0.25f, 0.7f, 3.0f}) {
+    s.scene.dvr_step_mm = step;
+    RayCaster caster;
+    const Camera cam = any_camera();
+    caster.begin_frame(s.scene, cam);
+    for (int i = 0; i < 200; ++i) {
+      const glm::dvec3 dir = glm::normalize(glm::dvec3(n(rng), n(rng), n(rng)));
+      const Ray r{glm::dvec3(5.0) + glm::dvec3(n(rng), n(rng), n(rng)) - dir * 30.0, dir};
+      const double L = slab_chord(r, 0.0, 10.0);
+      const PixelResult px = caster.cast(r);
+      const double expect = 1.0 - std::exp(-sigma * L);
+      EXPECT_NEAR(px.alpha, expect, 2e-5) << "step " << step << " chord " << L;
+      EXPECT_NEAR(px.color.r, expect, 2e-5);
+    }
+  }
+}
+
+TEST(RayCasterDvr, EarlyRayTerminationStopsAtTheThreshold) {
+  const GridGeometry g = cube_grid(11);
+  IsoScene s(sampled_volume(g, [](const glm::dvec3&) { return 500.0; }), {});
+  s.scene.mode = RenderMode::dvr;
+  s.scene.transfer_function = TransferFunction({{0.f, {1, 1, 1}, 0.5f}, {1000.f, {1, 1, 1}, 0.5f}}, "t");
+  s.scene.dvr_step_mm = 0.5f;
+  s.scene.opacity_cutoff = 0.9f;
+  RayCaster caster;
+  const Camera cam = any_camera();
+  caster.begin_frame(s.scene, cam);
+  const PixelResult px = caster.cast({{-1.0, 5.0, 5.0}, {1.0, 0.0, 0.0}});
+  const float step_alpha = 1.0f - std::exp(-0.5f * 0.5f);
+  EXPECT_GE(px.alpha, 0.9f);
+  EXPECT_LT(px.alpha, 0.9f + step_alpha);
+}
+
+// --- Hard cases: results stay finite and correct where naive code divides by zero. ---
+
+TEST(RayCasterHardCases, ZeroGradientsNeverProduceNaN) {
+  const GridGeometry g = cube_grid(8);
+  // A constant volume (every gradient zero) and a parabola whose minimum touches the iso.
+  IsoScene flat(sampled_volume(g, [](const glm::dvec3&) { return 500.0; }),
+                {{500.0f, {1, 1, 1}, 1.0f}, {400.0f, {1, 1, 1}, 1.0f}});
+  for (uint16_t c : flat.normals->codes) ASSERT_EQ(c, kNoNormal);
+  // The dome -(x-3)^2 touches the isovalue 0 from below at x = 3, where its gradient is zero.
+  IsoScene bowl(sampled_volume(g, [](const glm::dvec3& p) { return -(p.x - 3) * (p.x - 3); }),
+                {{0.0f, {1, 1, 1}, 1.0f}});
+  const Camera cam = perspective_camera({3.5, 3.5, -20}, {3.5, 3.5, 3.5}, {0, 1, 0}, 30, 32, 32);
+  for (IsoScene* s : {&flat, &bowl}) {
+    RayCaster caster;
+    caster.begin_frame(s->scene, cam);
+    for (int y = 0; y < 32; ++y)
+      for (int x = 0; x < 32; ++x) {
+        const PixelResult px = caster.cast(cam.ray(x + 0.5, y + 0.5));
+        ASSERT_TRUE(std::isfinite(px.color.r) && std::isfinite(px.color.g) &&
+                    std::isfinite(px.alpha));
+      }
+  }
+  // Along x through the parabola's vertex the ray touches the surface exactly at x = 3.
+  RayCaster caster;
+  caster.begin_frame(bowl.scene, cam);
+  const PixelResult px = caster.cast({{-1.0, 2.0, 2.0}, {1.0, 0.0, 0.0}});
+  EXPECT_NEAR(px.depth, 4.0f, 1e-6);
+  EXPECT_TRUE(std::isfinite(px.color.r));
+}
+
+TEST(RayCasterHardCases, RaysInCellFacesAndEdges) {
+  SphereCase sc = sphere_case(1.0);
+  IsoScene s(sampled_volume(sc.grid, [&](const glm::dvec3& p) { return glm::length(p - sc.centre); }),
+             {{float(sc.radius), glm::vec3(1.0f), 1.0f}});
+  RayCaster caster;
+  const Camera cam = any_camera();
+  caster.begin_frame(s.scene, cam);
+  // Rays along each axis lying exactly in voxel planes (integer coordinates), including the
+  // volume's own outer faces, where the ray is inside only by a hair.
+  for (int axis = 0; axis < 3; ++axis) {
+    for (double off : {-4.0, 0.0, 3.0}) {
+      glm::dvec3 o = glm::round(sc.centre) + glm::dvec3(off, -off, off);
+      o[axis] = -50.0;
+      glm::dvec3 d(0.0);
+      d[axis] = 1.0;
+      const PixelResult px = caster.cast({o, d});
+      ASSERT_TRUE(std::isfinite(px.depth)) << axis << " " << off;
+      const glm::dvec3 hit = o + d * double(px.depth);
+      EXPECT_LT(std::abs(glm::length(hit - sc.centre) - sc.radius), 0.05);
+    }
+    glm::dvec3 face = sc.grid.patient_from_index(glm::dvec3(0.0));  // on the outer corner edge
+    glm::dvec3 d(0.0);
+    d[axis] = 1.0;
+    face[axis] -= 10.0;
+    const PixelResult px = caster.cast({face, d});
+    EXPECT_TRUE(std::isfinite(px.alpha));
+  }
+}
+
+TEST(RayCasterHardCases, RaysStartingOnASurfaceOrAVoxelBoundary) {
+  const GridGeometry g = cube_grid(10);
+  IsoScene s(sampled_volume(g, [](const glm::dvec3& p) { return p.x; }), {{5.0f, {1, 1, 1}, 1.0f}});
+  RayCaster caster;
+  const Camera cam = any_camera();
+  caster.begin_frame(s.scene, cam);
+  // The origin lies on the isosurface x = 5, which is also a voxel boundary.
+  for (double dx : {1.0, -1.0}) {
+    const PixelResult px = caster.cast({{5.0, 4.0, 4.0}, {dx, 0.0, 0.0}});
+    EXPECT_NEAR(px.depth, 0.0f, 1e-6) << dx;
+  }
+  // Oblique rays from a voxel corner agree with the same rays started earlier.
+  std::mt19937 rng(17);
+  std::normal_distribution<double> n(0, 1);
+  for (int i = 0; i < 200; ++i) {
+    glm::dvec3 d = glm::normalize(glm::dvec3(n(rng), n(rng), n(rng)));
+    if (std::abs(d.x) < 0.05) continue;
+    const glm::dvec3 o(3.0, 4.0, 6.0);
+    const PixelResult a = caster.cast({o, d});
+    const PixelResult b = caster.cast({o - d * 0.001, d});
+    if (!std::isfinite(a.depth)) {
+      // b starts 1 um further back in the same volume, so it may only add a hit there.
+      EXPECT_TRUE(!std::isfinite(b.depth) || b.depth < 0.0015f);
+      continue;
+    }
+    EXPECT_NEAR(a.depth + 0.001f, b.depth, 1e-4);
+    const double x = o.x + d.x * a.depth;
+    EXPECT_NEAR(x, 5.0, 1e-4);
+  }
+}
+
+TEST(RayCasterHardCases, NonFiniteVoxelsAreRejectedWithTheirIndex) {
+  ScalarVolume v;
+  v.geometry = cube_grid(4);
+  std::vector<float> data(64, 1.0f);
+  data[1 + 4 * 2 + 16 * 3] = NAN;
+  v.voxels = data;
+  try {
+    v.validate("dose.raw");
+    FAIL() << "NaN voxel accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("(1, 2, 3)"), std::string::npos) << e.what();
+    EXPECT_EQ(e.where(), "dose.raw");
+  }
+  data[1 + 4 * 2 + 16 * 3] = 1.0f;
+  data[63] = INFINITY;
+  v.voxels = data;
+  EXPECT_THROW(v.validate("dose.raw"), InputError);
+  data[63] = 1.0f;
+  v.voxels = data;
+  EXPECT_NO_THROW(v.validate("dose.raw"));
+}
+
+TEST(RayCasterHardCases, NonFiniteRaysGiveEmptyPixels) {
+  SphereCase sc = sphere_case(1.0);
+  IsoScene s(sampled_volume(sc.grid, [&](const glm::dvec3& p) { return glm::length(p - sc.centre); }),
+             {{float(sc.radius), glm::vec3(1.0f), 1.0f}});
+  RayCaster caster;
+  const Camera cam = any_camera();
+  caster.begin_frame(s.scene, cam);
+  const PixelResult px = caster.cast({{NAN, 0, 0}, {1, 0, 0}});
+  EXPECT_EQ(px.alpha, 0.0f);
+  EXPECT_TRUE(std::isfinite(px.color.r));
+}
+
+}  // namespace
+}  // namespace vista

@@ -1,0 +1,169 @@
+// Tests of the cell cubic: it equals trilinear interpolation along the ray, and its roots and
+// maximum agree with dense brute-force sampling.
+#include "render/trilinear.h"
+
+#include <gtest/gtest.h>
+
+#include <random>
+
+namespace vista {
+namespace {
+
+TEST(Trilinear, CornersAndCentre) {
+  const float c[8] = {0, 1, 2, 3, 4, 5, 6, 7};
+  for (int q = 0; q < 8; ++q)
+    EXPECT_DOUBLE_EQ(trilinear(c, glm::dvec3(q & 1, (q >> 1) & 1, (q >> 2) & 1)), c[q]);
+  EXPECT_DOUBLE_EQ(trilinear(c, glm::dvec3(0.5)), 3.5);
+}
+
+TEST(Trilinear, GradientMatchesFiniteDifferences) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<float> val(-10, 10);
+  std::uniform_real_distribution<double> u(0.05, 0.95);
+  for (int it = 0; it < 200; ++it) {
+    float c[8];
+    for (float& x : c) x = val(rng);
+    const glm::dvec3 p(u(rng), u(rng), u(rng));
+    const glm::dvec3 g = trilinear_gradient(c, p);
+    for (int a = 0; a < 3; ++a) {
+      glm::dvec3 h(0.0);
+      h[a] = 1e-6;
+      EXPECT_NEAR(g[a], (trilinear(c, p + h) - trilinear(c, p - h)) / 2e-6, 1e-5);
+    }
+  }
+}
+
+TEST(RayCubic, EqualsTrilinearAlongTheRay) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<float> val(0, 1000);
+  std::uniform_real_distribution<double> u(0, 1), d(-1, 1);
+  for (int it = 0; it < 500; ++it) {
+    float c[8];
+    for (float& x : c) x = val(rng);
+    const glm::dvec3 p0(u(rng), u(rng), u(rng)), dir(d(rng), d(rng), d(rng));
+    const RayCubic f = trilinear_along_ray(c, p0, dir);
+    for (double s : {0.0, 0.1, 0.37, 0.8}) EXPECT_NEAR(f(s), trilinear(c, p0 + dir * s), 1e-9);
+  }
+}
+
+TEST(RayCubic, FindsThreeRootsOfOneCubicInOrder) {
+  // f(s) = (s - 0.2)(s - 0.5)(s - 0.8) + 7, iso 7.
+  RayCubic f;
+  f.a3 = 1.0;
+  f.a2 = -1.5;
+  f.a1 = 0.2 * 0.5 + 0.2 * 0.8 + 0.5 * 0.8;
+  f.a0 = -0.08 + 7.0;
+  double r[kMaxCubicCrossings];
+  int8_t side = 0;
+  ASSERT_EQ(ray_cubic_crossings(f, 7.0, 1.0, &side, r), 3);
+  EXPECT_EQ(side, 1);
+  EXPECT_NEAR(r[0], 0.2, 1e-12);
+  EXPECT_NEAR(r[1], 0.5, 1e-12);
+  EXPECT_NEAR(r[2], 0.8, 1e-12);
+}
+
+TEST(RayCubic, RootsAgreeWithDenseSignChanges) {
+  // Where dense sampling sees an isolated sign change, the solver finds a root within the
+  // sampling interval; and it never reports more roots than there are.
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<float> val(0, 100);
+  std::uniform_real_distribution<double> u(0, 1), d(-1.5, 1.5);
+  int compared = 0;
+  for (int it = 0; it < 3000; ++it) {
+    float c[8];
+    for (float& x : c) x = val(rng);
+    const RayCubic f = trilinear_along_ray(c, {u(rng), u(rng), u(rng)}, {d(rng), d(rng), d(rng)});
+    const double iso = 50.0, L = 1.0;
+    double r[kMaxCubicCrossings];
+    int8_t side = 0;
+    const int n = ray_cubic_crossings(f, iso, L, &side, r);
+    const int N = 20000;
+    std::vector<double> changes;
+    double prev = f(0.0) - iso;
+    for (int i = 1; i <= N; ++i) {
+      const double s = L * i / N, g = f(s) - iso;
+      if ((prev < 0) != (g < 0)) changes.push_back(s);
+      prev = g;
+    }
+    if (int(changes.size()) != n) continue;  // tangencies closer than the sampling: skip
+    ++compared;
+    for (int k = 0; k < n; ++k) EXPECT_NEAR(r[k], changes[k], L / N + 1e-12);
+    for (int k = 0; k < n; ++k) EXPECT_NEAR(f(r[k]), iso, 1e-9);
+  }
+  EXPECT_GT(compared, 2900);
+}
+
+TEST(RayCubic, MaxIsExact) {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> val(0, 100);
+  std::uniform_real_distribution<double> u(0, 1), d(-1.5, 1.5);
+  for (int it = 0; it < 500; ++it) {
+    float c[8];
+    for (float& x : c) x = val(rng);
+    const RayCubic f = trilinear_along_ray(c, {u(rng), u(rng), u(rng)}, {d(rng), d(rng), d(rng)});
+    double brute = -1e30;
+    for (int i = 0; i <= 100000; ++i) brute = std::max(brute, f(i / 100000.0));
+    const double m = ray_cubic_max(f, 1.0);
+    EXPECT_GE(m, brute - 1e-9);
+    EXPECT_LE(m, brute + 1e-6);
+  }
+}
+
+TEST(RayCubic, DegenerateCubicsAreStable) {
+  double r[kMaxCubicCrossings];
+  int8_t side = 0;
+  RayCubic zero;  // f == iso everywhere: a surface lying along the ray is not a crossing
+  EXPECT_EQ(ray_cubic_crossings(zero, 0.0, 1.0, &side, r), 0);
+  RayCubic flat;
+  flat.a0 = 5.0;
+  side = 0;
+  EXPECT_EQ(ray_cubic_crossings(flat, 4.0, 1.0, &side, r), 0);
+  RayCubic tiny;  // a3 at the edge of underflow must not produce NaN roots
+  tiny.a3 = 1e-300;
+  tiny.a1 = 1.0;
+  tiny.a0 = -0.25;
+  side = 0;
+  ASSERT_EQ(ray_cubic_crossings(tiny, 0.0, 1.0, &side, r), 1);
+  EXPECT_NEAR(r[0], 0.25, 1e-12);
+}
+
+TEST(RayCubic, RootsOnSegmentEndsAreReportedOnce) {
+  double r[kMaxCubicCrossings];
+  RayCubic lin;  // f(s) = s
+  lin.a1 = 1.0;
+  int8_t side = 0;
+  EXPECT_EQ(ray_cubic_crossings(lin, 0.0, 0.0, &side, r), 0);  // zero length
+  side = 0;  // the ray starts exactly on the surface
+  ASSERT_EQ(ray_cubic_crossings(lin, 0.0, 1.0, &side, r), 1);
+  EXPECT_EQ(r[0], 0.0);
+  side = 1;  // the previous segment already ended on the surface (f >= iso counts as inside)
+  EXPECT_EQ(ray_cubic_crossings(lin, 0.0, 1.0, &side, r), 0);
+  side = -1;  // root exactly at the end of this segment
+  ASSERT_EQ(ray_cubic_crossings(lin, 1.0, 1.0, &side, r), 1);
+  EXPECT_EQ(r[0], 1.0);
+  EXPECT_EQ(side, 1);
+  // ...and the next segment, starting on the root, does not report it again.
+  RayCubic next;
+  next.a0 = 1.0;
+  next.a1 = 1.0;
+  EXPECT_EQ(ray_cubic_crossings(next, 1.0, 1.0, &side, r), 0);
+}
+
+TEST(RayCubic, CrossingHiddenByRoundingAtACellFaceIsFound) {
+  // Cell A's cubic ends a hair below the iso; cell B's starts a hair above it. Comparing
+  // samples inside each cell would see no sign change anywhere.
+  RayCubic a, b;
+  a.a0 = -1.0;
+  a.a1 = 1.0 - 1e-15;  // ends at -1e-15
+  b.a0 = 1e-15;
+  b.a1 = 1.0;
+  int8_t side = 0;
+  double r[kMaxCubicCrossings];
+  EXPECT_EQ(ray_cubic_crossings(a, 0.0, 1.0, &side, r), 0);
+  EXPECT_EQ(side, -1);
+  ASSERT_EQ(ray_cubic_crossings(b, 0.0, 1.0, &side, r), 1);
+  EXPECT_EQ(r[0], 0.0);
+}
+
+}  // namespace
+}  // namespace vista
