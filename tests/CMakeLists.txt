@@ -13,4 +13,6 @@ endfunction()
 
 vista_test(core_tests unit/core/grid_geometry_test.cpp unit/core/beam_geometry_test.cpp)
 vista_test(render_tests
-  unit/render/trilinear_test.cpp unit/render/ray_caster_test.cpp)
+  unit/render/trilinear_test.cpp unit/render/ray_caster_test.cpp unit/render/cut_plane_test.cpp
+  unit/render/lines_test.cpp unit/render/camera_test.cpp unit/render/tile_renderer_test.cpp
+  unit/render/geometry_primitives_test.cpp)

@@ -1,0 +1,75 @@
+// Camera rays and projection are inverse; stereo eyes have off-axis frusta sharing a window.
+#include "render/camera.h"
+
+#include <gtest/gtest.h>
+
+namespace vista {
+namespace {
+
+TEST(Camera, ProjectInvertsRayForBothProjections) {
+  const Camera cams[] = {
+      perspective_camera({10, -300, 40}, {0, 0, 0}, {0, 0, 1}, 35, 640, 512),
+      orthographic_camera({10, -300, 40}, {0, 0, 0}, {0, 0, 1}, 250, 640, 512)};
+  for (const Camera& c : cams)
+    for (double x : {0.5, 100.25, 639.5})
+      for (double y : {0.5, 300.0, 511.5}) {
+        const Ray r = c.ray(x, y);
+        EXPECT_NEAR(glm::length(r.direction), 1.0, 1e-12);
+        glm::dvec2 px;
+        ASSERT_TRUE(c.project(r.origin + r.direction * 123.0, &px));
+        EXPECT_NEAR(px.x, x, 1e-9);
+        EXPECT_NEAR(px.y, y, 1e-9);
+      }
+}
+
+TEST(Camera, ImageIsUprightAndUnmirrored) {
+  // Looking at the patient's face (from anterior, -y), with superior up: the patient's left
+  // (+x) appears on the image's right, superior (+z) at the top.
+  const Camera c = perspective_camera({0, -500, 0}, {0, 0, 0}, {0, 0, 1}, 30, 100, 100);
+  glm::dvec2 left, top;
+  ASSERT_TRUE(c.project({50, 0, 0}, &left));
+  ASSERT_TRUE(c.project({0, 0, 50}, &top));
+  EXPECT_GT(left.x, 50.0);
+  EXPECT_LT(top.y, 50.0);
+}
+
+TEST(Camera, StereoEyesShareTheWindowAtTheConvergenceDistance) {
+  const Camera centre = perspective_camera({0, 0, 0}, {0, 0, 500}, {0, 1, 0}, 40, 320, 256);
+  const double ipd = 64.0, conv = 500.0;
+  const auto eyes = stereo_pair(centre, ipd, conv);
+  EXPECT_NEAR(glm::length(eyes[1].eye - eyes[0].eye), ipd, 1e-12);
+  // Left eye to the left: along -right.
+  EXPECT_LT(glm::dot(eyes[0].eye - centre.eye, centre.right), 0.0);
+  // The frusta are asymmetric (shifted in opposite directions).
+  EXPECT_GT(eyes[0].right_edge + eyes[0].left, 0.0);
+  EXPECT_LT(eyes[1].right_edge + eyes[1].left, 0.0);
+  for (double x : {0.5, 160.0, 319.5})
+    for (double y : {0.5, 128.0, 255.5}) {
+      // The same pixel of both eyes and of the centre camera looks at the same point of the
+      // convergence plane: zero parallax there.
+      glm::dvec3 hit[3];
+      const Camera* cs[3] = {&eyes[0], &eyes[1], &centre};
+      for (int e = 0; e < 3; ++e) {
+        const Ray r = cs[e]->ray(x, y);
+        hit[e] = r.origin + r.direction * ((conv - r.origin.z) / r.direction.z);
+      }
+      EXPECT_NEAR(glm::length(hit[0] - hit[1]), 0.0, 1e-9);
+      EXPECT_NEAR(glm::length(hit[0] - hit[2]), 0.0, 1e-9);
+    }
+  // A nearer point has crossed (negative) parallax: it appears further right to the left eye.
+  glm::dvec2 pl, pr;
+  ASSERT_TRUE(eyes[0].project({0, 0, 250}, &pl));
+  ASSERT_TRUE(eyes[1].project({0, 0, 250}, &pr));
+  EXPECT_GT(pl.x, pr.x);
+}
+
+TEST(Camera, RejectsDegenerateSetups) {
+  EXPECT_ANY_THROW(perspective_camera({0, 0, 0}, {0, 0, 0}, {0, 1, 0}, 30, 10, 10));
+  EXPECT_ANY_THROW(perspective_camera({0, 0, 0}, {0, 0, 1}, {0, 0, 1}, 30, 10, 10));
+  EXPECT_ANY_THROW(perspective_camera({0, 0, 0}, {0, 0, 1}, {0, 1, 0}, 180, 10, 10));
+  const Camera c = perspective_camera({0, 0, 0}, {0, 0, 1}, {0, 1, 0}, 30, 10, 10);
+  EXPECT_ANY_THROW(stereo_pair(c, 64, 0));
+}
+
+}  // namespace
+}  // namespace vista

@@ -1,0 +1,123 @@
+// Polygons (intersection with bounding-box culling, plane clipping), normals, transfer
+// functions and beam wireframes against exact answers.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "core/error.h"
+#include "render/beam_outline.h"
+#include "render/normals.h"
+#include "render/polygon.h"
+#include "render/transfer_function.h"
+
+namespace vista {
+namespace {
+
+TEST(Polygon, RayIntersectionInsideOutsideAndEdgeOn) {
+  Polygon sq;
+  sq.vertices = {{0, 0, 5}, {10, 0, 5}, {10, 10, 5}, {0, 10, 5}};
+  sq.finalize("square");
+  EXPECT_NEAR(sq.intersect({{3, 4, 0}, {0, 0, 1}}), 5.0, 1e-12);
+  EXPECT_LT(sq.intersect({{11, 4, 0}, {0, 0, 1}}), 0.0);   // outside the outline
+  EXPECT_LT(sq.intersect({{3, 4, 0}, {0, 0, -1}}), 0.0);   // behind the ray
+  EXPECT_LT(sq.intersect({{3, 4, 5}, {1, 0, 0}}), 0.0);    // lying in the plane: edge-on
+  const glm::dvec3 d = glm::normalize(glm::dvec3(1, 1, 1));
+  EXPECT_NEAR(sq.intersect({glm::dvec3(2, 2, 2) - d * 0.0, d}), std::sqrt(27.0), 1e-12);
+}
+
+TEST(Polygon, NonConvexUsesEvenOdd) {
+  Polygon l;  // an L shape
+  l.vertices = {{0, 0, 0}, {10, 0, 0}, {10, 3, 0}, {3, 3, 0}, {3, 10, 0}, {0, 10, 0}};
+  l.finalize("L");
+  EXPECT_GT(l.intersect({{1, 8, 5}, {0, 0, -1}}), 0.0);
+  EXPECT_LT(l.intersect({{8, 8, 5}, {0, 0, -1}}), 0.0);  // in the notch
+  Polygon line;
+  line.vertices = {{0, 0, 0}, {1, 1, 1}, {2, 2, 2}};
+  EXPECT_THROW(line.finalize("line"), InputError);
+}
+
+TEST(Polygon, PlaneClippedToABoxIsItsExactSection) {
+  GridGeometry g;
+  g.dims = {11, 11, 11};
+  // Plane x + y + z = 15 through a 10 mm cube: a regular hexagon with vertices on the edges.
+  const glm::dvec3 n = glm::normalize(glm::dvec3(1, 1, 1));
+  auto pts = clip_plane_to_box({{5, 5, 5}, n}, g.T_patient_index(), g.dims);
+  ASSERT_EQ(pts.size(), 6u);
+  for (const auto& p : pts) EXPECT_NEAR(p.x + p.y + p.z, 15.0, 1e-9);
+  for (size_t i = 0; i < 6; ++i)
+    EXPECT_NEAR(glm::length(pts[i] - pts[(i + 1) % 6]), 5.0 * std::sqrt(2.0), 1e-9);
+  // An axial plane gives the square face; a plane outside gives nothing.
+  EXPECT_EQ(clip_plane_to_box({{0, 0, 3}, {0, 0, 1}}, g.T_patient_index(), g.dims).size(), 4u);
+  EXPECT_TRUE(clip_plane_to_box({{0, 0, 30}, {0, 0, 1}}, g.T_patient_index(), g.dims).empty());
+}
+
+TEST(Normals, OctahedralCodesRoundTripWithinOneDegree) {
+  std::mt19937 rng(1);
+  std::normal_distribution<double> n(0, 1);
+  double worst = 0.0;
+  for (int i = 0; i < 20000; ++i) {
+    const glm::dvec3 v = glm::normalize(glm::dvec3(n(rng), n(rng), n(rng)));
+    const uint16_t code = encode_normal(v);
+    ASSERT_NE(code, kNoNormal);
+    worst = std::max(worst, std::acos(std::min(1.0, glm::dot(v, decode_normal(code)))));
+  }
+  EXPECT_LT(worst * 180.0 / M_PI, 1.0);
+  EXPECT_EQ(encode_normal(glm::dvec3(0.0)), kNoNormal);
+  EXPECT_EQ(encode_normal(glm::dvec3(NAN, 0, 0)), kNoNormal);
+  EXPECT_NEAR(glm::dot(decode_normal(encode_normal({0, 0, -1})), glm::dvec3(0, 0, -1)), 1.0, 1e-4);
+}
+
+TEST(Normals, GradientDirectionsInPatientSpace) {
+  // A ramp along patient +x on a grid whose i axis points along patient -x.
+  GridGeometry g;
+  g.dims = {6, 6, 6};
+  g.spacing = {2.0, 1.0, 0.5};
+  g.direction = glm::dmat3(-1, 0, 0, 0, 1, 0, 0, 0, -1);
+  std::vector<float> v(216);
+  for (int k = 0, n = 0; k < 6; ++k)
+    for (int j = 0; j < 6; ++j)
+      for (int i = 0; i < 6; ++i, ++n) v[size_t(n)] = float(g.patient_from_index({i, j, k}).x);
+  const RenderVolume vol(g, v);
+  const NormalVolume nv = NormalVolume::compute(vol);
+  for (uint16_t c : nv.codes) EXPECT_NEAR(decode_normal(c).x, 1.0, 1e-3);
+}
+
+TEST(TransferFunction, InterpolatesAndRejectsBadPoints) {
+  TransferFunction tf({{0.f, {0, 0, 0}, 0.f}, {100.f, {1, 0.5f, 0}, 2.f}}, "tf");
+  glm::vec3 c;
+  float e;
+  tf.lookup(50.f, &c, &e);
+  EXPECT_NEAR(c.r, 0.5f, 1e-3);
+  EXPECT_NEAR(e, 1.0f, 1e-3);
+  tf.lookup(-10.f, &c, &e);
+  EXPECT_EQ(e, 0.f);
+  tf.lookup(1e9f, &c, &e);
+  EXPECT_NEAR(e, 2.f, 1e-6);
+  EXPECT_TRUE(tf.transparent_over(-50.f, 0.f));
+  EXPECT_FALSE(tf.transparent_over(-50.f, 0.5f));
+  EXPECT_THROW(TransferFunction({{5.f, {0, 0, 0}, 0.f}, {5.f, {0, 0, 0}, 0.f}}, "tf"), InputError);
+  EXPECT_THROW(TransferFunction({{5.f, {0, 0, 0}, -1.f}}, "tf"), InputError);
+}
+
+TEST(BeamOutline, EdgesRunFromTheSourceThroughTheFieldCorners) {
+  Beam b;
+  b.gantry_deg = 90;
+  b.x1_mm = -20;
+  b.x2_mm = 30;
+  const auto segs = beam_outline(b, 1200.0, {1, 1, 0}, 1.5f);
+  const BeamFrame f = beam_frame(b);
+  const auto corners = field_corners(b, b.sad_mm);
+  int edges = 0;
+  for (const auto& s : segs) {
+    if (glm::length(s.a - f.source) > 1e-9) continue;
+    // Every divergent edge passes through a field corner at the isocentre plane.
+    for (const auto& c : corners) {
+      const glm::dvec3 u = glm::normalize(s.b - s.a), v = glm::normalize(c - s.a);
+      if (glm::length(u - v) < 1e-9) ++edges;
+    }
+  }
+  EXPECT_EQ(edges, 4);
+}
+
+}  // namespace
+}  // namespace vista

@@ -1,0 +1,89 @@
+// Lines are depth-tested against the ray-cast surfaces and against each other.
+#include "render/lines.h"
+
+#include <gtest/gtest.h>
+
+#include "render/tile_renderer.h"
+#include "tests/support/test_volumes.h"
+
+namespace vista {
+namespace {
+
+struct LineScene {
+  test::IsoScene iso;
+  Camera cam;
+  Framebuffer fb;
+  LineScene()
+      : iso(test::sampled_volume(test::cube_grid(49),
+                                 [](const glm::dvec3& p) { return glm::length(p - glm::dvec3(24.0)); }),
+            {{10.0f, {1, 0, 0}, 1.0f}}),
+        cam(perspective_camera({24, 24, -60}, {24, 24, 24}, {0, 1, 0}, 30, 128, 128)) {
+    fb.resize(128, 128);
+    TileRenderer r(2);
+    r.render(iso.scene, cam, fb);
+  }
+  glm::vec3 colour_at(const glm::dvec3& p) {
+    glm::dvec2 px;
+    EXPECT_TRUE(cam.project(p, &px));
+    const PixelResult& r = fb.at(int(px.x), int(px.y));
+    return r.color;
+  }
+};
+
+TEST(Lines, HiddenBehindAnOpaqueSurfaceShownInFront) {
+  LineScene s;
+  // The opaque red sphere spans z in [14, 34] on the axis.
+  const std::vector<LineSegment> lines = {
+      {{14, 24.5, 5}, {34, 24.5, 5}, {1, 1, 1}, 2.0f, 1.0f},   // in front of the sphere
+      {{14, 23.5, 45}, {34, 23.5, 45}, {0, 1, 0}, 2.0f, 1.0f},  // behind it
+      {{44, 20, 45}, {44, 28, 45}, {0, 0, 1}, 2.0f, 1.0f},      // behind, but beside it
+  };
+  std::vector<float> scratch;
+  draw_lines(lines, s.cam, s.fb, scratch);
+  const glm::vec3 front = s.colour_at({24, 24.5, 5});
+  EXPECT_GT(front.g, 0.9f);
+  EXPECT_GT(front.b, 0.9f);
+  const glm::vec3 behind = s.colour_at({24, 23.5, 45});
+  EXPECT_LT(behind.g, 0.05f);  // the sphere's red, untouched
+  EXPECT_GT(behind.r, 0.5f);
+  const glm::vec3 beside = s.colour_at({44, 24, 45});
+  EXPECT_GT(beside.b, 0.9f);
+}
+
+TEST(Lines, NearerLineHidesFartherOne) {
+  LineScene s;
+  // Two crossing lines in empty space next to the sphere; draw the far one last.
+  const std::vector<LineSegment> lines = {
+      {{33, 14, -10}, {33, 34, -10}, {0, 1, 0}, 3.0f, 1.0f},  // near
+      {{25, 24, 0}, {45, 24, 0}, {0, 0, 1}, 3.0f, 1.0f},     // far, drawn after
+  };
+  std::vector<float> scratch;
+  draw_lines(lines, s.cam, s.fb, scratch);
+  glm::dvec2 px;
+  ASSERT_TRUE(s.cam.project({33, 24, -10}, &px));
+  const PixelResult& p = s.fb.at(int(px.x), int(px.y));
+  EXPECT_GT(p.color.g, 0.9f);
+  EXPECT_LT(p.color.b, 0.1f);
+}
+
+TEST(Lines, SeenThroughATranslucentSurfaceAttenuated) {
+  test::IsoScene iso(test::sampled_volume(test::cube_grid(49), [](const glm::dvec3& p) {
+                       return glm::length(p - glm::dvec3(24.0));
+                     }),
+                     {{10.0f, {0, 0, 0}, 0.5f}});  // black, half transparent: only dims
+  iso.scene.opacity_cutoff = 1.0f;
+  const Camera cam = perspective_camera({24, 24, -60}, {24, 24, 24}, {0, 1, 0}, 30, 64, 64);
+  Framebuffer fb;
+  fb.resize(64, 64);
+  TileRenderer r(1);
+  r.render(iso.scene, cam, fb);
+  // A white line inside the sphere: behind the front surface (alpha 0.5), in front of the back.
+  std::vector<float> scratch;
+  draw_lines({{{14, 24, 24}, {34, 24, 24}, {1, 1, 1}, 3.0f, 1.0f}}, cam, fb, scratch);
+  glm::dvec2 px;
+  ASSERT_TRUE(cam.project({24, 24, 24}, &px));
+  EXPECT_NEAR(fb.at(int(px.x), int(px.y)).color.r, 0.5f, 0.02f);
+}
+
+}  // namespace
+}  // namespace vista
