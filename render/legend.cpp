@@ -16,6 +16,7 @@ std::string format_dose(double value, const std::string& unit) {
 
 std::vector<LegendEntry> legend_entries(const RenderScene& scene, const std::string& unit) {
   std::vector<LegendEntry> out;
+  if (scene.mode == RenderMode::mip) return out;  // MIP shows neither surfaces nor contours
   if (scene.dose) {
     for (const auto& s : scene.dose_surfaces)
       out.push_back({s.color, "Dose " + format_dose(s.value, unit)});

@@ -472,7 +472,7 @@ PixelResult RayCaster::cast(const Ray& ray) const {
     const float lo = s.mip_level - 0.5f * s.mip_window;
     const float g = std::clamp((float(mip_max) - lo) / s.mip_window, 0.0f, 1.0f);
     result.color = glm::vec3(g);
-    result.alpha = 1.0f;
+    result.alpha = g;  // below the window the volume is transparent, so the box edge vanishes
     result.mip_value = float(mip_max);
   }
   return result;

@@ -16,3 +16,13 @@ vista_test(render_tests
   unit/render/trilinear_test.cpp unit/render/ray_caster_test.cpp unit/render/cut_plane_test.cpp
   unit/render/lines_test.cpp unit/render/camera_test.cpp unit/render/tile_renderer_test.cpp
   unit/render/geometry_primitives_test.cpp)
+vista_test(io_tests unit/io/scene_file_test.cpp unit/io/raw_slices_test.cpp)
+vista_test(sim_tests unit/sim/analytic_dose_test.cpp)
+vista_test(golden_tests integration/golden_image_test.cpp)
+
+foreach(case demo probe pick bad_scene cthead stereo)
+  add_test(NAME cli.${case}
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/cli_test.sh $<TARGET_FILE:vista>
+                   ${PROJECT_SOURCE_DIR} ${case})
+  set_tests_properties(cli.${case} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
+endforeach()

@@ -1,0 +1,27 @@
+#!/usr/bin/env bash
+# Sets up, builds and runs the whole test suite through ctest. With CI=true (or
+# --sanitize) it also builds and runs everything under AddressSanitizer and
+# UndefinedBehaviorSanitizer. Warnings are errors in every build made here.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+sanitize=0
+[ "${CI:-}" = "true" ] && sanitize=1
+[ "${1:-}" = "--sanitize" ] && sanitize=1
+bash scripts/setup.sh
+
+jobs=$(nproc)
+run_suite() {  # build-dir, extra cmake args...
+  local dir=$1
+  shift
+  cmake -S . -B "$dir" -G Ninja -DVISTA_WERROR=ON -DVISTA_BUILD_TESTS=ON "$@"
+  cmake --build "$dir" -j "$jobs"
+  ctest --test-dir "$dir" -j "$jobs" --output-on-failure --timeout 900
+}
+
+echo "== release build (warnings are errors) =="
+run_suite build-test -DCMAKE_BUILD_TYPE=RelWithDebInfo
+if [ $sanitize -eq 1 ]; then
+  echo "== AddressSanitizer + UndefinedBehaviorSanitizer build =="
+  ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+    run_suite build-asan -DCMAKE_BUILD_TYPE=Debug -DVISTA_SANITIZE=ON
+fi

@@ -1,0 +1,63 @@
+#!/usr/bin/env bash
+# End-to-end checks of the vista program: renders, point queries, and refusals of bad input.
+# Usage: cli_test.sh VISTA_BINARY SOURCE_DIR CASE
+set -u
+vista=$1
+src=$2
+case_name=$3
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+fail() { echo "FAIL: $*"; exit 1; }
+
+case "$case_name" in
+  demo)
+    "$vista" render demo -o "$tmp/demo.png" --width 160 --height 128 2>"$tmp/err" || fail "demo render: $(cat "$tmp/err")"
+    [ -s "$tmp/demo.png" ] || fail "no image written"
+    head -c 8 "$tmp/demo.png" | od -An -tx1 | grep -q "89 50 4e 47" || fail "not a PNG"
+    grep -q "wrote" "$tmp/err" || fail "no summary line"
+    ;;
+  probe)
+    # The analytic dose is normalised to the prescription (60 Gy) at the isocentre, inside the tumour.
+    out=$("$vista" probe demo --point -52 5 5) || fail "probe failed"
+    echo "$out"
+    echo "$out" | grep -q "dose 60.0 Gy" || fail "isocentre dose is not 60.0 Gy"
+    echo "$out" | grep -q "\[Tumour\]" || fail "isocentre not inside the tumour"
+    out=$("$vista" probe demo --point 0 0 500) || fail "probe outside failed"
+    echo "$out" | grep -q "outside the dose grid" || fail "point outside not reported"
+    ;;
+  pick)
+    out=$("$vista" render demo -o "$tmp/p.png" --width 160 --height 128 --pick 80 64 2>/dev/null) || fail "pick failed"
+    echo "$out"
+    echo "$out" | grep -q "pick pixel (80, 64): point" || fail "no picked point"
+    ;;
+  bad_scene)
+    printf 'title = "bad"\n[camera]\neye = [1, 2]\n' > "$tmp/bad.toml"
+    "$vista" render "$tmp/bad.toml" -o "$tmp/out.png" 2>"$tmp/err"
+    rc=$?
+    cat "$tmp/err"
+    [ $rc -eq 2 ] || fail "exit code $rc, expected 2"
+    grep -q "bad.toml:3:7: field 'camera.eye'" "$tmp/err" || fail "error does not name file:line:column and field"
+    [ ! -e "$tmp/out.png" ] || fail "an image was written from a bad scene"
+    printf '[anatomy]\nsource = "raw_slices"\npath = "nowhere"\ncount = 3\nwidth = 4\nheight = 4\n' > "$tmp/bad2.toml"
+    "$vista" render "$tmp/bad2.toml" -o "$tmp/out.png" 2>"$tmp/err"
+    [ $? -eq 2 ] || fail "missing slices accepted"
+    grep -q "nowhere/1: cannot open slice file" "$tmp/err" || fail "missing slice not named: $(cat "$tmp/err")"
+    [ ! -e "$tmp/out.png" ] || fail "an image was written from a half-read scene"
+    ;;
+  cthead)
+    "$vista" render "$src/scenes/cthead.toml" -o "$tmp/ct.png" --width 160 --height 128 2>"$tmp/err"
+    rc=$?
+    if [ $rc -ne 0 ] && grep -q "shared data directory was not found" "$tmp/err"; then
+      echo "SKIP: shared data not found (set VISTA_DATA_DIR)"; exit 77
+    fi
+    [ $rc -eq 0 ] || fail "cthead render: $(cat "$tmp/err")"
+    [ -s "$tmp/ct.png" ] || fail "no image"
+    ;;
+  stereo)
+    sed -e 's/^fov_deg = 32/fov_deg = 32\nipd_mm = 64\nconvergence_mm = 640/' "$src/scenes/demo.toml" > "$tmp/stereo.toml"
+    "$vista" render "$tmp/stereo.toml" -o "$tmp/s.png" --width 80 --height 64 2>"$tmp/err" || fail "stereo: $(cat "$tmp/err")"
+    grep -q "(160x64, stereo left|right)" "$tmp/err" || fail "no side-by-side pair: $(cat "$tmp/err")"
+    ;;
+  *) fail "unknown case $case_name" ;;
+esac
+echo "PASS: $case_name"

@@ -1,0 +1,117 @@
+// Raw slice stacks: the real CThead archive and synthetic byte-order round trips.
+#include "io/raw_slices.h"
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+#include "core/error.h"
+#include "io/data_directory.h"
+#include "io/png_file.h"
+
+namespace vista {
+namespace {
+
+std::filesystem::path temp_dir(const std::string& name) {
+  auto d = std::filesystem::temp_directory_path() / ("vista_test_" + name + std::to_string(::getpid()));
+  std::filesystem::create_directories(d);
+  return d;
+}
+
+TEST(RawSlices, BigAndLittleEndianRoundTrip) {
+  const auto dir = temp_dir("raw");
+  for (bool big : {false, true}) {
+    for (int n = 0; n < 3; ++n) {
+      std::ofstream f(dir / ("s" + std::to_string(n + 5) + ".raw"), std::ios::binary);
+      for (int i = 0; i < 4 * 2; ++i) {
+        const uint16_t v = uint16_t(1000 * n + i * 3 + 1);
+        const unsigned char b[2] = {big ? uint8_t(v >> 8) : uint8_t(v & 0xff),
+                                    big ? uint8_t(v & 0xff) : uint8_t(v >> 8)};
+        f.write(reinterpret_cast<const char*>(b), 2);
+      }
+    }
+    RawSliceStack s;
+    s.directory = dir;
+    s.pattern = "s{}.raw";
+    s.first = 5;
+    s.count = 3;
+    s.width = 4;
+    s.height = 2;
+    s.big_endian = big;
+    const ScalarVolume v = read_raw_slices(s);
+    EXPECT_EQ(v.geometry.dims, glm::ivec3(4, 2, 3));
+    EXPECT_EQ(v.at(0), 1.0f);
+    EXPECT_EQ(v.at(8 + 3), 1000.0f + 9 + 1);
+    EXPECT_EQ(v.at(23), 2000.0f + 21 + 1);
+  }
+  std::filesystem::remove_all(dir);
+}
+
+TEST(RawSlices, MissingOrShortSliceNamesTheFile) {
+  const auto dir = temp_dir("short");
+  { std::ofstream(dir / "s1.raw", std::ios::binary) << std::string(16, 'x'); }
+  { std::ofstream(dir / "s2.raw", std::ios::binary) << std::string(15, 'x'); }
+  RawSliceStack s;
+  s.directory = dir;
+  s.pattern = "s{}.raw";
+  s.count = 3;
+  s.width = 4;
+  s.height = 2;
+  try {
+    read_raw_slices(s);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(e.where().find("s2.raw"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("15 bytes"), std::string::npos);
+  }
+  { std::ofstream(dir / "s2.raw", std::ios::binary) << std::string(16, 'x'); }
+  try {
+    read_raw_slices(s);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(e.where().find("s3.raw"), std::string::npos) << e.what();
+  }
+  std::filesystem::remove_all(dir);
+}
+
+// The real CT from UNC (Stanford archive), decoded against facts read off the files by an
+// independent reader (Python's struct module): slice 50's range is 0..2846.
+TEST(RawSlices, RealCtHead) {
+  const auto data = find_data_directory(VISTA_SOURCE_DIR);
+  if (!data || !std::filesystem::exists(*data / "ct/cthead/CThead.1"))
+    GTEST_SKIP() << "shared data not found (../shared/data or $VISTA_DATA_DIR)";
+  RawSliceStack s;
+  s.directory = *data / "ct/cthead";
+  s.pattern = "CThead.{}";
+  s.count = 113;
+  s.width = s.height = 256;
+  s.big_endian = true;
+  s.geometry.spacing = {1.0, 1.0, 2.0};
+  const ScalarVolume v = read_raw_slices(s);
+  EXPECT_EQ(v.geometry.dims, glm::ivec3(256, 256, 113));
+  float lo = 1e9f, hi = -1e9f;
+  for (int64_t i = 0; i < 65536; ++i) {
+    lo = std::min(lo, v.at(49 * 65536 + i));
+    hi = std::max(hi, v.at(49 * 65536 + i));
+  }
+  EXPECT_EQ(lo, 0.0f);
+  EXPECT_EQ(hi, 2846.0f);
+}
+
+TEST(PngFile, RoundTripAndErrors) {
+  RgbImage img(7, 5);
+  for (size_t i = 0; i < img.rgb.size(); ++i) img.rgb[i] = uint8_t(i * 37);
+  const auto path = temp_dir("png") / "x.png";
+  write_png(path, img);
+  const RgbImage back = read_png(path);
+  EXPECT_EQ(back.width, 7);
+  EXPECT_EQ(back.height, 5);
+  EXPECT_EQ(back.rgb, img.rgb);
+  { std::ofstream(path, std::ios::binary) << "not a png"; }
+  EXPECT_THROW(read_png(path), InputError);
+  EXPECT_THROW(write_png("/nonexistent/dir/x.png", img), InputError);
+  std::filesystem::remove_all(path.parent_path());
+}
+
+}  // namespace
+}  // namespace vista

@@ -1,0 +1,144 @@
+// Scene files: every documented field parses, and bad files fail with file, line and field.
+#include "io/scene_file.h"
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <random>
+
+#include "core/error.h"
+#include "firmware-host/session/builtin_scenes.h"
+
+namespace vista {
+namespace {
+
+// Expects parse_scene to fail with where() at `line` and a message containing `needle`.
+void expect_error(const std::string& text, int line, const std::string& needle) {
+  try {
+    parse_scene(text, "bad.toml");
+    FAIL() << "accepted:\n" << text;
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.where().rfind("bad.toml:" + std::to_string(line) + ":", 0), 0u)
+        << e.what() << "\nexpected line " << line;
+    EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+  }
+}
+
+TEST(SceneFile, BuiltinDemoParses) {
+  const SceneDescription d = parse_scene(builtin_scene("demo"), "demo.toml");
+  ASSERT_TRUE(d.anatomy);
+  EXPECT_EQ(d.anatomy->surfaces.size(), 2u);
+  ASSERT_TRUE(d.dose);
+  EXPECT_EQ(d.dose->surfaces.size(), 2u);
+  EXPECT_EQ(d.beams.size(), 3u);
+  EXPECT_DOUBLE_EQ(d.beams[1].beam.gantry_deg, 270.0);
+  ASSERT_TRUE(d.cut_plane);
+  EXPECT_EQ(d.cut_plane->style.contour_levels.size(), 5u);
+  EXPECT_TRUE(d.cut_plane->style.cut_away_viewer_side);
+  EXPECT_EQ(d.lights.size(), 2u);
+}
+
+TEST(SceneFile, ParsesEveryKindOfTable) {
+  const char* text = R"(
+mode = "dvr_shaded"
+background = [0.1, 0.2, 0.3]
+[transfer_function]
+points = [[0, 0, 0, 0, 0], [1000, 1, 0.5, 0.2, 0.05]]
+step_mm = 0.5
+[mip]
+window = 100
+level = 50
+[camera]
+projection = "orthographic"
+eye = [0, -100, 0]
+height_mm = 200
+ipd_mm = 60
+convergence_mm = 400
+[[polygon]]
+vertices = [[0, 0, 0], [10, 0, 0], [0, 10, 0]]
+color = [1, 0, 0]
+[[line]]
+from = [0, 0, 0]
+to = [1, 2, 3]
+width_px = 2
+[lighting]
+ambient = 0.2
+)";
+  const SceneDescription d = parse_scene(text, "all.toml");
+  EXPECT_EQ(d.mode, RenderMode::dvr_shaded);
+  EXPECT_FLOAT_EQ(d.background.z, 0.3f);
+  ASSERT_EQ(d.transfer_points.size(), 2u);
+  EXPECT_FLOAT_EQ(d.transfer_points[1].extinction_per_mm, 0.05f);
+  EXPECT_EQ(d.camera.projection, Camera::Projection::orthographic);
+  ASSERT_TRUE(d.camera.ipd_mm);
+  EXPECT_DOUBLE_EQ(*d.camera.convergence_mm, 400.0);
+  ASSERT_EQ(d.polygons.size(), 1u);
+  EXPECT_NEAR(std::abs(d.polygons[0].plane.normal.z), 1.0, 1e-12);
+  ASSERT_EQ(d.lines.size(), 1u);
+  EXPECT_DOUBLE_EQ(d.lines[0].b.z, 3.0);
+  EXPECT_DOUBLE_EQ(d.lighting.ambient, 0.2);
+  EXPECT_EQ(d.lights.size(), 1u);  // a default light when none is given
+}
+
+TEST(SceneFile, ErrorsNameFileLineAndField) {
+  expect_error("mode = \"isosurface\"\nmodee = 3\n", 2, "'modee': unknown setting");
+  expect_error("[camera]\neye = [1, 2]\n", 2, "'camera.eye': expected an array of 3 numbers");
+  expect_error("[camera]\nfov_deg = \"wide\"\n", 2, "'camera.fov_deg': expected a number");
+  expect_error("[camera]\nfov_deg = -5\n", 2, "must be > 0");
+  expect_error("[anatomy]\nsource = \"dicom\"\n", 2, "'anatomy.source'");
+  expect_error("[anatomy]\nsource = \"raw_slices\"\n", 1, "'anatomy.path': is required");
+  expect_error("\n[anatomy]\n[[anatomy.surface]]\nopacity = 0.5\n", 3, "'anatomy.surface[0].value'");
+  expect_error("[[anatomy.surface]]\nvalue = 1\nopacity = 1.5\n", 3, "must lie in [0, 1]");
+  expect_error("[[beam]]\nisocentre = [0,0,0]\njaws = [5, -5, -5, 5]\n", 3, "x1 < x2");
+  expect_error("[[beam]]\ngantry = 90\n", 1, "'beam[0].isocentre': is required");
+  expect_error("[dose]\nspacing = 2\n", 1, "needs [[beam]]");
+  expect_error("[cut_plane]\npoint = [0,0,0]\ncontours = [1,2,3,4,5,6,7,8]\n", 3, "at most 7");
+  expect_error("[cut_plane]\npoint = [0,0,0]\nnormal = [0,0,0]\n", 3, "zero vector");
+  expect_error("[[polygon]]\nvertices = [[0,0,0],[1,1,1],[2,2,2]]\n", 2, "collinear");
+  expect_error("[camera]\neye = [0, 0, 0]\ntarget = [0, 0, 0]\n", 1, "must differ");
+  expect_error("[camera]\neye = [0, 0, inf]\n", 2, "must be finite");
+  expect_error("title = \"x\"\n[camera\n", 2, "");  // TOML syntax error, with its line
+  expect_error("[transfer_function]\npoints = [[0, 1, 1, 1]]\n", 2, "5 numbers");
+}
+
+TEST(SceneFile, MissingFileNamesThePath) {
+  try {
+    read_scene_file("/nonexistent/scene.toml");
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.where(), "/nonexistent/scene.toml");
+  }
+}
+
+// A deterministic fuzz pass run by every test build: mutations of the demo scene either
+// parse or fail with InputError; nothing else escapes, nothing crashes (ASan/UBSan in CI).
+// The coverage-guided libFuzzer target is fuzz/scene_file_fuzzer.cpp.
+TEST(SceneFile, MutatedScenesFailCleanly) {
+  const std::string base = builtin_scene("demo");
+  std::mt19937 rng(2024);
+  const std::string alphabet = "[]{}=\",.0123456789-+eEinfa \n#\\'\x01\xff";
+  int parsed = 0, rejected = 0;
+  for (int it = 0; it < 3000; ++it) {
+    std::string s = base;
+    const int edits = 1 + int(rng() % 6);
+    for (int e = 0; e < edits; ++e) {
+      const size_t pos = rng() % s.size();
+      switch (rng() % 3) {
+        case 0: s[pos] = alphabet[rng() % alphabet.size()]; break;
+        case 1: s.erase(pos, 1 + rng() % 8); break;
+        default: s.insert(pos, 1, alphabet[rng() % alphabet.size()]); break;
+      }
+    }
+    try {
+      parse_scene(s, "fuzz.toml");
+      ++parsed;
+    } catch (const InputError&) {
+      ++rejected;
+    }
+  }
+  EXPECT_GT(rejected, 100);
+  EXPECT_GT(parsed, 10);
+}
+
+}  // namespace
+}  // namespace vista
