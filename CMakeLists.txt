@@ -13,6 +13,7 @@ endif()
 option(VISTA_WERROR "Treat compiler warnings as errors" OFF)
 option(VISTA_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(VISTA_BUILD_TESTS "Build the test suite" ON)
+option(VISTA_FUZZ "Build libFuzzer targets (clang)" OFF)
 
 add_library(vista_warnings INTERFACE)
 target_compile_options(vista_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion

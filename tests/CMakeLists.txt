@@ -26,3 +26,11 @@ foreach(case demo probe pick bad_scene cthead stereo)
                    ${PROJECT_SOURCE_DIR} ${case})
   set_tests_properties(cli.${case} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
 endforeach()
+
+# Coverage-guided fuzzing of the parsers of outside bytes (clang with libFuzzer).
+if(VISTA_FUZZ)
+  add_executable(scene_file_fuzzer fuzz/scene_file_fuzzer.cpp)
+  target_compile_options(scene_file_fuzzer PRIVATE -fsanitize=fuzzer,address)
+  target_link_options(scene_file_fuzzer PRIVATE -fsanitize=fuzzer,address)
+  target_link_libraries(scene_file_fuzzer PRIVATE vista_io)
+endif()

@@ -112,7 +112,7 @@ TEST(SceneFile, MissingFileNamesThePath) {
 
 // A deterministic fuzz pass run by every test build: mutations of the demo scene either
 // parse or fail with InputError; nothing else escapes, nothing crashes (ASan/UBSan in CI).
-// The coverage-guided libFuzzer target is fuzz/scene_file_fuzzer.cpp.
+// The coverage-guided libFuzzer target is tests/fuzz/scene_file_fuzzer.cpp.
 TEST(SceneFile, MutatedScenesFailCleanly) {
   const std::string base = builtin_scene("demo");
   std::mt19937 rng(2024);
