@@ -6,7 +6,9 @@
 namespace vista {
 namespace {
 
-glm::dvec3 lps_from_iec(const glm::dvec3& v) { return {v.x, -v.z, v.y}; }
+glm::dvec3 lps_from_iec(const glm::dvec3& v) {
+  return {v.x, -v.z, v.y};
+}
 
 glm::dvec3 rotate(const glm::dvec3& v, const glm::dvec3& axis, double rad) {
   // Rodrigues' formula; axis is unit.

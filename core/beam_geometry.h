@@ -2,8 +2,8 @@
 #pragma once
 
 #include <array>
-#include <string>
 #include <glm/glm.hpp>
+#include <string>
 
 namespace vista {
 

@@ -16,7 +16,9 @@ glm::dmat4 GridGeometry::T_patient_index() const {
   return t;
 }
 
-glm::dmat4 GridGeometry::T_index_patient() const { return glm::inverse(T_patient_index()); }
+glm::dmat4 GridGeometry::T_index_patient() const {
+  return glm::inverse(T_patient_index());
+}
 
 glm::dvec3 GridGeometry::patient_from_index(const glm::dvec3& ijk) const {
   return glm::dvec3(T_patient_index() * glm::dvec4(ijk, 1.0));

@@ -3,8 +3,8 @@
 
 #include <array>
 #include <cstdint>
-#include <string>
 #include <glm/glm.hpp>
+#include <string>
 
 namespace vista {
 

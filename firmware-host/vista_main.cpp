@@ -26,8 +26,10 @@ SceneDescription load_description(const std::string& scene) {
 
 void report(const PointQuery& q, const std::string& unit) {
   std::printf("point (%.1f, %.1f, %.1f) mm LPS: ", q.point.x, q.point.y, q.point.z);
-  if (q.dose) std::printf("dose %s", format_dose(*q.dose, unit).c_str());
-  else std::printf("dose: outside the dose grid");
+  if (q.dose)
+    std::printf("dose %s", format_dose(*q.dose, unit).c_str());
+  else
+    std::printf("dose: outside the dose grid");
   if (q.anatomy) std::printf(", anatomy value %.0f", double(*q.anatomy));
   std::printf(", structures:");
   if (q.structures.empty()) std::printf(" none");
@@ -54,9 +56,8 @@ int run_render(const std::string& scene_name, const std::string& out_path, int w
   auto t0 = std::chrono::steady_clock::now();
   SceneDescription desc = load_description(scene_name);
   std::fprintf(stderr, "scene: %s (%s)\n", desc.title.c_str(), desc.file.c_str());
-  LoadedScene scene = load_scene(desc, [](const std::string& m) {
-    std::fprintf(stderr, "  %s\n", m.c_str());
-  });
+  LoadedScene scene =
+      load_scene(desc, [](const std::string& m) { std::fprintf(stderr, "  %s\n", m.c_str()); });
   auto t1 = std::chrono::steady_clock::now();
   std::vector<Camera> cams = scene_cameras(scene, width, height);
   resolve_lights(scene, cams[0]);
@@ -77,7 +78,8 @@ int run_render(const std::string& scene_name, const std::string& out_path, int w
         images[0].blend(pick[0] + d, pick[1], mark, 1.0f);
         images[0].blend(pick[0], pick[1] + d, mark, 1.0f);
       }
-      if (q->dose) draw_text(images[0], pick[0] + 8, pick[1] + 4, format_dose(*q->dose, unit), mark, 2);
+      if (q->dose)
+        draw_text(images[0], pick[0] + 8, pick[1] + 4, format_dose(*q->dose, unit), mark, 2);
     } else {
       std::printf("pick pixel (%d, %d): the ray meets nothing opaque\n", pick[0], pick[1]);
     }
@@ -87,11 +89,13 @@ int run_render(const std::string& scene_name, const std::string& out_path, int w
   const double load_s = std::chrono::duration<double>(t1 - t0).count();
   const double render_s = std::chrono::duration<double>(t2 - t1).count();
   std::fprintf(stderr, "wrote %s (%dx%d%s); load %.2f s, render %.2f s on %d threads\n",
-               out_path.c_str(), img.width, img.height, cams.size() > 1 ? ", stereo left|right" : "",
-               load_s, render_s, renderer.threads());
+               out_path.c_str(), img.width, img.height,
+               cams.size() > 1 ? ", stereo left|right" : "", load_s, render_s, renderer.threads());
   if (window) {
-    if (display_available()) show_image(img, "Vista - " + desc.title, window_timeout);
-    else std::fprintf(stderr, "no display: image written only (set DISPLAY to see a window)\n");
+    if (display_available())
+      show_image(img, "Vista - " + desc.title, window_timeout);
+    else
+      std::fprintf(stderr, "no display: image written only (set DISPLAY to see a window)\n");
   }
   return 0;
 }
@@ -112,7 +116,8 @@ int main(int argc, char** argv) {
   render->add_option("-o,--output", out, "output PNG");
   render->add_option("--width", width, "image width in pixels")->check(CLI::Range(8, 8192));
   render->add_option("--height", height, "image height in pixels")->check(CLI::Range(8, 8192));
-  render->add_option("--threads", threads, "render threads (0: all cores)")->check(CLI::Range(0, 256));
+  render->add_option("--threads", threads, "render threads (0: all cores)")
+      ->check(CLI::Range(0, 256));
   render->add_flag("--window", window, "also show the image in a window when a display exists");
   render->add_option("--window-timeout", window_timeout, "close the window after this many s");
   render->add_option("--pick", pick, "report dose and tissue at pixel X Y")->expected(2);
@@ -125,7 +130,8 @@ int main(int argc, char** argv) {
 
   CLI11_PARSE(app, argc, argv);
   try {
-    if (*render) return run_render(scene, out, width, height, threads, window, window_timeout, pick);
+    if (*render)
+      return run_render(scene, out, width, height, threads, window, window_timeout, pick);
     if (*probe) {
       SceneDescription desc = load_description(probe_scene);
       LoadedScene s = load_scene(desc);

@@ -54,9 +54,15 @@ ScalarVolume read_raw_slices(const RawSliceStack& s) {
     vol.voxels = std::move(v);
   };
   switch (s.type) {
-    case VoxelType::u8: decode(uint8_t{}); break;
-    case VoxelType::u16: decode(uint16_t{}); break;
-    case VoxelType::f32: decode(float{}); break;
+    case VoxelType::u8:
+      decode(uint8_t{});
+      break;
+    case VoxelType::u16:
+      decode(uint16_t{});
+      break;
+    case VoxelType::f32:
+      decode(float{});
+      break;
   }
   vol.validate(where);
   return vol;

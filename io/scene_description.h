@@ -2,10 +2,10 @@
 #pragma once
 
 #include <filesystem>
+#include <glm/glm.hpp>
 #include <optional>
 #include <string>
 #include <vector>
-#include <glm/glm.hpp>
 
 #include "core/beam_geometry.h"
 #include "io/raw_slices.h"
@@ -31,7 +31,7 @@ struct AnatomyDescription {
 struct StructureDescription {
   StructureStyle style;
   enum class Shape { none, sphere, ellipsoid, box } shape = Shape::none;  // none: restyle only
-  glm::dvec3 centre{0.0}, radii{0.0};  // box: half sizes
+  glm::dvec3 centre{0.0}, radii{0.0};                                     // box: half sizes
   std::string where;
 };
 

@@ -28,7 +28,8 @@ class Reader {
   }
 
   // Every key of the table must be one of `known`.
-  void only(const toml::table& t, const std::string& ctx, std::initializer_list<const char*> known) {
+  void only(const toml::table& t, const std::string& ctx,
+            std::initializer_list<const char*> known) {
     std::set<std::string> k(known.begin(), known.end());
     for (auto&& [key, node] : t)
       if (!k.count(std::string(key.str())))
@@ -146,8 +147,7 @@ class Reader {
                              const std::string& p) const {
     if (p.rfind("@data/", 0) == 0) {
       auto data = find_data_directory(file_.parent_path().empty() ? "." : file_.parent_path());
-      if (!data)
-        fail(n, field, "the shared data directory was not found; set VISTA_DATA_DIR");
+      if (!data) fail(n, field, "the shared data directory was not found; set VISTA_DATA_DIR");
       return *data / p.substr(6);
     }
     std::filesystem::path q(p);
@@ -171,8 +171,9 @@ SurfaceDescription read_surface(Reader& r, const toml::table& t, const std::stri
 
 AnatomyDescription read_anatomy(Reader& r, const toml::table& t) {
   const std::string c = "anatomy";
-  r.only(t, c, {"source", "path", "pattern", "first", "count", "width", "height", "type", "endian",
-                "spacing", "origin", "direction", "surface"});
+  r.only(t, c,
+         {"source", "path", "pattern", "first", "count", "width", "height", "type", "endian",
+          "spacing", "origin", "direction", "surface"});
   AnatomyDescription a;
   a.where = r.where(t);
   const std::string src = r.string(t, c, "source", "phantom");
@@ -189,21 +190,27 @@ AnatomyDescription read_anatomy(Reader& r, const toml::table& t) {
     s.width = r.integer(t, c, "width", 0);
     s.height = r.integer(t, c, "height", 0);
     const std::string type = r.string(t, c, "type", "u16");
-    if (type == "u8") s.type = VoxelType::u8;
-    else if (type == "u16") s.type = VoxelType::u16;
-    else if (type == "f32") s.type = VoxelType::f32;
-    else r.fail(*t.get("type"), "anatomy.type", "expected \"u8\", \"u16\" or \"f32\"");
+    if (type == "u8")
+      s.type = VoxelType::u8;
+    else if (type == "u16")
+      s.type = VoxelType::u16;
+    else if (type == "f32")
+      s.type = VoxelType::f32;
+    else
+      r.fail(*t.get("type"), "anatomy.type", "expected \"u8\", \"u16\" or \"f32\"");
     const std::string endian = r.string(t, c, "endian", "little");
     if (endian != "little" && endian != "big")
       r.fail(*t.get("endian"), "anatomy.endian", "expected \"little\" or \"big\"");
     s.big_endian = endian == "big";
     s.geometry.spacing = r.vec3(t, c, "spacing", glm::dvec3(1.0));
     for (int i = 0; i < 3; ++i)
-      if (!(s.geometry.spacing[i] > 0.0)) r.fail(*t.get("spacing"), "anatomy.spacing", "must be > 0");
+      if (!(s.geometry.spacing[i] > 0.0))
+        r.fail(*t.get("spacing"), "anatomy.spacing", "must be > 0");
     if (const toml::node* dn = t.get("direction")) {
       const toml::array* cols = dn->as_array();
       if (!cols || cols->size() != 3)
-        r.fail(*dn, "anatomy.direction", "expected the i, j and k axis directions [[..], [..], [..]]");
+        r.fail(*dn, "anatomy.direction",
+               "expected the i, j and k axis directions [[..], [..], [..]]");
       for (int axis = 0; axis < 3; ++axis) {
         auto v = r.numbers((*cols)[size_t(axis)], "anatomy.direction", 3);
         s.geometry.direction[axis] = glm::dvec3(v[0], v[1], v[2]);
@@ -239,10 +246,14 @@ StructureDescription read_structure(Reader& r, const toml::table& t, const std::
   s.style.visible = r.boolean(t, c, "visible", true);
   const std::string shape = r.string(t, c, "shape", "none");
   if (shape == "none") return s;
-  if (shape == "sphere") s.shape = StructureDescription::Shape::sphere;
-  else if (shape == "ellipsoid") s.shape = StructureDescription::Shape::ellipsoid;
-  else if (shape == "box") s.shape = StructureDescription::Shape::box;
-  else r.fail(*t.get("shape"), c + ".shape", "expected \"sphere\", \"ellipsoid\" or \"box\"");
+  if (shape == "sphere")
+    s.shape = StructureDescription::Shape::sphere;
+  else if (shape == "ellipsoid")
+    s.shape = StructureDescription::Shape::ellipsoid;
+  else if (shape == "box")
+    s.shape = StructureDescription::Shape::box;
+  else
+    r.fail(*t.get("shape"), c + ".shape", "expected \"sphere\", \"ellipsoid\" or \"box\"");
   s.centre = r.required_vec3(t, c, "centre");
   if (s.shape == StructureDescription::Shape::sphere) {
     if (!t.get("radius")) r.missing(t, c, "radius");
@@ -275,8 +286,9 @@ DoseDescription read_dose(Reader& r, const toml::table& t) {
 }
 
 BeamDescription read_beam(Reader& r, const toml::table& t, const std::string& c) {
-  r.only(t, c, {"name", "isocentre", "gantry", "collimator", "couch", "sad", "jaws", "weight",
-                "color", "outline"});
+  r.only(t, c,
+         {"name", "isocentre", "gantry", "collimator", "couch", "sad", "jaws", "weight", "color",
+          "outline"});
   BeamDescription b;
   b.beam.name = r.string(t, c, "name", c);
   b.beam.isocentre = r.required_vec3(t, c, "isocentre");
@@ -301,8 +313,9 @@ BeamDescription read_beam(Reader& r, const toml::table& t, const std::string& c)
 
 CutPlaneDescription read_cut_plane(Reader& r, const toml::table& t) {
   const std::string c = "cut_plane";
-  r.only(t, c, {"point", "normal", "window", "level", "opacity", "cut_away", "contours",
-                "contour_colors", "contour_width_px"});
+  r.only(t, c,
+         {"point", "normal", "window", "level", "opacity", "cut_away", "contours", "contour_colors",
+          "contour_width_px"});
   CutPlaneDescription p;
   p.plane.point = r.required_vec3(t, c, "point");
   p.plane.normal = r.direction(t, c, "normal", {0.0, 0.0, 1.0});
@@ -337,13 +350,16 @@ CutPlaneDescription read_cut_plane(Reader& r, const toml::table& t) {
 
 void read_camera(Reader& r, const toml::table& t, CameraDescription& cam) {
   const std::string c = "camera";
-  r.only(t, c, {"projection", "eye", "target", "up", "fov_deg", "height_mm", "ipd_mm",
-                "convergence_mm"});
+  r.only(t, c,
+         {"projection", "eye", "target", "up", "fov_deg", "height_mm", "ipd_mm", "convergence_mm"});
   const std::string proj = r.string(t, c, "projection", "perspective");
-  if (proj == "perspective") cam.projection = Camera::Projection::perspective;
-  else if (proj == "orthographic") cam.projection = Camera::Projection::orthographic;
-  else r.fail(*t.get("projection"), "camera.projection",
-              "expected \"perspective\" or \"orthographic\"");
+  if (proj == "perspective")
+    cam.projection = Camera::Projection::perspective;
+  else if (proj == "orthographic")
+    cam.projection = Camera::Projection::orthographic;
+  else
+    r.fail(*t.get("projection"), "camera.projection",
+           "expected \"perspective\" or \"orthographic\"");
   cam.eye = r.vec3(t, c, "eye", cam.eye);
   cam.target = r.vec3(t, c, "target", cam.target);
   cam.up = r.direction(t, c, "up", cam.up);
@@ -372,18 +388,25 @@ SceneDescription parse_scene(std::string_view text, const std::filesystem::path&
                      std::string(e.description()));
   }
   Reader r(path);
-  r.only(root, "", {"title", "mode", "background", "opacity_cutoff", "legend", "anatomy",
-                    "structure", "dose", "beam", "cut_plane", "transfer_function", "mip",
-                    "camera", "light", "lighting", "polygon", "line"});
+  r.only(root, "",
+         {"title", "mode", "background", "opacity_cutoff", "legend", "anatomy", "structure", "dose",
+          "beam", "cut_plane", "transfer_function", "mip", "camera", "light", "lighting", "polygon",
+          "line"});
   SceneDescription s;
   s.file = path;
   s.title = r.string(root, "", "title", path.stem().string());
   const std::string mode = r.string(root, "", "mode", "isosurface");
-  if (mode == "isosurface") s.mode = RenderMode::isosurface;
-  else if (mode == "dvr") s.mode = RenderMode::dvr;
-  else if (mode == "dvr_shaded") s.mode = RenderMode::dvr_shaded;
-  else if (mode == "mip") s.mode = RenderMode::mip;
-  else r.fail(*root.get("mode"), "mode", "expected \"isosurface\", \"dvr\", \"dvr_shaded\" or \"mip\"");
+  if (mode == "isosurface")
+    s.mode = RenderMode::isosurface;
+  else if (mode == "dvr")
+    s.mode = RenderMode::dvr;
+  else if (mode == "dvr_shaded")
+    s.mode = RenderMode::dvr_shaded;
+  else if (mode == "mip")
+    s.mode = RenderMode::mip;
+  else
+    r.fail(*root.get("mode"), "mode",
+           "expected \"isosurface\", \"dvr\", \"dvr_shaded\" or \"mip\"");
   s.background = r.color(root, "", "background", s.background);
   s.opacity_cutoff = float(r.unit_interval(root, "", "opacity_cutoff", 0.98));
   s.legend = r.boolean(root, "", "legend", true);

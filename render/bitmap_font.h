@@ -1,8 +1,8 @@
 // A 5x7 bitmap font for on-image labels (legend, picked values).
 #pragma once
 
-#include <string>
 #include <glm/glm.hpp>
+#include <string>
 
 #include "render/image.h"
 

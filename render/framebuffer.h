@@ -3,8 +3,8 @@
 #pragma once
 
 #include <cmath>
-#include <vector>
 #include <glm/glm.hpp>
+#include <vector>
 
 namespace vista {
 

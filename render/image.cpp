@@ -8,7 +8,9 @@
 
 namespace vista {
 namespace {
-uint8_t quantise(float v) { return uint8_t(std::lround(std::clamp(v, 0.0f, 1.0f) * 255.0f)); }
+uint8_t quantise(float v) {
+  return uint8_t(std::lround(std::clamp(v, 0.0f, 1.0f) * 255.0f));
+}
 }  // namespace
 
 void RgbImage::blend(int x, int y, const glm::vec3& c, float a) {

@@ -12,7 +12,7 @@ namespace {
 double closest_on_segment(const Ray& r, const glm::dvec3& a, const glm::dvec3& b) {
   const glm::dvec3 e = b - a, w = a - r.origin;
   const double ee = glm::dot(e, e), ed = glm::dot(e, r.direction);
-  const double denom = ee - ed * ed;  // direction is unit
+  const double denom = ee - ed * ed;      // direction is unit
   if (!(denom > 1e-12 * ee)) return 0.0;  // segment parallel to the ray
   const double u = (ed * glm::dot(w, r.direction) - glm::dot(w, e)) / denom;
   return std::clamp(u, 0.0, 1.0);

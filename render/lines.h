@@ -2,8 +2,8 @@
 // volume's visibility and against each other.
 #pragma once
 
-#include <vector>
 #include <glm/glm.hpp>
+#include <vector>
 
 #include "render/camera.h"
 #include "render/framebuffer.h"

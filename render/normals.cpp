@@ -6,7 +6,9 @@
 
 namespace vista {
 namespace {
-double sign_not_zero(double v) { return v >= 0.0 ? 1.0 : -1.0; }
+double sign_not_zero(double v) {
+  return v >= 0.0 ? 1.0 : -1.0;
+}
 }  // namespace
 
 uint16_t encode_normal(const glm::dvec3& n) {

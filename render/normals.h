@@ -2,8 +2,8 @@
 #pragma once
 
 #include <cstdint>
-#include <vector>
 #include <glm/glm.hpp>
+#include <vector>
 
 #include "render/volume.h"
 

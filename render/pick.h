@@ -11,8 +11,8 @@ namespace vista {
 
 struct PointQuery {
   glm::dvec3 point{0.0};
-  std::optional<float> dose;          // absent outside the dose grid
-  std::optional<float> anatomy;       // absent outside the anatomy grid
+  std::optional<float> dose;            // absent outside the dose grid
+  std::optional<float> anatomy;         // absent outside the anatomy grid
   std::vector<std::string> structures;  // structures whose nearest voxel contains the point
 };
 

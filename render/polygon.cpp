@@ -27,7 +27,8 @@ void Polygon::finalize(const char* where) {
   for (size_t i = 0; i < vertices.size(); ++i) {
     const auto& a = vertices[i];
     const auto& b = vertices[(i + 1) % vertices.size()];
-    n += glm::dvec3((a.y - b.y) * (a.z + b.z), (a.z - b.z) * (a.x + b.x), (a.x - b.x) * (a.y + b.y));
+    n +=
+        glm::dvec3((a.y - b.y) * (a.z + b.z), (a.z - b.z) * (a.x + b.x), (a.x - b.x) * (a.y + b.y));
   }
   const double extent = glm::length(box_hi - box_lo);
   if (!(glm::length(n) > 1e-12 * extent * extent))
@@ -77,9 +78,9 @@ std::vector<glm::dvec3> clip_plane_to_box(const Plane& plane, const glm::dmat4& 
                                           const glm::ivec3& dims) {
   glm::dvec3 corner[8];
   for (int c = 0; c < 8; ++c)
-    corner[c] = glm::dvec3(T_patient_index * glm::dvec4((c & 1) ? dims.x - 1 : 0,
-                                                        (c & 2) ? dims.y - 1 : 0,
-                                                        (c & 4) ? dims.z - 1 : 0, 1.0));
+    corner[c] =
+        glm::dvec3(T_patient_index * glm::dvec4((c & 1) ? dims.x - 1 : 0, (c & 2) ? dims.y - 1 : 0,
+                                                (c & 4) ? dims.z - 1 : 0, 1.0));
   std::vector<glm::dvec3> pts;
   for (int a = 0; a < 8; ++a) {
     for (int bit = 1; bit < 8; bit <<= 1) {
@@ -98,8 +99,8 @@ std::vector<glm::dvec3> clip_plane_to_box(const Plane& plane, const glm::dmat4& 
   for (const auto& p : pts) centre += p;
   centre /= double(pts.size());
   // Order by angle around the centre in the plane.
-  glm::dvec3 u = glm::cross(plane.normal, std::abs(plane.normal.x) < 0.9 ? glm::dvec3(1, 0, 0)
-                                                                          : glm::dvec3(0, 1, 0));
+  glm::dvec3 u = glm::cross(
+      plane.normal, std::abs(plane.normal.x) < 0.9 ? glm::dvec3(1, 0, 0) : glm::dvec3(0, 1, 0));
   u = glm::normalize(u);
   const glm::dvec3 v = glm::cross(plane.normal, u);
   std::sort(pts.begin(), pts.end(), [&](const glm::dvec3& a, const glm::dvec3& b) {

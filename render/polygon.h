@@ -1,8 +1,8 @@
 // Planar polygons composited with the volume: cut planes and reference geometry.
 #pragma once
 
-#include <vector>
 #include <glm/glm.hpp>
+#include <vector>
 
 #include "render/camera.h"
 

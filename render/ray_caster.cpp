@@ -68,6 +68,40 @@ void sort_events(Event* e, int n) {
   }
 }
 
+void corner_range(const float c[8], float* lo, float* hi) {
+  *lo = *hi = c[0];
+  for (int q = 1; q < 8; ++q) {
+    *lo = std::min(*lo, c[q]);
+    *hi = std::max(*hi, c[q]);
+  }
+}
+
+// The label bits at the eight corners of an anatomy cell.
+void label_corners(const LabelVolume& labels, const RenderVolume& grid, const glm::ivec3& cell,
+                   uint32_t out[8]) {
+  const uint32_t* bits = labels.bits.data() + grid.offset(cell.x, cell.y, cell.z);
+  const int64_t sy = grid.geometry().dims.x, sz = sy * grid.geometry().dims.y;
+  for (int c = 0; c < 8; ++c) out[c] = bits[(c & 1) + ((c >> 1) & 1) * sy + ((c >> 2) & 1) * sz];
+}
+
+// Anatomy shading at local position u of a cell: the trilinear blend of the shading-table
+// entries of the eight corners' quantised normals, on the side facing the viewer.
+ShadeTerms table_shading(const ShadingTable& table, const NormalVolume& normals,
+                         const RenderVolume& grid, const glm::ivec3& cell, const glm::dvec3& u,
+                         bool rising) {
+  ShadeTerms st{0.f, 0.f};
+  for (int q = 0; q < 8; ++q) {
+    const double w =
+        ((q & 1) ? u.x : 1 - u.x) * ((q & 2) ? u.y : 1 - u.y) * ((q & 4) ? u.z : 1 - u.z);
+    const auto& e = table[normals.codes[size_t(
+        grid.offset(cell.x + (q & 1), cell.y + ((q >> 1) & 1), cell.z + ((q >> 2) & 1)))]];
+    const ShadeTerms& side = rising ? e.opposite : e.along;
+    st.diffuse += float(w) * side.diffuse;
+    st.specular += float(w) * side.specular;
+  }
+  return st;
+}
+
 glm::vec3 lit(const glm::vec3& base, const ShadeTerms& s) {
   return base * s.diffuse + glm::vec3(s.specular);
 }
@@ -146,9 +180,12 @@ PixelResult RayCaster::cast(const Ray& ray) const {
     const double d0 = plane.signed_distance(ray.origin) * eye_side_;
     const double dn = glm::dot(dir, plane.normal) * eye_side_;
     // Keep where the signed distance (eye side positive) is <= 0.
-    if (dn < 0.0) t_min = std::max(t_min, -d0 / dn);
-    else if (d0 > 0.0 || dn == 0.0) t_max = (d0 <= 0.0) ? INFINITY : -1.0;
-    else t_max = std::min(t_max, -d0 / dn);
+    if (dn < 0.0)
+      t_min = std::max(t_min, -d0 / dn);
+    else if (d0 > 0.0 || dn == 0.0)
+      t_max = (d0 <= 0.0) ? INFINITY : -1.0;
+    else
+      t_max = std::min(t_max, -d0 / dn);
   }
 
   const bool mip = s.mode == RenderMode::mip;
@@ -211,16 +248,14 @@ PixelResult RayCaster::cast(const Ray& ray) const {
 
     // Anatomy: isosurfaces, structures, and the cubic reused by DVR and MIP.
     float ac[8];
+    uint32_t cb[8] = {};  // label bits at the anatomy cell's corners
     RayCubic a_cubic;
     glm::dvec3 a_p0(0.0);
     bool have_a_cubic = false;
     if (anat_active && len > 0.0) {
       s.anatomy->cell_corners(anat.cell.x, anat.cell.y, anat.cell.z, ac);
-      float lo = ac[0], hi = ac[0];
-      for (int c = 1; c < 8; ++c) {
-        lo = std::min(lo, ac[c]);
-        hi = std::max(hi, ac[c]);
-      }
+      float lo, hi;
+      corner_range(ac, &lo, &hi);
       a_p0 = anat.local(t);
       auto cubic = [&] {
         if (!have_a_cubic) a_cubic = trilinear_along_ray(ac, a_p0, anat.d);
@@ -249,13 +284,8 @@ PixelResult RayCaster::cast(const Ray& ray) const {
       }
       if (s.labels && visible_structures_ && !mip) {
         uint32_t any = 0, all = ~0u;
-        const uint32_t* bits = s.labels->bits.data() + s.anatomy->offset(anat.cell.x, anat.cell.y,
-                                                                         anat.cell.z);
-        const int64_t sy = s.anatomy->geometry().dims.x;
-        const int64_t sz = sy * s.anatomy->geometry().dims.y;
-        uint32_t cb[8];
+        label_corners(*s.labels, *s.anatomy, anat.cell, cb);
         for (int c = 0; c < 8; ++c) {
-          cb[c] = bits[(c & 1) + ((c >> 1) & 1) * sy + ((c >> 2) & 1) * sz];
           any |= cb[c];
           all &= cb[c];
         }
@@ -292,11 +322,8 @@ PixelResult RayCaster::cast(const Ray& ray) const {
     glm::dvec3 d_p0(0.0);
     if (dose_active && len > 0.0) {
       s.dose->cell_corners(dose.cell.x, dose.cell.y, dose.cell.z, dc);
-      float lo = dc[0], hi = dc[0];
-      for (int c = 1; c < 8; ++c) {
-        lo = std::min(lo, dc[c]);
-        hi = std::max(hi, dc[c]);
-      }
+      float lo, hi;
+      corner_range(dc, &lo, &hi);
       d_p0 = dose.local(t);
       bool have = false;
       RayCubic f;
@@ -340,22 +367,8 @@ PixelResult RayCaster::cast(const Ray& ray) const {
         s.transfer_function.lookup(v, &c, &ext);
         if (ext > 0.0f) {
           if (s.mode == RenderMode::dvr_shaded) {
-            const glm::dvec3 u = a_p0 + anat.d * mid;
-            const bool rising = a_cubic.derivative(mid) > 0;
-            ShadeTerms st{0.f, 0.f};
-            double wsum = 0.0;
-            for (int q = 0; q < 8; ++q) {
-              const double w = ((q & 1) ? u.x : 1 - u.x) * ((q & 2) ? u.y : 1 - u.y) *
-                               ((q & 4) ? u.z : 1 - u.z);
-              const auto& e = (*table_)[s.anatomy_normals->codes[size_t(
-                  s.anatomy->offset(anat.cell.x + (q & 1), anat.cell.y + ((q >> 1) & 1),
-                                    anat.cell.z + ((q >> 2) & 1)))]];
-              const ShadeTerms& tt = rising ? e.opposite : e.along;
-              st.diffuse += float(w) * tt.diffuse;
-              st.specular += float(w) * tt.specular;
-              wsum += w;
-            }
-            (void)wsum;
+            const ShadeTerms st = table_shading(*table_, *s.anatomy_normals, *s.anatomy, anat.cell,
+                                                a_p0 + anat.d * mid, a_cubic.derivative(mid) > 0);
             c = lit(c, st);
           }
           acc.add(piece_end, c, 1.0f - std::exp(-ext * float(piece_end - cursor)));
@@ -373,18 +386,8 @@ PixelResult RayCaster::cast(const Ray& ray) const {
       switch (ev.kind) {
         case EventKind::anatomy: {
           const IsoSurface& surf = s.anatomy_surfaces[ev.index];
-          const glm::dvec3 u = anat.local(ev.t);
-          ShadeTerms st{0.f, 0.f};
-          for (int q = 0; q < 8; ++q) {
-            const double w = ((q & 1) ? u.x : 1 - u.x) * ((q & 2) ? u.y : 1 - u.y) *
-                             ((q & 4) ? u.z : 1 - u.z);
-            const auto& entry = (*table_)[s.anatomy_normals->codes[size_t(
-                s.anatomy->offset(anat.cell.x + (q & 1), anat.cell.y + ((q >> 1) & 1),
-                                  anat.cell.z + ((q >> 2) & 1)))]];
-            const ShadeTerms& tt = ev.rising ? entry.opposite : entry.along;
-            st.diffuse += float(w) * tt.diffuse;
-            st.specular += float(w) * tt.specular;
-          }
+          const ShadeTerms st = table_shading(*table_, *s.anatomy_normals, *s.anatomy, anat.cell,
+                                              glm::clamp(anat.local(ev.t), 0.0, 1.0), ev.rising);
           color = lit(surf.color, st);
           alpha = surf.opacity;
           break;
@@ -393,13 +396,7 @@ PixelResult RayCaster::cast(const Ray& ray) const {
           const StructureStyle& st = s.structures[ev.index];
           const glm::dvec3 u = glm::clamp(anat.local(ev.t), 0.0, 1.0);
           float ind[8];
-          const uint32_t* bits = s.labels->bits.data() +
-                                 s.anatomy->offset(anat.cell.x, anat.cell.y, anat.cell.z);
-          const int64_t sy = s.anatomy->geometry().dims.x;
-          const int64_t sz = sy * s.anatomy->geometry().dims.y;
-          for (int c = 0; c < 8; ++c)
-            ind[c] = float((bits[(c & 1) + ((c >> 1) & 1) * sy + ((c >> 2) & 1) * sz] >>
-                            ev.index) & 1u);
+          for (int c = 0; c < 8; ++c) ind[c] = float((cb[c] >> ev.index) & 1u);
           color = lit(st.color, shade_gradient(s.lighting, anat_to_patient,
                                                trilinear_gradient(ind, u), ev.rising, dir));
           alpha = st.opacity;
@@ -447,8 +444,8 @@ PixelResult RayCaster::cast(const Ray& ray) const {
               }
             }
           } else {
-            const glm::dvec3 facing = glm::dot(poly.plane.normal, dir) < 0.0 ? poly.plane.normal
-                                                                              : -poly.plane.normal;
+            const glm::dvec3 facing =
+                glm::dot(poly.plane.normal, dir) < 0.0 ? poly.plane.normal : -poly.plane.normal;
             color = lit(poly.color, shade(s.lighting, facing, dir));
           }
           break;

@@ -1,9 +1,9 @@
 // Everything one frame renders, as plain data the ray caster reads (it owns nothing).
 #pragma once
 
+#include <glm/glm.hpp>
 #include <string>
 #include <vector>
-#include <glm/glm.hpp>
 
 #include "render/normals.h"
 #include "render/polygon.h"

@@ -2,8 +2,8 @@
 #pragma once
 
 #include <array>
-#include <vector>
 #include <glm/glm.hpp>
+#include <vector>
 
 #include "render/normals.h"
 

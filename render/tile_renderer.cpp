@@ -36,7 +36,8 @@ void TileRenderer::work() {
     const int tile = next_tile_.fetch_add(1);
     if (tile >= tiles_total_) return;
     const int x0 = (tile % tiles_x_) * tile_size_, y0 = (tile / tiles_x_) * tile_size_;
-    const int x1 = std::min(x0 + tile_size_, fb_->width), y1 = std::min(y0 + tile_size_, fb_->height);
+    const int x1 = std::min(x0 + tile_size_, fb_->width),
+              y1 = std::min(y0 + tile_size_, fb_->height);
     for (int y = y0; y < y1; ++y)
       for (int x = x0; x < x1; ++x) fb_->at(x, y) = caster_.cast(cam.ray(x + 0.5, y + 0.5));
   }

@@ -18,8 +18,8 @@ TransferFunction::TransferFunction(std::vector<TransferPoint> points, const std:
       throw InputError(where, "point " + std::to_string(i) +
                                   " needs a finite value and a finite extinction >= 0");
     if (i > 0 && !(p.value > points_[i - 1].value))
-      throw InputError(where, "point values must increase strictly (point " + std::to_string(i) +
-                                  ")");
+      throw InputError(where,
+                       "point values must increase strictly (point " + std::to_string(i) + ")");
   }
   lo_ = points_.front().value;
   const float hi = points_.size() > 1 ? points_.back().value : lo_ + 1.0f;

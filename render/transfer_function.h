@@ -1,9 +1,9 @@
 // Piecewise-linear transfer function: scalar value -> colour and extinction per millimetre.
 #pragma once
 
+#include <glm/glm.hpp>
 #include <string>
 #include <vector>
-#include <glm/glm.hpp>
 
 namespace vista {
 

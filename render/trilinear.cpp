@@ -55,7 +55,9 @@ int critical_points(const RayCubic& f, double s_end, double out[2]) {
   return m;
 }
 
-int8_t side_of(double g) { return g >= 0.0 ? 1 : -1; }
+int8_t side_of(double g) {
+  return g >= 0.0 ? 1 : -1;
+}
 
 // f - iso is monotonic on [a, b] and changes side: safeguarded Newton with bisection.
 double refine_root(const RayCubic& f, double iso, double a, double b, double fa) {
@@ -65,7 +67,10 @@ double refine_root(const RayCubic& f, double iso, double a, double b, double fa)
   for (int it = 0; it < 60; ++it) {
     const double g = f(s) - iso;
     if (g == 0.0) return s;
-    if ((g < 0.0) == rising) lo = s; else hi = s;
+    if ((g < 0.0) == rising)
+      lo = s;
+    else
+      hi = s;
     const double dg = f.derivative(s);
     double next = (dg != 0.0) ? s - g / dg : 0.5 * (lo + hi);
     if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);

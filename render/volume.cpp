@@ -43,8 +43,7 @@ void LabelVolume::validate(const std::string& where) const {
 
 RenderVolume::RenderVolume(const ScalarVolume& source) : geometry_(source.geometry) {
   voxels_.resize(source.size());
-  std::visit([&](const auto& v) { std::copy(v.begin(), v.end(), voxels_.begin()); },
-             source.voxels);
+  std::visit([&](const auto& v) { std::copy(v.begin(), v.end(), voxels_.begin()); }, source.voxels);
   init();
 }
 
@@ -81,27 +80,29 @@ bool locate(const glm::ivec3& dims, const glm::dvec3& ijk, glm::ivec3* cell, glm
 }
 }  // namespace
 
-bool RenderVolume::sample(const glm::dvec3& p_patient, float* value) const {
+bool RenderVolume::corners_at(const glm::dvec3& p_patient, float corners[8],
+                              glm::dvec3* local) const {
   glm::ivec3 cell;
-  glm::dvec3 local;
   if (!locate(geometry_.dims, glm::dvec3(T_index_patient_ * glm::dvec4(p_patient, 1.0)), &cell,
-              &local))
+              local))
     return false;
+  cell_corners(cell.x, cell.y, cell.z, corners);
+  return true;
+}
+
+bool RenderVolume::sample(const glm::dvec3& p_patient, float* value) const {
   float c[8];
-  cell_corners(cell.x, cell.y, cell.z, c);
+  glm::dvec3 local;
+  if (!corners_at(p_patient, c, &local)) return false;
   *value = float(trilinear(c, local));
   return true;
 }
 
 bool RenderVolume::sample_with_gradient(const glm::dvec3& p_patient, float* value,
                                         glm::dvec3* gradient) const {
-  glm::ivec3 cell;
-  glm::dvec3 local;
-  if (!locate(geometry_.dims, glm::dvec3(T_index_patient_ * glm::dvec4(p_patient, 1.0)), &cell,
-              &local))
-    return false;
   float c[8];
-  cell_corners(cell.x, cell.y, cell.z, c);
+  glm::dvec3 local;
+  if (!corners_at(p_patient, c, &local)) return false;
   *value = float(trilinear(c, local));
   *gradient = gradient_to_patient_ * trilinear_gradient(c, local);
   return true;

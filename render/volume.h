@@ -61,6 +61,8 @@ class RenderVolume {
 
  private:
   void init();
+  // The corners of the cell holding a patient-space point and the point's local coordinates.
+  bool corners_at(const glm::dvec3& p_patient, float corners[8], glm::dvec3* local) const;
 
   GridGeometry geometry_;
   glm::dmat4 T_index_patient_{1.0};

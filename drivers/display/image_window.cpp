@@ -21,12 +21,12 @@ void show_image(const RgbImage& image, const std::string& title, double timeout_
   struct Quit {
     ~Quit() { SDL_QuitSubSystem(SDL_INIT_VIDEO); }
   } quit;
-  SDL_Window* win = SDL_CreateWindow(title.c_str(), SDL_WINDOWPOS_CENTERED,
-                                     SDL_WINDOWPOS_CENTERED, image.width, image.height, 0);
+  SDL_Window* win = SDL_CreateWindow(title.c_str(), SDL_WINDOWPOS_CENTERED, SDL_WINDOWPOS_CENTERED,
+                                     image.width, image.height, 0);
   if (!win) throw std::runtime_error(std::string("SDL window: ") + SDL_GetError());
   SDL_Renderer* ren = SDL_CreateRenderer(win, -1, 0);
-  SDL_Texture* tex = ren ? SDL_CreateTexture(ren, SDL_PIXELFORMAT_RGB24,
-                                             SDL_TEXTUREACCESS_STATIC, image.width, image.height)
+  SDL_Texture* tex = ren ? SDL_CreateTexture(ren, SDL_PIXELFORMAT_RGB24, SDL_TEXTUREACCESS_STATIC,
+                                             image.width, image.height)
                          : nullptr;
   if (!tex) {
     const std::string err = SDL_GetError();
@@ -41,8 +41,7 @@ void show_image(const RgbImage& image, const std::string& title, double timeout_
     SDL_Event e;
     while (SDL_PollEvent(&e)) {
       if (e.type == SDL_QUIT) running = false;
-      if (e.type == SDL_KEYDOWN &&
-          (e.key.keysym.sym == SDLK_ESCAPE || e.key.keysym.sym == SDLK_q))
+      if (e.type == SDL_KEYDOWN && (e.key.keysym.sym == SDLK_ESCAPE || e.key.keysym.sym == SDLK_q))
         running = false;
     }
     SDL_RenderClear(ren);

@@ -46,7 +46,8 @@ LoadedScene load_scene(const SceneDescription& d, const Progress& progress) {
   rs.mip_window = d.mip_window;
   rs.mip_level = d.mip_level;
   rs.lighting = d.lighting;
-  if (!d.transfer_points.empty()) rs.transfer_function = TransferFunction(d.transfer_points, d.transfer_where);
+  if (!d.transfer_points.empty())
+    rs.transfer_function = TransferFunction(d.transfer_points, d.transfer_where);
 
   if (d.anatomy) {
     const AnatomyDescription& a = *d.anatomy;
@@ -63,7 +64,8 @@ LoadedScene load_scene(const SceneDescription& d, const Progress& progress) {
       ct = read_raw_slices(a.slices);
       if (a.centre_on_origin) {
         ct.geometry.origin = glm::dvec3(0.0);
-        ct.geometry.origin = -ct.geometry.patient_from_index(0.5 * glm::dvec3(ct.geometry.dims - 1));
+        ct.geometry.origin =
+            -ct.geometry.patient_from_index(0.5 * glm::dvec3(ct.geometry.dims - 1));
       }
     }
     ct.validate(a.where);

@@ -43,8 +43,7 @@ EntryMap entry_map(const Beam& beam, const BeamFrame& f, const RenderVolume& ana
     for (int a = 0; a < EntryMap::kSize; ++a) {
       const double x = -m.half_extent + 2.0 * m.half_extent * a / (EntryMap::kSize - 1);
       const double y = -m.half_extent + 2.0 * m.half_extent * b / (EntryMap::kSize - 1);
-      const glm::dvec3 dir =
-          glm::normalize(f.axis * beam.sad_mm + f.field_x * x + f.field_y * y);
+      const glm::dvec3 dir = glm::normalize(f.axis * beam.sad_mm + f.field_x * x + f.field_y * y);
       // March only across the anatomy's bounding sphere.
       const double t0 = std::max(0.0, d_centre - diag), t1 = d_centre + diag;
       for (double t = t0; t < t1; t += step) {
@@ -91,7 +90,8 @@ ScalarVolume analytic_beam_dose(const std::vector<Beam>& beams, const RenderVolu
   }
   auto total = [&](const glm::dvec3& p) {
     double d = 0.0;
-    for (size_t i = 0; i < beams.size(); ++i) d += beam_dose_at(beams[i], frames[i], maps[i], model, p);
+    for (size_t i = 0; i < beams.size(); ++i)
+      d += beam_dose_at(beams[i], frames[i], maps[i], model, p);
     return d;
   };
   const double at_iso = total(beams[0].isocentre);

@@ -14,9 +14,9 @@ namespace vista {
 // anatomy exceeds body_threshold. The sum is scaled so the first beam's isocentre receives
 // prescription_gy. Not commissioned against measurements; the dose engine of a later issue is.
 struct AnalyticDoseModel {
-  double build_up_per_mm = 0.26;    // gives a dose maximum near 16 mm depth
+  double build_up_per_mm = 0.26;  // gives a dose maximum near 16 mm depth
   double attenuation_per_mm = 0.0045;
-  double penumbra_sigma_mm = 3.5;   // at the isocentre plane
+  double penumbra_sigma_mm = 3.5;  // at the isocentre plane
 };
 
 // Dose on a grid of spacing_mm covering the anatomy's bounding box (f32, Gy).

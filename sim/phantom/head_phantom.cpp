@@ -74,7 +74,8 @@ Phantom make_head_phantom(double spacing) {
         const glm::dvec3 p = g.patient_from_index({i, j, k});
         double hu = 0.0;
         for (int s = 0; s < 8; ++s) {
-          const glm::dvec3 o((s & 1) ? 0.25 : -0.25, (s & 2) ? 0.25 : -0.25, (s & 4) ? 0.25 : -0.25);
+          const glm::dvec3 o((s & 1) ? 0.25 : -0.25, (s & 2) ? 0.25 : -0.25,
+                             (s & 4) ? 0.25 : -0.25);
           hu += tissue_at(p + o * spacing).hu;
         }
         ct[n] = uint16_t(std::lround(hu / 8.0 + 1024.0));

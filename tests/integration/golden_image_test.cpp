@@ -47,9 +47,13 @@ void check_golden(SceneDescription desc, const std::string& name) {
   if (p <= 35.0) write_png(std::filesystem::temp_directory_path() / (name + ".actual.png"), img);
 }
 
-SceneDescription demo() { return parse_scene(builtin_scene("demo"), "demo.toml"); }
+SceneDescription demo() {
+  return parse_scene(builtin_scene("demo"), "demo.toml");
+}
 
-TEST(Golden, DemoIsosurfaces) { check_golden(demo(), "demo_isosurface"); }
+TEST(Golden, DemoIsosurfaces) {
+  check_golden(demo(), "demo_isosurface");
+}
 
 TEST(Golden, DemoShadedDvr) {
   SceneDescription d = demo();

@@ -13,7 +13,8 @@ namespace vista {
 namespace {
 
 std::filesystem::path temp_dir(const std::string& name) {
-  auto d = std::filesystem::temp_directory_path() / ("vista_test_" + name + std::to_string(::getpid()));
+  auto d =
+      std::filesystem::temp_directory_path() / ("vista_test_" + name + std::to_string(::getpid()));
   std::filesystem::create_directories(d);
   return d;
 }

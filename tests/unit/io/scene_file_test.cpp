@@ -87,7 +87,8 @@ TEST(SceneFile, ErrorsNameFileLineAndField) {
   expect_error("[camera]\nfov_deg = -5\n", 2, "must be > 0");
   expect_error("[anatomy]\nsource = \"dicom\"\n", 2, "'anatomy.source'");
   expect_error("[anatomy]\nsource = \"raw_slices\"\n", 1, "'anatomy.path': is required");
-  expect_error("\n[anatomy]\n[[anatomy.surface]]\nopacity = 0.5\n", 3, "'anatomy.surface[0].value'");
+  expect_error("\n[anatomy]\n[[anatomy.surface]]\nopacity = 0.5\n", 3,
+               "'anatomy.surface[0].value'");
   expect_error("[[anatomy.surface]]\nvalue = 1\nopacity = 1.5\n", 3, "must lie in [0, 1]");
   expect_error("[[beam]]\nisocentre = [0,0,0]\njaws = [5, -5, -5, 5]\n", 3, "x1 < x2");
   expect_error("[[beam]]\ngantry = 90\n", 1, "'beam[0].isocentre': is required");
@@ -124,9 +125,15 @@ TEST(SceneFile, MutatedScenesFailCleanly) {
     for (int e = 0; e < edits; ++e) {
       const size_t pos = rng() % s.size();
       switch (rng() % 3) {
-        case 0: s[pos] = alphabet[rng() % alphabet.size()]; break;
-        case 1: s.erase(pos, 1 + rng() % 8); break;
-        default: s.insert(pos, 1, alphabet[rng() % alphabet.size()]); break;
+        case 0:
+          s[pos] = alphabet[rng() % alphabet.size()];
+          break;
+        case 1:
+          s.erase(pos, 1 + rng() % 8);
+          break;
+        default:
+          s.insert(pos, 1, alphabet[rng() % alphabet.size()]);
+          break;
       }
     }
     try {

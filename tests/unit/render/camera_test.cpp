@@ -7,9 +7,8 @@ namespace vista {
 namespace {
 
 TEST(Camera, ProjectInvertsRayForBothProjections) {
-  const Camera cams[] = {
-      perspective_camera({10, -300, 40}, {0, 0, 0}, {0, 0, 1}, 35, 640, 512),
-      orthographic_camera({10, -300, 40}, {0, 0, 0}, {0, 0, 1}, 250, 640, 512)};
+  const Camera cams[] = {perspective_camera({10, -300, 40}, {0, 0, 0}, {0, 0, 1}, 35, 640, 512),
+                         orthographic_camera({10, -300, 40}, {0, 0, 0}, {0, 0, 1}, 250, 640, 512)};
   for (const Camera& c : cams)
     for (double x : {0.5, 100.25, 639.5})
       for (double y : {0.5, 300.0, 511.5}) {

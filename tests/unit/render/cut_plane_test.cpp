@@ -17,7 +17,8 @@ struct ContourCase {
 
 // Dose grid 41 x 41 x 5 voxels of 2 mm; an axial cut plane through z = 4 mm, seen from above
 // by an orthographic camera at 0.4 mm per pixel (a fifth of a voxel).
-void render_contour(ContourCase& c, const std::function<double(const glm::dvec3&)>& dose, float level) {
+void render_contour(ContourCase& c, const std::function<double(const glm::dvec3&)>& dose,
+                    float level) {
   GridGeometry g = test::cube_grid(41, 2.0);
   g.dims.z = 5;
   c.dose = test::sampled_volume(g, dose);
@@ -41,7 +42,9 @@ void render_contour(ContourCase& c, const std::function<double(const glm::dvec3&
 }
 
 // Coverage of the contour colour at a pixel: the plane grey 0.5 is blended towards red.
-double coverage(const PixelResult& p) { return 1.0 - 2.0 * double(p.color.g); }
+double coverage(const PixelResult& p) {
+  return 1.0 - 2.0 * double(p.color.g);
+}
 
 glm::dvec3 pixel_point(const Camera& cam, int x, int y) {
   const Ray r = cam.ray(x + 0.5, y + 0.5);
@@ -51,7 +54,8 @@ glm::dvec3 pixel_point(const Camera& cam, int x, int y) {
 TEST(CutPlaneContours, LinearRampAlongXLiesOnTheExactLine) {
   ContourCase c;
   // 0.5 Gy per mm along x: level 17.3 Gy lies at x = 34.6 mm, between grid lines.
-  render_contour(c, [](const glm::dvec3& p) { return 0.5 * p.x; }, 17.3f);
+  render_contour(
+      c, [](const glm::dvec3& p) { return 0.5 * p.x; }, 17.3f);
   const double voxel = 2.0;
   for (int y = 10; y < 150; ++y) {
     double sw = 0.0, swx = 0.0;
@@ -71,7 +75,8 @@ TEST(CutPlaneContours, LinearRampAlongXLiesOnTheExactLine) {
 TEST(CutPlaneContours, ObliqueGradientLiesOnTheExactLine) {
   ContourCase c;
   // Gradient 0.5 Gy/mm along (0.6, 0.8): the 30 Gy contour is the line 0.6 x + 0.8 y = 60.
-  render_contour(c, [](const glm::dvec3& p) { return 0.3 * p.x + 0.4 * p.y; }, 30.0f);
+  render_contour(
+      c, [](const glm::dvec3& p) { return 0.3 * p.x + 0.4 * p.y; }, 30.0f);
   double sw = 0.0, swd = 0.0, worst = 0.0;
   for (int y = 0; y < 160; ++y)
     for (int x = 0; x < 160; ++x) {

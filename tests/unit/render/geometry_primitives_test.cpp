@@ -18,9 +18,9 @@ TEST(Polygon, RayIntersectionInsideOutsideAndEdgeOn) {
   sq.vertices = {{0, 0, 5}, {10, 0, 5}, {10, 10, 5}, {0, 10, 5}};
   sq.finalize("square");
   EXPECT_NEAR(sq.intersect({{3, 4, 0}, {0, 0, 1}}), 5.0, 1e-12);
-  EXPECT_LT(sq.intersect({{11, 4, 0}, {0, 0, 1}}), 0.0);   // outside the outline
-  EXPECT_LT(sq.intersect({{3, 4, 0}, {0, 0, -1}}), 0.0);   // behind the ray
-  EXPECT_LT(sq.intersect({{3, 4, 5}, {1, 0, 0}}), 0.0);    // lying in the plane: edge-on
+  EXPECT_LT(sq.intersect({{11, 4, 0}, {0, 0, 1}}), 0.0);  // outside the outline
+  EXPECT_LT(sq.intersect({{3, 4, 0}, {0, 0, -1}}), 0.0);  // behind the ray
+  EXPECT_LT(sq.intersect({{3, 4, 5}, {1, 0, 0}}), 0.0);   // lying in the plane: edge-on
   const glm::dvec3 d = glm::normalize(glm::dvec3(1, 1, 1));
   EXPECT_NEAR(sq.intersect({glm::dvec3(2, 2, 2) - d * 0.0, d}), std::sqrt(27.0), 1e-12);
 }

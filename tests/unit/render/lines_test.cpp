@@ -14,8 +14,9 @@ struct LineScene {
   Camera cam;
   Framebuffer fb;
   LineScene()
-      : iso(test::sampled_volume(test::cube_grid(49),
-                                 [](const glm::dvec3& p) { return glm::length(p - glm::dvec3(24.0)); }),
+      : iso(test::sampled_volume(
+                test::cube_grid(49),
+                [](const glm::dvec3& p) { return glm::length(p - glm::dvec3(24.0)); }),
             {{10.0f, {1, 0, 0}, 1.0f}}),
         cam(perspective_camera({24, 24, -60}, {24, 24, 24}, {0, 1, 0}, 30, 128, 128)) {
     fb.resize(128, 128);
@@ -34,7 +35,7 @@ TEST(Lines, HiddenBehindAnOpaqueSurfaceShownInFront) {
   LineScene s;
   // The opaque red sphere spans z in [14, 34] on the axis.
   const std::vector<LineSegment> lines = {
-      {{14, 24.5, 5}, {34, 24.5, 5}, {1, 1, 1}, 2.0f, 1.0f},   // in front of the sphere
+      {{14, 24.5, 5}, {34, 24.5, 5}, {1, 1, 1}, 2.0f, 1.0f},    // in front of the sphere
       {{14, 23.5, 45}, {34, 23.5, 45}, {0, 1, 0}, 2.0f, 1.0f},  // behind it
       {{44, 20, 45}, {44, 28, 45}, {0, 0, 1}, 2.0f, 1.0f},      // behind, but beside it
   };
@@ -55,7 +56,7 @@ TEST(Lines, NearerLineHidesFartherOne) {
   // Two crossing lines in empty space next to the sphere; draw the far one last.
   const std::vector<LineSegment> lines = {
       {{33, 14, -10}, {33, 34, -10}, {0, 1, 0}, 3.0f, 1.0f},  // near
-      {{25, 24, 0}, {45, 24, 0}, {0, 0, 1}, 3.0f, 1.0f},     // far, drawn after
+      {{25, 24, 0}, {45, 24, 0}, {0, 0, 1}, 3.0f, 1.0f},      // far, drawn after
   };
   std::vector<float> scratch;
   draw_lines(lines, s.cam, s.fb, scratch);
@@ -67,10 +68,10 @@ TEST(Lines, NearerLineHidesFartherOne) {
 }
 
 TEST(Lines, SeenThroughATranslucentSurfaceAttenuated) {
-  test::IsoScene iso(test::sampled_volume(test::cube_grid(49), [](const glm::dvec3& p) {
-                       return glm::length(p - glm::dvec3(24.0));
-                     }),
-                     {{10.0f, {0, 0, 0}, 0.5f}});  // black, half transparent: only dims
+  test::IsoScene iso(
+      test::sampled_volume(test::cube_grid(49),
+                           [](const glm::dvec3& p) { return glm::length(p - glm::dvec3(24.0)); }),
+      {{10.0f, {0, 0, 0}, 0.5f}});  // black, half transparent: only dims
   iso.scene.opacity_cutoff = 1.0f;
   const Camera cam = perspective_camera({24, 24, -60}, {24, 24, 24}, {0, 1, 0}, 30, 64, 64);
   Framebuffer fb;

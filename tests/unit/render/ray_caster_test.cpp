@@ -37,12 +37,17 @@ SphereCase sphere_case(double spacing, glm::dmat3 direction = glm::dmat3(1.0)) {
   return s;
 }
 
+IsoScene sphere_scene(const SphereCase& sc) {
+  return IsoScene(
+      sampled_volume(sc.grid, [&](const glm::dvec3& p) { return glm::length(p - sc.centre); }),
+      {{float(sc.radius), glm::vec3(1.0f), 1.0f}});
+}
+
 // Random rays aimed at impact parameter b from the centre; returns the worst distance (in
 // voxels) of a hit point from the true sphere, and counts rays that should hit but missed.
 void check_sphere(const SphereCase& sc, double b_lo, double b_hi, int rays, double* worst,
                   int* missed, uint32_t seed) {
-  IsoScene s(sampled_volume(sc.grid, [&](const glm::dvec3& p) { return glm::length(p - sc.centre); }),
-             {{float(sc.radius), glm::vec3(1.0f), 1.0f}});
+  IsoScene s = sphere_scene(sc);
   RayCaster caster;
   const Camera cam = any_camera();
   caster.begin_frame(s.scene, cam);
@@ -158,7 +163,7 @@ TEST(RayCasterCompositing, OneSurfaceCrossedThreeTimesInOneCell) {
   const Camera cam = any_camera();
   caster.begin_frame(s.scene, cam);
   const glm::dvec3 dir = glm::normalize(glm::dvec3(1, 1, 1));
-  const PixelResult px = caster.cast({glm::dvec3(-0.5) , dir});
+  const PixelResult px = caster.cast({glm::dvec3(-0.5), dir});
   // Along the diagonal f(s) = 10 - 90 s' + ... has three roots in the cell.
   const float c[8] = {10, -30, -30, 30, -30, 30, 30, -10};
   const RayCubic f = trilinear_along_ray(c, glm::dvec3(0.0), glm::dvec3(1.0));
@@ -172,11 +177,10 @@ TEST(RayCasterCompositing, OneSurfaceCrossedThreeTimesInOneCell) {
 
 TEST(RayCasterCamera, InsideTheVolume) {
   SphereCase sc = sphere_case(1.0);
-  IsoScene s(sampled_volume(sc.grid, [&](const glm::dvec3& p) { return glm::length(p - sc.centre); }),
-             {{float(sc.radius), glm::vec3(1.0f), 1.0f}});
+  IsoScene s = sphere_scene(sc);
   // A wide-angle camera at the sphere's centre: every ray meets the surface at distance R.
-  const Camera cam = perspective_camera(sc.centre, sc.centre + glm::dvec3(0.3, 0.2, 1.0),
-                                        {0, 1, 0}, 100.0, 48, 40);
+  const Camera cam = perspective_camera(sc.centre, sc.centre + glm::dvec3(0.3, 0.2, 1.0), {0, 1, 0},
+                                        100.0, 48, 40);
   RayCaster caster;
   caster.begin_frame(s.scene, cam);
   for (int y = 0; y < cam.height; ++y)
@@ -263,7 +267,8 @@ TEST(RayCasterDvr, EarlyRayTerminationStopsAtTheThreshold) {
   const GridGeometry g = cube_grid(11);
   IsoScene s(sampled_volume(g, [](const glm::dvec3&) { return 500.0; }), {});
   s.scene.mode = RenderMode::dvr;
-  s.scene.transfer_function = TransferFunction({{0.f, {1, 1, 1}, 0.5f}, {1000.f, {1, 1, 1}, 0.5f}}, "t");
+  s.scene.transfer_function =
+      TransferFunction({{0.f, {1, 1, 1}, 0.5f}, {1000.f, {1, 1, 1}, 0.5f}}, "t");
   s.scene.dvr_step_mm = 0.5f;
   s.scene.opacity_cutoff = 0.9f;
   RayCaster caster;
@@ -307,8 +312,7 @@ TEST(RayCasterHardCases, ZeroGradientsNeverProduceNaN) {
 
 TEST(RayCasterHardCases, RaysInCellFacesAndEdges) {
   SphereCase sc = sphere_case(1.0);
-  IsoScene s(sampled_volume(sc.grid, [&](const glm::dvec3& p) { return glm::length(p - sc.centre); }),
-             {{float(sc.radius), glm::vec3(1.0f), 1.0f}});
+  IsoScene s = sphere_scene(sc);
   RayCaster caster;
   const Camera cam = any_camera();
   caster.begin_frame(s.scene, cam);
@@ -389,8 +393,7 @@ TEST(RayCasterHardCases, NonFiniteVoxelsAreRejectedWithTheirIndex) {
 
 TEST(RayCasterHardCases, NonFiniteRaysGiveEmptyPixels) {
   SphereCase sc = sphere_case(1.0);
-  IsoScene s(sampled_volume(sc.grid, [&](const glm::dvec3& p) { return glm::length(p - sc.centre); }),
-             {{float(sc.radius), glm::vec3(1.0f), 1.0f}});
+  IsoScene s = sphere_scene(sc);
   RayCaster caster;
   const Camera cam = any_camera();
   caster.begin_frame(s.scene, cam);

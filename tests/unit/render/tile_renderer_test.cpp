@@ -11,9 +11,11 @@ namespace vista {
 namespace {
 
 TEST(TileRenderer, BitIdenticalForAnyThreadCountAndTileSize) {
-  test::IsoScene s(test::sampled_volume(test::cube_grid(24), [](const glm::dvec3& p) {
-                     return glm::length(p - glm::dvec3(11.3, 12.1, 10.7)) + 0.3 * std::sin(p.x);
-                   }),
+  test::IsoScene s(test::sampled_volume(test::cube_grid(24),
+                                        [](const glm::dvec3& p) {
+                                          return glm::length(p - glm::dvec3(11.3, 12.1, 10.7)) +
+                                                 0.3 * std::sin(p.x);
+                                        }),
                    {{8.0f, {0.9f, 0.8f, 0.7f}, 0.4f}, {5.0f, {1.0f, 1.0f, 1.0f}, 1.0f}});
   s.scene.lighting.lights = {{glm::normalize(glm::dvec3(1, -1, 2)), 1.0}};
   s.scene.lighting.diffuse = 0.8;
@@ -37,14 +39,15 @@ TEST(TileRenderer, BitIdenticalForAnyThreadCountAndTileSize) {
 }
 
 TEST(TileRenderer, RendersManyFramesWithOnePool) {
-  test::IsoScene s(test::sampled_volume(test::cube_grid(8), [](const glm::dvec3& p) { return p.x; }),
-                   {{3.5f, {1, 1, 1}, 1.0f}});
+  test::IsoScene s(
+      test::sampled_volume(test::cube_grid(8), [](const glm::dvec3& p) { return p.x; }),
+      {{3.5f, {1, 1, 1}, 1.0f}});
   TileRenderer r(3, 8);
   Framebuffer fb;
   fb.resize(20, 20);
   for (int f = 0; f < 50; ++f) {
-    const Camera cam = perspective_camera({-20.0 + f * 0.1, 3.5, 3.5}, {3.5, 3.5, 3.5}, {0, 0, 1},
-                                          30, 20, 20);
+    const Camera cam =
+        perspective_camera({-20.0 + f * 0.1, 3.5, 3.5}, {3.5, 3.5, 3.5}, {0, 0, 1}, 30, 20, 20);
     r.render(s.scene, cam, fb);
     const Ray ray = cam.ray(10.5, 10.5);
     ASSERT_NEAR(fb.at(10, 10).depth, (3.5 - ray.origin.x) / ray.direction.x, 1e-4);

@@ -66,7 +66,8 @@ TEST(HeadPhantom, TissuesAndLabelsWhereTheyWereDrawn) {
   EXPECT_NEAR(v, kCtAir, 1);
   const glm::dvec3 ijk = ph.ct.geometry.index_from_patient(ph.tumour_centre);
   const auto& g = ph.ct.geometry;
-  const size_t n = size_t(std::lround(ijk.x) + g.dims.x * (std::lround(ijk.y) + g.dims.y * std::lround(ijk.z)));
+  const size_t n =
+      size_t(std::lround(ijk.x) + g.dims.x * (std::lround(ijk.y) + g.dims.y * std::lround(ijk.z)));
   int tumour_bit = -1;
   for (size_t k = 0; k < ph.structures.size(); ++k)
     if (ph.structures[k].name == "Tumour") tumour_bit = int(k);
