@@ -14,6 +14,7 @@ option(VISTA_WERROR "Treat compiler warnings as errors" OFF)
 option(VISTA_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(VISTA_BUILD_TESTS "Build the test suite" ON)
 option(VISTA_FUZZ "Build libFuzzer targets (clang)" OFF)
+option(VISTA_BUILD_BENCH "Build benchmarks" ON)
 
 add_library(vista_warnings INTERFACE)
 target_compile_options(vista_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
@@ -41,6 +42,10 @@ add_subdirectory(io)
 add_subdirectory(sim)
 add_subdirectory(drivers)
 add_subdirectory(firmware-host)
+
+if(VISTA_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
 
 if(VISTA_BUILD_TESTS)
   enable_testing()

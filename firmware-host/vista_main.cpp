@@ -1,6 +1,7 @@
 // The `vista` command line: render scenes to images and windows, answer point queries.
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <iostream>
@@ -100,6 +101,31 @@ int run_render(const std::string& scene_name, const std::string& out_path, int w
   return 0;
 }
 
+// Renders the scene repeatedly and reports the median frame time: a quick check on any
+// machine; bench/ holds the Google Benchmark suite.
+int run_bench(const std::string& scene_name, int width, int height, int threads, int frames) {
+  SceneDescription desc = load_description(scene_name);
+  LoadedScene scene = load_scene(desc);
+  std::vector<Camera> cams = scene_cameras(scene, width, height);
+  resolve_lights(scene, cams[0]);
+  TileRenderer renderer(threads);
+  Framebuffer fb;
+  fb.resize(width, height);
+  std::vector<double> t;
+  for (int f = 0; f < frames; ++f) {
+    const auto a = std::chrono::steady_clock::now();
+    renderer.render(scene.render, cams[0], fb);
+    t.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - a).count());
+  }
+  std::sort(t.begin(), t.end());
+  const double median = t[t.size() / 2];
+  std::printf("%s: %dx%d, %d threads, %d frames: median %.1f ms/frame (min %.1f, max %.1f), "
+              "%.2f Mrays/s\n",
+              desc.title.c_str(), width, height, renderer.threads(), frames, 1e3 * median,
+              1e3 * t.front(), 1e3 * t.back(), double(width) * height / median / 1e6);
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -128,10 +154,20 @@ int main(int argc, char** argv) {
   probe->add_option("scene", probe_scene, "scene file or built-in name")->required();
   probe->add_option("--point", point, "x y z in mm (patient LPS)")->expected(3)->required();
 
+  auto* bench = app.add_subcommand("bench", "time the ray casting of a scene's frames");
+  std::string bench_scene = "demo";
+  int frames = 10;
+  bench->add_option("scene", bench_scene, "scene file or built-in name (default: demo)");
+  bench->add_option("--frames", frames, "frames to render")->check(CLI::Range(1, 100000));
+  bench->add_option("--width", width, "image width")->check(CLI::Range(8, 8192));
+  bench->add_option("--height", height, "image height")->check(CLI::Range(8, 8192));
+  bench->add_option("--threads", threads, "render threads (0: all cores)")->check(CLI::Range(0, 256));
+
   CLI11_PARSE(app, argc, argv);
   try {
     if (*render)
       return run_render(scene, out, width, height, threads, window, window_timeout, pick);
+    if (*bench) return run_bench(bench_scene, width, height, threads, frames);
     if (*probe) {
       SceneDescription desc = load_description(probe_scene);
       LoadedScene s = load_scene(desc);

@@ -24,7 +24,10 @@ void show_image(const RgbImage& image, const std::string& title, double timeout_
   SDL_Window* win = SDL_CreateWindow(title.c_str(), SDL_WINDOWPOS_CENTERED, SDL_WINDOWPOS_CENTERED,
                                      image.width, image.height, 0);
   if (!win) throw std::runtime_error(std::string("SDL window: ") + SDL_GetError());
+  SDL_ClearError();
+  // Any renderer will do, software included: displays without GL (Xvfb, remote X) work too.
   SDL_Renderer* ren = SDL_CreateRenderer(win, -1, 0);
+  if (!ren) ren = SDL_CreateRenderer(win, -1, SDL_RENDERER_SOFTWARE);
   SDL_Texture* tex = ren ? SDL_CreateTexture(ren, SDL_PIXELFORMAT_RGB24, SDL_TEXTUREACCESS_STATIC,
                                              image.width, image.height)
                          : nullptr;
