@@ -44,7 +44,8 @@ int main() {
   fb.resize(640, 512);
   scene.render.dvr_step_mm = 0.025f;
   renderer.render(scene.render, cams[0], ref);
-  std::printf("| DVR step (mm) | frame time (ms) | RMS error (8-bit levels) | max error | PSNR (dB) |\n");
+  std::printf(
+      "| DVR step (mm) | frame time (ms) | RMS error (8-bit levels) | max error | PSNR (dB) |\n");
   std::printf("|---|---|---|---|---|\n");
   for (float step : {0.25f, 0.5f, 1.0f, 2.0f, 4.0f}) {
     scene.render.dvr_step_mm = step;

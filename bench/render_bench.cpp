@@ -41,8 +41,8 @@ void BM_DemoFrame(benchmark::State& state) {
     renderer.render(scene.render, cams[0], fb);
     benchmark::DoNotOptimize(fb.pixels.data());
   }
-  state.counters["rays/s"] =
-      benchmark::Counter(double(640 * 512) * double(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["rays/s"] = benchmark::Counter(double(640 * 512) * double(state.iterations()),
+                                                benchmark::Counter::kIsRate);
 }
 
 // Modes: 0 isosurface, 1 dvr, 2 dvr_shaded, 3 mip; threads 1 and 2.

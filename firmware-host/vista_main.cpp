@@ -119,10 +119,11 @@ int run_bench(const std::string& scene_name, int width, int height, int threads,
   }
   std::sort(t.begin(), t.end());
   const double median = t[t.size() / 2];
-  std::printf("%s: %dx%d, %d threads, %d frames: median %.1f ms/frame (min %.1f, max %.1f), "
-              "%.2f Mrays/s\n",
-              desc.title.c_str(), width, height, renderer.threads(), frames, 1e3 * median,
-              1e3 * t.front(), 1e3 * t.back(), double(width) * height / median / 1e6);
+  std::printf(
+      "%s: %dx%d, %d threads, %d frames: median %.1f ms/frame (min %.1f, max %.1f), "
+      "%.2f Mrays/s\n",
+      desc.title.c_str(), width, height, renderer.threads(), frames, 1e3 * median, 1e3 * t.front(),
+      1e3 * t.back(), double(width) * height / median / 1e6);
   return 0;
 }
 
@@ -161,7 +162,8 @@ int main(int argc, char** argv) {
   bench->add_option("--frames", frames, "frames to render")->check(CLI::Range(1, 100000));
   bench->add_option("--width", width, "image width")->check(CLI::Range(8, 8192));
   bench->add_option("--height", height, "image height")->check(CLI::Range(8, 8192));
-  bench->add_option("--threads", threads, "render threads (0: all cores)")->check(CLI::Range(0, 256));
+  bench->add_option("--threads", threads, "render threads (0: all cores)")
+      ->check(CLI::Range(0, 256));
 
   CLI11_PARSE(app, argc, argv);
   try {

@@ -34,3 +34,8 @@ if(VISTA_FUZZ)
   target_link_options(scene_file_fuzzer PRIVATE -fsanitize=fuzzer,address)
   target_link_libraries(scene_file_fuzzer PRIVATE vista_io)
 endif()
+
+# Its own binary: it replaces the global operator new.
+vista_test(realtime_tests unit/render/no_allocation_test.cpp)
+# GCC sees the replaced new/delete pair as mismatched; they are malloc/free on both sides.
+target_compile_options(realtime_tests PRIVATE -Wno-mismatched-new-delete)

@@ -1,0 +1,85 @@
+// The render path allocates nothing once started: a frame is cast with a counting global
+// operator new armed, across the caller and the worker threads.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cstdlib>
+#include <new>
+
+#include "render/tile_renderer.h"
+#include "tests/support/test_volumes.h"
+
+namespace {
+std::atomic<bool> armed{false};
+std::atomic<long> allocations{0};
+}  // namespace
+
+void* operator new(std::size_t n) {
+  if (armed.load(std::memory_order_relaxed)) allocations.fetch_add(1);
+  if (void* p = std::malloc(n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+void* operator new[](std::size_t n) {
+  return operator new(n);
+}
+void operator delete(void* p) noexcept {
+  std::free(p);
+}
+void operator delete[](void* p) noexcept {
+  std::free(p);
+}
+void operator delete(void* p, std::size_t) noexcept {
+  std::free(p);
+}
+void operator delete[](void* p, std::size_t) noexcept {
+  std::free(p);
+}
+
+namespace vista {
+namespace {
+
+TEST(RenderPath, FramesAllocateNothing) {
+  const GridGeometry g = test::cube_grid(24);
+  test::IsoScene s(test::sampled_volume(
+                       g, [](const glm::dvec3& p) { return glm::length(p - glm::dvec3(11.5)); }),
+                   {{9.0f, {1, 1, 1}, 0.4f}, {5.0f, {1, 0, 0}, 1.0f}});
+  RenderVolume dose = test::sampled_volume(g, [](const glm::dvec3& p) { return p.x; });
+  s.scene.dose = &dose;
+  s.scene.dose_surfaces = {{12.0f, {0, 1, 0}, 0.5f}};
+  Polygon cut;
+  cut.vertices = clip_plane_to_box({{0, 0, 11.5}, {0, 0, 1}}, g.T_patient_index(), g.dims);
+  cut.is_cut_plane = true;
+  cut.finalize("cut");
+  s.scene.polygons = {cut};
+  s.scene.cut_plane.polygon_index = 0;
+  s.scene.cut_plane.contour_levels = {6.0f, 12.0f};
+  s.scene.cut_plane.contour_colors = {{1, 0, 0}, {0, 1, 0}};
+  s.scene.lighting.lights = {{glm::dvec3(0, 0, 1), 1.0}};
+  TileRenderer renderer(3, 16);
+  Framebuffer fb;
+  fb.resize(64, 48);
+  const Camera cam =
+      perspective_camera({11.5, 11.5, -30}, {11.5, 11.5, 11.5}, {0, 1, 0}, 40, 64, 48);
+  renderer.render(s.scene, cam, fb);  // start-up: threads, tables
+  for (RenderMode mode : {RenderMode::isosurface, RenderMode::mip}) {
+    s.scene.mode = mode;
+    allocations = 0;
+    armed = true;
+    for (int f = 0; f < 5; ++f) renderer.render(s.scene, cam, fb);
+    armed = false;
+    EXPECT_EQ(allocations.load(), 0) << "mode " << int(mode);
+  }
+  EXPECT_GT(fb.at(32, 24).alpha, 0.0f);  // it did render something
+}
+
+TEST(RenderPath, TheTrapCountsAllocations) {
+  allocations = 0;
+  armed = true;
+  auto* v = new std::vector<int>(100);
+  armed = false;
+  delete v;
+  EXPECT_EQ(allocations.load(), 2);  // the vector object and its buffer
+}
+
+}  // namespace
+}  // namespace vista
