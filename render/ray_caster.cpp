@@ -117,30 +117,6 @@ ShadeTerms shade_gradient(const Lighting& lighting, const glm::dmat3& to_patient
 
 }  // namespace
 
-void validate_render_scene(const RenderScene& s) {
-  if (s.anatomy_surfaces.size() > size_t(kMaxAnatomySurfaces))
-    throw InputError("scene", "at most " + std::to_string(kMaxAnatomySurfaces) +
-                                  " anatomy isosurfaces are supported");
-  if (s.dose_surfaces.size() > size_t(kMaxDoseSurfaces))
-    throw InputError("scene", "at most 3 dose isosurfaces are supported");
-  if (s.structures.size() > size_t(kMaxStructures))
-    throw InputError("scene", "at most 32 structures are supported");
-  if (s.polygons.size() > size_t(kMaxPolygons))
-    throw InputError("scene", "at most 16 polygons are supported");
-  if (s.cut_plane.contour_levels.size() > size_t(kMaxContourLevels))
-    throw InputError("scene", "at most 7 isocontour levels are supported");
-  if (s.cut_plane.contour_colors.size() < s.cut_plane.contour_levels.size())
-    throw InputError("scene", "every isocontour level needs a colour");
-  if (s.anatomy && !s.anatomy_normals)
-    throw InputError("scene", "anatomy needs its precomputed normals");
-  if (s.labels && (!s.anatomy || s.labels->geometry.dims != s.anatomy->geometry().dims))
-    throw InputError("scene", "the label volume must share the anatomy grid");
-  if ((s.mode == RenderMode::dvr || s.mode == RenderMode::dvr_shaded) &&
-      s.transfer_function.empty())
-    throw InputError("scene", "direct volume rendering needs a transfer function");
-  if (!(s.dvr_step_mm > 0.0f)) throw InputError("scene", "DVR step must be > 0");
-}
-
 RayCaster::RayCaster() : table_(std::make_unique<ShadingTable>()) {}
 
 void RayCaster::begin_frame(const RenderScene& scene, const Camera& camera) {
