@@ -5,7 +5,6 @@
 #include <algorithm>
 #include <cmath>
 
-#include "core/error.h"
 #include "render/grid_walker.h"
 #include "render/trilinear.h"
 
