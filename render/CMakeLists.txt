@@ -1,6 +1,6 @@
 # render: pure compute (volumes, cameras, ray casting, primitives, tiles). No I/O, no devices.
 add_library(vista_render
-  volume.cpp trilinear.cpp normals.cpp shading.cpp camera.cpp transfer_function.cpp
+  volume.cpp brick_grid.cpp trilinear.cpp normals.cpp shading.cpp camera.cpp transfer_function.cpp
   polygon.cpp render_scene.cpp ray_caster.cpp tile_renderer.cpp image.cpp lines.cpp beam_outline.cpp
   bitmap_font.cpp legend.cpp pick.cpp)
 target_link_libraries(vista_render PUBLIC vista_core Threads::Threads PRIVATE vista_warnings)

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <glm/glm.hpp>
 
+#include "render/brick_grid.h"
+
 namespace vista {
 
 // Walks the cells of the box [0, dims-1]^3 that a ray crosses, in order. The ray is
@@ -17,6 +19,9 @@ struct GridWalker {
   glm::dvec3 t_next{INFINITY};
   double t_in = INFINITY, t_out = -INFINITY;
   bool entered = false, done = true;
+  bool skipping = false;  // inside a brick being skipped, until skip_exit
+  double skip_exit = 0.0;
+  int skip_axis = -1, skip_cell = 0;
 
   // Clips the ray to the box and to [t_min, t_max]; false when nothing remains.
   bool start(const glm::dvec3& origin, const glm::dvec3& dir, const glm::ivec3& grid_dims,
@@ -43,17 +48,33 @@ struct GridWalker {
     t_out = hi;
     entered = false;
     done = false;
+    skipping = false;
     return true;
   }
 
   // Places the walker in the cell containing the ray at t_in.
   void enter() {
-    const glm::dvec3 p = o + d * t_in;
+    place(t_in, -1, 0);
+    entered = true;
+  }
+
+  // Puts the walker in the cell holding the ray at t; `axis` (if >= 0) is forced to
+  // `axis_cell`, so a re-entry after a skipped brick always lands beyond it.
+  void place(double t, int axis, int axis_cell) {
+    const glm::dvec3 p = o + d * t;
     for (int a = 0; a < 3; ++a) {
       double f = std::floor(p[a]);
       int c = int(f);
       // On a cell face and moving down: the ray is in the lower cell.
       if (d[a] < 0.0 && p[a] == f) c -= 1;
+      if (a == axis) {
+        c = axis_cell;
+      } else if (axis >= 0) {
+        // Re-entry: the ray only moves forward along each axis, so rounding at a brick edge
+        // must not put it back into a cell it has left (two edges could trade it forever).
+        if (d[a] > 0.0) c = std::max(c, cell[a]);
+        if (d[a] < 0.0) c = std::min(c, cell[a]);
+      }
       c = std::clamp(c, 0, dims[a] - 2);
       cell[a] = c;
       if (d[a] > 0.0) {
@@ -67,7 +88,25 @@ struct GridWalker {
         t_next[a] = INFINITY;
       }
     }
-    entered = true;
+  }
+
+  // Jumps over the rest of the brick holding the current cell (its contents are known not
+  // to matter); the walker resumes in the first cell beyond it.
+  void skip_brick() {
+    glm::ivec3 lo, hi;
+    brick_bounds(cell, dims, &lo, &hi);
+    skip_exit = t_out;
+    skip_axis = -1;
+    for (int a = 0; a < 3; ++a) {
+      if (step[a] == 0) continue;
+      const double tf = ((step[a] > 0 ? hi[a] : lo[a]) - o[a]) / d[a];
+      if (tf < skip_exit) {
+        skip_exit = tf;
+        skip_axis = a;
+        skip_cell = step[a] > 0 ? hi[a] : lo[a] - 1;
+      }
+    }
+    skipping = true;
   }
 
   // Where the ray leaves the current cell (or the clipped box).
@@ -76,12 +115,23 @@ struct GridWalker {
   }
 
   // The next boundary this grid imposes on a traversal at parameter t.
-  double next_boundary() const { return done ? INFINITY : (entered ? cell_exit() : t_in); }
+  double next_boundary() const {
+    return done ? INFINITY : (!entered ? t_in : (skipping ? skip_exit : cell_exit()));
+  }
 
   // Called when a traversal reaches t == next_boundary().
   void advance() {
     if (!entered) {
       enter();
+      return;
+    }
+    if (skipping) {
+      skipping = false;
+      if (skip_axis < 0 || skip_exit >= t_out || skip_cell < 0 || skip_cell > dims[skip_axis] - 2) {
+        done = true;
+        return;
+      }
+      place(skip_exit, skip_axis, skip_cell);
       return;
     }
     const double t = cell_exit();

@@ -67,6 +67,25 @@ void sort_events(Event* e, int n) {
   }
 }
 
+// Whether nothing in anatomy brick b can change the pixel: no isovalue inside its range
+// (isosurfaces), transparent over its range (DVR), or below the maximum so far (MIP), and no
+// visible structure boundary inside it.
+bool anatomy_brick_is_empty(const RenderScene& s, size_t b, double mip_max, uint32_t visible) {
+  const float lo = s.anatomy->bricks().lo[b], hi = s.anatomy->bricks().hi[b];
+  if (s.mode == RenderMode::mip) return double(hi) <= mip_max;
+  if (s.mode == RenderMode::isosurface) {
+    for (const IsoSurface& iso : s.anatomy_surfaces)
+      if (side_without_solving(lo, hi, iso.value) == 0) return false;
+  } else if (!s.transfer_function.transparent_over(lo, hi)) {
+    return false;
+  }
+  if (s.labels && visible) {
+    if (!s.label_bricks) return false;
+    if ((s.label_bricks->any[b] & ~s.label_bricks->all[b]) & visible) return false;
+  }
+  return true;
+}
+
 void corner_range(const float c[8], float* lo, float* hi) {
   *lo = *hi = c[0];
   for (int q = 1; q < 8; ++q) {
@@ -209,9 +228,35 @@ PixelResult RayCaster::cast(const Ray& ray) const {
   int8_t anat_side[kMaxAnatomySurfaces] = {}, dose_side[kMaxDoseSurfaces] = {};
   uint32_t struct_inside = 0, struct_known = 0;
 
+  const bool skip = s.empty_space_skipping;
+  // Bricks already found to matter, so each is tested once per visit rather than per cell.
+  size_t anat_brick = SIZE_MAX, dose_brick = SIZE_MAX;
+  double anat_cell_entry = anat.t_in;  // where the anatomy walker entered its current cell
   while (acc.alpha < s.opacity_cutoff) {
     const bool anat_active = anat.entered && !anat.done;
     const bool dose_active = dose.entered && !dose.done;
+    if (skip && anat_active && !anat.skipping) {
+      const size_t b = s.anatomy->bricks().index(anat.cell);
+      if (b != anat_brick) {
+        if (anatomy_brick_is_empty(s, b, mip_max, visible_structures_))
+          anat.skip_brick();
+        else
+          anat_brick = b;
+      }
+    }
+    if (skip && dose_active && !dose.skipping) {
+      const size_t b = s.dose->bricks().index(dose.cell);
+      if (b != dose_brick) {
+        bool empty = true;
+        for (const IsoSurface& iso : s.dose_surfaces)
+          empty = empty && side_without_solving(s.dose->bricks().lo[b], s.dose->bricks().hi[b],
+                                                iso.value) != 0;
+        if (empty)
+          dose.skip_brick();
+        else
+          dose_brick = b;
+      }
+    }
     double t_end = std::max(t, std::min(anat.next_boundary(), dose.next_boundary()));
     const bool grids_left = !anat.done || !dose.done;
     if (!grids_left) {
@@ -227,7 +272,31 @@ PixelResult RayCaster::cast(const Ray& ray) const {
     RayCubic a_cubic;
     glm::dvec3 a_p0(0.0);
     bool have_a_cubic = false;
-    if (anat_active && len > 0.0) {
+    if (anat_active && len > 0.0 && anat.skipping) {
+      // A skipped brick: every surface keeps one side throughout; only a side flip at the
+      // brick's entry face (rounding in the previous cell) is a crossing.
+      const size_t b = s.anatomy->bricks().index(anat.cell);
+      if (s.mode == RenderMode::isosurface) {
+        for (size_t i = 0; i < s.anatomy_surfaces.size(); ++i) {
+          const int8_t known = side_without_solving(
+              s.anatomy->bricks().lo[b], s.anatomy->bricks().hi[b], s.anatomy_surfaces[i].value);
+          if (anat_side[i] != 0 && anat_side[i] != known)
+            events[n++] = {t, EventKind::anatomy, uint8_t(i), known > 0};
+          anat_side[i] = known;
+        }
+      }
+      if (s.labels && visible_structures_ && !mip) {
+        const uint32_t all = s.label_bricks->all[b];
+        uint32_t flipped = (visible_structures_ & struct_known) & (struct_inside ^ all);
+        while (flipped) {
+          const int k = __builtin_ctz(flipped);
+          flipped &= flipped - 1;
+          events[n++] = {t, EventKind::structure, uint8_t(k), ((all >> k) & 1u) != 0};
+        }
+        struct_inside = (struct_inside & ~visible_structures_) | (all & visible_structures_);
+        struct_known |= visible_structures_;
+      }
+    } else if (anat_active && len > 0.0) {
       s.anatomy->cell_corners(anat.cell.x, anat.cell.y, anat.cell.z, ac);
       float lo, hi;
       corner_range(ac, &lo, &hi);
@@ -250,7 +319,8 @@ PixelResult RayCaster::cast(const Ray& ray) const {
             continue;
           }
           double r[kMaxCubicCrossings];
-          const int m = ray_cubic_crossings(cubic(), iso, len, &anat_side[i], r);
+          const int m = ray_cubic_crossings(cubic(), iso, len, &anat_side[i], r,
+                                            crossing_tolerance(std::max(-lo, hi), iso));
           for (int q = 0; q < m; ++q)
             events[n++] = {t + r[q], EventKind::anatomy, uint8_t(i), a_cubic.derivative(r[q]) > 0};
         }
@@ -283,7 +353,7 @@ PixelResult RayCaster::cast(const Ray& ray) const {
           const RayCubic f = trilinear_along_ray(ind, a_p0, anat.d);
           int8_t side = (struct_known >> k) & 1u ? (((struct_inside >> k) & 1u) ? 1 : -1) : 0;
           double r[kMaxCubicCrossings];
-          const int m = ray_cubic_crossings(f, 0.5, len, &side, r);
+          const int m = ray_cubic_crossings(f, 0.5, len, &side, r, crossing_tolerance(1.0, 0.5));
           for (int q = 0; q < m; ++q)
             events[n++] = {t + r[q], EventKind::structure, uint8_t(k), f.derivative(r[q]) > 0};
           struct_known |= 1u << k;
@@ -295,7 +365,16 @@ PixelResult RayCaster::cast(const Ray& ray) const {
     // Dose isosurfaces, with gradients computed on the fly at each crossing.
     float dc[8];
     glm::dvec3 d_p0(0.0);
-    if (dose_active && len > 0.0) {
+    if (dose_active && len > 0.0 && dose.skipping) {
+      const size_t b = s.dose->bricks().index(dose.cell);
+      for (size_t i = 0; i < s.dose_surfaces.size(); ++i) {
+        const int8_t known = side_without_solving(s.dose->bricks().lo[b], s.dose->bricks().hi[b],
+                                                  s.dose_surfaces[i].value);
+        if (dose_side[i] != 0 && dose_side[i] != known)
+          events[n++] = {t, EventKind::dose, uint8_t(i), known > 0};
+        dose_side[i] = known;
+      }
+    } else if (dose_active && len > 0.0) {
       s.dose->cell_corners(dose.cell.x, dose.cell.y, dose.cell.z, dc);
       float lo, hi;
       corner_range(dc, &lo, &hi);
@@ -313,7 +392,8 @@ PixelResult RayCaster::cast(const Ray& ray) const {
         if (!have) f = trilinear_along_ray(dc, d_p0, dose.d);
         have = true;
         double r[kMaxCubicCrossings];
-        const int m = ray_cubic_crossings(f, iso, len, &dose_side[i], r);
+        const int m = ray_cubic_crossings(f, iso, len, &dose_side[i], r,
+                                          crossing_tolerance(std::max(-lo, hi), iso));
         for (int q = 0; q < m; ++q)
           events[n++] = {t + r[q], EventKind::dose, uint8_t(i), f.derivative(r[q]) > 0};
       }
@@ -333,9 +413,15 @@ PixelResult RayCaster::cast(const Ray& ray) const {
       if (!have_a_cubic || !dvr) return;
       while (cursor < until && acc.alpha < s.opacity_cutoff) {
         const double k = std::floor((cursor - dvr_origin) / h);
-        double piece_end = std::min(until, dvr_origin + (k + 1.0) * h);
+        const double step_hi = dvr_origin + (k + 1.0) * h;
+        double piece_end = std::min(until, step_hi);
         if (!(piece_end > cursor)) piece_end = until;  // rounding at a step boundary
-        const double mid = 0.5 * (cursor + piece_end) - t;
+        // One sample per step within the anatomy cell, at the middle of that span, however
+        // events and the dose grid's faces split it: the split parts compose exactly
+        // (Beer-Lambert), so the image does not depend on how the ray was segmented.
+        const double span_lo = std::max(dvr_origin + k * h, anat_cell_entry);
+        const double span_hi = std::min(step_hi, anat.cell_exit());
+        const double mid = 0.5 * (span_lo + span_hi) - t;
         const float v = float(a_cubic(mid));
         glm::vec3 c;
         float ext;
@@ -433,7 +519,10 @@ PixelResult RayCaster::cast(const Ray& ray) const {
     if (!grids_left) break;
     // Advance every grid whose boundary is here.
     const double tb = t_end;
-    if (anat.next_boundary() <= tb) anat.advance();
+    if (anat.next_boundary() <= tb) {
+      anat.advance();
+      anat_cell_entry = tb;
+    }
     if (dose.next_boundary() <= tb) dose.advance();
     t = tb;
   }

@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "render/brick_grid.h"
 #include "render/normals.h"
 #include "render/polygon.h"
 #include "render/shading.h"
@@ -52,7 +53,8 @@ struct RenderScene {
   float dvr_step_mm = 1.0f;
   float mip_window = 2000.0f, mip_level = 1000.0f;
   const LabelVolume* labels = nullptr;
-  std::vector<StructureStyle> structures;  // index = bit in the label volume
+  const LabelBricks* label_bricks = nullptr;  // without it, bricks with visible labels are walked
+  std::vector<StructureStyle> structures;     // index = bit in the label volume
   // Dose: dynamic, gradients computed on the fly.
   const RenderVolume* dose = nullptr;
   std::vector<IsoSurface> dose_surfaces;
@@ -62,7 +64,8 @@ struct RenderScene {
 
   Lighting lighting;
   glm::vec3 background{0.0f};
-  float opacity_cutoff = 0.98f;  // early ray termination
+  float opacity_cutoff = 0.98f;      // early ray termination
+  bool empty_space_skipping = true;  // jump over bricks that cannot contribute
 };
 
 // Throws InputError when the scene breaks a limit or two volumes that must share a grid do

@@ -84,7 +84,7 @@ double refine_root(const RayCubic& f, double iso, double a, double b, double fa)
 }  // namespace
 
 int ray_cubic_crossings(const RayCubic& f, double iso, double s_end, int8_t* side,
-                        double roots[kMaxCubicCrossings]) {
+                        double roots[kMaxCubicCrossings], double tolerance) {
   if (!(s_end >= 0.0)) return 0;
   double knots[4];
   int nk = 0;
@@ -108,6 +108,11 @@ int ray_cubic_crossings(const RayCubic& f, double iso, double s_end, int8_t* sid
       prev = side_of(ga);
       first = 1;
     }
+  } else if (std::abs(ga) <= tolerance) {
+    // On the boundary within rounding: keep the carried side, and a value of that side so
+    // that a root just after the start is still bracketed correctly.
+    prev = *side;
+    ga = prev > 0 ? 0.0 : -tolerance - 1e-300;
   } else if (prev != *side) {
     roots[count++] = 0.0;  // crossed exactly at the face shared with the previous cell
   }

@@ -44,10 +44,17 @@ RayCubic trilinear_along_ray(const float c[8], const glm::dvec3& p0, const glm::
 // of the previous segment of the same ray, so a crossing that falls exactly on a cell face
 // is found once even when the two cells' cubics round to opposite sides of it; 0 means the
 // ray starts here, and a ray starting exactly on the surface reports a root at 0. On return
-// `side` holds the side at s_end. Returns the count (at most kMaxCubicCrossings).
+// `side` holds the side at s_end. Where |f(0) - iso| <= tolerance (rounding of the cubic's
+// coefficients, which the caller scales to its values), the carried side is trusted over
+// f(0): a root that fell on the boundary is then not reported again by this segment.
+// Returns the count (at most kMaxCubicCrossings).
 inline constexpr int kMaxCubicCrossings = 4;
 int ray_cubic_crossings(const RayCubic& f, double iso, double s_end, int8_t* side,
-                        double roots[kMaxCubicCrossings]);
+                        double roots[kMaxCubicCrossings], double tolerance = 0.0);
+// A tolerance for ray_cubic_crossings on a cell whose corner values reach `magnitude`.
+inline double crossing_tolerance(double magnitude, double iso) {
+  return 1e-10 * (magnitude + (iso < 0 ? -iso : iso));
+}
 
 // The exact maximum of f on [0, s_end] (endpoints and interior critical points).
 double ray_cubic_max(const RayCubic& f, double s_end);

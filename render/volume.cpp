@@ -63,6 +63,7 @@ void RenderVolume::init() {
     auto [lo, hi] = std::minmax_element(voxels_.begin(), voxels_.end());
     min_ = *lo;
     max_ = *hi;
+    bricks_ = BrickGrid::build(voxels_.data(), geometry_.dims);
   }
 }
 

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "core/grid_geometry.h"
+#include "render/brick_grid.h"
 
 namespace vista {
 
@@ -52,6 +53,8 @@ class RenderVolume {
     for (int c = 0; c < 8; ++c) out[c] = p[corner_offset_[c]];
   }
   float min_value() const { return min_; }
+  // Value range per brick, rebuilt whenever the voxels are (re)set.
+  const BrickGrid& bricks() const { return bricks_; }
   float max_value() const { return max_; }
 
   // Trilinear value at a patient-space point; false outside the voxel-centre box.
@@ -71,6 +74,7 @@ class RenderVolume {
   int64_t stride_y_ = 0, stride_z_ = 0;
   int64_t corner_offset_[8] = {};
   float min_ = 0, max_ = 0;
+  BrickGrid bricks_;
 };
 
 }  // namespace vista

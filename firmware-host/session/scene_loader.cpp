@@ -124,6 +124,11 @@ LoadedScene load_scene(const SceneDescription& d, const Progress& progress) {
     rs.anatomy_normals = out.normals.get();
   }
   rs.labels = out.labels.get();
+  if (out.labels) {
+    out.label_bricks = std::make_unique<LabelBricks>(
+        LabelBricks::build(out.labels->bits.data(), out.labels->geometry.dims));
+    rs.label_bricks = out.label_bricks.get();
+  }
   rs.dose = out.dose.get();
 
   rs.polygons = d.polygons;

@@ -20,6 +20,7 @@ struct LoadedScene {
   std::unique_ptr<RenderVolume> anatomy;
   std::unique_ptr<NormalVolume> normals;
   std::unique_ptr<LabelVolume> labels;
+  std::unique_ptr<LabelBricks> label_bricks;
   std::unique_ptr<RenderVolume> dose;
   RenderScene render;
   std::vector<LineSegment> lines;  // beam outlines and annotations

@@ -1,0 +1,116 @@
+// Empty-space skipping over bricks changes nothing but the time: images with and without it
+// agree in every mode, on the full multimodal demo scene.
+#include <gtest/gtest.h>
+
+#include "firmware-host/session/builtin_scenes.h"
+#include "firmware-host/session/scene_loader.h"
+#include "io/scene_file.h"
+#include "render/brick_grid.h"
+#include "render/grid_walker.h"
+#include "tests/support/test_volumes.h"
+
+namespace vista {
+namespace {
+
+TEST(BrickGrid, RangesCoverEveryVoxelTheInterpolantUses) {
+  const GridGeometry g = test::cube_grid(20);
+  const RenderVolume v = test::sampled_volume(
+      g, [](const glm::dvec3& p) { return std::sin(p.x * 0.7) + std::cos(p.y * 0.3) * p.z; });
+  const BrickGrid& b = v.bricks();
+  EXPECT_EQ(b.bricks, glm::ivec3(3));  // 19 cells per axis in bricks of 8
+  for (int k = 0; k < 19; ++k)
+    for (int j = 0; j < 19; ++j)
+      for (int i = 0; i < 19; ++i) {
+        float c[8];
+        v.cell_corners(i, j, k, c);
+        const size_t idx = b.index({i, j, k});
+        for (float x : c) {
+          ASSERT_GE(x, b.lo[idx]);
+          ASSERT_LE(x, b.hi[idx]);
+        }
+      }
+}
+
+TEST(GridWalker, SkippingAlongABrickEdgeAlwaysMovesOn) {
+  // Rays along edges shared by bricks: rounding puts them on either side, and re-entry after
+  // a skip must never go back to a brick already left. The first ray is one that once traded
+  // two edges forever (a pixel of a symmetric view).
+  const Camera cam = perspective_camera({24, 24, -60}, {24, 24, 24}, {0, 1, 0}, 30, 128, 128);
+  std::vector<Ray> rays = {cam.ray(120.5, 120.5)};
+  for (double sx : {-1.0, 1.0})
+    for (double sy : {-1.0, 1.0}) {
+      const glm::dvec3 d = glm::normalize(glm::dvec3(sx, sy, 0.37));
+      rays.push_back({glm::dvec3(16.0, 16.0, 3.3) - d * 100.0, d});
+    }
+  for (const Ray& r : rays) {
+    GridWalker w;
+    ASSERT_TRUE(w.start(r.origin, r.direction, glm::ivec3(49), 0.0, INFINITY));
+    int steps = 0;
+    double t = -1.0;
+    while (!w.done && steps < 1000) {
+      if (w.entered && !w.skipping) w.skip_brick();
+      const double tb = w.next_boundary();
+      ASSERT_GE(tb, t - 1e-9);
+      t = tb;
+      w.advance();
+      ++steps;
+    }
+    EXPECT_LT(steps, 40);
+  }
+}
+
+void compare_with_and_without_skipping(RenderMode mode) {
+  SceneDescription d = parse_scene(builtin_scene("demo"), "demo.toml");
+  d.mode = mode;
+  if (mode == RenderMode::dvr_shaded)
+    d.transfer_points = {{600.f, {0.9f, 0.7f, 0.6f}, 0.0f},
+                         {900.f, {0.9f, 0.7f, 0.6f}, 0.01f},
+                         {1300.f, {1.0f, 1.0f, 0.95f}, 0.02f},
+                         {2300.f, {1, 1, 1}, 0.5f}};
+  LoadedScene scene = load_scene(d);
+  // Without early termination every layer counts; with it, where a ray stops depends on how
+  // its last step was split, which is not what this test is about.
+  scene.render.opacity_cutoff = 1.0f;
+  const auto cams = scene_cameras(scene, 120, 96);
+  resolve_lights(scene, cams[0]);
+  TileRenderer r(2);
+  Framebuffer with, without;
+  with.resize(120, 96);
+  without.resize(120, 96);
+  scene.render.empty_space_skipping = true;
+  r.render(scene.render, cams[0], with);
+  scene.render.empty_space_skipping = false;
+  r.render(scene.render, cams[0], without);
+  int hits = 0;
+  for (size_t i = 0; i < with.pixels.size(); ++i) {
+    const PixelResult &a = with.pixels[i], &b = without.pixels[i];
+    for (int c = 0; c < 3; ++c) ASSERT_NEAR(a.color[c], b.color[c], 1e-4) << "pixel " << i;
+    ASSERT_NEAR(a.alpha, b.alpha, 1e-4) << "pixel " << i;
+    ASSERT_EQ(std::isfinite(a.depth), std::isfinite(b.depth)) << "pixel " << i;
+    if (std::isfinite(a.depth)) {
+      // DVR depth is the end of the piece where opacity passes one half: within one step.
+      const double tol = mode == RenderMode::isosurface ? 1e-3 : scene.render.dvr_step_mm;
+      ASSERT_NEAR(a.depth, b.depth, tol) << "pixel " << i;
+      ++hits;
+    }
+    if (mode == RenderMode::mip) {
+      ASSERT_EQ(a.mip_value, b.mip_value);
+    }
+  }
+  if (mode != RenderMode::mip) {
+    EXPECT_GT(hits, 500);
+  }
+}
+
+TEST(BrickSkipping, IsosurfacesUnchanged) {
+  compare_with_and_without_skipping(RenderMode::isosurface);
+}
+TEST(BrickSkipping, ShadedDvrUnchanged) {
+  compare_with_and_without_skipping(RenderMode::dvr_shaded);
+}
+TEST(BrickSkipping, MipUnchanged) {
+  compare_with_and_without_skipping(RenderMode::mip);
+}
+
+}  // namespace
+}  // namespace vista
