@@ -31,10 +31,6 @@ int main() {
   SceneDescription d = parse_scene(builtin_scene("demo"), "demo.toml");
   d.mode = RenderMode::dvr_shaded;
   d.cut_plane.reset();
-  d.transfer_points = {{600.f, {0.9f, 0.7f, 0.6f}, 0.0f},
-                       {900.f, {0.9f, 0.7f, 0.6f}, 0.01f},
-                       {1300.f, {1.0f, 1.0f, 0.95f}, 0.02f},
-                       {2300.f, {1.0f, 1.0f, 1.0f}, 0.5f}};
   LoadedScene scene = load_scene(d);
   const auto cams = scene_cameras(scene, 640, 512);
   resolve_lights(scene, cams[0]);

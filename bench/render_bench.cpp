@@ -18,10 +18,6 @@ LoadedScene& demo_scene(RenderMode mode) {
     d.mode = mode;
     if (mode == RenderMode::dvr || mode == RenderMode::dvr_shaded) {
       d.cut_plane.reset();
-      d.transfer_points = {{600.f, {0.9f, 0.7f, 0.6f}, 0.0f},
-                           {900.f, {0.9f, 0.7f, 0.6f}, 0.01f},
-                           {1300.f, {1.0f, 1.0f, 0.95f}, 0.02f},
-                           {2300.f, {1.0f, 1.0f, 1.0f}, 0.5f}};
     }
     scenes[m] = load_scene(d);
     loaded[m] = true;

@@ -60,10 +60,6 @@ TEST(Golden, DemoShadedDvr) {
   d.mode = RenderMode::dvr_shaded;
   d.cut_plane.reset();
   d.legend = false;
-  d.transfer_points = {{600.f, {0.9f, 0.7f, 0.6f}, 0.0f},
-                       {900.f, {0.9f, 0.7f, 0.6f}, 0.01f},
-                       {1300.f, {1.0f, 1.0f, 0.95f}, 0.02f},
-                       {2300.f, {1.0f, 1.0f, 1.0f}, 0.5f}};
   d.dvr_step_mm = 1.0f;
   check_golden(d, "demo_dvr_shaded");
 }

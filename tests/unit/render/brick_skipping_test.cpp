@@ -62,11 +62,6 @@ TEST(GridWalker, SkippingAlongABrickEdgeAlwaysMovesOn) {
 void compare_with_and_without_skipping(RenderMode mode) {
   SceneDescription d = parse_scene(builtin_scene("demo"), "demo.toml");
   d.mode = mode;
-  if (mode == RenderMode::dvr_shaded)
-    d.transfer_points = {{600.f, {0.9f, 0.7f, 0.6f}, 0.0f},
-                         {900.f, {0.9f, 0.7f, 0.6f}, 0.01f},
-                         {1300.f, {1.0f, 1.0f, 0.95f}, 0.02f},
-                         {2300.f, {1, 1, 1}, 0.5f}};
   LoadedScene scene = load_scene(d);
   // Without early termination every layer counts; with it, where a ray stops depends on how
   // its last step was split, which is not what this test is about.
