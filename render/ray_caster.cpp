@@ -33,6 +33,14 @@ int8_t side_without_solving(float lo, float hi, float iso) {
   return lo > iso ? 1 : (hi < iso ? -1 : 0);
 }
 
+// Moves a surface's carried side to `known` for a stretch solved without its cubic; a flip
+// means the crossing lay exactly on the face where the stretch begins, at t.
+void carry_known_side(int8_t* side, int8_t known, double t, EventKind kind, size_t index,
+                      Event* events, int* n) {
+  if (*side != 0 && *side != known) events[(*n)++] = {t, kind, uint8_t(index), known > 0};
+  *side = known;
+}
+
 struct Accumulator {
   glm::vec3 color{0.0f};
   float alpha = 0.0f;
@@ -280,9 +288,7 @@ PixelResult RayCaster::cast(const Ray& ray) const {
         for (size_t i = 0; i < s.anatomy_surfaces.size(); ++i) {
           const int8_t known = side_without_solving(
               s.anatomy->bricks().lo[b], s.anatomy->bricks().hi[b], s.anatomy_surfaces[i].value);
-          if (anat_side[i] != 0 && anat_side[i] != known)
-            events[n++] = {t, EventKind::anatomy, uint8_t(i), known > 0};
-          anat_side[i] = known;
+          carry_known_side(&anat_side[i], known, t, EventKind::anatomy, i, events, &n);
         }
       }
       if (s.labels && visible_structures_ && !mip) {
@@ -313,9 +319,7 @@ PixelResult RayCaster::cast(const Ray& ray) const {
           const float iso = s.anatomy_surfaces[i].value;
           // Threshold test: with every corner on one side, the cell holds no crossing.
           if (const int8_t known = side_without_solving(lo, hi, iso)) {
-            if (anat_side[i] != 0 && anat_side[i] != known)
-              events[n++] = {t, EventKind::anatomy, uint8_t(i), known > 0};
-            anat_side[i] = known;
+            carry_known_side(&anat_side[i], known, t, EventKind::anatomy, i, events, &n);
             continue;
           }
           double r[kMaxCubicCrossings];
@@ -370,9 +374,7 @@ PixelResult RayCaster::cast(const Ray& ray) const {
       for (size_t i = 0; i < s.dose_surfaces.size(); ++i) {
         const int8_t known = side_without_solving(s.dose->bricks().lo[b], s.dose->bricks().hi[b],
                                                   s.dose_surfaces[i].value);
-        if (dose_side[i] != 0 && dose_side[i] != known)
-          events[n++] = {t, EventKind::dose, uint8_t(i), known > 0};
-        dose_side[i] = known;
+        carry_known_side(&dose_side[i], known, t, EventKind::dose, i, events, &n);
       }
     } else if (dose_active && len > 0.0) {
       s.dose->cell_corners(dose.cell.x, dose.cell.y, dose.cell.z, dc);
@@ -384,9 +386,7 @@ PixelResult RayCaster::cast(const Ray& ray) const {
       for (size_t i = 0; i < s.dose_surfaces.size(); ++i) {
         const float iso = s.dose_surfaces[i].value;
         if (const int8_t known = side_without_solving(lo, hi, iso)) {
-          if (dose_side[i] != 0 && dose_side[i] != known)
-            events[n++] = {t, EventKind::dose, uint8_t(i), known > 0};
-          dose_side[i] = known;
+          carry_known_side(&dose_side[i], known, t, EventKind::dose, i, events, &n);
           continue;
         }
         if (!have) f = trilinear_along_ray(dc, d_p0, dose.d);
