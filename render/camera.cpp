@@ -44,11 +44,6 @@ bool Camera::project(const glm::dvec3& p, glm::dvec2* pixel) const {
   return true;
 }
 
-double Camera::depth_along_ray(const glm::dvec2& pixel, const glm::dvec3& p) const {
-  const Ray r = ray(pixel.x, pixel.y);
-  return glm::dot(p - r.origin, r.direction);
-}
-
 double Camera::pixel_footprint(double t) const {
   const double per_pixel = (top - bottom) / height;
   return projection == Projection::orthographic ? per_pixel : per_pixel * t / focal;

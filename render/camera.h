@@ -28,8 +28,6 @@ struct Camera {
   // Pixel coordinates of a point and its distance along that pixel's ray; false behind the
   // eye (perspective).
   bool project(const glm::dvec3& p, glm::dvec2* pixel) const;
-  // Distance along the ray through `pixel` at which the ray passes closest to p.
-  double depth_along_ray(const glm::dvec2& pixel, const glm::dvec3& p) const;
   // Size of one pixel (mm) at distance t along a ray.
   double pixel_footprint(double t) const;
 };
