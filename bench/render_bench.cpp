@@ -30,12 +30,11 @@ void BM_DemoFrame(benchmark::State& state) {
   LoadedScene& scene = demo_scene(mode);
   const auto cams = scene_cameras(scene, 640, 512);
   resolve_lights(scene, cams[0]);
-  TileRenderer renderer(int(state.range(1)));
-  Framebuffer fb;
-  fb.resize(640, 512);
+  FrameRenderer renderer(int(state.range(1)));
+  Frame fb;
   for (auto _ : state) {
-    renderer.render(scene.render, cams[0], fb);
-    benchmark::DoNotOptimize(fb.pixels.data());
+    renderer.render(scene.render, cams[0], FrameSettings{{1, 1}}, fb);
+    benchmark::DoNotOptimize(fb.image.rgba.data());
   }
   state.counters["rays/s"] = benchmark::Counter(double(640 * 512) * double(state.iterations()),
                                                 benchmark::Counter::kIsRate);

@@ -52,8 +52,39 @@ RgbImage side_by_side(const std::vector<RgbImage>& eyes) {
   return out;
 }
 
+// Sampling options shared by the subcommands that render.
+struct SamplingOptions {
+  int start = 1, final = 1;
+  float threshold = 1.0f / 32.0f;
+  std::string filter = "bilinear", scheme = "regions";
+
+  void add_to(CLI::App* app) {
+    app->add_option("--start-spacing", start,
+                    "pixels between the first rays (1: one ray per pixel, no adaptive sampling)")
+        ->check(CLI::IsMember({1, 2, 4, 8, 16, 32, 64}));
+    app->add_option("--final-spacing", final, "pixels between rays where refinement stops")
+        ->check(CLI::IsMember({1, 2, 4, 8, 16, 32, 64}));
+    app->add_option("--threshold", threshold,
+                    "colour difference (0..1) between neighbouring rays that refines");
+    app->add_option("--filter", filter,
+                    "resampling filter: box, bilinear, biquadratic, piecewise_quadratic, bicubic");
+    app->add_option("--scheme", scheme, "work distribution: regions or scan_lines")
+        ->check(CLI::IsMember({"regions", "scan_lines"}));
+  }
+  FrameSettings settings() const {
+    FrameSettings s;
+    s.sampling.start_spacing = std::max(start, final);
+    s.sampling.final_spacing = final;
+    s.sampling.threshold = threshold;
+    s.filter = parse_resampling_filter(filter);
+    s.scheme = scheme == "scan_lines" ? WorkScheme::scan_lines : WorkScheme::regions;
+    return s;
+  }
+};
+
 int run_render(const std::string& scene_name, const std::string& out_path, int width, int height,
-               int threads, bool window, double window_timeout, const std::vector<int>& pick) {
+               int threads, const FrameSettings& settings, bool window, double window_timeout,
+               const std::vector<int>& pick) {
   auto t0 = std::chrono::steady_clock::now();
   SceneDescription desc = load_description(scene_name);
   std::fprintf(stderr, "scene: %s (%s)\n", desc.title.c_str(), desc.file.c_str());
@@ -62,10 +93,11 @@ int run_render(const std::string& scene_name, const std::string& out_path, int w
   auto t1 = std::chrono::steady_clock::now();
   std::vector<Camera> cams = scene_cameras(scene, width, height);
   resolve_lights(scene, cams[0]);
-  TileRenderer renderer(threads);
-  Framebuffer fb;
+  FrameRenderer renderer(threads);
+  Frame frame;
   std::vector<RgbImage> images;
-  for (const Camera& cam : cams) images.push_back(render_image(scene, renderer, cam, fb));
+  for (const Camera& cam : cams)
+    images.push_back(render_image(scene, renderer, cam, settings, frame));
   auto t2 = std::chrono::steady_clock::now();
   const std::string unit = desc.dose ? desc.dose->unit : "Gy";
   if (pick.size() == 2) {
@@ -89,9 +121,11 @@ int run_render(const std::string& scene_name, const std::string& out_path, int w
   write_png(out_path, img);
   const double load_s = std::chrono::duration<double>(t1 - t0).count();
   const double render_s = std::chrono::duration<double>(t2 - t1).count();
-  std::fprintf(stderr, "wrote %s (%dx%d%s); load %.2f s, render %.2f s on %d threads\n",
+  std::fprintf(stderr,
+               "wrote %s (%dx%d%s); load %.2f s, render %.2f s on %d threads, %lld rays%s\n",
                out_path.c_str(), img.width, img.height,
-               cams.size() > 1 ? ", stereo left|right" : "", load_s, render_s, renderer.threads());
+               cams.size() > 1 ? ", stereo left|right" : "", load_s, render_s, renderer.threads(),
+               static_cast<long long>(renderer.stats().rays), cams.size() > 1 ? " (last eye)" : "");
   if (window) {
     if (display_available())
       show_image(img, "Vista - " + desc.title, window_timeout);
@@ -103,27 +137,28 @@ int run_render(const std::string& scene_name, const std::string& out_path, int w
 
 // Renders the scene repeatedly and reports the median frame time: a quick check on any
 // machine; bench/ holds the Google Benchmark suite.
-int run_bench(const std::string& scene_name, int width, int height, int threads, int frames) {
+int run_bench(const std::string& scene_name, int width, int height, int threads, int frames,
+              const FrameSettings& settings) {
   SceneDescription desc = load_description(scene_name);
   LoadedScene scene = load_scene(desc);
   std::vector<Camera> cams = scene_cameras(scene, width, height);
   resolve_lights(scene, cams[0]);
-  TileRenderer renderer(threads);
-  Framebuffer fb;
-  fb.resize(width, height);
+  FrameRenderer renderer(threads);
+  Frame frame;
   std::vector<double> t;
   for (int f = 0; f < frames; ++f) {
     const auto a = std::chrono::steady_clock::now();
-    renderer.render(scene.render, cams[0], fb);
+    renderer.render(scene.render, cams[0], settings, frame);
     t.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - a).count());
   }
   std::sort(t.begin(), t.end());
   const double median = t[t.size() / 2];
   std::printf(
       "%s: %dx%d, %d threads, %d frames: median %.1f ms/frame (min %.1f, max %.1f), "
-      "%.2f Mrays/s\n",
+      "%.2f Mrays/s (%lld rays/frame)\n",
       desc.title.c_str(), width, height, renderer.threads(), frames, 1e3 * median, 1e3 * t.front(),
-      1e3 * t.back(), double(width) * height / median / 1e6);
+      1e3 * t.back(), double(renderer.stats().rays) / median / 1e6,
+      static_cast<long long>(renderer.stats().rays));
   return 0;
 }
 
@@ -148,6 +183,8 @@ int main(int argc, char** argv) {
   render->add_flag("--window", window, "also show the image in a window when a display exists");
   render->add_option("--window-timeout", window_timeout, "close the window after this many s");
   render->add_option("--pick", pick, "report dose and tissue at pixel X Y")->expected(2);
+  SamplingOptions render_sampling;
+  render_sampling.add_to(render);
 
   auto* probe = app.add_subcommand("probe", "dose, anatomy and structures at a patient point");
   std::string probe_scene;
@@ -164,12 +201,16 @@ int main(int argc, char** argv) {
   bench->add_option("--height", height, "image height")->check(CLI::Range(8, 8192));
   bench->add_option("--threads", threads, "render threads (0: all cores)")
       ->check(CLI::Range(0, 256));
+  SamplingOptions bench_sampling;
+  bench_sampling.add_to(bench);
 
   CLI11_PARSE(app, argc, argv);
   try {
     if (*render)
-      return run_render(scene, out, width, height, threads, window, window_timeout, pick);
-    if (*bench) return run_bench(bench_scene, width, height, threads, frames);
+      return run_render(scene, out, width, height, threads, render_sampling.settings(), window,
+                        window_timeout, pick);
+    if (*bench)
+      return run_bench(bench_scene, width, height, threads, frames, bench_sampling.settings());
     if (*probe) {
       SceneDescription desc = load_description(probe_scene);
       LoadedScene s = load_scene(desc);

@@ -1,10 +1,8 @@
-// Framebuffer resolve to 8-bit RGB and simple pixel blending for overlays.
+// Frame resolve to 8-bit RGB and simple pixel blending for overlays.
 #include "render/image.h"
 
 #include <algorithm>
 #include <cmath>
-
-#include "render/framebuffer.h"
 
 namespace vista {
 namespace {
@@ -20,12 +18,12 @@ void RgbImage::blend(int x, int y, const glm::vec3& c, float a) {
   for (int i = 0; i < 3; ++i) p[i] = quantise(p[i] / 255.0f * (1.0f - a) + c[i] * a);
 }
 
-RgbImage resolve(const Framebuffer& fb, const glm::vec3& background) {
-  RgbImage img(fb.width, fb.height);
-  for (int y = 0; y < fb.height; ++y) {
-    for (int x = 0; x < fb.width; ++x) {
-      const PixelResult& p = fb.at(x, y);
-      const glm::vec3 c = p.color + background * (1.0f - p.alpha);
+RgbImage resolve(const ColorImage& frame, const glm::vec3& background) {
+  RgbImage img(frame.width, frame.height);
+  for (int y = 0; y < frame.height; ++y) {
+    for (int x = 0; x < frame.width; ++x) {
+      const glm::vec4& p = frame.at(x, y);
+      const glm::vec3 c = glm::vec3(p) + background * (1.0f - std::clamp(p.a, 0.0f, 1.0f));
       uint8_t* o = img.at(x, y);
       for (int i = 0; i < 3; ++i) o[i] = quantise(c[i]);
     }

@@ -17,8 +17,20 @@ struct RgbImage {
   void blend(int x, int y, const glm::vec3& c, float a);
 };
 
-struct Framebuffer;
+// A full-resolution frame of premultiplied colour and opacity, before the background.
+struct ColorImage {
+  int width = 0, height = 0;
+  std::vector<glm::vec4> rgba;
+  void resize(int w, int h) {  // allocates only when the size grows
+    width = w;
+    height = h;
+    if (rgba.size() < size_t(w) * h) rgba.resize(size_t(w) * h);
+  }
+  glm::vec4& at(int x, int y) { return rgba[size_t(y) * width + x]; }
+  const glm::vec4& at(int x, int y) const { return rgba[size_t(y) * width + x]; }
+};
+
 // Composites the premultiplied frame over the background and quantises it.
-RgbImage resolve(const Framebuffer& fb, const glm::vec3& background);
+RgbImage resolve(const ColorImage& frame, const glm::vec3& background);
 
 }  // namespace vista

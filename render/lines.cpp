@@ -18,7 +18,10 @@ double closest_on_segment(const Ray& r, const glm::dvec3& a, const glm::dvec3& b
   return std::clamp(u, 0.0, 1.0);
 }
 
-void composite_line(PixelResult& p, double t, const glm::vec3& line, float a) {
+// Inserts the line at depth t into the pixel's colour: what the ray composited in front of t
+// stays in front, the rest is seen through the line.
+void composite_line(const PixelResult& p, glm::vec4& out, double t, const glm::vec3& line,
+                    float a) {
   glm::vec3 c_front(0.0f);
   float a_front = 0.0f;
   for (int k = 0; k < p.knot_count && p.knots[k].t <= t; ++k) {
@@ -26,20 +29,16 @@ void composite_line(PixelResult& p, double t, const glm::vec3& line, float a) {
     a_front = p.knots[k].alpha;
   }
   const float vis = 1.0f - a_front;
-  auto insert = [&](glm::vec3& c, float& alpha) {
-    c = c_front + vis * a * line + (1.0f - a) * (c - c_front);
-    alpha = a_front + vis * a + (1.0f - a) * (alpha - a_front);
-  };
-  insert(p.color, p.alpha);
-  for (int k = 0; k < p.knot_count; ++k)
-    if (p.knots[k].t > t) insert(p.knots[k].color, p.knots[k].alpha);
+  const glm::vec3 c = c_front + vis * a * line + (1.0f - a) * (glm::vec3(out) - c_front);
+  out = glm::vec4(c, a_front + vis * a + (1.0f - a) * (out.a - a_front));
 }
 
 }  // namespace
 
-void draw_lines(const std::vector<LineSegment>& lines, const Camera& camera, Framebuffer& fb,
+void draw_lines(const std::vector<LineSegment>& lines, const Camera& camera,
+                const SampleLattice& visibility, int spacing, ColorImage& image,
                 std::vector<float>& line_depth) {
-  line_depth.assign(size_t(fb.width) * fb.height, INFINITY);
+  line_depth.assign(size_t(image.width) * image.height, INFINITY);
   const bool persp = camera.projection == Camera::Projection::perspective;
   const double near = 1e-3;
   for (const LineSegment& seg : lines) {
@@ -56,9 +55,9 @@ void draw_lines(const std::vector<LineSegment>& lines, const Camera& camera, Fra
     if (!camera.project(a, &pa) || !camera.project(b, &pb)) continue;
     const double half = 0.5 * seg.width_px;
     const int x0 = std::max(0, int(std::floor(std::min(pa.x, pb.x) - half - 1)));
-    const int x1 = std::min(fb.width - 1, int(std::ceil(std::max(pa.x, pb.x) + half + 1)));
+    const int x1 = std::min(image.width - 1, int(std::ceil(std::max(pa.x, pb.x) + half + 1)));
     const int y0 = std::max(0, int(std::floor(std::min(pa.y, pb.y) - half - 1)));
-    const int y1 = std::min(fb.height - 1, int(std::ceil(std::max(pa.y, pb.y) + half + 1)));
+    const int y1 = std::min(image.height - 1, int(std::ceil(std::max(pa.y, pb.y) + half + 1)));
     const glm::dvec2 e = pb - pa;
     const double ee = glm::dot(e, e);
     for (int y = y0; y <= y1; ++y) {
@@ -71,10 +70,10 @@ void draw_lines(const std::vector<LineSegment>& lines, const Camera& camera, Fra
         const Ray r = camera.ray(c.x, c.y);
         const glm::dvec3 p3 = a + (b - a) * closest_on_segment(r, a, b);
         const double t = glm::dot(p3 - r.origin, r.direction);
-        float& ld = line_depth[size_t(y) * fb.width + x];
+        float& ld = line_depth[size_t(y) * image.width + x];
         if (t > ld) continue;  // a nearer line already covers this pixel
         const float alpha = cov * seg.opacity;
-        composite_line(fb.at(x, y), t, seg.color, alpha);
+        composite_line(visibility.nearest(x, y, spacing), image.at(x, y), t, seg.color, alpha);
         if (alpha >= 0.5f) ld = float(t);
       }
     }

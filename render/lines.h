@@ -6,7 +6,8 @@
 #include <vector>
 
 #include "render/camera.h"
-#include "render/framebuffer.h"
+#include "render/image.h"
+#include "render/sample_lattice.h"
 
 namespace vista {
 
@@ -17,10 +18,12 @@ struct LineSegment {
   float opacity = 1.0f;
 };
 
-// Draws every segment into fb. A line fragment at depth t is seen through whatever the ray
-// had composited in front of t (the pixel's visibility knots), and a nearer line hides a
-// farther one. line_depth is scratch of fb's size (reused to avoid allocating per frame).
-void draw_lines(const std::vector<LineSegment>& lines, const Camera& camera, Framebuffer& fb,
+// Draws every segment into the full-resolution image, after resampling. A line fragment at
+// depth t is seen through whatever the nearest ray sample (lattice at `spacing`) had
+// composited in front of t, and a nearer line hides a farther one. line_depth is scratch of
+// the image's size (reused to avoid allocating per frame).
+void draw_lines(const std::vector<LineSegment>& lines, const Camera& camera,
+                const SampleLattice& visibility, int spacing, ColorImage& image,
                 std::vector<float>& line_depth);
 
 }  // namespace vista

@@ -513,6 +513,8 @@ PixelResult RayCaster::cast(const Ray& ray) const {
         }
       }
       acc.add(ev.t, color, alpha);
+      if (alpha > 0.0f)
+        result.surfaces = add_surface(result.surfaces, uint32_t(ev.kind) << 8 | ev.index);
     }
     if (t_end != INFINITY) integrate_dvr(t_end);
 

@@ -4,7 +4,7 @@
 #include <memory>
 
 #include "render/camera.h"
-#include "render/framebuffer.h"
+#include "render/pixel_result.h"
 #include "render/render_scene.h"
 
 namespace vista {

@@ -180,13 +180,12 @@ void resolve_lights(LoadedScene& scene, const Camera& cam) {
   }
 }
 
-RgbImage render_image(LoadedScene& scene, TileRenderer& renderer, const Camera& camera,
-                      Framebuffer& fb) {
-  fb.resize(camera.width, camera.height);
-  renderer.render(scene.render, camera, fb);
+RgbImage render_image(LoadedScene& scene, FrameRenderer& renderer, const Camera& camera,
+                      const FrameSettings& settings, Frame& frame) {
+  renderer.render(scene.render, camera, settings, frame);
   std::vector<float> scratch;
-  draw_lines(scene.lines, camera, fb, scratch);
-  RgbImage img = resolve(fb, scene.render.background);
+  draw_lines(scene.lines, camera, frame.lattice, frame.spacing, frame.image, scratch);
+  RgbImage img = resolve(frame.image, scene.render.background);
   if (scene.description.legend) {
     const std::string unit = scene.description.dose ? scene.description.dose->unit : "Gy";
     draw_legend(img, legend_entries(scene.render, unit), camera.height >= 400 ? 2 : 1);

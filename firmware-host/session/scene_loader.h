@@ -8,10 +8,10 @@
 
 #include "io/scene_description.h"
 #include "render/camera.h"
+#include "render/frame_renderer.h"
 #include "render/image.h"
 #include "render/lines.h"
 #include "render/render_scene.h"
-#include "render/tile_renderer.h"
 
 namespace vista {
 
@@ -37,8 +37,9 @@ LoadedScene load_scene(const SceneDescription& description, const Progress& prog
 std::vector<Camera> scene_cameras(const LoadedScene& scene, int width, int height);
 void resolve_lights(LoadedScene& scene, const Camera& camera);
 
-// Ray casting, then lines, then the legend: one finished image per camera.
-RgbImage render_image(LoadedScene& scene, TileRenderer& renderer, const Camera& camera,
-                      Framebuffer& fb);
+// Ray casting, resampling, then lines at full resolution, then the legend: one finished image
+// per camera.
+RgbImage render_image(LoadedScene& scene, FrameRenderer& renderer, const Camera& camera,
+                      const FrameSettings& settings, Frame& frame);
 
 }  // namespace vista

@@ -27,9 +27,10 @@ void check_golden(SceneDescription desc, const std::string& name) {
   LoadedScene scene = load_scene(desc);
   const auto cams = scene_cameras(scene, 160, 128);
   resolve_lights(scene, cams[0]);
-  TileRenderer renderer(2);
-  Framebuffer fb;
-  const RgbImage img = render_image(scene, renderer, cams[0], fb);
+  FrameRenderer renderer(2);
+  Frame frame;
+  const RgbImage img =
+      render_image(scene, renderer, cams[0], FrameSettings::every_pixel(), frame);
   const std::filesystem::path golden =
       std::filesystem::path(VISTA_SOURCE_DIR) / "tests/golden" / (name + ".png");
   if (const char* regen = std::getenv("VISTA_REGENERATE_GOLDEN"); regen && *regen == '1') {

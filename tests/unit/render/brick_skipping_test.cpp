@@ -68,17 +68,16 @@ void compare_with_and_without_skipping(RenderMode mode) {
   scene.render.opacity_cutoff = 1.0f;
   const auto cams = scene_cameras(scene, 120, 96);
   resolve_lights(scene, cams[0]);
-  TileRenderer r(2);
-  Framebuffer with, without;
-  with.resize(120, 96);
-  without.resize(120, 96);
+  FrameRenderer r(2);
+  Frame with, without;
   scene.render.empty_space_skipping = true;
-  r.render(scene.render, cams[0], with);
+  r.render(scene.render, cams[0], FrameSettings::every_pixel(), with);
   scene.render.empty_space_skipping = false;
-  r.render(scene.render, cams[0], without);
+  r.render(scene.render, cams[0], FrameSettings::every_pixel(), without);
   int hits = 0;
-  for (size_t i = 0; i < with.pixels.size(); ++i) {
-    const PixelResult &a = with.pixels[i], &b = without.pixels[i];
+  for (int i = 0; i < 120 * 96; ++i) {
+    const PixelResult &a = with.lattice.at(i % 120, i / 120),
+                      &b = without.lattice.at(i % 120, i / 120);
     for (int c = 0; c < 3; ++c) ASSERT_NEAR(a.color[c], b.color[c], 1e-4) << "pixel " << i;
     ASSERT_NEAR(a.alpha, b.alpha, 1e-4) << "pixel " << i;
     ASSERT_EQ(std::isfinite(a.depth), std::isfinite(b.depth)) << "pixel " << i;

@@ -1,8 +1,7 @@
 // Cut-plane isocontours on linear dose fields lie within a tenth of a voxel of the exact line.
 #include <gtest/gtest.h>
 
-#include "render/framebuffer.h"
-#include "render/tile_renderer.h"
+#include "render/frame_renderer.h"
 #include "tests/support/test_volumes.h"
 
 namespace vista {
@@ -12,7 +11,7 @@ struct ContourCase {
   RenderVolume dose;
   RenderScene scene;
   Camera camera;
-  Framebuffer fb;
+  Frame fb;
 };
 
 // Dose grid 41 x 41 x 5 voxels of 2 mm; an axial cut plane through z = 4 mm, seen from above
@@ -36,9 +35,8 @@ void render_contour(ContourCase& c, const std::function<double(const glm::dvec3&
   c.scene.cut_plane.contour_colors = {{1.0f, 0.0f, 0.0f}};
   c.scene.cut_plane.contour_width_px = 1.5f;
   c.camera = orthographic_camera({40, 40, 100}, {40, 40, 4}, {0, 1, 0}, 64.0, 160, 160);
-  c.fb.resize(160, 160);
-  TileRenderer r(2, 16);
-  r.render(c.scene, c.camera, c.fb);
+  FrameRenderer r(2, 16);
+  r.render(c.scene, c.camera, FrameSettings::every_pixel(), c.fb);
 }
 
 // Coverage of the contour colour at a pixel: the plane grey 0.5 is blended towards red.
@@ -60,7 +58,7 @@ TEST(CutPlaneContours, LinearRampAlongXLiesOnTheExactLine) {
   for (int y = 10; y < 150; ++y) {
     double sw = 0.0, swx = 0.0;
     for (int x = 0; x < 160; ++x) {
-      const double w = coverage(c.fb.at(x, y));
+      const double w = coverage(c.fb.lattice.at(x, y));
       if (w <= 1e-6) continue;
       sw += w;
       swx += w * pixel_point(c.camera, x, y).x;
@@ -80,7 +78,7 @@ TEST(CutPlaneContours, ObliqueGradientLiesOnTheExactLine) {
   double sw = 0.0, swd = 0.0, worst = 0.0;
   for (int y = 0; y < 160; ++y)
     for (int x = 0; x < 160; ++x) {
-      const double w = coverage(c.fb.at(x, y));
+      const double w = coverage(c.fb.lattice.at(x, y));
       if (w <= 1e-6) continue;
       const glm::dvec3 p = pixel_point(c.camera, x, y);
       const double d = 0.6 * p.x + 0.8 * p.y - 60.0;

@@ -3,7 +3,7 @@
 
 #include <gtest/gtest.h>
 
-#include "render/tile_renderer.h"
+#include "render/frame_renderer.h"
 #include "tests/support/test_volumes.h"
 
 namespace vista {
@@ -12,22 +12,20 @@ namespace {
 struct LineScene {
   test::IsoScene iso;
   Camera cam;
-  Framebuffer fb;
+  Frame fb;
   LineScene()
       : iso(test::sampled_volume(
                 test::cube_grid(49),
                 [](const glm::dvec3& p) { return glm::length(p - glm::dvec3(24.0)); }),
             {{10.0f, {1, 0, 0}, 1.0f}}),
         cam(perspective_camera({24, 24, -60}, {24, 24, 24}, {0, 1, 0}, 30, 128, 128)) {
-    fb.resize(128, 128);
-    TileRenderer r(2);
-    r.render(iso.scene, cam, fb);
+    FrameRenderer r(2);
+    r.render(iso.scene, cam, FrameSettings::every_pixel(), fb);
   }
   glm::vec3 colour_at(const glm::dvec3& p) {
     glm::dvec2 px;
     EXPECT_TRUE(cam.project(p, &px));
-    const PixelResult& r = fb.at(int(px.x), int(px.y));
-    return r.color;
+    return glm::vec3(fb.image.at(int(px.x), int(px.y)));
   }
 };
 
@@ -40,7 +38,7 @@ TEST(Lines, HiddenBehindAnOpaqueSurfaceShownInFront) {
       {{44, 20, 45}, {44, 28, 45}, {0, 0, 1}, 2.0f, 1.0f},      // behind, but beside it
   };
   std::vector<float> scratch;
-  draw_lines(lines, s.cam, s.fb, scratch);
+  draw_lines(lines, s.cam, s.fb.lattice, 1, s.fb.image, scratch);
   const glm::vec3 front = s.colour_at({24, 24.5, 5});
   EXPECT_GT(front.g, 0.9f);
   EXPECT_GT(front.b, 0.9f);
@@ -59,12 +57,12 @@ TEST(Lines, NearerLineHidesFartherOne) {
       {{25, 24, 0}, {45, 24, 0}, {0, 0, 1}, 3.0f, 1.0f},      // far, drawn after
   };
   std::vector<float> scratch;
-  draw_lines(lines, s.cam, s.fb, scratch);
+  draw_lines(lines, s.cam, s.fb.lattice, 1, s.fb.image, scratch);
   glm::dvec2 px;
   ASSERT_TRUE(s.cam.project({33, 24, -10}, &px));
-  const PixelResult& p = s.fb.at(int(px.x), int(px.y));
-  EXPECT_GT(p.color.g, 0.9f);
-  EXPECT_LT(p.color.b, 0.1f);
+  const glm::vec4& p = s.fb.image.at(int(px.x), int(px.y));
+  EXPECT_GT(p.g, 0.9f);
+  EXPECT_LT(p.b, 0.1f);
 }
 
 TEST(Lines, SeenThroughATranslucentSurfaceAttenuated) {
@@ -74,16 +72,16 @@ TEST(Lines, SeenThroughATranslucentSurfaceAttenuated) {
       {{10.0f, {0, 0, 0}, 0.5f}});  // black, half transparent: only dims
   iso.scene.opacity_cutoff = 1.0f;
   const Camera cam = perspective_camera({24, 24, -60}, {24, 24, 24}, {0, 1, 0}, 30, 64, 64);
-  Framebuffer fb;
-  fb.resize(64, 64);
-  TileRenderer r(1);
-  r.render(iso.scene, cam, fb);
+  Frame fb;
+  FrameRenderer r(1);
+  r.render(iso.scene, cam, FrameSettings::every_pixel(), fb);
   // A white line inside the sphere: behind the front surface (alpha 0.5), in front of the back.
   std::vector<float> scratch;
-  draw_lines({{{14, 24, 24}, {34, 24, 24}, {1, 1, 1}, 3.0f, 1.0f}}, cam, fb, scratch);
+  draw_lines({{{14, 24, 24}, {34, 24, 24}, {1, 1, 1}, 3.0f, 1.0f}}, cam, fb.lattice, 1, fb.image,
+             scratch);
   glm::dvec2 px;
   ASSERT_TRUE(cam.project({24, 24, 24}, &px));
-  EXPECT_NEAR(fb.at(int(px.x), int(px.y)).color.r, 0.5f, 0.02f);
+  EXPECT_NEAR(fb.image.at(int(px.x), int(px.y)).r, 0.5f, 0.02f);
 }
 
 }  // namespace

@@ -6,7 +6,8 @@
 #include <cstdlib>
 #include <new>
 
-#include "render/tile_renderer.h"
+#include "render/frame_renderer.h"
+#include "render/lines.h"
 #include "tests/support/test_volumes.h"
 
 namespace {
@@ -55,21 +56,36 @@ TEST(RenderPath, FramesAllocateNothing) {
   s.scene.cut_plane.contour_levels = {6.0f, 12.0f};
   s.scene.cut_plane.contour_colors = {{1, 0, 0}, {0, 1, 0}};
   s.scene.lighting.lights = {{glm::dvec3(0, 0, 1), 1.0}};
-  TileRenderer renderer(3, 16);
-  Framebuffer fb;
-  fb.resize(64, 48);
+  FrameRenderer renderer(3, 16);
+  Frame frame;
   const Camera cam =
       perspective_camera({11.5, 11.5, -30}, {11.5, 11.5, 11.5}, {0, 1, 0}, 40, 64, 48);
-  renderer.render(s.scene, cam, fb);  // start-up: threads, tables
+  const std::vector<LineSegment> lines = {{{0, 0, 0}, {23, 23, 23}, {1, 1, 0}, 1.5f, 1.0f}};
+  std::vector<float> line_depth;
+  FrameSettings adaptive;
+  adaptive.sampling.start_spacing = 16;
+  adaptive.sampling.final_spacing = 1;
+  FrameSettings coarse = adaptive;
+  coarse.sampling.final_spacing = 4;
+  coarse.filter = ResamplingFilter::bicubic;
+  // Start-up: threads, tables, the lattice, the region grid, line scratch.
+  renderer.render(s.scene, cam, adaptive, frame);
+  draw_lines(lines, cam, frame.lattice, frame.spacing, frame.image, line_depth);
   for (RenderMode mode : {RenderMode::isosurface, RenderMode::mip}) {
-    s.scene.mode = mode;
-    allocations = 0;
-    armed = true;
-    for (int f = 0; f < 5; ++f) renderer.render(s.scene, cam, fb);
-    armed = false;
-    EXPECT_EQ(allocations.load(), 0) << "mode " << int(mode);
+    for (WorkScheme scheme : {WorkScheme::regions, WorkScheme::scan_lines}) {
+      s.scene.mode = mode;
+      adaptive.scheme = coarse.scheme = scheme;
+      allocations = 0;
+      armed = true;
+      for (int f = 0; f < 3; ++f) {
+        renderer.render(s.scene, cam, f == 1 ? coarse : adaptive, frame);
+        draw_lines(lines, cam, frame.lattice, frame.spacing, frame.image, line_depth);
+      }
+      armed = false;
+      EXPECT_EQ(allocations.load(), 0) << "mode " << int(mode) << " scheme " << int(scheme);
+    }
   }
-  EXPECT_GT(fb.at(32, 24).alpha, 0.0f);  // it did render something
+  EXPECT_GT(frame.image.at(32, 24).a, 0.0f);  // it did render something
 }
 
 TEST(RenderPath, TheTrapCountsAllocations) {

@@ -1,10 +1,10 @@
-// Per-pixel ray results: premultiplied colour, a depth, and a short visibility function for
-// compositing lines after ray casting.
+// One ray's result: premultiplied colour, a depth, which surfaces it met, and a short
+// visibility function for compositing lines after ray casting.
 #pragma once
 
 #include <cmath>
+#include <cstdint>
 #include <glm/glm.hpp>
-#include <vector>
 
 namespace vista {
 
@@ -22,20 +22,16 @@ struct PixelResult {
   float alpha = 0.0f;
   float depth = INFINITY;  // where accumulated opacity first reaches 0.5
   float mip_value = -INFINITY;
+  // Hash of the sequence of surfaces and polygons the ray composited, in depth order: two
+  // rays that met different surfaces differ even where their colours happen to agree.
+  uint32_t surfaces = 0;
   int knot_count = 0;
   VisibilityKnot knots[kVisibilityKnots];
 };
 
-struct Framebuffer {
-  int width = 0, height = 0;
-  std::vector<PixelResult> pixels;
-  void resize(int w, int h) {
-    width = w;
-    height = h;
-    pixels.assign(size_t(w) * h, PixelResult{});
-  }
-  PixelResult& at(int x, int y) { return pixels[size_t(y) * width + x]; }
-  const PixelResult& at(int x, int y) const { return pixels[size_t(y) * width + x]; }
-};
+// Folds one composited surface into a PixelResult::surfaces hash.
+inline uint32_t add_surface(uint32_t hash, uint32_t surface_code) {
+  return (hash ^ (surface_code + 1u)) * 0x9E3779B1u + 0x7F4A7C15u;
+}
 
 }  // namespace vista

@@ -1,0 +1,152 @@
+// Work distribution of adaptive sampling: scan lines level by level, or cost-ordered regions.
+#include "render/frame_renderer.h"
+
+#include <algorithm>
+#include <string>
+
+#include "core/error.h"
+
+namespace vista {
+
+class FrameRenderer::CameraSource final : public SampleSource {
+ public:
+  CameraSource(const RayCaster& caster, const Camera& camera) : caster_(caster), camera_(camera) {}
+  PixelResult sample(int x, int y) const override {
+    return caster_.cast(camera_.ray(x + 0.5, y + 0.5));
+  }
+
+ private:
+  const RayCaster& caster_;
+  const Camera& camera_;
+};
+
+namespace {
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+}  // namespace
+
+FrameRenderer::FrameRenderer(int threads, int region_size)
+    : pool_(threads), region_size_(region_size), scratch_(size_t(pool_.threads())) {
+  if (region_size < 1 || (region_size & (region_size - 1)) != 0)
+    throw InputError("frame renderer", "region size must be a power of two (got " +
+                                           std::to_string(region_size) + ")");
+  for (WorkerScratch& s : scratch_) {
+    s.far_column.resize(size_t(region_size) + 1);
+    s.far_row.resize(size_t(region_size) + 1);
+    s.far_column_state.resize(size_t(region_size) + 1);
+    s.far_row_state.resize(size_t(region_size) + 1);
+  }
+  stats_.worker_seconds.assign(size_t(pool_.threads()), 0.0);
+  stats_.worker_rays.assign(size_t(pool_.threads()), 0);
+}
+
+void FrameRenderer::render(const RenderScene& scene, const Camera& camera,
+                           const FrameSettings& settings, Frame& frame) {
+  const AdaptiveSettings& sampling = settings.sampling;
+  validate_adaptive_settings(sampling);
+  if (settings.scheme == WorkScheme::regions && sampling.start_spacing > region_size_)
+    throw InputError("frame renderer", "start spacing " + std::to_string(sampling.start_spacing) +
+                                           " is larger than the " + std::to_string(region_size_) +
+                                           "-pixel regions");
+  caster_.begin_frame(scene, camera);
+  frame.lattice.reset(camera.width, camera.height, sampling.start_spacing);
+  // The resampling scratch for the finest spacing that needs it, so that no later frame of
+  // this size allocates.
+  const size_t scratch = size_t(camera.width) * size_t((frame.lattice.points_y() - 1) / 2 + 1);
+  if (frame.scratch.size() < scratch) frame.scratch.resize(scratch);
+  frame.image.resize(camera.width, camera.height);
+  std::fill(stats_.worker_seconds.begin(), stats_.worker_seconds.end(), 0.0);
+  std::fill(stats_.worker_rays.begin(), stats_.worker_rays.end(), int64_t(0));
+  rays_.store(0);
+  const CameraSource source(caster_, camera);
+  if (settings.scheme == WorkScheme::regions)
+    render_regions(frame, sampling, source);
+  else
+    render_scan_lines(frame, sampling, source);
+  stats_.rays = rays_.load();
+  frame.spacing = sampling.final_spacing;
+  resample(frame.lattice, frame.spacing, settings.filter, frame.image, frame.scratch);
+}
+
+void FrameRenderer::render_regions(Frame& frame, const AdaptiveSettings& sampling,
+                                   const SampleSource& source) {
+  SampleLattice& lattice = frame.lattice;
+  const int R = region_size_;
+  const int last_x = lattice.points_x() - 1, last_y = lattice.points_y() - 1;
+  const int nx = (last_x + R - 1) / R, ny = (last_y + R - 1) / R, n = nx * ny;
+  if (stats_.regions_x != nx || stats_.regions_y != ny || stats_.region_size != R) {
+    stats_.regions_x = nx;
+    stats_.regions_y = ny;
+    stats_.region_size = R;
+    stats_.region_worker.assign(size_t(n), 0);
+    region_seconds_.assign(size_t(n), 0.0);
+    region_order_.resize(size_t(n));
+  }
+  // Most expensive first, so the cheap regions fill in at the end (ties in index order).
+  for (int i = 0; i < n; ++i) region_order_[size_t(i)] = i;
+  std::sort(region_order_.begin(), region_order_.end(), [&](int a, int b) {
+    const double ca = region_seconds_[size_t(a)], cb = region_seconds_[size_t(b)];
+    return ca != cb ? ca > cb : a < b;
+  });
+  next_.store(0);
+  auto job = [&](int worker) {
+    WorkerScratch& s = scratch_[size_t(worker)];
+    for (;;) {
+      const int k = next_.fetch_add(1);
+      if (k >= n) return;
+      const int r = region_order_[size_t(k)];
+      const auto t0 = std::chrono::steady_clock::now();
+      LatticeWindow w;
+      w.lattice = &lattice;
+      w.x0 = (r % nx) * R;
+      w.y0 = (r / nx) * R;
+      w.x1 = std::min(w.x0 + R, last_x);
+      w.y1 = std::min(w.y0 + R, last_y);
+      if (w.x1 < last_x) w.far_x = w.x1;
+      if (w.y1 < last_y) w.far_y = w.y1;
+      w.far_column = s.far_column.data();
+      w.far_column_state = s.far_column_state.data();
+      w.far_row = s.far_row.data();
+      w.far_row_state = s.far_row_state.data();
+      const int64_t rays = sample_window(w, source, sampling);
+      const double dt = seconds_since(t0);
+      region_seconds_[size_t(r)] = dt;
+      stats_.region_worker[size_t(r)] = worker;
+      stats_.worker_seconds[size_t(worker)] += dt;
+      stats_.worker_rays[size_t(worker)] += rays;
+      rays_.fetch_add(rays, std::memory_order_relaxed);
+    }
+  };
+  pool_.run(job);
+}
+
+void FrameRenderer::render_scan_lines(Frame& frame, const AdaptiveSettings& sampling,
+                                      const SampleSource& source) {
+  const LatticeWindow w = whole_lattice(frame.lattice);
+  // One pass per level: a level reads only the coarser one, which the pass before finished.
+  for (int s = sampling.start_spacing; s >= sampling.final_spacing; s /= 2) {
+    const bool start = s == sampling.start_spacing;
+    const int rows = lattice_rows(w, s);
+    const int spacing = s;
+    next_.store(0);
+    auto job = [&](int worker) {
+      const auto t0 = std::chrono::steady_clock::now();
+      int64_t rays = 0;
+      // Each worker refines a private copy of the window descriptor: it holds no state.
+      LatticeWindow mine = w;
+      for (;;) {
+        const int k = next_.fetch_add(1);
+        if (k >= rows) break;
+        rays += start ? sample_start_rows(mine, spacing, k, k + 1, source)
+                      : refine_rows(mine, spacing * 2, k, k + 1, source, sampling);
+      }
+      stats_.worker_seconds[size_t(worker)] += seconds_since(t0);
+      stats_.worker_rays[size_t(worker)] += rays;
+      rays_.fetch_add(rays, std::memory_order_relaxed);
+    };
+    pool_.run(job);
+  }
+}
+
+}  // namespace vista

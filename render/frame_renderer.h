@@ -1,0 +1,92 @@
+// Renders a frame: adaptive ray sampling shared among a worker pool by one of two schemes,
+// then resampling to the full-resolution image.
+#pragma once
+
+#include <atomic>
+#include <chrono>
+#include <cstdint>
+#include <vector>
+
+#include "render/adaptive_sampling.h"
+#include "render/image.h"
+#include "render/ray_caster.h"
+#include "render/resampling.h"
+#include "render/sample_lattice.h"
+#include "render/worker_pool.h"
+
+namespace vista {
+
+enum class WorkScheme : uint8_t {
+  scan_lines,  // rows of the lattice, level by level, first come first served
+  regions,     // square regions with replicated edges, most expensive (last frame) first
+};
+
+struct FrameSettings {
+  AdaptiveSettings sampling;
+  WorkScheme scheme = WorkScheme::regions;
+  ResamplingFilter filter = ResamplingFilter::bilinear;
+
+  // One ray through every pixel: the reference the adaptive frames are measured against.
+  static FrameSettings every_pixel() {
+    FrameSettings s;
+    s.sampling.start_spacing = s.sampling.final_spacing = 1;
+    return s;
+  }
+};
+
+// What the last frame cost, for benchmarks and the load-balance test mode (Fig. 16).
+struct FrameStats {
+  int64_t rays = 0;                    // rays cast, replicated edge rays included
+  std::vector<double> worker_seconds;  // time each worker spent casting
+  std::vector<int64_t> worker_rays;
+  // Regions scheme: which worker rendered each region (row-major), for Fig. 15.
+  int regions_x = 0, regions_y = 0, region_size = 0;
+  std::vector<int> region_worker;
+};
+
+// The image of a frame and the samples behind it.
+struct Frame {
+  SampleLattice lattice;
+  ColorImage image;
+  int spacing = 1;  // the lattice spacing the image was resampled from
+  std::vector<glm::vec4> scratch;
+};
+
+class FrameRenderer {
+ public:
+  explicit FrameRenderer(int threads = 0, int region_size = 64);
+  FrameRenderer(const FrameRenderer&) = delete;
+  FrameRenderer& operator=(const FrameRenderer&) = delete;
+
+  // Renders at the camera's size. Allocates only when the image or region grid grows, so a
+  // steady sequence of frames allocates nothing. Throws InputError on bad settings.
+  void render(const RenderScene& scene, const Camera& camera, const FrameSettings& settings,
+              Frame& frame);
+
+  int threads() const { return pool_.threads(); }
+  int region_size() const { return region_size_; }
+  const FrameStats& stats() const { return stats_; }
+  const RayCaster& caster() const { return caster_; }
+
+ private:
+  class CameraSource;
+  struct WorkerScratch {
+    std::vector<PixelResult> far_column, far_row;
+    std::vector<PointState> far_column_state, far_row_state;
+  };
+  void render_regions(Frame& frame, const AdaptiveSettings& sampling, const SampleSource& source);
+  void render_scan_lines(Frame& frame, const AdaptiveSettings& sampling,
+                         const SampleSource& source);
+
+  WorkerPool pool_;
+  int region_size_;
+  RayCaster caster_;
+  FrameStats stats_;
+  std::vector<WorkerScratch> scratch_;
+  std::vector<int> region_order_;
+  std::vector<double> region_seconds_;  // each region's cost in the previous frame
+  std::atomic<int> next_{0};
+  std::atomic<int64_t> rays_{0};
+};
+
+}  // namespace vista

@@ -1,0 +1,119 @@
+// Separable resampling filters over the lattice at the frame's final spacing.
+#include "render/resampling.h"
+
+#include <cmath>
+#include <string>
+
+#include "core/error.h"
+#include "render/adaptive_sampling.h"
+
+namespace vista {
+namespace {
+
+constexpr const char* kNames[] = {"box", "bilinear", "biquadratic", "piecewise_quadratic",
+                                  "bicubic"};
+
+glm::vec4 rgba(const PixelResult& p) {
+  return glm::vec4(p.color, p.alpha);
+}
+
+// Tap weights for each output phase 0..spacing-1: taps at sample offsets -1, 0, 1, 2.
+struct Taps {
+  float w[4];
+};
+
+Taps taps_for(ResamplingFilter f, int phase, int spacing) {
+  const double frac = double(phase) / spacing;
+  Taps t;
+  for (int k = 0; k < 4; ++k) t.w[k] = float(resampling_weight(f, frac - (k - 1)));
+  return t;
+}
+
+// Sample i of a line of n values, extended linearly past either end.
+template <class Get>
+glm::vec4 extended(const Get& get, int i, int n) {
+  if (i < 0) return get(0) + float(i) * (get(1) - get(0));
+  if (i >= n) return get(n - 1) + float(i - n + 1) * (get(n - 1) - get(n - 2));
+  return get(i);
+}
+
+}  // namespace
+
+ResamplingFilter parse_resampling_filter(std::string_view name) {
+  for (int i = 0; i < 5; ++i)
+    if (name == kNames[i]) return ResamplingFilter(i);
+  throw InputError("resampling filter", "unknown filter '" + std::string(name) +
+                                            "' (choose box, bilinear, biquadratic, "
+                                            "piecewise_quadratic or bicubic)");
+}
+
+const char* resampling_filter_name(ResamplingFilter f) {
+  return kNames[int(f)];
+}
+
+double resampling_weight(ResamplingFilter f, double d) {
+  const double a = std::abs(d);
+  switch (f) {
+    case ResamplingFilter::box:
+      return (d > -0.5 && d <= 0.5) ? 1.0 : 0.0;  // half way between two samples: the lower
+    case ResamplingFilter::bilinear:
+      return a < 1.0 ? 1.0 - a : 0.0;
+    case ResamplingFilter::biquadratic:
+      if (a < 0.5) return 0.75 - a * a;
+      if (a < 1.5) return 0.5 * (a - 1.5) * (a - 1.5);
+      return 0.0;
+    case ResamplingFilter::piecewise_quadratic:
+      if (a <= 0.5) return 1.0 - 2.0 * a * a;
+      if (a < 1.5) return a * a - 2.5 * a + 1.5;
+      return 0.0;
+    case ResamplingFilter::bicubic:
+    default:
+      if (a < 1.0) return (1.5 * a - 2.5) * a * a + 1.0;
+      if (a < 2.0) return ((-0.5 * a + 2.5) * a - 4.0) * a + 2.0;
+      return 0.0;
+  }
+}
+
+void resample(const SampleLattice& lattice, int spacing, ResamplingFilter filter, ColorImage& image,
+              std::vector<glm::vec4>& scratch) {
+  const int W = lattice.image_width(), H = lattice.image_height();
+  image.resize(W, H);
+  if (spacing == 1) {
+    for (int y = 0; y < H; ++y)
+      for (int x = 0; x < W; ++x) image.at(x, y) = rgba(lattice.at(x, y));
+    return;
+  }
+  const int nx = (lattice.points_x() - 1) / spacing + 1;
+  const int ny = (lattice.points_y() - 1) / spacing + 1;
+  Taps phases[kMaxStartSpacing];
+  for (int p = 0; p < spacing; ++p) phases[p] = taps_for(filter, p, spacing);
+
+  // Horizontal pass: each lattice row to W output columns.
+  if (scratch.size() < size_t(W) * ny) scratch.resize(size_t(W) * ny);
+  for (int j = 0; j < ny; ++j) {
+    const int ly = j * spacing;
+    auto get = [&](int i) { return rgba(lattice.at(i * spacing, ly)); };
+    for (int x = 0; x < W; ++x) {
+      const int i0 = x / spacing;
+      const Taps& t = phases[x % spacing];
+      glm::vec4 v(0.0f);
+      for (int k = 0; k < 4; ++k)
+        if (t.w[k] != 0.0f) v += t.w[k] * extended(get, i0 + k - 1, nx);
+      scratch[size_t(j) * W + x] = v;
+    }
+  }
+  // Vertical pass.
+  for (int y = 0; y < H; ++y) {
+    const int j0 = y / spacing;
+    const Taps& t = phases[y % spacing];
+    for (int x = 0; x < W; ++x) {
+      auto get = [&](int j) { return scratch[size_t(j) * W + x]; };
+      glm::vec4 v(0.0f);
+      for (int k = 0; k < 4; ++k)
+        if (t.w[k] != 0.0f) v += t.w[k] * extended(get, j0 + k - 1, ny);
+      image.at(x, y) = v;
+    }
+  }
+}
+
+}  // namespace vista

@@ -1,0 +1,40 @@
+// A fixed pool of threads that run one job at a time, started once and woken by atomics.
+#pragma once
+
+#include <atomic>
+#include <thread>
+#include <vector>
+
+namespace vista {
+
+// Workers wait on an atomic between jobs, so dispatching neither allocates nor takes a lock
+// (the real-time rule for the render path). The caller's thread is worker 0.
+class WorkerPool {
+ public:
+  explicit WorkerPool(int threads = 0);  // 0: one per hardware thread
+  ~WorkerPool();
+  WorkerPool(const WorkerPool&) = delete;
+  WorkerPool& operator=(const WorkerPool&) = delete;
+
+  int threads() const { return int(workers_.size()) + 1; }
+
+  // Runs job(worker) on every worker, the caller included, and returns when all are done.
+  template <class Job>
+  void run(Job& job) {
+    dispatch([](void* j, int worker) { (*static_cast<Job*>(j))(worker); }, &job);
+  }
+
+ private:
+  using Trampoline = void (*)(void*, int);
+  void dispatch(Trampoline fn, void* job);
+  void worker_loop(int worker);
+
+  Trampoline fn_ = nullptr;
+  void* job_ = nullptr;
+  std::atomic<int> busy_{0};
+  std::atomic<uint32_t> generation_{0};
+  std::atomic<bool> stop_{false};
+  std::vector<std::thread> workers_;
+};
+
+}  // namespace vista

@@ -1,0 +1,149 @@
+// Frames are bit-identical for any thread count, region size and work scheme, adaptive or not.
+#include "render/frame_renderer.h"
+
+#include <gtest/gtest.h>
+
+#include <cstring>
+
+#include "core/error.h"
+
+#include "tests/support/test_volumes.h"
+
+namespace vista {
+namespace {
+
+test::IsoScene two_surfaces() {
+  test::IsoScene s(test::sampled_volume(test::cube_grid(24),
+                                        [](const glm::dvec3& p) {
+                                          return glm::length(p - glm::dvec3(11.3, 12.1, 10.7)) +
+                                                 0.3 * std::sin(p.x);
+                                        }),
+                   {{8.0f, {0.9f, 0.8f, 0.7f}, 0.4f}, {5.0f, {1.0f, 1.0f, 1.0f}, 1.0f}});
+  s.scene.lighting.lights = {{glm::normalize(glm::dvec3(1, -1, 2)), 1.0}};
+  s.scene.lighting.diffuse = 0.8;
+  s.scene.lighting.specular = 0.4;
+  return s;
+}
+
+void expect_same_image(const Frame& a, const Frame& b, const std::string& what) {
+  ASSERT_EQ(a.image.width, b.image.width);
+  ASSERT_EQ(a.image.height, b.image.height);
+  for (int y = 0; y < a.image.height; ++y)
+    for (int x = 0; x < a.image.width; ++x) {
+      ASSERT_EQ(std::memcmp(&a.image.at(x, y), &b.image.at(x, y), sizeof(glm::vec4)), 0)
+          << what << " at pixel " << x << ", " << y;
+      ASSERT_EQ(std::memcmp(&a.lattice.nearest(x, y, a.spacing).depth,
+                            &b.lattice.nearest(x, y, b.spacing).depth, sizeof(float)),
+                0)
+          << what << " depth at pixel " << x << ", " << y;
+    }
+}
+
+TEST(FrameRenderer, EveryPixelBitIdenticalForAnyThreadCountAndRegionSize) {
+  test::IsoScene s = two_surfaces();
+  const Camera cam = perspective_camera({12, 12, -40}, {12, 12, 12}, {0, 1, 0}, 40, 97, 61);
+  Frame reference;
+  FrameRenderer(1, 128).render(s.scene, cam, FrameSettings::every_pixel(), reference);
+  for (int threads : {2, 3, 5})
+    for (int region : {1, 16, 32}) {
+      Frame f;
+      FrameRenderer(threads, region).render(s.scene, cam, FrameSettings::every_pixel(), f);
+      expect_same_image(f, reference,
+                        std::to_string(threads) + " threads, region " + std::to_string(region));
+    }
+}
+
+TEST(FrameRenderer, AdaptiveBitIdenticalAcrossThreadsRegionsAndSchemes) {
+  test::IsoScene s = two_surfaces();
+  // 97 x 61: neither a multiple of the start spacing nor of the regions.
+  const Camera cam = perspective_camera({12, 12, -40}, {12, 12, 12}, {0, 1, 0}, 40, 97, 61);
+  for (int final_spacing : {1, 4}) {
+    FrameSettings settings;
+    settings.sampling.start_spacing = 16;
+    settings.sampling.final_spacing = final_spacing;
+    settings.filter = ResamplingFilter::bicubic;
+    settings.scheme = WorkScheme::scan_lines;
+    Frame reference;
+    FrameRenderer one(1);
+    one.render(s.scene, cam, settings, reference);
+    const int64_t rays = one.stats().rays;
+    EXPECT_LT(rays, 97 * 61 / 2) << "adaptive sampling should skip most of this image";
+    for (WorkScheme scheme : {WorkScheme::scan_lines, WorkScheme::regions})
+      for (int threads : {1, 2, 3})
+        for (int region : {16, 32, 64}) {
+          settings.scheme = scheme;
+          FrameRenderer r(threads, region);
+          Frame f;
+          r.render(s.scene, cam, settings, f);
+          // Twice: the second frame has a region order from the first's costs.
+          r.render(s.scene, cam, settings, f);
+          const std::string what =
+              std::string(scheme == WorkScheme::regions ? "regions " : "lines ") +
+              std::to_string(threads) + " threads, region " + std::to_string(region) + ", final " +
+              std::to_string(final_spacing);
+          expect_same_image(f, reference, what);
+          if (scheme == WorkScheme::scan_lines) {
+            EXPECT_EQ(r.stats().rays, rays) << what;
+          } else {
+            // Regions cast their far edges again (replicated rays), never fewer rays.
+            EXPECT_GE(r.stats().rays, rays) << what;
+          }
+          int64_t per_worker = 0;
+          for (int64_t n : r.stats().worker_rays) per_worker += n;
+          EXPECT_EQ(per_worker, r.stats().rays) << what;
+        }
+  }
+}
+
+TEST(FrameRenderer, AdaptiveFrameCloseToEveryPixelFrame) {
+  test::IsoScene s = two_surfaces();
+  const Camera cam = perspective_camera({12, 12, -40}, {12, 12, 12}, {0, 1, 0}, 40, 128, 96);
+  Frame exact, adaptive;
+  FrameRenderer r(2);
+  r.render(s.scene, cam, FrameSettings::every_pixel(), exact);
+  FrameSettings settings;
+  settings.sampling.threshold = 1.0f / 64.0f;
+  r.render(s.scene, cam, settings, adaptive);
+  EXPECT_LT(r.stats().rays, 128 * 96 / 2);
+  double worst = 0.0;
+  for (int y = 0; y < 96; ++y)
+    for (int x = 0; x < 128; ++x)
+      worst = std::max(worst, double(glm::length(exact.image.at(x, y) - adaptive.image.at(x, y))));
+  // Interpolated only where neighbours agree to 1/64, and wherever surfaces change the
+  // sampling goes down to every pixel: nothing is far off.
+  EXPECT_LT(worst, 0.1);
+}
+
+TEST(FrameRenderer, RendersManyFramesWithOnePool) {
+  test::IsoScene s(
+      test::sampled_volume(test::cube_grid(8), [](const glm::dvec3& p) { return p.x; }),
+      {{3.5f, {1, 1, 1}, 1.0f}});
+  FrameRenderer r(3, 8);
+  Frame f;
+  for (int i = 0; i < 50; ++i) {
+    const Camera cam =
+        perspective_camera({-20.0 + i * 0.1, 3.5, 3.5}, {3.5, 3.5, 3.5}, {0, 0, 1}, 30, 20, 20);
+    r.render(s.scene, cam, FrameSettings::every_pixel(), f);
+    const Ray ray = cam.ray(10.5, 10.5);
+    ASSERT_NEAR(f.lattice.at(10, 10).depth, (3.5 - ray.origin.x) / ray.direction.x, 1e-4);
+  }
+}
+
+TEST(FrameRenderer, RejectsSettingsItCannotHonour) {
+  test::IsoScene s = two_surfaces();
+  const Camera cam = perspective_camera({12, 12, -40}, {12, 12, 12}, {0, 1, 0}, 40, 32, 32);
+  FrameRenderer r(1, 16);
+  Frame f;
+  FrameSettings bad;
+  bad.sampling.start_spacing = 32;  // larger than the regions
+  EXPECT_THROW(r.render(s.scene, cam, bad, f), InputError);
+  bad.sampling.start_spacing = 12;  // not a power of two
+  bad.scheme = WorkScheme::scan_lines;
+  EXPECT_THROW(r.render(s.scene, cam, bad, f), InputError);
+  bad.sampling.start_spacing = 4;
+  bad.sampling.final_spacing = 8;  // coarser than the start
+  EXPECT_THROW(r.render(s.scene, cam, bad, f), InputError);
+}
+
+}  // namespace
+}  // namespace vista
