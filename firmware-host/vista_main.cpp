@@ -15,6 +15,8 @@
 #include "render/bitmap_font.h"
 #include "render/legend.h"
 #include "render/pick.h"
+#include "render/progressive_refinement.h"
+#include "render/test_modes.h"
 
 namespace {
 
@@ -83,8 +85,8 @@ struct SamplingOptions {
 };
 
 int run_render(const std::string& scene_name, const std::string& out_path, int width, int height,
-               int threads, const FrameSettings& settings, bool window, double window_timeout,
-               const std::vector<int>& pick) {
+               int threads, const FrameSettings& settings, const std::string& test_mode,
+               bool window, double window_timeout, const std::vector<int>& pick) {
   auto t0 = std::chrono::steady_clock::now();
   SceneDescription desc = load_description(scene_name);
   std::fprintf(stderr, "scene: %s (%s)\n", desc.title.c_str(), desc.file.c_str());
@@ -98,6 +100,9 @@ int run_render(const std::string& scene_name, const std::string& out_path, int w
   std::vector<RgbImage> images;
   for (const Camera& cam : cams)
     images.push_back(render_image(scene, renderer, cam, settings, frame));
+  if (test_mode == "pattern")
+    images.back() = sampling_pattern(frame, renderer.stats(), images.back());
+  if (test_mode == "load") draw_load_graph(images.back(), renderer.stats());
   auto t2 = std::chrono::steady_clock::now();
   const std::string unit = desc.dose ? desc.dose->unit : "Gy";
   if (pick.size() == 2) {
@@ -162,6 +167,57 @@ int run_bench(const std::string& scene_name, int width, int height, int threads,
   return 0;
 }
 
+// A headless progressive-refinement session: the camera orbits for `moving` frames, then
+// holds still while the image refines and the cine loop is built and played. Prints what each
+// frame did; writes the last refined frame and the cine frames when asked.
+int run_progressive(const std::string& scene_name, int width, int height, int threads,
+                    const ProgressiveSettings& ps, int moving, int still,
+                    const std::string& out_prefix) {
+  SceneDescription desc = load_description(scene_name);
+  LoadedScene scene = load_scene(desc);
+  const Camera base = scene_cameras(scene, width, height)[0];
+  resolve_lights(scene, base);
+  const glm::dvec3 pivot = base.eye + base.forward * glm::dot(-base.eye, base.forward);
+  ProgressiveRefinement progressive(ps, pivot);
+  FrameRenderer renderer(threads);
+  Frame frame;
+  std::vector<RgbImage> cine(size_t(std::max(ps.cine_frames, 1)));
+  std::printf("frame  phase          final spacing  rays     ms\n");
+  for (int f = 0; f < moving + still; ++f) {
+    const bool changed = f < moving;
+    const Camera view = rotated_about(base, pivot, base.up, 0.02 * std::min(f, moving - 1));
+    const ProgressiveStep step = progressive.next(view, changed);
+    static const char* kPhase[] = {"moving", "refining", "building cine", "playing cine"};
+    if (step.action == ProgressiveStep::Action::play_cine ||
+        step.action == ProgressiveStep::Action::hold) {
+      std::printf("%5d  %-13s  %s\n", f, kPhase[int(progressive.phase())],
+                  step.action == ProgressiveStep::Action::hold
+                      ? "hold"
+                      : ("show cine " + std::to_string(step.cine_frame)).c_str());
+      continue;
+    }
+    const auto a = std::chrono::steady_clock::now();
+    RgbImage img = render_image(scene, renderer, step.camera, step.settings, frame);
+    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - a).count();
+    progressive.frame_took(s);
+    std::printf("%5d  %-13s  %13d  %7lld  %5.1f%s\n", f, kPhase[int(progressive.phase())],
+                step.settings.sampling.final_spacing, static_cast<long long>(renderer.stats().rays),
+                1e3 * s,
+                step.action == ProgressiveStep::Action::render_cine
+                    ? (" (cine " + std::to_string(step.cine_frame) + ")").c_str()
+                    : "");
+    if (step.action == ProgressiveStep::Action::render_cine) cine[size_t(step.cine_frame)] = img;
+  }
+  if (!out_prefix.empty())
+    for (size_t k = 0; k < cine.size(); ++k)
+      if (cine[k].width > 0) {
+        const std::string path = out_prefix + "cine" + std::to_string(k) + ".png";
+        write_png(path, cine[k]);
+        std::fprintf(stderr, "wrote %s\n", path.c_str());
+      }
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -185,6 +241,34 @@ int main(int argc, char** argv) {
   render->add_option("--pick", pick, "report dose and tissue at pixel X Y")->expected(2);
   SamplingOptions render_sampling;
   render_sampling.add_to(render);
+  std::string test_mode;
+  render
+      ->add_option("--test-mode", test_mode,
+                   "pattern: rays over the region assignments (Fig. 15); load: worker load bars "
+                   "(Fig. 16)")
+      ->check(CLI::IsMember({"pattern", "load"}));
+
+  auto* prog = app.add_subcommand(
+      "progressive", "headless adaptive-progressive session: orbit, then refine and rock");
+  std::string prog_scene = "demo", prog_out;
+  int moving = 10, still = 20;
+  ProgressiveSettings ps;
+  double target_ms = 0.0;
+  prog->add_option("scene", prog_scene, "scene file or built-in name (default: demo)");
+  prog->add_option("--moving", moving, "frames with the camera orbiting")
+      ->check(CLI::Range(1, 10000));
+  prog->add_option("--still", still, "frames held still afterwards")->check(CLI::Range(0, 10000));
+  prog->add_option("--moving-spacing", ps.moving_spacing, "pixels between rays while moving")
+      ->check(CLI::IsMember({1, 2, 4, 8, 16}));
+  prog->add_option("--target-ms", target_ms, "adapt the moving spacing to this frame time");
+  prog->add_option("--cine-frames", ps.cine_frames, "frames of the rocking loop")
+      ->check(CLI::Range(0, 64));
+  prog->add_option("--cine-degrees", ps.cine_amplitude_deg, "rocking amplitude");
+  prog->add_option("--output-prefix", prog_out, "write the cine frames as PREFIXcineK.png");
+  prog->add_option("--width", width, "image width")->check(CLI::Range(8, 8192));
+  prog->add_option("--height", height, "image height")->check(CLI::Range(8, 8192));
+  prog->add_option("--threads", threads, "render threads (0: all cores)")
+      ->check(CLI::Range(0, 256));
 
   auto* probe = app.add_subcommand("probe", "dose, anatomy and structures at a patient point");
   std::string probe_scene;
@@ -207,8 +291,12 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
   try {
     if (*render)
-      return run_render(scene, out, width, height, threads, render_sampling.settings(), window,
-                        window_timeout, pick);
+      return run_render(scene, out, width, height, threads, render_sampling.settings(), test_mode,
+                        window, window_timeout, pick);
+    if (*prog) {
+      ps.target_frame_s = target_ms / 1000.0;
+      return run_progressive(prog_scene, width, height, threads, ps, moving, still, prog_out);
+    }
     if (*bench)
       return run_bench(bench_scene, width, height, threads, frames, bench_sampling.settings());
     if (*probe) {

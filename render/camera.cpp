@@ -81,6 +81,22 @@ Camera orthographic_camera(const glm::dvec3& eye, const glm::dvec3& target, cons
   return c;
 }
 
+Camera rotated_about(const Camera& camera, const glm::dvec3& pivot, const glm::dvec3& axis,
+                     double radians) {
+  // Rodrigues' rotation; the frame is re-orthonormalised so repeated turns do not drift.
+  const double c = std::cos(radians), s = std::sin(radians);
+  auto turn = [&](const glm::dvec3& v) {
+    return v * c + glm::cross(axis, v) * s + axis * glm::dot(axis, v) * (1.0 - c);
+  };
+  Camera r = camera;
+  r.eye = pivot + turn(camera.eye - pivot);
+  r.forward = glm::normalize(turn(camera.forward));
+  r.up = glm::normalize(turn(camera.up) - r.forward * glm::dot(turn(camera.up), r.forward));
+  r.right = glm::cross(r.forward, r.up);
+  if (glm::dot(r.right, turn(camera.right)) < 0.0) r.right = -r.right;  // keep handedness
+  return r;
+}
+
 std::array<Camera, 2> stereo_pair(const Camera& centre, double ipd_mm, double convergence_mm) {
   if (!(convergence_mm > 0.0)) throw InputError("stereo", "convergence distance must be > 0");
   if (!(ipd_mm >= 0.0)) throw InputError("stereo", "interpupillary distance must be >= 0");

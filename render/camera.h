@@ -38,6 +38,11 @@ Camera perspective_camera(const glm::dvec3& eye, const glm::dvec3& target, const
 Camera orthographic_camera(const glm::dvec3& eye, const glm::dvec3& target, const glm::dvec3& up,
                            double height_mm, int width, int height);
 
+// The camera turned by `radians` about the axis through `pivot` along `axis` (unit), its
+// window unchanged: the rocking views of the cine loop, and head motion about a point.
+Camera rotated_about(const Camera& camera, const glm::dvec3& pivot, const glm::dvec3& axis,
+                     double radians);
+
 // Left and right eyes separated by ipd_mm along the camera's right axis, each with an
 // asymmetric frustum so both windows coincide on the plane convergence_mm ahead: objects on
 // that plane have zero parallax.

@@ -62,6 +62,28 @@ TEST(Camera, StereoEyesShareTheWindowAtTheConvergenceDistance) {
   EXPECT_GT(pl.x, pr.x);
 }
 
+TEST(Camera, RotationAboutAPivotKnownAnswerAndNoDrift) {
+  const Camera c = perspective_camera({0, -100, 0}, {0, 0, 0}, {0, 0, 1}, 30, 64, 48);
+  // A quarter turn about +z through the origin moves the eye from -y to +x.
+  const Camera q = rotated_about(c, {0, 0, 0}, {0, 0, 1}, M_PI / 2);
+  EXPECT_NEAR(q.eye.x, 100.0, 1e-9);
+  EXPECT_NEAR(q.eye.y, 0.0, 1e-9);
+  EXPECT_NEAR(q.forward.x, -1.0, 1e-12);
+  EXPECT_NEAR(glm::dot(q.up, glm::dvec3(0, 0, 1)), 1.0, 1e-12);
+  // Ten thousand small turns, one full circle in all: back where it started, frame still
+  // orthonormal and right-handed as the original.
+  Camera r = c;
+  for (int i = 0; i < 10000; ++i) r = rotated_about(r, {0, 0, 0}, {0, 0, 1}, 2.0 * M_PI / 10000);
+  EXPECT_NEAR(glm::length(r.eye - c.eye), 0.0, 1e-6);
+  EXPECT_NEAR(glm::length(r.forward), 1.0, 1e-12);
+  EXPECT_NEAR(glm::dot(r.forward, r.up), 0.0, 1e-12);
+  EXPECT_NEAR(glm::length(r.right - c.right), 0.0, 1e-9);
+  // Rays through the same pixel turn with the camera.
+  const Ray a = c.ray(10.5, 20.5), b = q.ray(10.5, 20.5);
+  EXPECT_NEAR(b.direction.x, -a.direction.y, 1e-12);
+  EXPECT_NEAR(b.direction.y, a.direction.x, 1e-12);
+}
+
 TEST(Camera, RejectsDegenerateSetups) {
   EXPECT_ANY_THROW(perspective_camera({0, 0, 0}, {0, 0, 0}, {0, 1, 0}, 30, 10, 10));
   EXPECT_ANY_THROW(perspective_camera({0, 0, 0}, {0, 0, 1}, {0, 0, 1}, 30, 10, 10));
