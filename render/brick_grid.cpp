@@ -3,6 +3,8 @@
 
 #include <algorithm>
 
+#include "render/simd_minmax.h"
+
 namespace vista {
 namespace {
 
@@ -35,11 +37,10 @@ BrickGrid BrickGrid::build(const float* v, const glm::ivec3& dims) {
     float mn = v[lo.x + lo.y * sy + lo.z * sz], mx = mn;
     for (int k = lo.z; k <= hi.z; ++k)
       for (int j = lo.y; j <= hi.y; ++j) {
-        const float* row = v + j * sy + k * sz;
-        for (int i = lo.x; i <= hi.x; ++i) {
-          mn = std::min(mn, row[i]);
-          mx = std::max(mx, row[i]);
-        }
+        float rlo, rhi;
+        minmax_run(v + lo.x + j * sy + k * sz, size_t(hi.x - lo.x + 1), &rlo, &rhi);
+        mn = std::min(mn, rlo);
+        mx = std::max(mx, rhi);
       }
     g.lo[b] = mn;
     g.hi[b] = mx;

@@ -49,7 +49,11 @@ void FrameRenderer::render(const RenderScene& scene, const Camera& camera,
     throw InputError("frame renderer", "start spacing " + std::to_string(sampling.start_spacing) +
                                            " is larger than the " + std::to_string(region_size_) +
                                            "-pixel regions");
-  caster_.begin_frame(scene, camera);
+  if (caster_.begin_frame_deferred(scene, camera)) {
+    const int parts = pool_.threads();
+    auto build = [&](int worker) { caster_.build_table_part(worker, parts); };
+    pool_.run(build);
+  }
   frame.lattice.reset(camera.width, camera.height, sampling.start_spacing);
   // The resampling scratch for the finest spacing that needs it, so that no later frame of
   // this size allocates.
@@ -66,7 +70,14 @@ void FrameRenderer::render(const RenderScene& scene, const Camera& camera,
     render_scan_lines(frame, sampling, source);
   stats_.rays = rays_.load();
   frame.spacing = sampling.final_spacing;
-  resample(frame.lattice, frame.spacing, settings.filter, frame.image, frame.scratch);
+  for (int pass = 0; pass < 2; ++pass) {
+    const int parts = pool_.threads();
+    auto job = [&](int worker) {
+      resample_part(frame.lattice, frame.spacing, settings.filter, frame.image, frame.scratch, pass,
+                    worker, parts);
+    };
+    pool_.run(job);
+  }
 }
 
 void FrameRenderer::render_regions(Frame& frame, const AdaptiveSettings& sampling,

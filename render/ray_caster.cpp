@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "render/grid_walker.h"
+#include "render/simd_minmax.h"
 #include "render/trilinear.h"
 
 namespace vista {
@@ -94,14 +95,6 @@ bool anatomy_brick_is_empty(const RenderScene& s, size_t b, double mip_max, uint
   return true;
 }
 
-void corner_range(const float c[8], float* lo, float* hi) {
-  *lo = *hi = c[0];
-  for (int q = 1; q < 8; ++q) {
-    *lo = std::min(*lo, c[q]);
-    *hi = std::max(*hi, c[q]);
-  }
-}
-
 // The label bits at the eight corners of an anatomy cell.
 void label_corners(const LabelVolume& labels, const RenderVolume& grid, const glm::ivec3& cell,
                    uint32_t out[8]) {
@@ -146,10 +139,14 @@ ShadeTerms shade_gradient(const Lighting& lighting, const glm::dmat3& to_patient
 RayCaster::RayCaster() : table_(std::make_unique<ShadingTable>()) {}
 
 void RayCaster::begin_frame(const RenderScene& scene, const Camera& camera) {
+  if (begin_frame_deferred(scene, camera)) build_table_part(0, 1);
+}
+
+bool RayCaster::begin_frame_deferred(const RenderScene& scene, const Camera& camera) {
   validate_render_scene(scene);
   scene_ = &scene;
   camera_ = &camera;
-  table_->rebuild(scene.lighting, camera.forward);
+  const bool rebuild = table_->prepare(scene.lighting, camera.forward);
   visible_structures_ = 0;
   for (size_t k = 0; k < scene.structures.size(); ++k)
     if (scene.structures[k].visible && scene.structures[k].opacity > 0.0f)
@@ -164,6 +161,7 @@ void RayCaster::begin_frame(const RenderScene& scene, const Camera& camera) {
                                   : camera.eye;
     eye_side_ = plane.signed_distance(viewer) >= 0.0 ? 1.0 : -1.0;
   }
+  return rebuild;
 }
 
 PixelResult RayCaster::cast(const Ray& ray) const {
@@ -333,10 +331,19 @@ PixelResult RayCaster::cast(const Ray& ray) const {
       }
       if (s.labels && visible_structures_ && !mip) {
         uint32_t any = 0, all = ~0u;
-        label_corners(*s.labels, *s.anatomy, anat.cell, cb);
-        for (int c = 0; c < 8; ++c) {
-          any |= cb[c];
-          all &= cb[c];
+        const size_t b = s.anatomy->bricks().index(anat.cell);
+        if (s.label_bricks &&
+            ((s.label_bricks->any[b] & ~s.label_bricks->all[b]) & visible_structures_) == 0) {
+          // No visible structure boundary in this brick: its cells are all inside or all
+          // outside, as the brick is, without reading their corners.
+          any = all = s.label_bricks->all[b];
+          for (int c = 0; c < 8; ++c) cb[c] = all;
+        } else {
+          label_corners(*s.labels, *s.anatomy, anat.cell, cb);
+          for (int c = 0; c < 8; ++c) {
+            any |= cb[c];
+            all &= cb[c];
+          }
         }
         // Cells wholly inside or outside a structure only update which side the ray is on.
         const uint32_t uniform = ~(any & ~all) & visible_structures_;

@@ -15,6 +15,10 @@ class RayCaster {
   // Per-frame set-up: rebuilds the shading table for the frame's lights and view, and
   // precomputes what every ray shares. The scene and camera must outlive the frame.
   void begin_frame(const RenderScene& scene, const Camera& camera);
+  // The same, leaving the shading table to the caller's workers: returns true when the table
+  // must be rebuilt, by calling build_table_part(p, n) for every p in [0, n) before casting.
+  bool begin_frame_deferred(const RenderScene& scene, const Camera& camera);
+  void build_table_part(int part, int parts) { table_->rebuild_part(part, parts); }
   // Thread-safe after begin_frame; allocates nothing.
   PixelResult cast(const Ray& ray) const;
 

@@ -76,10 +76,26 @@ double resampling_weight(ResamplingFilter f, double d) {
 
 void resample(const SampleLattice& lattice, int spacing, ResamplingFilter filter, ColorImage& image,
               std::vector<glm::vec4>& scratch) {
+  image.resize(lattice.image_width(), lattice.image_height());
+  const size_t rows = size_t((lattice.points_y() - 1) / spacing + 1);
+  if (scratch.size() < size_t(image.width) * rows) scratch.resize(size_t(image.width) * rows);
+  for (int pass = 0; pass < 2; ++pass)
+    resample_part(lattice, spacing, filter, image, scratch, pass, 0, 1);
+}
+
+void resample_part(const SampleLattice& lattice, int spacing, ResamplingFilter filter,
+                   ColorImage& image, std::vector<glm::vec4>& scratch, int pass, int part,
+                   int parts) {
   const int W = lattice.image_width(), H = lattice.image_height();
-  image.resize(W, H);
+  auto slice = [&](int n, int* lo, int* hi) {
+    *lo = int(int64_t(n) * part / parts);
+    *hi = int(int64_t(n) * (part + 1) / parts);
+  };
+  int lo, hi;
   if (spacing == 1) {
-    for (int y = 0; y < H; ++y)
+    if (pass == 1) return;
+    slice(H, &lo, &hi);
+    for (int y = lo; y < hi; ++y)
       for (int x = 0; x < W; ++x) image.at(x, y) = rgba(lattice.at(x, y));
     return;
   }
@@ -88,22 +104,26 @@ void resample(const SampleLattice& lattice, int spacing, ResamplingFilter filter
   Taps phases[kMaxStartSpacing];
   for (int p = 0; p < spacing; ++p) phases[p] = taps_for(filter, p, spacing);
 
-  // Horizontal pass: each lattice row to W output columns.
-  if (scratch.size() < size_t(W) * ny) scratch.resize(size_t(W) * ny);
-  for (int j = 0; j < ny; ++j) {
-    const int ly = j * spacing;
-    auto get = [&](int i) { return rgba(lattice.at(i * spacing, ly)); };
-    for (int x = 0; x < W; ++x) {
-      const int i0 = x / spacing;
-      const Taps& t = phases[x % spacing];
-      glm::vec4 v(0.0f);
-      for (int k = 0; k < 4; ++k)
-        if (t.w[k] != 0.0f) v += t.w[k] * extended(get, i0 + k - 1, nx);
-      scratch[size_t(j) * W + x] = v;
+  if (pass == 0) {
+    // Horizontal: each lattice row to W output columns.
+    slice(ny, &lo, &hi);
+    for (int j = lo; j < hi; ++j) {
+      const int ly = j * spacing;
+      auto get = [&](int i) { return rgba(lattice.at(i * spacing, ly)); };
+      for (int x = 0; x < W; ++x) {
+        const int i0 = x / spacing;
+        const Taps& t = phases[x % spacing];
+        glm::vec4 v(0.0f);
+        for (int k = 0; k < 4; ++k)
+          if (t.w[k] != 0.0f) v += t.w[k] * extended(get, i0 + k - 1, nx);
+        scratch[size_t(j) * W + x] = v;
+      }
     }
+    return;
   }
-  // Vertical pass.
-  for (int y = 0; y < H; ++y) {
+  // Vertical.
+  slice(H, &lo, &hi);
+  for (int y = lo; y < hi; ++y) {
     const int j0 = y / spacing;
     const Taps& t = phases[y % spacing];
     for (int x = 0; x < W; ++x) {

@@ -34,4 +34,11 @@ double resampling_weight(ResamplingFilter f, double d);
 void resample(const SampleLattice& lattice, int spacing, ResamplingFilter filter, ColorImage& image,
               std::vector<glm::vec4>& scratch);
 
+// The same shared among workers: every part of pass 0, then every part of pass 1. The image
+// must already have the lattice's image size, and scratch at least image width x lattice
+// rows at `spacing`.
+void resample_part(const SampleLattice& lattice, int spacing, ResamplingFilter filter,
+                   ColorImage& image, std::vector<glm::vec4>& scratch, int pass, int part,
+                   int parts);
+
 }  // namespace vista

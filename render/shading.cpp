@@ -20,15 +20,45 @@ ShadeTerms shade(const Lighting& lighting, const glm::dvec3& n, const glm::dvec3
   return {float(diff), float(spec)};
 }
 
-void ShadingTable::rebuild(const Lighting& lighting, const glm::dvec3& view_dir) {
-  // A flat voxel has no normal; it is lit as if it faced the viewer, so it neither darkens
-  // nor flickers.
-  const ShadeTerms flat = shade(lighting, -view_dir, view_dir);
-  entries_[kNoNormal] = {flat, flat};
-  for (int code = 1; code < kNormalTableSize; ++code) {
+namespace {
+bool same_lighting(const Lighting& a, const Lighting& b) {
+  if (a.lights.size() != b.lights.size() || a.ambient != b.ambient || a.diffuse != b.diffuse ||
+      a.specular != b.specular || a.shininess != b.shininess)
+    return false;
+  for (size_t i = 0; i < a.lights.size(); ++i)
+    if (a.lights[i].direction != b.lights[i].direction ||
+        a.lights[i].intensity != b.lights[i].intensity)
+      return false;
+  return true;
+}
+}  // namespace
+
+bool ShadingTable::prepare(const Lighting& lighting, const glm::dvec3& view_dir) {
+  if (valid_ && view_dir == view_dir_ && same_lighting(lighting, lighting_)) return false;
+  lighting_ = lighting;  // reuses the lights' storage once it is large enough
+  view_dir_ = view_dir;
+  valid_ = true;
+  return true;
+}
+
+void ShadingTable::rebuild_part(int part, int parts) {
+  const int first = int(int64_t(kNormalTableSize) * part / parts);
+  const int last = int(int64_t(kNormalTableSize) * (part + 1) / parts);
+  for (int code = first; code < last; ++code) {
+    if (code == kNoNormal) {
+      // A flat voxel has no normal; it is lit as if it faced the viewer, so it neither
+      // darkens nor flickers.
+      const ShadeTerms flat = shade(lighting_, -view_dir_, view_dir_);
+      entries_[kNoNormal] = {flat, flat};
+      continue;
+    }
     const glm::dvec3 n = decode_normal(uint16_t(code));
-    entries_[code] = {shade(lighting, n, view_dir), shade(lighting, -n, view_dir)};
+    entries_[size_t(code)] = {shade(lighting_, n, view_dir_), shade(lighting_, -n, view_dir_)};
   }
+}
+
+void ShadingTable::rebuild(const Lighting& lighting, const glm::dvec3& view_dir) {
+  if (prepare(lighting, view_dir)) rebuild_part(0, 1);
 }
 
 }  // namespace vista

@@ -41,10 +41,17 @@ class ShadingTable {
   };
   ShadingTable() : entries_(kNormalTableSize) {}
   void rebuild(const Lighting& lighting, const glm::dvec3& view_dir);
+  // The same in parts, so a frame's workers can share it: prepare, then every part once.
+  // prepare returns false when the table already holds these lights and view (nothing to do).
+  bool prepare(const Lighting& lighting, const glm::dvec3& view_dir);
+  void rebuild_part(int part, int parts);
   const Entry& operator[](uint16_t code) const { return entries_[code]; }
 
  private:
   std::vector<Entry> entries_;
+  Lighting lighting_;
+  glm::dvec3 view_dir_{0.0};
+  bool valid_ = false;
 };
 
 }  // namespace vista

@@ -16,7 +16,7 @@ vista_test(render_tests
   unit/render/trilinear_test.cpp unit/render/ray_caster_test.cpp unit/render/cut_plane_test.cpp
   unit/render/lines_test.cpp unit/render/camera_test.cpp unit/render/frame_renderer_test.cpp
   unit/render/adaptive_sampling_test.cpp unit/render/resampling_test.cpp
-  unit/render/progressive_refinement_test.cpp unit/render/test_modes_test.cpp
+  unit/render/progressive_refinement_test.cpp unit/render/test_modes_test.cpp unit/render/simd_minmax_test.cpp
   unit/render/geometry_primitives_test.cpp unit/render/brick_skipping_test.cpp)
 vista_test(io_tests unit/io/scene_file_test.cpp unit/io/raw_slices_test.cpp)
 vista_test(sim_tests unit/sim/analytic_dose_test.cpp)
