@@ -11,7 +11,7 @@ double sign_not_zero(double v) {
 }
 }  // namespace
 
-uint16_t encode_normal(const glm::dvec3& n) {
+uint16_t encode_normal(const glm::dvec3& n, int bits_per_axis) {
   const double l1 = std::abs(n.x) + std::abs(n.y) + std::abs(n.z);
   if (!(l1 > 0.0) || !std::isfinite(l1)) return kNoNormal;
   double x = n.x / l1, y = n.y / l1;
@@ -21,8 +21,13 @@ uint16_t encode_normal(const glm::dvec3& n) {
     y = (1.0 - std::abs(ox)) * sign_not_zero(y);
   }
   const int levels = (1 << kNormalCodeBits) - 1;
-  const int qx = std::clamp(int(std::lround((x * 0.5 + 0.5) * levels)), 0, levels);
-  const int qy = std::clamp(int(std::lround((y * 0.5 + 0.5) * levels)), 0, levels);
+  const int coarse = (1 << std::clamp(bits_per_axis, 1, kNormalCodeBits)) - 1;
+  // Quantised to `coarse` levels, then placed in the full code space.
+  auto quantise = [&](double u) {
+    const long q = std::clamp(std::lround((u * 0.5 + 0.5) * coarse), 0L, long(coarse));
+    return int(std::lround(double(q) * levels / coarse));
+  };
+  const int qx = quantise(x), qy = quantise(y);
   uint16_t code = uint16_t(qx | (qy << kNormalCodeBits));
   // (0,0) is a -z corner; its neighbour on the other axis of the same corner set is (0,255).
   if (code == kNoNormal) code = uint16_t(levels << kNormalCodeBits);
@@ -43,7 +48,7 @@ glm::dvec3 decode_normal(uint16_t code) {
   return glm::normalize(n);
 }
 
-NormalVolume NormalVolume::compute(const RenderVolume& v) {
+NormalVolume NormalVolume::compute(const RenderVolume& v, int bits_per_axis) {
   const glm::ivec3 d = v.geometry().dims;
   const glm::dmat3 to_patient = glm::transpose(glm::dmat3(v.T_index_patient()));
   NormalVolume out;
@@ -61,7 +66,8 @@ NormalVolume NormalVolume::compute(const RenderVolume& v) {
         };
         glm::dvec3 g = to_patient * glm::dvec3(diff(0), diff(1), diff(2));
         const double len = glm::length(g);
-        out.codes[size_t(v.offset(i, j, k))] = len > flat ? encode_normal(g / len) : kNoNormal;
+        out.codes[size_t(v.offset(i, j, k))] =
+            len > flat ? encode_normal(g / len, bits_per_axis) : kNoNormal;
       }
     }
   }

@@ -40,19 +40,31 @@ TransferFunction::TransferFunction(std::vector<TransferPoint> points, const std:
     lut_[i] = {a.color + (b.color - a.color) * f,
                a.extinction_per_mm + (b.extinction_per_mm - a.extinction_per_mm) * f};
   }
+  find_transparent_runs();
 }
 
 bool TransferFunction::transparent_over(float lo, float hi) const {
-  if (points_.empty()) return true;
-  // Piecewise linear: the maximum over [lo, hi] is at an end or at a point inside.
-  glm::vec3 c;
-  float e0, e1;
-  lookup(lo, &c, &e0);
-  lookup(hi, &c, &e1);
-  if (e0 > 0.f || e1 > 0.f) return false;
-  for (const auto& p : points_)
-    if (p.value > lo && p.value < hi && p.extinction_per_mm > 0.f) return false;
-  return true;
+  for (const auto& [a, b] : transparent_runs_)
+    if (a <= lo && hi <= b) return true;
+  return points_.empty();
+}
+
+void TransferFunction::find_transparent_runs() {
+  // From the table lookup() reads, so a range called transparent here is transparent to every
+  // lookup in it: between two entries lookup blends, and only two zero entries blend to zero.
+  const float step = 1.0f / inv_step_;
+  for (int i = 0; i < kLutSize;) {
+    if (lut_[i].extinction > 0.0f) {
+      ++i;
+      continue;
+    }
+    int j = i;
+    while (j + 1 < kLutSize && lut_[j + 1].extinction == 0.0f) ++j;
+    const float a = i == 0 ? -INFINITY : lo_ + step * float(i);
+    const float b = j == kLutSize - 1 ? INFINITY : lo_ + step * float(j);
+    transparent_runs_.push_back({a, b});
+    i = j + 1;
+  }
 }
 
 }  // namespace vista

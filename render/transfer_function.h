@@ -3,6 +3,7 @@
 
 #include <glm/glm.hpp>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace vista {
@@ -45,6 +46,9 @@ class TransferFunction {
   std::vector<TransferPoint> points_;
   std::vector<Entry> lut_;
   float lo_ = 0, inv_step_ = 1;
+  // Value ranges over which every lookup gives zero extinction, for brick and cell skipping.
+  std::vector<std::pair<float, float>> transparent_runs_;
+  void find_transparent_runs();
 };
 
 }  // namespace vista

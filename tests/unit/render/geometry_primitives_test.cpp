@@ -82,6 +82,33 @@ TEST(Normals, GradientDirectionsInPatientSpace) {
   for (uint16_t c : nv.codes) EXPECT_NEAR(decode_normal(c).x, 1.0, 1e-3);
 }
 
+TEST(TransferFunction, TransparentExactlyWhereEveryLookupIsZero) {
+  // Opaque between 100 and 200, transparent in a gap 300..400, opaque again above 500.
+  TransferFunction tf({{100.f, {1, 1, 1}, 0.f},
+                       {150.f, {1, 1, 1}, 1.f},
+                       {200.f, {1, 1, 1}, 0.f},
+                       {300.f, {1, 1, 1}, 0.f},
+                       {400.f, {1, 1, 1}, 0.f},
+                       {500.f, {1, 1, 1}, 1.f}},
+                      "tf");
+  EXPECT_TRUE(tf.transparent_over(-1e9f, 100.f));
+  EXPECT_FALSE(tf.transparent_over(-1e9f, 101.f));
+  EXPECT_TRUE(tf.transparent_over(201.f, 399.f));
+  EXPECT_FALSE(tf.transparent_over(199.f, 300.f));
+  EXPECT_FALSE(tf.transparent_over(350.f, 1e9f));
+  // Agrees with lookups on a fine sweep: no lookup inside a transparent range is non-zero.
+  for (float lo = 0.f; lo < 600.f; lo += 7.3f)
+    for (float hi = lo; hi < lo + 60.f; hi += 3.1f) {
+      if (!tf.transparent_over(lo, hi)) continue;
+      for (float v = lo; v <= hi; v += 0.25f) {
+        glm::vec3 c;
+        float e;
+        tf.lookup(v, &c, &e);
+        ASSERT_EQ(e, 0.f) << lo << ".." << hi << " at " << v;
+      }
+    }
+}
+
 TEST(TransferFunction, InterpolatesAndRejectsBadPoints) {
   TransferFunction tf({{0.f, {0, 0, 0}, 0.f}, {100.f, {1, 0.5f, 0}, 2.f}}, "tf");
   glm::vec3 c;
