@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cstdio>
 #include <iostream>
+#include <thread>
 
 #include "core/error.h"
 #include "drivers/display/image_window.h"
@@ -167,6 +168,62 @@ int run_bench(const std::string& scene_name, int width, int height, int threads,
   return 0;
 }
 
+// The point a camera looks at, nearest the patient origin: what the cine loop rocks about.
+glm::dvec3 view_pivot(const Camera& c) {
+  return c.eye + c.forward * glm::dot(-c.eye, c.forward);
+}
+
+// The standard table: per mode, coarse interactive frames (camera moving, 16 -> 4), fully
+// refined frames (16 -> 1) and every-pixel frames, on 1 thread and on all, lines included.
+int run_bench_table(const std::string& scene_name, int width, int height, int frames) {
+  SceneDescription desc = load_description(scene_name);
+  std::printf("%s, %dx%d, median of %d frames (%s)\n\n", desc.title.c_str(), width, height, frames,
+              "vista bench --table");
+  const int all = int(std::max(1u, std::thread::hardware_concurrency()));
+  std::printf("| mode | frame | rays/frame | 1 thread (ms) | %d threads (ms) | speed-up |\n", all);
+  std::printf("|---|---|---|---|---|---|\n");
+  for (RenderMode mode : {RenderMode::isosurface, RenderMode::dvr_shaded, RenderMode::mip}) {
+    SceneDescription d = desc;
+    d.mode = mode;
+    if (mode != RenderMode::isosurface) d.cut_plane.reset();
+    if (mode == RenderMode::dvr_shaded && d.transfer_points.empty()) continue;
+    LoadedScene scene = load_scene(d);
+    const Camera base = scene_cameras(scene, width, height)[0];
+    resolve_lights(scene, base);
+    const glm::dvec3 pivot = view_pivot(base);
+    for (int kind = 0; kind < 3; ++kind) {
+      FrameSettings settings = kind == 2 ? FrameSettings::every_pixel() : FrameSettings{};
+      if (kind == 0) settings.sampling.final_spacing = 4;
+      double ms[2];
+      int64_t rays = 0;
+      for (int k = 0; k < 2; ++k) {
+        FrameRenderer renderer(k == 0 ? 1 : all);
+        Frame frame;
+        std::vector<float> line_depth;
+        std::vector<double> t;
+        for (int f = 0; f <= frames; ++f) {
+          const Camera cam = kind == 0 ? rotated_about(base, pivot, base.up, 0.003 * f) : base;
+          const auto a = std::chrono::steady_clock::now();
+          renderer.render(scene.render, cam, settings, frame);
+          draw_lines(scene.lines, cam, frame.lattice, frame.spacing, frame.image, line_depth);
+          if (f > 0)  // the first frame pays for allocation
+            t.push_back(
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - a).count());
+        }
+        std::sort(t.begin(), t.end());
+        ms[k] = 1e3 * t[t.size() / 2];
+        rays = renderer.stats().rays;
+      }
+      static const char* kMode[] = {"isosurface", "dvr", "shaded DVR", "MIP"};
+      static const char* kKind[] = {"coarse (moving, 16 -> 4)", "refined (16 -> 1)", "every pixel"};
+      std::printf("| %s | %s | %lld | %.1f | %.1f | %.2f |\n", kMode[int(mode)], kKind[kind],
+                  static_cast<long long>(rays), ms[0], ms[1], ms[0] / ms[1]);
+      std::fflush(stdout);
+    }
+  }
+  return 0;
+}
+
 // A headless progressive-refinement session: the camera orbits for `moving` frames, then
 // holds still while the image refines and the cine loop is built and played. Prints what each
 // frame did; writes the last refined frame and the cine frames when asked.
@@ -177,7 +234,7 @@ int run_progressive(const std::string& scene_name, int width, int height, int th
   LoadedScene scene = load_scene(desc);
   const Camera base = scene_cameras(scene, width, height)[0];
   resolve_lights(scene, base);
-  const glm::dvec3 pivot = base.eye + base.forward * glm::dot(-base.eye, base.forward);
+  const glm::dvec3 pivot = view_pivot(base);
   ProgressiveRefinement progressive(ps, pivot);
   FrameRenderer renderer(threads);
   Frame frame;
@@ -287,6 +344,9 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0, 256));
   SamplingOptions bench_sampling;
   bench_sampling.add_to(bench);
+  bool table = false;
+  bench->add_flag("--table", table,
+                  "every mode: coarse, refined and every-pixel frames on 1 thread and all");
 
   CLI11_PARSE(app, argc, argv);
   try {
@@ -297,6 +357,7 @@ int main(int argc, char** argv) {
       ps.target_frame_s = target_ms / 1000.0;
       return run_progressive(prog_scene, width, height, threads, ps, moving, still, prog_out);
     }
+    if (*bench && table) return run_bench_table(bench_scene, width, height, frames);
     if (*bench)
       return run_bench(bench_scene, width, height, threads, frames, bench_sampling.settings());
     if (*probe) {

@@ -60,8 +60,20 @@ void draw_lines(const std::vector<LineSegment>& lines, const Camera& camera,
     const int y1 = std::min(image.height - 1, int(std::ceil(std::max(pa.y, pb.y) + half + 1)));
     const glm::dvec2 e = pb - pa;
     const double ee = glm::dot(e, e);
+    const double reach = half + 1.0;  // coverage is zero beyond half + 0.5 from the segment
     for (int y = y0; y <= y1; ++y) {
-      for (int x = x0; x <= x1; ++x) {
+      // Only the pixels of this row within reach of the infinite line through the segment:
+      // a long diagonal would otherwise cost its whole bounding box.
+      int xa = x0, xb = x1;
+      const double len = std::sqrt(ee);
+      if (len > 0.0 && std::abs(e.y) > 1e-9 * len) {
+        const double yc = y + 0.5;
+        const double xc = pa.x + e.x * (yc - pa.y) / e.y;  // the line's x in this row
+        const double w = reach * len / std::abs(e.y);
+        xa = std::max(x0, int(std::floor(xc - w)));
+        xb = std::min(x1, int(std::ceil(xc + w)));
+      }
+      for (int x = xa; x <= xb; ++x) {
         const glm::dvec2 c(x + 0.5, y + 0.5);
         const double u2 = ee > 0.0 ? std::clamp(glm::dot(c - pa, e) / ee, 0.0, 1.0) : 0.0;
         const double dist = glm::length(c - (pa + e * u2));

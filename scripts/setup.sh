@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
 # Installs every Debian package Vista needs to build, test and run; safe to re-run.
+# --bench adds what the benchmarks' VTK comparison needs (VTK 9.1's Python bindings, NumPy).
 set -euo pipefail
 
 packages=(
@@ -9,6 +10,7 @@ packages=(
   libspng-dev zlib1g-dev libsdl2-dev libhwy-dev
   xvfb xauth
 )
+if [ "${1:-}" = "--bench" ]; then packages+=(python3-vtk9 python3-numpy); fi
 
 missing=()
 for p in "${packages[@]}"; do

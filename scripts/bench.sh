@@ -1,0 +1,32 @@
+#!/usr/bin/env bash
+# The benchmark suite in one command: sets up, builds optimised, and writes every table and
+# plot into docs/benchmarks/ (frame times, accuracy against time, the VTK comparison).
+# Speed is measured here, never asserted by tests. Takes about 15 minutes on 2 cores.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+bash scripts/setup.sh --bench
+cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo
+cmake --build build --target vista render_bench accuracy_knobs vtk_comparison
+out=docs/benchmarks
+mkdir -p "$out"
+
+echo "== vista bench (CThead when ../shared/data has it, else the demo)"
+scene=demo
+if [ -d ../shared/data/ct/cthead ] || [ -n "${VISTA_DATA_DIR:-}" ]; then scene=scenes/cthead.toml; fi
+./build/firmware-host/vista bench "$scene" --table --frames 5 | tee "$out/vista_bench.md"
+
+echo "== Google Benchmark"
+./build/bench/render_bench --benchmark_out="$out/render_bench.json" --benchmark_out_format=json \
+  | tee "$out/render_bench.txt"
+
+echo "== accuracy against time"
+./build/bench/accuracy_knobs "$out"
+
+echo "== VTK 9.1 comparison"
+work=build/vtk_comparison
+./build/bench/vtk_comparison "$work"
+xvfb-run -a /usr/bin/python3 bench/vtk_reference.py "$work" | tee "$out/vtk_comparison.md"
+cp "$work/vtk_2.png" "$out/vtk_fixed_point.png"
+cp "$work/vista_every_pixel_2.png" "$out/vista_dvr.png"
+cp "$work/reference.png" "$out/dvr_reference.png"
+echo "results in $out/"
