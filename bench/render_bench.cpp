@@ -76,6 +76,19 @@ void BM_BrickMinMaxRebuild(benchmark::State& state) {
 }
 BENCHMARK(BM_BrickMinMaxRebuild)->Unit(benchmark::kMillisecond)->UseRealTime();
 
+// A dose slice arrives: only the bricks reading it are recomputed.
+void BM_DoseSliceBrickUpdate(benchmark::State& state) {
+  LoadedScene& scene = scene_for(RenderMode::isosurface);
+  const RenderVolume& dose = *scene.render.dose;
+  BrickGrid g = BrickGrid::build(dose.data(), dose.geometry().dims);
+  const int k = dose.geometry().dims.z / 2;
+  for (auto _ : state) {
+    g.update_slices(dose.data(), dose.geometry().dims, k, k);
+    benchmark::DoNotOptimize(g.lo.data());
+  }
+}
+BENCHMARK(BM_DoseSliceBrickUpdate)->Unit(benchmark::kMicrosecond)->UseRealTime();
+
 std::vector<float> random_floats(size_t n) {
   std::mt19937 rng(1);
   std::uniform_real_distribution<float> u(0.0f, 4000.0f);

@@ -26,26 +26,50 @@ void for_each_brick(const glm::ivec3& dims, F f) {
 
 }  // namespace
 
+namespace {
+// Min and max over the voxels brick [lo, hi] (inclusive) depends on.
+void brick_range(const float* v, const glm::ivec3& dims, const glm::ivec3& lo, const glm::ivec3& hi,
+                 float* out_lo, float* out_hi) {
+  const size_t sy = size_t(dims.x), sz = sy * size_t(dims.y);
+  float mn = v[lo.x + lo.y * sy + lo.z * sz], mx = mn;
+  for (int k = lo.z; k <= hi.z; ++k)
+    for (int j = lo.y; j <= hi.y; ++j) {
+      float rlo, rhi;
+      minmax_run_scalar(v + lo.x + j * sy + k * sz, size_t(hi.x - lo.x + 1), &rlo, &rhi);
+      mn = std::min(mn, rlo);
+      mx = std::max(mx, rhi);
+    }
+  *out_lo = mn;
+  *out_hi = mx;
+}
+}  // namespace
+
 BrickGrid BrickGrid::build(const float* v, const glm::ivec3& dims) {
   BrickGrid g;
   g.bricks = brick_count(dims);
   const size_t n = size_t(g.bricks.x) * g.bricks.y * g.bricks.z;
   g.lo.assign(n, 0.0f);
   g.hi.assign(n, 0.0f);
-  const size_t sy = size_t(dims.x), sz = sy * size_t(dims.y);
   for_each_brick(dims, [&](size_t b, const glm::ivec3& lo, const glm::ivec3& hi) {
-    float mn = v[lo.x + lo.y * sy + lo.z * sz], mx = mn;
-    for (int k = lo.z; k <= hi.z; ++k)
-      for (int j = lo.y; j <= hi.y; ++j) {
-        float rlo, rhi;
-        minmax_run(v + lo.x + j * sy + k * sz, size_t(hi.x - lo.x + 1), &rlo, &rhi);
-        mn = std::min(mn, rlo);
-        mx = std::max(mx, rhi);
-      }
-    g.lo[b] = mn;
-    g.hi[b] = mx;
+    brick_range(v, dims, lo, hi, &g.lo[b], &g.hi[b]);
   });
   return g;
+}
+
+void BrickGrid::update_slices(const float* v, const glm::ivec3& dims, int k_lo, int k_hi) {
+  // Brick layer bz reads slices bz*B .. bz*B + B: it is touched when that meets [k_lo, k_hi].
+  const int first = std::max(0, (k_lo - 1) / kBrickCells);
+  const int last = std::min(bricks.z - 1, k_hi / kBrickCells);
+  for (int bz = first; bz <= last; ++bz)
+    for (int by = 0; by < bricks.y; ++by)
+      for (int bx = 0; bx < bricks.x; ++bx) {
+        const glm::ivec3 blo = glm::ivec3(bx, by, bz) * kBrickCells;
+        const glm::ivec3 bhi = glm::min(blo + kBrickCells, dims - 1);
+        if (bhi.z < k_lo || blo.z > k_hi) continue;
+        const size_t b =
+            size_t(bx) + size_t(bricks.x) * (size_t(by) + size_t(bricks.y) * size_t(bz));
+        brick_range(v, dims, blo, bhi, &lo[b], &hi[b]);
+      }
 }
 
 LabelBricks LabelBricks::build(const uint32_t* bits, const glm::ivec3& dims) {

@@ -18,6 +18,9 @@ struct BrickGrid {
 
   // From x-fastest voxels of dims (cells = dims - 1 per axis).
   static BrickGrid build(const float* voxels, const glm::ivec3& dims);
+  // Recomputes only the bricks that read slices [k_lo, k_hi] (z index, inclusive): what a
+  // dose arriving slice by slice costs. Allocates nothing.
+  void update_slices(const float* voxels, const glm::ivec3& dims, int k_lo, int k_hi);
   size_t index(const glm::ivec3& cell) const {
     return size_t(cell.x / kBrickCells) +
            size_t(bricks.x) *

@@ -303,7 +303,7 @@ PixelResult RayCaster::cast(const Ray& ray) const {
     } else if (anat_active && len > 0.0) {
       s.anatomy->cell_corners(anat.cell.x, anat.cell.y, anat.cell.z, ac);
       float lo, hi;
-      corner_range(ac, &lo, &hi);
+      corner_range_scalar(ac, &lo, &hi);
       a_p0 = anat.local(t);
       auto cubic = [&] {
         if (!have_a_cubic) a_cubic = trilinear_along_ray(ac, a_p0, anat.d);
@@ -386,7 +386,7 @@ PixelResult RayCaster::cast(const Ray& ray) const {
     } else if (dose_active && len > 0.0) {
       s.dose->cell_corners(dose.cell.x, dose.cell.y, dose.cell.z, dc);
       float lo, hi;
-      corner_range(dc, &lo, &hi);
+      corner_range_scalar(dc, &lo, &hi);
       d_p0 = dose.local(t);
       bool have = false;
       RayCubic f;

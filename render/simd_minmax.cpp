@@ -67,20 +67,6 @@ void corner_range(const float c[8], float* lo, float* hi) {
   HWY_DYNAMIC_DISPATCH(CornerRange)(c, lo, hi);
 }
 
-void minmax_run_scalar(const float* v, size_t n, float* lo, float* hi) {
-  float mn = v[0], mx = v[0];
-  for (size_t i = 1; i < n; ++i) {
-    mn = std::min(mn, v[i]);
-    mx = std::max(mx, v[i]);
-  }
-  *lo = mn;
-  *hi = mx;
-}
-
-void corner_range_scalar(const float c[8], float* lo, float* hi) {
-  minmax_run_scalar(c, 8, lo, hi);
-}
-
 const char* simd_target() {
   // The best target both compiled in and supported by this CPU: what dispatch picks.
   const std::vector<int64_t> targets = hwy::SupportedAndGeneratedTargets();

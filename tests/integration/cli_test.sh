@@ -58,6 +58,27 @@ case "$case_name" in
     "$vista" render "$tmp/stereo.toml" -o "$tmp/s.png" --width 80 --height 64 2>"$tmp/err" || fail "stereo: $(cat "$tmp/err")"
     grep -q "(160x64, stereo left|right)" "$tmp/err" || fail "no side-by-side pair: $(cat "$tmp/err")"
     ;;
+  adaptive)
+    "$vista" render demo -o "$tmp/a.png" --width 160 --height 128 --start-spacing 16 \
+      --test-mode pattern 2>"$tmp/err" || fail "adaptive render: $(cat "$tmp/err")"
+    rays=$(sed -n 's/.* \([0-9]*\) rays$/\1/p' "$tmp/err")
+    [ -n "$rays" ] || fail "no ray count: $(cat "$tmp/err")"
+    [ "$rays" -gt 99 ] && [ "$rays" -lt $((160 * 128)) ] || fail "adaptive cast $rays rays"
+    "$vista" render demo -o "$tmp/b.png" --width 80 --height 64 --start-spacing 8 --filter lanczos 2>"$tmp/err"
+    [ $? -eq 2 ] || fail "unknown filter accepted"
+    grep -q "unknown filter 'lanczos'" "$tmp/err" || fail "bad filter not named: $(cat "$tmp/err")"
+    [ ! -e "$tmp/b.png" ] || fail "an image was written with a bad filter"
+    ;;
+  progressive)
+    out=$("$vista" progressive demo --moving 2 --still 12 --width 80 --height 64 --output-prefix "$tmp/") \
+      || fail "progressive failed"
+    echo "$out"
+    echo "$out" | grep -Eq "^ +1  moving +4 " || fail "no coarse moving frame"
+    echo "$out" | grep -Eq "^ +2  refining +2 " || fail "no refinement to spacing 2"
+    echo "$out" | grep -q "(cine 6)" || fail "cine loop not built"
+    echo "$out" | grep -q "show cine 0" || fail "cine loop not played"
+    for k in 0 1 2 3 4 5 6; do [ -s "$tmp/cine$k.png" ] || fail "cine frame $k not written"; done
+    ;;
   *) fail "unknown case $case_name" ;;
 esac
 echo "PASS: $case_name"

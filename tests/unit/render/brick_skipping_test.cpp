@@ -31,6 +31,25 @@ TEST(BrickGrid, RangesCoverEveryVoxelTheInterpolantUses) {
       }
 }
 
+TEST(BrickGrid, SliceUpdateMatchesAFullRebuild) {
+  // A dose arriving slice by slice: after slices 9..12 change, updating only the bricks that
+  // read them gives exactly the grid a full rebuild gives.
+  const glm::ivec3 dims(21, 17, 30);
+  std::vector<float> v(size_t(dims.x) * dims.y * dims.z);
+  for (size_t i = 0; i < v.size(); ++i) v[i] = float((i * 2654435761u) % 1000u);
+  BrickGrid g = BrickGrid::build(v.data(), dims);
+  for (int k = 9; k <= 12; ++k)
+    for (int j = 0; j < dims.y; ++j)
+      for (int i = 0; i < dims.x; ++i)
+        v[size_t(i + dims.x * (j + dims.y * k))] = k == 11 && i == 3 ? 5000.0f : -float(i + j);
+  const BrickGrid stale = g;
+  g.update_slices(v.data(), dims, 9, 12);
+  const BrickGrid fresh = BrickGrid::build(v.data(), dims);
+  EXPECT_EQ(g.lo, fresh.lo);
+  EXPECT_EQ(g.hi, fresh.hi);
+  EXPECT_NE(stale.hi, fresh.hi);  // the change did reach the bricks
+}
+
 TEST(GridWalker, SkippingAlongABrickEdgeAlwaysMovesOn) {
   // Rays along edges shared by bricks: rounding puts them on either side, and re-entry after
   // a skip must never go back to a brick already left. The first ray is one that once traded
