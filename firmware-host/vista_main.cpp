@@ -9,6 +9,7 @@
 
 #include "core/error.h"
 #include "drivers/display/image_window.h"
+#include "firmware-host/interactive_viewer.h"
 #include "firmware-host/session/builtin_scenes.h"
 #include "firmware-host/session/scene_loader.h"
 #include "io/png_file.h"
@@ -305,6 +306,23 @@ int main(int argc, char** argv) {
                    "(Fig. 16)")
       ->check(CLI::IsMember({"pattern", "load"}));
 
+  auto* view = app.add_subcommand("view", "a window on a scene: drag to rotate, wheel to zoom");
+  std::string view_scene = "demo";
+  ViewerOptions vo;
+  double view_target_ms = 0.0;
+  view->add_option("scene", view_scene, "scene file or built-in name (default: demo)");
+  view->add_option("--width", vo.width, "window width")->check(CLI::Range(64, 8192));
+  view->add_option("--height", vo.height, "window height")->check(CLI::Range(64, 8192));
+  view->add_option("--threads", vo.threads, "render threads (0: all cores)")
+      ->check(CLI::Range(0, 256));
+  view->add_option("--moving-spacing", vo.progressive.moving_spacing,
+                   "pixels between rays while moving")
+      ->check(CLI::IsMember({1, 2, 4, 8, 16}));
+  view->add_option("--target-ms", view_target_ms, "adapt the moving spacing to this frame time");
+  view->add_option("--cine-frames", vo.progressive.cine_frames, "frames of the rocking loop")
+      ->check(CLI::Range(0, 64));
+  view->add_option("--max-frames", vo.max_frames, "stop after this many frames (scripts, tests)");
+
   auto* prog = app.add_subcommand(
       "progressive", "headless adaptive-progressive session: orbit, then refine and rock");
   std::string prog_scene = "demo", prog_out;
@@ -353,6 +371,12 @@ int main(int argc, char** argv) {
     if (*render)
       return run_render(scene, out, width, height, threads, render_sampling.settings(), test_mode,
                         window, window_timeout, pick);
+    if (*view) {
+      vo.progressive.target_frame_s = view_target_ms / 1000.0;
+      SceneDescription desc = load_description(view_scene);
+      LoadedScene loaded = load_scene(desc);
+      return run_viewer(loaded, vo);
+    }
     if (*prog) {
       ps.target_frame_s = target_ms / 1000.0;
       return run_progressive(prog_scene, width, height, threads, ps, moving, still, prog_out);

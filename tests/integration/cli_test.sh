@@ -79,6 +79,14 @@ case "$case_name" in
     echo "$out" | grep -q "show cine 0" || fail "cine loop not played"
     for k in 0 1 2 3 4 5 6; do [ -s "$tmp/cine$k.png" ] || fail "cine frame $k not written"; done
     ;;
+  view)
+    # SDL's dummy video driver: a real window loop with no display server.
+    SDL_VIDEODRIVER=dummy "$vista" view demo --width 160 --height 128 --max-frames 25 2>"$tmp/err" \
+      || fail "view: $(cat "$tmp/err")"
+    cat "$tmp/err"
+    grep -q "view: 25 frames shown, 9 rendered" "$tmp/err" || fail "coarse, 2 refinements and 7 cine frames expected"
+    grep -q "phase cine" "$tmp/err" || fail "did not reach the cine loop"
+    ;;
   *) fail "unknown case $case_name" ;;
 esac
 echo "PASS: $case_name"
