@@ -66,7 +66,8 @@ int run_viewer(LoadedScene& scene, const ViewerOptions& o) {
       continue;
     }
     const auto t0 = std::chrono::steady_clock::now();
-    RgbImage img = render_image(scene, renderer, step.camera, step.settings, frame);
+    RgbImage img =
+        render_image(scene, renderer, step.camera, step.settings, frame, step.refines_previous);
     last_ms = 1e3 * std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     progressive.frame_took(last_ms / 1e3);
     ++rendered;

@@ -255,7 +255,8 @@ int run_progressive(const std::string& scene_name, int width, int height, int th
       continue;
     }
     const auto a = std::chrono::steady_clock::now();
-    RgbImage img = render_image(scene, renderer, step.camera, step.settings, frame);
+    RgbImage img =
+        render_image(scene, renderer, step.camera, step.settings, frame, step.refines_previous);
     const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - a).count();
     progressive.frame_took(s);
     std::printf("%5d  %-13s  %13d  %7lld  %5.1f%s\n", f, kPhase[int(progressive.phase())],

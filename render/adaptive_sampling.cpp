@@ -136,10 +136,14 @@ int64_t refine_rows(LatticeWindow& w, int s, int row_lo, int row_hi, const Sampl
 }
 
 int64_t sample_window(LatticeWindow& w, const SampleSource& source,
-                      const AdaptiveSettings& settings) {
-  int64_t rays = sample_start_rows(w, settings.start_spacing, 0,
-                                   lattice_rows(w, settings.start_spacing), source);
-  for (int s = settings.start_spacing; s > settings.final_spacing; s /= 2)
+                      const AdaptiveSettings& settings, int resume_spacing) {
+  int64_t rays = 0;
+  if (resume_spacing <= 0) {
+    rays = sample_start_rows(w, settings.start_spacing, 0, lattice_rows(w, settings.start_spacing),
+                             source);
+    resume_spacing = settings.start_spacing;
+  }
+  for (int s = resume_spacing; s > settings.final_spacing; s /= 2)
     rays += refine_rows(w, s, 0, lattice_rows(w, s / 2), source, settings);
   return rays;
 }

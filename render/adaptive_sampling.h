@@ -91,8 +91,10 @@ int64_t sample_start_rows(LatticeWindow& w, int start, int row_lo, int row_hi,
 int64_t refine_rows(LatticeWindow& w, int s, int row_lo, int row_hi, const SampleSource& source,
                     const AdaptiveSettings& settings);
 
-// The whole window, start spacing to final spacing, in one thread. Returns rays cast.
+// The whole window, start spacing to final spacing, in one thread. Returns rays cast. With
+// resume_spacing > 0 the window already holds a frame refined to that spacing (same view):
+// only the levels below it are added.
 int64_t sample_window(LatticeWindow& w, const SampleSource& source,
-                      const AdaptiveSettings& settings);
+                      const AdaptiveSettings& settings, int resume_spacing = 0);
 
 }  // namespace vista

@@ -43,6 +43,23 @@ FrameRenderer::FrameRenderer(int threads, int region_size)
 
 void FrameRenderer::render(const RenderScene& scene, const Camera& camera,
                            const FrameSettings& settings, Frame& frame) {
+  render_frame(scene, camera, settings, frame, 0);
+}
+
+void FrameRenderer::refine(const RenderScene& scene, const Camera& camera,
+                           const FrameSettings& settings, Frame& frame) {
+  const AdaptiveSettings& a = settings.sampling;
+  const bool can = frame.lattice.image_width() == camera.width &&
+                   frame.lattice.image_height() == camera.height &&
+                   frame.lattice.start_spacing() == a.start_spacing &&
+                   frame.start_spacing == a.start_spacing && frame.spacing > a.final_spacing &&
+                   frame.spacing <= a.start_spacing && frame.scheme == settings.scheme &&
+                   frame.threshold == a.threshold && frame.subdivision == a.subdivision;
+  render_frame(scene, camera, settings, frame, can ? frame.spacing : 0);
+}
+
+void FrameRenderer::render_frame(const RenderScene& scene, const Camera& camera,
+                                 const FrameSettings& settings, Frame& frame, int resume_spacing) {
   const AdaptiveSettings& sampling = settings.sampling;
   validate_adaptive_settings(sampling);
   if (settings.scheme == WorkScheme::regions && sampling.start_spacing > region_size_)
@@ -65,11 +82,15 @@ void FrameRenderer::render(const RenderScene& scene, const Camera& camera,
   rays_.store(0);
   const CameraSource source(caster_, camera);
   if (settings.scheme == WorkScheme::regions)
-    render_regions(frame, sampling, source);
+    render_regions(frame, sampling, source, resume_spacing);
   else
-    render_scan_lines(frame, sampling, source);
+    render_scan_lines(frame, sampling, source, resume_spacing);
   stats_.rays = rays_.load();
   frame.spacing = sampling.final_spacing;
+  frame.start_spacing = sampling.start_spacing;
+  frame.scheme = settings.scheme;
+  frame.threshold = sampling.threshold;
+  frame.subdivision = sampling.subdivision;
   for (int pass = 0; pass < 2; ++pass) {
     const int parts = pool_.threads();
     auto job = [&](int worker) {
@@ -81,7 +102,7 @@ void FrameRenderer::render(const RenderScene& scene, const Camera& camera,
 }
 
 void FrameRenderer::render_regions(Frame& frame, const AdaptiveSettings& sampling,
-                                   const SampleSource& source) {
+                                   const SampleSource& source, int resume_spacing) {
   SampleLattice& lattice = frame.lattice;
   const int R = region_size_;
   const int last_x = lattice.points_x() - 1, last_y = lattice.points_y() - 1;
@@ -120,7 +141,21 @@ void FrameRenderer::render_regions(Frame& frame, const AdaptiveSettings& samplin
       w.far_column_state = s.far_column_state.data();
       w.far_row = s.far_row.data();
       w.far_row_state = s.far_row_state.data();
-      const int64_t rays = sample_window(w, source, sampling);
+      if (resume_spacing > 0) {
+        // The far edges at the coarser levels were cast by the neighbours, which own them and
+        // write only finer points this frame: copy them into the edge buffers.
+        if (w.far_x != INT_MAX)
+          for (int y = w.y0; y <= w.y1; y += resume_spacing) {
+            w.far_column[y - w.y0] = lattice.at(w.x1, y);
+            w.far_column_state[y - w.y0] = lattice.state(w.x1, y);
+          }
+        if (w.far_y != INT_MAX)
+          for (int x = w.x0; x < w.x1 || (x == w.x1 && w.far_x == INT_MAX); x += resume_spacing) {
+            w.far_row[x - w.x0] = lattice.at(x, w.y1);
+            w.far_row_state[x - w.x0] = lattice.state(x, w.y1);
+          }
+      }
+      const int64_t rays = sample_window(w, source, sampling, resume_spacing);
       const double dt = seconds_since(t0);
       region_seconds_[size_t(r)] = dt;
       stats_.region_worker[size_t(r)] = worker;
@@ -133,11 +168,12 @@ void FrameRenderer::render_regions(Frame& frame, const AdaptiveSettings& samplin
 }
 
 void FrameRenderer::render_scan_lines(Frame& frame, const AdaptiveSettings& sampling,
-                                      const SampleSource& source) {
+                                      const SampleSource& source, int resume_spacing) {
   const LatticeWindow w = whole_lattice(frame.lattice);
   // One pass per level: a level reads only the coarser one, which the pass before finished.
-  for (int s = sampling.start_spacing; s >= sampling.final_spacing; s /= 2) {
-    const bool start = s == sampling.start_spacing;
+  const int first = resume_spacing > 0 ? resume_spacing / 2 : sampling.start_spacing;
+  for (int s = first; s >= sampling.final_spacing; s /= 2) {
+    const bool start = resume_spacing <= 0 && s == sampling.start_spacing;
     const int rows = lattice_rows(w, s);
     const int spacing = s;
     next_.store(0);

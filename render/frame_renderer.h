@@ -50,6 +50,11 @@ struct Frame {
   ColorImage image;
   int spacing = 1;  // the lattice spacing the image was resampled from
   std::vector<glm::vec4> scratch;
+  // How the lattice was sampled, so that FrameRenderer::refine knows it may continue it.
+  int start_spacing = 0;
+  WorkScheme scheme = WorkScheme::regions;
+  float threshold = 0.0f;
+  Subdivision subdivision = Subdivision::partial;
 };
 
 class FrameRenderer {
@@ -61,6 +66,13 @@ class FrameRenderer {
   // Renders at the camera's size. Allocates only when the image or region grid grows, so a
   // steady sequence of frames allocates nothing. Throws InputError on bad settings.
   void render(const RenderScene& scene, const Camera& camera, const FrameSettings& settings,
+              Frame& frame);
+  // Progressive refinement of the frame last rendered into `frame`, from the same scene and
+  // camera with the same start spacing: keeps its samples and casts only the finer levels
+  // down to settings' final spacing. The result is bit-identical to render() with the same
+  // settings. Falls back to render() when `frame` cannot be refined (another size, start
+  // spacing, or already as fine).
+  void refine(const RenderScene& scene, const Camera& camera, const FrameSettings& settings,
               Frame& frame);
 
   int threads() const { return pool_.threads(); }
@@ -74,9 +86,12 @@ class FrameRenderer {
     std::vector<PixelResult> far_column, far_row;
     std::vector<PointState> far_column_state, far_row_state;
   };
-  void render_regions(Frame& frame, const AdaptiveSettings& sampling, const SampleSource& source);
-  void render_scan_lines(Frame& frame, const AdaptiveSettings& sampling,
-                         const SampleSource& source);
+  void render_frame(const RenderScene& scene, const Camera& camera, const FrameSettings& settings,
+                    Frame& frame, int resume_spacing);
+  void render_regions(Frame& frame, const AdaptiveSettings& sampling, const SampleSource& source,
+                      int resume_spacing);
+  void render_scan_lines(Frame& frame, const AdaptiveSettings& sampling, const SampleSource& source,
+                         int resume_spacing);
 
   WorkerPool pool_;
   int region_size_;

@@ -48,6 +48,7 @@ ProgressiveStep ProgressiveRefinement::next(const Camera& view, bool changed) {
   switch (phase_) {
     case Phase::refining:
       step.settings.sampling.final_spacing = spacing_;
+      step.refines_previous = true;
       if (spacing_ > 1) {
         spacing_ /= 2;
       } else {

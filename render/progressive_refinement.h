@@ -27,6 +27,9 @@ struct ProgressiveStep {
     hold,         // refined and no cine loop: keep showing the last frame
   };
   Action action = Action::render;
+  // The view has not changed since the last rendered frame, which this one refines: pass to
+  // FrameRenderer::refine so that frame's samples are kept.
+  bool refines_previous = false;
   FrameSettings settings;
   Camera camera;
   int cine_frame = 0;

@@ -181,8 +181,11 @@ void resolve_lights(LoadedScene& scene, const Camera& cam) {
 }
 
 RgbImage render_image(LoadedScene& scene, FrameRenderer& renderer, const Camera& camera,
-                      const FrameSettings& settings, Frame& frame) {
-  renderer.render(scene.render, camera, settings, frame);
+                      const FrameSettings& settings, Frame& frame, bool refine_previous) {
+  if (refine_previous)
+    renderer.refine(scene.render, camera, settings, frame);
+  else
+    renderer.render(scene.render, camera, settings, frame);
   std::vector<float> scratch;
   draw_lines(scene.lines, camera, frame.lattice, frame.spacing, frame.image, scratch);
   RgbImage img = resolve(frame.image, scene.render.background);

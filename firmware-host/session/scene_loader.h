@@ -37,9 +37,9 @@ LoadedScene load_scene(const SceneDescription& description, const Progress& prog
 std::vector<Camera> scene_cameras(const LoadedScene& scene, int width, int height);
 void resolve_lights(LoadedScene& scene, const Camera& camera);
 
-// Ray casting, resampling, then lines at full resolution, then the legend: one finished image
-// per camera.
+// Ray casting (or refining the previous frame of the same view), resampling, then lines at
+// full resolution, then the legend: one finished image per camera.
 RgbImage render_image(LoadedScene& scene, FrameRenderer& renderer, const Camera& camera,
-                      const FrameSettings& settings, Frame& frame);
+                      const FrameSettings& settings, Frame& frame, bool refine_previous = false);
 
 }  // namespace vista

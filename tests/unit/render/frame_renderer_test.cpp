@@ -95,6 +95,41 @@ TEST(FrameRenderer, AdaptiveBitIdenticalAcrossThreadsRegionsAndSchemes) {
   }
 }
 
+TEST(FrameRenderer, RefiningThePreviousFrameEqualsRenderingFromScratch) {
+  test::IsoScene s = two_surfaces();
+  const Camera cam = perspective_camera({12, 12, -40}, {12, 12, 12}, {0, 1, 0}, 40, 97, 61);
+  for (WorkScheme scheme : {WorkScheme::scan_lines, WorkScheme::regions})
+    for (int threads : {1, 3}) {
+      FrameSettings settings;
+      settings.scheme = scheme;
+      settings.filter = ResamplingFilter::bicubic;
+      FrameRenderer r(threads, 32);
+      Frame scratch, progressive;
+      r.render(s.scene, cam, settings, scratch);
+      const int64_t scratch_rays = r.stats().rays;
+      int64_t rays = 0;
+      for (int final_spacing : {4, 2, 1}) {
+        settings.sampling.final_spacing = final_spacing;
+        if (final_spacing == 4)
+          r.render(s.scene, cam, settings, progressive);
+        else
+          r.refine(s.scene, cam, settings, progressive);
+        rays += r.stats().rays;
+      }
+      const std::string what = std::string(scheme == WorkScheme::regions ? "regions" : "lines") +
+                               ", " + std::to_string(threads) + " threads";
+      expect_same_image(progressive, scratch, what);
+      if (scheme == WorkScheme::scan_lines) {
+        EXPECT_EQ(rays, scratch_rays) << what;  // every ray cast once over the three frames
+      } else {
+        EXPECT_LE(rays, scratch_rays) << what;  // coarse edges are copied, not cast again
+      }
+      // Already as fine: refine renders afresh, with the same result.
+      r.refine(s.scene, cam, settings, progressive);
+      expect_same_image(progressive, scratch, what + ", refined again");
+    }
+}
+
 TEST(FrameRenderer, AdaptiveFrameCloseToEveryPixelFrame) {
   test::IsoScene s = two_surfaces();
   const Camera cam = perspective_camera({12, 12, -40}, {12, 12, 12}, {0, 1, 0}, 40, 128, 96);

@@ -30,11 +30,13 @@ TEST(ProgressiveRefinement, CoarseWhileMovingThenRefinesThenRocks) {
     EXPECT_EQ(st.settings.sampling.start_spacing, 16);
     EXPECT_EQ(st.settings.sampling.final_spacing, 4);
   }
-  // Still: 2, then 1, which is cine frame 0.
+  // Still: 2, then 1, which is cine frame 0; both continue the frame before.
   ProgressiveStep st = p.next(view(), false);
   EXPECT_EQ(st.action, Action::render);
   EXPECT_EQ(st.settings.sampling.final_spacing, 2);
+  EXPECT_TRUE(st.refines_previous);
   st = p.next(view(), false);
+  EXPECT_TRUE(st.refines_previous);
   EXPECT_EQ(st.action, Action::render_cine);
   EXPECT_EQ(st.cine_frame, 0);
   EXPECT_EQ(st.settings.sampling.final_spacing, 1);
@@ -42,6 +44,7 @@ TEST(ProgressiveRefinement, CoarseWhileMovingThenRefinesThenRocks) {
   for (int k = 1; k < 7; ++k) {
     st = p.next(view(), false);
     EXPECT_EQ(st.action, Action::render_cine);
+    EXPECT_FALSE(st.refines_previous);  // a new view
     EXPECT_EQ(st.cine_frame, k);
     EXPECT_EQ(st.settings.sampling.final_spacing, 1);
     const double angle =
@@ -59,6 +62,7 @@ TEST(ProgressiveRefinement, CoarseWhileMovingThenRefinesThenRocks) {
   // Any change restarts at coarse.
   st = p.next(view(), true);
   EXPECT_EQ(st.action, Action::render);
+  EXPECT_FALSE(st.refines_previous);
   EXPECT_EQ(st.settings.sampling.final_spacing, 4);
 }
 
