@@ -64,7 +64,25 @@ void RenderVolume::init() {
     min_ = *lo;
     max_ = *hi;
     bricks_ = BrickGrid::build(voxels_.data(), geometry_.dims);
+    build_bricked();
   }
+}
+
+void RenderVolume::build_bricked() {
+  const glm::ivec3 nb = bricks_.bricks, d = geometry_.dims;
+  bricked_.assign(size_t(nb.x) * nb.y * nb.z * size_t(kApron2 * kApron), 0.0f);
+  for (int bz = 0; bz < nb.z; ++bz)
+    for (int by = 0; by < nb.y; ++by)
+      for (int bx = 0; bx < nb.x; ++bx) {
+        float* out = bricked_.data() + brick_base(bx, by, bz);
+        // Past the volume's last voxel (partial bricks) the apron repeats it; no cell reads it.
+        for (int c = 0; c < kApron; ++c)
+          for (int b = 0; b < kApron; ++b)
+            for (int a = 0; a < kApron; ++a)
+              out[a + b * kApron + c * kApron2] = at(std::min(bx * kBrickCells + a, d.x - 1),
+                                                     std::min(by * kBrickCells + b, d.y - 1),
+                                                     std::min(bz * kBrickCells + c, d.z - 1));
+      }
 }
 
 namespace {

@@ -47,10 +47,14 @@ class RenderVolume {
   const float* data() const { return voxels_.data(); }
   int64_t offset(int i, int j, int k) const { return i + j * stride_y_ + k * stride_z_; }
   float at(int i, int j, int k) const { return voxels_[offset(i, j, k)]; }
-  // Corner c of cell (i,j,k): bit 0 of c steps in i, bit 1 in j, bit 2 in k.
+  // Corner c of cell (i,j,k): bit 0 of c steps in i, bit 1 in j, bit 2 in k. Read from the
+  // bricked copy, where a cell's eight corners share one 9^3 block: a ray's corner loads stay
+  // within a few kilobytes per brick instead of striding across slices (cache misses).
   void cell_corners(int i, int j, int k, float out[8]) const {
-    const float* p = voxels_.data() + offset(i, j, k);
-    for (int c = 0; c < 8; ++c) out[c] = p[corner_offset_[c]];
+    const float* p = bricked_.data() +
+                     brick_base(i / kBrickCells, j / kBrickCells, k / kBrickCells) +
+                     (i % kBrickCells) + (j % kBrickCells) * kApron + (k % kBrickCells) * kApron2;
+    for (int c = 0; c < 8; ++c) out[c] = p[kBrickCorner[c]];
   }
   float min_value() const { return min_; }
   // Value range per brick, rebuilt whenever the voxels are (re)set.
@@ -75,6 +79,18 @@ class RenderVolume {
   int64_t corner_offset_[8] = {};
   float min_ = 0, max_ = 0;
   BrickGrid bricks_;
+  // The voxels again, brick by brick, each brick with the one-voxel apron its cells' corners
+  // need (9^3 values for 8^3 cells): 1.4 times the memory, for locality in the ray caster.
+  static constexpr int kApron = kBrickCells + 1, kApron2 = kApron * kApron;
+  static constexpr int kBrickCorner[8] = {
+      0, 1, kApron, kApron + 1, kApron2, kApron2 + 1, kApron2 + kApron, kApron2 + kApron + 1};
+  std::vector<float> bricked_;
+  size_t brick_base(int bx, int by, int bz) const {
+    return (size_t(bx) +
+            size_t(bricks_.bricks.x) * (size_t(by) + size_t(bricks_.bricks.y) * size_t(bz))) *
+           size_t(kApron2 * kApron);
+  }
+  void build_bricked();
 };
 
 }  // namespace vista
