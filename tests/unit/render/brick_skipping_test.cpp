@@ -31,6 +31,24 @@ TEST(BrickGrid, RangesCoverEveryVoxelTheInterpolantUses) {
       }
 }
 
+TEST(RenderVolume, BrickedCornersAreTheVoxels) {
+  // Dims that are not multiples of the brick size: partial bricks at every far face.
+  GridGeometry g;
+  g.dims = {19, 10, 13};
+  std::vector<float> v(size_t(g.voxel_count()));
+  for (size_t i = 0; i < v.size(); ++i) v[i] = float((i * 7919u) % 4001u);
+  const RenderVolume vol(g, v);
+  for (int k = 0; k + 1 < g.dims.z; ++k)
+    for (int j = 0; j + 1 < g.dims.y; ++j)
+      for (int i = 0; i + 1 < g.dims.x; ++i) {
+        float c[8];
+        vol.cell_corners(i, j, k, c);
+        for (int q = 0; q < 8; ++q)
+          ASSERT_EQ(c[q], vol.at(i + (q & 1), j + ((q >> 1) & 1), k + ((q >> 2) & 1)))
+              << i << "," << j << "," << k << " corner " << q;
+      }
+}
+
 TEST(BrickGrid, SliceUpdateMatchesAFullRebuild) {
   // A dose arriving slice by slice: after slices 9..12 change, updating only the bricks that
   // read them gives exactly the grid a full rebuild gives.
