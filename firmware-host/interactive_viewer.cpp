@@ -16,7 +16,7 @@ namespace vista {
 
 int run_viewer(LoadedScene& scene, const ViewerOptions& o) {
   Camera view = scene_cameras(scene, o.width, o.height)[0];
-  const glm::dvec3 pivot = view.eye + view.forward * glm::dot(-view.eye, view.forward);
+  const glm::dvec3 pivot = point_on_view_axis(view, glm::dvec3(0.0));
   ProgressiveSettings ps = o.progressive;
   ProgressiveRefinement progressive(ps, pivot);
   FrameRenderer renderer(o.threads);

@@ -5,11 +5,12 @@
 #include <chrono>
 #include <cstdio>
 #include <iostream>
-#include <thread>
 
 #include "core/error.h"
 #include "drivers/display/image_window.h"
+#include "firmware-host/bench_command.h"
 #include "firmware-host/interactive_viewer.h"
+#include "firmware-host/progressive_command.h"
 #include "firmware-host/session/builtin_scenes.h"
 #include "firmware-host/session/scene_loader.h"
 #include "io/png_file.h"
@@ -23,11 +24,6 @@
 namespace {
 
 using namespace vista;
-
-SceneDescription load_description(const std::string& scene) {
-  if (const char* text = builtin_scene(scene)) return parse_scene(text, "builtin:" + scene);
-  return read_scene_file(scene);
-}
 
 void report(const PointQuery& q, const std::string& unit) {
   std::printf("point (%.1f, %.1f, %.1f) mm LPS: ", q.point.x, q.point.y, q.point.z);
@@ -90,7 +86,7 @@ int run_render(const std::string& scene_name, const std::string& out_path, int w
                int threads, const FrameSettings& settings, const std::string& test_mode,
                bool window, double window_timeout, const std::vector<int>& pick) {
   auto t0 = std::chrono::steady_clock::now();
-  SceneDescription desc = load_description(scene_name);
+  SceneDescription desc = load_scene_description(scene_name);
   std::fprintf(stderr, "scene: %s (%s)\n", desc.title.c_str(), desc.file.c_str());
   LoadedScene scene =
       load_scene(desc, [](const std::string& m) { std::fprintf(stderr, "  %s\n", m.c_str()); });
@@ -139,141 +135,6 @@ int run_render(const std::string& scene_name, const std::string& out_path, int w
     else
       std::fprintf(stderr, "no display: image written only (set DISPLAY to see a window)\n");
   }
-  return 0;
-}
-
-// Renders the scene repeatedly and reports the median frame time: a quick check on any
-// machine; bench/ holds the Google Benchmark suite.
-int run_bench(const std::string& scene_name, int width, int height, int threads, int frames,
-              const FrameSettings& settings) {
-  SceneDescription desc = load_description(scene_name);
-  LoadedScene scene = load_scene(desc);
-  std::vector<Camera> cams = scene_cameras(scene, width, height);
-  resolve_lights(scene, cams[0]);
-  FrameRenderer renderer(threads);
-  Frame frame;
-  std::vector<double> t;
-  for (int f = 0; f < frames; ++f) {
-    const auto a = std::chrono::steady_clock::now();
-    renderer.render(scene.render, cams[0], settings, frame);
-    t.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - a).count());
-  }
-  std::sort(t.begin(), t.end());
-  const double median = t[t.size() / 2];
-  std::printf(
-      "%s: %dx%d, %d threads, %d frames: median %.1f ms/frame (min %.1f, max %.1f), "
-      "%.2f Mrays/s (%lld rays/frame)\n",
-      desc.title.c_str(), width, height, renderer.threads(), frames, 1e3 * median, 1e3 * t.front(),
-      1e3 * t.back(), double(renderer.stats().rays) / median / 1e6,
-      static_cast<long long>(renderer.stats().rays));
-  return 0;
-}
-
-// The point a camera looks at, nearest the patient origin: what the cine loop rocks about.
-glm::dvec3 view_pivot(const Camera& c) {
-  return c.eye + c.forward * glm::dot(-c.eye, c.forward);
-}
-
-// The standard table: per mode, coarse interactive frames (camera moving, 16 -> 4), fully
-// refined frames (16 -> 1) and every-pixel frames, on 1 thread and on all, lines included.
-int run_bench_table(const std::string& scene_name, int width, int height, int frames) {
-  SceneDescription desc = load_description(scene_name);
-  std::printf("%s, %dx%d, median of %d frames (%s)\n\n", desc.title.c_str(), width, height, frames,
-              "vista bench --table");
-  const int all = int(std::max(1u, std::thread::hardware_concurrency()));
-  std::printf("| mode | frame | rays/frame | 1 thread (ms) | %d threads (ms) | speed-up |\n", all);
-  std::printf("|---|---|---|---|---|---|\n");
-  for (RenderMode mode : {RenderMode::isosurface, RenderMode::dvr_shaded, RenderMode::mip}) {
-    SceneDescription d = desc;
-    d.mode = mode;
-    if (mode != RenderMode::isosurface) d.cut_plane.reset();
-    if (mode == RenderMode::dvr_shaded && d.transfer_points.empty()) continue;
-    LoadedScene scene = load_scene(d);
-    const Camera base = scene_cameras(scene, width, height)[0];
-    resolve_lights(scene, base);
-    const glm::dvec3 pivot = view_pivot(base);
-    for (int kind = 0; kind < 3; ++kind) {
-      FrameSettings settings = kind == 2 ? FrameSettings::every_pixel() : FrameSettings{};
-      if (kind == 0) settings.sampling.final_spacing = 4;
-      double ms[2];
-      int64_t rays = 0;
-      for (int k = 0; k < 2; ++k) {
-        FrameRenderer renderer(k == 0 ? 1 : all);
-        Frame frame;
-        std::vector<float> line_depth;
-        std::vector<double> t;
-        for (int f = 0; f <= frames; ++f) {
-          const Camera cam = kind == 0 ? rotated_about(base, pivot, base.up, 0.003 * f) : base;
-          const auto a = std::chrono::steady_clock::now();
-          renderer.render(scene.render, cam, settings, frame);
-          draw_lines(scene.lines, cam, frame.lattice, frame.spacing, frame.image, line_depth);
-          if (f > 0)  // the first frame pays for allocation
-            t.push_back(
-                std::chrono::duration<double>(std::chrono::steady_clock::now() - a).count());
-        }
-        std::sort(t.begin(), t.end());
-        ms[k] = 1e3 * t[t.size() / 2];
-        rays = renderer.stats().rays;
-      }
-      static const char* kMode[] = {"isosurface", "dvr", "shaded DVR", "MIP"};
-      static const char* kKind[] = {"coarse (moving, 16 -> 4)", "refined (16 -> 1)", "every pixel"};
-      std::printf("| %s | %s | %lld | %.1f | %.1f | %.2f |\n", kMode[int(mode)], kKind[kind],
-                  static_cast<long long>(rays), ms[0], ms[1], ms[0] / ms[1]);
-      std::fflush(stdout);
-    }
-  }
-  return 0;
-}
-
-// A headless progressive-refinement session: the camera orbits for `moving` frames, then
-// holds still while the image refines and the cine loop is built and played. Prints what each
-// frame did; writes the last refined frame and the cine frames when asked.
-int run_progressive(const std::string& scene_name, int width, int height, int threads,
-                    const ProgressiveSettings& ps, int moving, int still,
-                    const std::string& out_prefix) {
-  SceneDescription desc = load_description(scene_name);
-  LoadedScene scene = load_scene(desc);
-  const Camera base = scene_cameras(scene, width, height)[0];
-  resolve_lights(scene, base);
-  const glm::dvec3 pivot = view_pivot(base);
-  ProgressiveRefinement progressive(ps, pivot);
-  FrameRenderer renderer(threads);
-  Frame frame;
-  std::vector<RgbImage> cine(size_t(std::max(ps.cine_frames, 1)));
-  std::printf("frame  phase          final spacing  rays     ms\n");
-  for (int f = 0; f < moving + still; ++f) {
-    const bool changed = f < moving;
-    const Camera view = rotated_about(base, pivot, base.up, 0.02 * std::min(f, moving - 1));
-    const ProgressiveStep step = progressive.next(view, changed);
-    static const char* kPhase[] = {"moving", "refining", "building cine", "playing cine"};
-    if (step.action == ProgressiveStep::Action::play_cine ||
-        step.action == ProgressiveStep::Action::hold) {
-      std::printf("%5d  %-13s  %s\n", f, kPhase[int(progressive.phase())],
-                  step.action == ProgressiveStep::Action::hold
-                      ? "hold"
-                      : ("show cine " + std::to_string(step.cine_frame)).c_str());
-      continue;
-    }
-    const auto a = std::chrono::steady_clock::now();
-    RgbImage img =
-        render_image(scene, renderer, step.camera, step.settings, frame, step.refines_previous);
-    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - a).count();
-    progressive.frame_took(s);
-    std::printf("%5d  %-13s  %13d  %7lld  %5.1f%s\n", f, kPhase[int(progressive.phase())],
-                step.settings.sampling.final_spacing, static_cast<long long>(renderer.stats().rays),
-                1e3 * s,
-                step.action == ProgressiveStep::Action::render_cine
-                    ? (" (cine " + std::to_string(step.cine_frame) + ")").c_str()
-                    : "");
-    if (step.action == ProgressiveStep::Action::render_cine) cine[size_t(step.cine_frame)] = img;
-  }
-  if (!out_prefix.empty())
-    for (size_t k = 0; k < cine.size(); ++k)
-      if (cine[k].width > 0) {
-        const std::string path = out_prefix + "cine" + std::to_string(k) + ".png";
-        write_png(path, cine[k]);
-        std::fprintf(stderr, "wrote %s\n", path.c_str());
-      }
   return 0;
 }
 
@@ -374,7 +235,7 @@ int main(int argc, char** argv) {
                         window, window_timeout, pick);
     if (*view) {
       vo.progressive.target_frame_s = view_target_ms / 1000.0;
-      SceneDescription desc = load_description(view_scene);
+      SceneDescription desc = load_scene_description(view_scene);
       LoadedScene loaded = load_scene(desc);
       return run_viewer(loaded, vo);
     }
@@ -386,7 +247,7 @@ int main(int argc, char** argv) {
     if (*bench)
       return run_bench(bench_scene, width, height, threads, frames, bench_sampling.settings());
     if (*probe) {
-      SceneDescription desc = load_description(probe_scene);
+      SceneDescription desc = load_scene_description(probe_scene);
       LoadedScene s = load_scene(desc);
       report(query_point(s.render, {point[0], point[1], point[2]}),
              desc.dose ? desc.dose->unit : "Gy");

@@ -38,6 +38,11 @@ Camera perspective_camera(const glm::dvec3& eye, const glm::dvec3& target, const
 Camera orthographic_camera(const glm::dvec3& eye, const glm::dvec3& target, const glm::dvec3& up,
                            double height_mm, int width, int height);
 
+// The point on the camera's forward axis nearest p: what a view of p rocks and turns about.
+inline glm::dvec3 point_on_view_axis(const Camera& c, const glm::dvec3& p) {
+  return c.eye + c.forward * glm::dot(p - c.eye, c.forward);
+}
+
 // The camera turned by `radians` about the axis through `pivot` along `axis` (unit), its
 // window unchanged: the rocking views of the cine loop, and head motion about a point.
 Camera rotated_about(const Camera& camera, const glm::dvec3& pivot, const glm::dvec3& axis,

@@ -2,6 +2,9 @@
 // beam outlines and cameras.
 #include "firmware-host/session/scene_loader.h"
 
+#include "firmware-host/session/builtin_scenes.h"
+#include "io/scene_file.h"
+
 #include <cmath>
 
 #include "core/error.h"
@@ -168,6 +171,12 @@ std::vector<Camera> scene_cameras(const LoadedScene& scene, int width, int heigh
   if (!c.ipd_mm) return {centre};
   auto eyes = stereo_pair(centre, *c.ipd_mm, *c.convergence_mm);
   return {eyes[0], eyes[1]};
+}
+
+SceneDescription load_scene_description(const std::string& name_or_path) {
+  if (const char* text = builtin_scene(name_or_path))
+    return parse_scene(text, "builtin:" + name_or_path);
+  return read_scene_file(name_or_path);
 }
 
 void resolve_lights(LoadedScene& scene, const Camera& cam) {

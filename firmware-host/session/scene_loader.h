@@ -28,6 +28,9 @@ struct LoadedScene {
 
 using Progress = std::function<void(const std::string&)>;
 
+// A built-in scene by name ("demo") or a scene file by path; InputError on bad text.
+SceneDescription load_scene_description(const std::string& name_or_path);
+
 // Loads everything the description names. Throws InputError naming the file, line and field
 // of whatever is wrong; nothing is returned from a half-loaded scene.
 LoadedScene load_scene(const SceneDescription& description, const Progress& progress = {});
