@@ -101,6 +101,17 @@ void FrameRenderer::render_frame(const RenderScene& scene, const Camera& camera,
   }
 }
 
+void FrameRenderer::resolve(const Frame& frame, const glm::vec3& background, RgbImage& out) {
+  const ColorImage& img = frame.image;
+  if (out.width != img.width || out.height != img.height) out = RgbImage(img.width, img.height);
+  const int parts = pool_.threads();
+  auto job = [&](int worker) {
+    resolve_rows(img, background, int(int64_t(img.height) * worker / parts),
+                 int(int64_t(img.height) * (worker + 1) / parts), out);
+  };
+  pool_.run(job);
+}
+
 void FrameRenderer::render_regions(Frame& frame, const AdaptiveSettings& sampling,
                                    const SampleSource& source, int resume_spacing) {
   SampleLattice& lattice = frame.lattice;

@@ -50,6 +50,8 @@ struct Frame {
   ColorImage image;
   int spacing = 1;  // the lattice spacing the image was resampled from
   std::vector<glm::vec4> scratch;
+  RgbImage display;               // the last resolved image (render_image), reused
+  std::vector<float> line_depth;  // line drawing's scratch, reused
   // How the lattice was sampled, so that FrameRenderer::refine knows it may continue it.
   int start_spacing = 0;
   WorkScheme scheme = WorkScheme::regions;
@@ -74,6 +76,10 @@ class FrameRenderer {
   // spacing, or already as fine).
   void refine(const RenderScene& scene, const Camera& camera, const FrameSettings& settings,
               Frame& frame);
+
+  // The frame's image over the background as 8-bit RGB, shared among the workers. `out` is
+  // resized only when the size changes.
+  void resolve(const Frame& frame, const glm::vec3& background, RgbImage& out);
 
   int threads() const { return pool_.threads(); }
   int region_size() const { return region_size_; }

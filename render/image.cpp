@@ -6,8 +6,10 @@
 
 namespace vista {
 namespace {
+// Round half up after clamping to [0, 1]: the same as lround there, without the libm call
+// (this runs for every channel of every displayed frame).
 uint8_t quantise(float v) {
-  return uint8_t(std::lround(std::clamp(v, 0.0f, 1.0f) * 255.0f));
+  return uint8_t(std::clamp(v, 0.0f, 1.0f) * 255.0f + 0.5f);
 }
 }  // namespace
 
@@ -20,15 +22,21 @@ void RgbImage::blend(int x, int y, const glm::vec3& c, float a) {
 
 RgbImage resolve(const ColorImage& frame, const glm::vec3& background) {
   RgbImage img(frame.width, frame.height);
-  for (int y = 0; y < frame.height; ++y) {
-    for (int x = 0; x < frame.width; ++x) {
-      const glm::vec4& p = frame.at(x, y);
+  resolve_rows(frame, background, 0, frame.height, img);
+  return img;
+}
+
+void resolve_rows(const ColorImage& frame, const glm::vec3& background, int y0, int y1,
+                  RgbImage& out) {
+  for (int y = y0; y < y1; ++y) {
+    const glm::vec4* row = &frame.at(0, y);
+    uint8_t* o = out.at(0, y);
+    for (int x = 0; x < frame.width; ++x, o += 3) {
+      const glm::vec4& p = row[x];
       const glm::vec3 c = glm::vec3(p) + background * (1.0f - std::clamp(p.a, 0.0f, 1.0f));
-      uint8_t* o = img.at(x, y);
       for (int i = 0; i < 3; ++i) o[i] = quantise(c[i]);
     }
   }
-  return img;
 }
 
 }  // namespace vista

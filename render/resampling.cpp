@@ -126,6 +126,15 @@ void resample_part(const SampleLattice& lattice, int spacing, ResamplingFilter f
   for (int y = lo; y < hi; ++y) {
     const int j0 = y / spacing;
     const Taps& t = phases[y % spacing];
+    if (j0 >= 1 && j0 + 2 < ny) {
+      // All four rows inside the lattice: a plain weighted sum of rows, which vectorises.
+      const glm::vec4* r[4];
+      for (int k = 0; k < 4; ++k) r[k] = scratch.data() + size_t(j0 + k - 1) * W;
+      glm::vec4* out = &image.at(0, y);
+      for (int x = 0; x < W; ++x)
+        out[x] = t.w[0] * r[0][x] + t.w[1] * r[1][x] + t.w[2] * r[2][x] + t.w[3] * r[3][x];
+      continue;
+    }
     for (int x = 0; x < W; ++x) {
       auto get = [&](int j) { return scratch[size_t(j) * W + x]; };
       glm::vec4 v(0.0f);

@@ -6,6 +6,20 @@
 
 namespace vista {
 
+namespace {
+// x^e for the Blinn exponent: by squaring when e is a small whole number (the usual case,
+// and what the per-frame shading table spends its time on), std::pow otherwise.
+double specular_power(double x, double e) {
+  if (e >= 0.0 && e <= 256.0 && e == std::floor(e)) {
+    double r = 1.0, b = x;
+    for (unsigned k = unsigned(e); k; k >>= 1, b *= b)
+      if (k & 1u) r *= b;
+    return r;
+  }
+  return std::pow(x, e);
+}
+}  // namespace
+
 ShadeTerms shade(const Lighting& lighting, const glm::dvec3& n, const glm::dvec3& view_dir) {
   double diff = lighting.ambient, spec = 0.0;
   for (const auto& light : lighting.lights) {
@@ -15,7 +29,7 @@ ShadeTerms shade(const Lighting& lighting, const glm::dvec3& n, const glm::dvec3
     diff += lighting.diffuse * light.intensity * ndl;
     const glm::dvec3 h = glm::normalize(l - view_dir);
     const double ndh = std::max(0.0, glm::dot(n, h));
-    spec += lighting.specular * light.intensity * std::pow(ndh, lighting.shininess);
+    spec += lighting.specular * light.intensity * specular_power(ndh, lighting.shininess);
   }
   return {float(diff), float(spec)};
 }
@@ -44,6 +58,22 @@ bool ShadingTable::prepare(const Lighting& lighting, const glm::dvec3& view_dir)
 void ShadingTable::rebuild_part(int part, int parts) {
   const int first = int(int64_t(kNormalTableSize) * part / parts);
   const int last = int(int64_t(kNormalTableSize) * (part + 1) / parts);
+  // What shade() recomputes per call is fixed for the whole table: each light's direction and
+  // half vector. Both orientations of a code come from the same two dot products, negated
+  // (exactly: negation commutes with the rounding of a dot product).
+  struct LightTerms {
+    glm::dvec3 l, h;
+    double diffuse, specular;
+  };
+  LightTerms lights[kMaxTableLights];
+  const size_t n_lights = std::min(lighting_.lights.size(), size_t(kMaxTableLights));
+  for (size_t i = 0; i < n_lights; ++i) {
+    const DirectionalLight& light = lighting_.lights[i];
+    const glm::dvec3 l = -light.direction;
+    lights[i] = {l, glm::normalize(l - view_dir_), lighting_.diffuse * light.intensity,
+                 lighting_.specular * light.intensity};
+  }
+  const bool all_fit = n_lights == lighting_.lights.size();
   for (int code = first; code < last; ++code) {
     if (code == kNoNormal) {
       // A flat voxel has no normal; it is lit as if it faced the viewer, so it neither
@@ -53,7 +83,21 @@ void ShadingTable::rebuild_part(int part, int parts) {
       continue;
     }
     const glm::dvec3 n = decode_normal(uint16_t(code));
-    entries_[size_t(code)] = {shade(lighting_, n, view_dir_), shade(lighting_, -n, view_dir_)};
+    if (!all_fit) {
+      entries_[size_t(code)] = {shade(lighting_, n, view_dir_), shade(lighting_, -n, view_dir_)};
+      continue;
+    }
+    double diff[2] = {lighting_.ambient, lighting_.ambient}, spec[2] = {0.0, 0.0};
+    for (size_t i = 0; i < n_lights; ++i) {
+      const double ndl = glm::dot(n, lights[i].l), ndh = glm::dot(n, lights[i].h);
+      for (int side = 0; side < 2; ++side) {
+        const double d = side ? -ndl : ndl, e = side ? -ndh : ndh;
+        if (d <= 0.0) continue;
+        diff[side] += lights[i].diffuse * d;
+        spec[side] += lights[i].specular * specular_power(std::max(0.0, e), lighting_.shininess);
+      }
+    }
+    entries_[size_t(code)] = {{float(diff[0]), float(spec[0])}, {float(diff[1]), float(spec[1])}};
   }
 }
 

@@ -33,6 +33,9 @@ ShadeTerms shade(const Lighting& lighting, const glm::dvec3& n, const glm::dvec3
 // Built at the start of each frame for the frame's lights and view direction, so anatomy
 // shading per sample is a table lookup. Each code holds the terms for the gradient
 // direction and for its opposite, since which side faces the viewer is known only per ray.
+// Lights handled by the table's fast path; more fall back to shade() per entry.
+inline constexpr int kMaxTableLights = 8;
+
 class ShadingTable {
  public:
   struct Entry {

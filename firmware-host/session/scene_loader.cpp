@@ -189,15 +189,15 @@ void resolve_lights(LoadedScene& scene, const Camera& cam) {
   }
 }
 
-RgbImage render_image(LoadedScene& scene, FrameRenderer& renderer, const Camera& camera,
-                      const FrameSettings& settings, Frame& frame, bool refine_previous) {
+const RgbImage& render_image(LoadedScene& scene, FrameRenderer& renderer, const Camera& camera,
+                             const FrameSettings& settings, Frame& frame, bool refine_previous) {
   if (refine_previous)
     renderer.refine(scene.render, camera, settings, frame);
   else
     renderer.render(scene.render, camera, settings, frame);
-  std::vector<float> scratch;
-  draw_lines(scene.lines, camera, frame.lattice, frame.spacing, frame.image, scratch);
-  RgbImage img = resolve(frame.image, scene.render.background);
+  draw_lines(scene.lines, camera, frame.lattice, frame.spacing, frame.image, frame.line_depth);
+  renderer.resolve(frame, scene.render.background, frame.display);
+  RgbImage& img = frame.display;
   if (scene.description.legend) {
     const std::string unit = scene.description.dose ? scene.description.dose->unit : "Gy";
     draw_legend(img, legend_entries(scene.render, unit), camera.height >= 400 ? 2 : 1);

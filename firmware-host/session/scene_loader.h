@@ -42,7 +42,8 @@ void resolve_lights(LoadedScene& scene, const Camera& camera);
 
 // Ray casting (or refining the previous frame of the same view), resampling, then lines at
 // full resolution, then the legend: one finished image per camera.
-RgbImage render_image(LoadedScene& scene, FrameRenderer& renderer, const Camera& camera,
-                      const FrameSettings& settings, Frame& frame, bool refine_previous = false);
+const RgbImage& render_image(LoadedScene& scene, FrameRenderer& renderer, const Camera& camera,
+                             const FrameSettings& settings, Frame& frame,
+                             bool refine_previous = false);
 
 }  // namespace vista

@@ -2,6 +2,8 @@
 // functions and beam wireframes against exact answers.
 #include <gtest/gtest.h>
 
+#include "render/shading.h"
+
 #include <random>
 
 #include "core/error.h"
@@ -80,6 +82,36 @@ TEST(Normals, GradientDirectionsInPatientSpace) {
   const RenderVolume vol(g, v);
   const NormalVolume nv = NormalVolume::compute(vol);
   for (uint16_t c : nv.codes) EXPECT_NEAR(decode_normal(c).x, 1.0, 1e-3);
+}
+
+TEST(ShadingTable, EntriesEqualDirectShadingBothSides) {
+  Lighting lighting;
+  lighting.lights = {{glm::normalize(glm::dvec3(0.3, -0.5, 1.0)), 0.9},
+                     {glm::normalize(glm::dvec3(-0.6, 0.2, 1.0)), 0.35}};
+  const glm::dvec3 view = glm::normalize(glm::dvec3(0.4, 0.7, -0.2));
+  for (double shininess : {24.0, 7.5}) {  // by squaring, and through std::pow
+    lighting.shininess = shininess;
+    ShadingTable table;
+    table.rebuild(lighting, view);
+    for (int code = 0; code < kNormalTableSize; code += 37) {
+      const glm::dvec3 n = decode_normal(uint16_t(code));
+      const ShadeTerms along =
+          code == kNoNormal ? shade(lighting, -view, view) : shade(lighting, n, view);
+      const ShadeTerms opposite = code == kNoNormal ? along : shade(lighting, -n, view);
+      ASSERT_EQ(table[uint16_t(code)].along.diffuse, along.diffuse) << code;
+      ASSERT_EQ(table[uint16_t(code)].along.specular, along.specular) << code;
+      ASSERT_EQ(table[uint16_t(code)].opposite.diffuse, opposite.diffuse) << code;
+      ASSERT_EQ(table[uint16_t(code)].opposite.specular, opposite.specular) << code;
+    }
+    // Squaring agrees with pow to rounding.
+    if (shininess == 24.0) {
+      lighting.lights.resize(1);
+      const glm::dvec3 l = -lighting.lights[0].direction;
+      const glm::dvec3 h = glm::normalize(l - view);
+      const ShadeTerms t = shade(lighting, h, view);  // n = h: the highlight's peak
+      EXPECT_NEAR(t.specular, lighting.specular * 0.9, 1e-6);
+    }
+  }
 }
 
 TEST(TransferFunction, TransparentExactlyWhereEveryLookupIsZero) {
