@@ -38,7 +38,8 @@ int run_bench(const std::string& scene_name, int width, int height, int threads,
 }
 
 // The standard table: per mode, coarse interactive frames (camera moving, 16 -> 4), fully
-// refined frames (16 -> 1) and every-pixel frames, on 1 thread and on all, lines included.
+// refined frames (16 -> 1) and every-pixel frames, on 1 thread and on all, display-ready
+// (lines drawn, resolved to RGB).
 int run_bench_table(const std::string& scene_name, int width, int height, int frames) {
   SceneDescription desc = load_scene_description(scene_name);
   std::printf("%s, %dx%d, median of %d frames (%s)\n\n", desc.title.c_str(), width, height, frames,
@@ -55,9 +56,10 @@ int run_bench_table(const std::string& scene_name, int width, int height, int fr
     const Camera base = scene_cameras(scene, width, height)[0];
     resolve_lights(scene, base);
     const glm::dvec3 pivot = point_on_view_axis(base, glm::dvec3(0.0));
-    for (int kind = 0; kind < 3; ++kind) {
+    for (int kind = 0; kind < 4; ++kind) {
       FrameSettings settings = kind == 2 ? FrameSettings::every_pixel() : FrameSettings{};
       if (kind == 0) settings.sampling.final_spacing = 4;
+      if (kind == 3) settings.sampling.final_spacing = 16;
       double ms[2];
       int64_t rays = 0;
       for (int k = 0; k < 2; ++k) {
@@ -66,10 +68,12 @@ int run_bench_table(const std::string& scene_name, int width, int height, int fr
         std::vector<float> line_depth;
         std::vector<double> t;
         for (int f = 0; f <= frames; ++f) {
-          const Camera cam = kind == 0 ? rotated_about(base, pivot, base.up, 0.003 * f) : base;
+          const Camera cam =
+              (kind == 0 || kind == 3) ? rotated_about(base, pivot, base.up, 0.003 * f) : base;
           const auto a = std::chrono::steady_clock::now();
           renderer.render(scene.render, cam, settings, frame);
           draw_lines(scene.lines, cam, frame.lattice, frame.spacing, frame.image, line_depth);
+          renderer.resolve(frame, scene.render.background, frame.display);
           if (f > 0)  // the first frame pays for allocation
             t.push_back(
                 std::chrono::duration<double>(std::chrono::steady_clock::now() - a).count());
@@ -79,7 +83,8 @@ int run_bench_table(const std::string& scene_name, int width, int height, int fr
         rays = renderer.stats().rays;
       }
       static const char* kMode[] = {"isosurface", "dvr", "shaded DVR", "MIP"};
-      static const char* kKind[] = {"coarse (moving, 16 -> 4)", "refined (16 -> 1)", "every pixel"};
+      static const char* kKind[] = {"coarse (moving, 16 -> 4)", "refined (16 -> 1)", "every pixel",
+                                    "coarsest (moving, 16 only)"};
       std::printf("| %s | %s | %lld | %.1f | %.1f | %.2f |\n", kMode[int(mode)], kKind[kind],
                   static_cast<long long>(rays), ms[0], ms[1], ms[0] / ms[1]);
       std::fflush(stdout);

@@ -87,6 +87,13 @@ case "$case_name" in
     grep -q "view: 25 frames shown, 9 rendered" "$tmp/err" || fail "coarse, 2 refinements and 7 cine frames expected"
     grep -q "phase cine" "$tmp/err" || fail "did not reach the cine loop"
     ;;
+  bench)
+    out=$("$vista" bench demo --table --frames 1 --width 96 --height 64) || fail "bench table failed"
+    echo "$out"
+    rows=$(echo "$out" | grep -c "^| \(isosurface\|shaded DVR\|MIP\) |")
+    [ "$rows" -eq 12 ] || fail "expected 12 rows (3 modes x 4 frame kinds), got $rows"
+    echo "$out" | grep -q "| isosurface | coarsest (moving, 16 only) | " || fail "no coarsest row"
+    ;;
   *) fail "unknown case $case_name" ;;
 esac
 echo "PASS: $case_name"
