@@ -71,6 +71,7 @@ TEST(RenderPath, FramesAllocateNothing) {
   // Start-up: threads, tables, the lattice, the region grid, line scratch.
   renderer.render(s.scene, cam, adaptive, frame);
   draw_lines(lines, cam, frame.lattice, frame.spacing, frame.image, line_depth);
+  renderer.resolve(frame, glm::vec3(0.1f), frame.display);
   for (RenderMode mode : {RenderMode::isosurface, RenderMode::mip}) {
     for (WorkScheme scheme : {WorkScheme::regions, WorkScheme::scan_lines}) {
       s.scene.mode = mode;
@@ -78,8 +79,12 @@ TEST(RenderPath, FramesAllocateNothing) {
       allocations = 0;
       armed = true;
       for (int f = 0; f < 3; ++f) {
-        renderer.render(s.scene, cam, f == 1 ? coarse : adaptive, frame);
+        if (f == 2)  // the progressive step: continue the coarse frame's lattice
+          renderer.refine(s.scene, cam, adaptive, frame);
+        else
+          renderer.render(s.scene, cam, f == 1 ? coarse : adaptive, frame);
         draw_lines(lines, cam, frame.lattice, frame.spacing, frame.image, line_depth);
+        renderer.resolve(frame, glm::vec3(0.1f), frame.display);
       }
       armed = false;
       EXPECT_EQ(allocations.load(), 0) << "mode " << int(mode) << " scheme " << int(scheme);
