@@ -68,11 +68,9 @@ int main(int argc, char** argv) {
     std::printf("vista %-14s %.1f ms (%lld rays)\n", c.label, 1e3 * s,
                 static_cast<long long>(c.renderer->stats().rays));
   }
-  Frame ref;
-  LoadedScene& s = scene;
-  s.render.dvr_step_mm = 0.1f;
-  s.render.opacity_cutoff = 1.0f;
-  const ColorImage reference = supersampled(s, cam, 2, two);
+  scene.render.dvr_step_mm = 0.1f;
+  scene.render.opacity_cutoff = 1.0f;
+  const ColorImage reference = supersampled(scene, cam, 2, two);
   write_png(out / "reference.png", resolve(reference, r.background));
   std::printf("wrote %s\n", out.c_str());
   return 0;

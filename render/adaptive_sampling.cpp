@@ -45,14 +45,17 @@ bool square_differs(LatticeWindow& w, int xa, int ya, int s, float threshold) {
   return !square_uniform(w, xa, ya, s, threshold);
 }
 
-int64_t place(LatticeWindow& w, int x, int y, bool sample, const PixelResult& fill,
+// Casts the point's ray when it is needed, else fills it from its neighbours (only then is
+// the fill computed: most points of a refined frame are sampled or filled, not both).
+template <class Fill>
+int64_t place(LatticeWindow& w, int x, int y, bool sample, const Fill& fill,
               const SampleSource& source) {
   if (sample) {
     w.at(x, y) = source.sample(x, y);
     w.state(x, y) = PointState::sampled;
     return 1;
   }
-  w.at(x, y) = fill;
+  w.at(x, y) = fill();
   w.state(x, y) = PointState::filled;
   return 0;
 }
@@ -110,7 +113,8 @@ int64_t refine_rows(LatticeWindow& w, int s, int row_lo, int row_hi, const Sampl
         const bool differ =
             full ? square_differs(w, x - h, y - s, s, thr) || square_differs(w, x - h, y, s, thr)
                  : !samples_agree(a, b, thr);
-        rays += place(w, x, y, differ, mean2(a, b), source);
+        rays += place(
+            w, x, y, differ, [&] { return mean2(a, b); }, source);
       }
     } else {
       for (int x = w.x0; x <= w.x1; x += h) {
@@ -120,14 +124,16 @@ int64_t refine_rows(LatticeWindow& w, int s, int row_lo, int row_hi, const Sampl
           const bool differ =
               full ? square_differs(w, x - s, y - h, s, thr) || square_differs(w, x, y - h, s, thr)
                    : !samples_agree(a, b, thr);
-          rays += place(w, x, y, differ, mean2(a, b), source);
+          rays += place(
+              w, x, y, differ, [&] { return mean2(a, b); }, source);
         } else {
           // Centre of a square: sampled if any pair of its corners differs.
           const bool differ = !square_uniform(w, x - h, y - h, s, thr);
-          rays += place(
-              w, x, y, differ,
-              mean4(w.at(x - h, y - h), w.at(x + h, y - h), w.at(x - h, y + h), w.at(x + h, y + h)),
-              source);
+          auto centre = [&] {
+            return mean4(w.at(x - h, y - h), w.at(x + h, y - h), w.at(x - h, y + h),
+                         w.at(x + h, y + h));
+          };
+          rays += place(w, x, y, differ, centre, source);
         }
       }
     }

@@ -52,9 +52,9 @@ void FrameRenderer::refine(const RenderScene& scene, const Camera& camera,
   const bool can = frame.lattice.image_width() == camera.width &&
                    frame.lattice.image_height() == camera.height &&
                    frame.lattice.start_spacing() == a.start_spacing &&
-                   frame.start_spacing == a.start_spacing && frame.spacing > a.final_spacing &&
-                   frame.spacing <= a.start_spacing && frame.scheme == settings.scheme &&
-                   frame.threshold == a.threshold && frame.subdivision == a.subdivision;
+                   frame.spacing > a.final_spacing && frame.spacing <= a.start_spacing &&
+                   frame.scheme == settings.scheme && frame.threshold == a.threshold &&
+                   frame.subdivision == a.subdivision;
   render_frame(scene, camera, settings, frame, can ? frame.spacing : 0);
 }
 
@@ -87,7 +87,6 @@ void FrameRenderer::render_frame(const RenderScene& scene, const Camera& camera,
     render_scan_lines(frame, sampling, source, resume_spacing);
   stats_.rays = rays_.load();
   frame.spacing = sampling.final_spacing;
-  frame.start_spacing = sampling.start_spacing;
   frame.scheme = settings.scheme;
   frame.threshold = sampling.threshold;
   frame.subdivision = sampling.subdivision;

@@ -52,8 +52,8 @@ struct Frame {
   std::vector<glm::vec4> scratch;
   RgbImage display;               // the last resolved image (render_image), reused
   std::vector<float> line_depth;  // line drawing's scratch, reused
-  // How the lattice was sampled, so that FrameRenderer::refine knows it may continue it.
-  int start_spacing = 0;
+  // How the lattice was sampled (its start spacing is the lattice's own), so that
+  // FrameRenderer::refine knows it may continue it.
   WorkScheme scheme = WorkScheme::regions;
   float threshold = 0.0f;
   Subdivision subdivision = Subdivision::partial;

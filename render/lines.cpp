@@ -61,11 +61,11 @@ void draw_lines(const std::vector<LineSegment>& lines, const Camera& camera,
     const glm::dvec2 e = pb - pa;
     const double ee = glm::dot(e, e);
     const double reach = half + 1.0;  // coverage is zero beyond half + 0.5 from the segment
+    const double len = std::sqrt(ee);
     for (int y = y0; y <= y1; ++y) {
       // Only the pixels of this row within reach of the infinite line through the segment:
       // a long diagonal would otherwise cost its whole bounding box.
       int xa = x0, xb = x1;
-      const double len = std::sqrt(ee);
       if (len > 0.0 && std::abs(e.y) > 1e-9 * len) {
         const double yc = y + 0.5;
         const double xc = pa.x + e.x * (yc - pa.y) / e.y;  // the line's x in this row

@@ -12,7 +12,6 @@ ProgressiveRefinement::ProgressiveRefinement(const ProgressiveSettings& settings
                                              const glm::dvec3& pivot)
     : settings_(settings), pivot_(pivot), moving_spacing_(settings.moving_spacing) {
   AdaptiveSettings check = settings.frame.sampling;
-  check.start_spacing = settings.start_spacing;
   check.final_spacing = settings.moving_spacing;
   validate_adaptive_settings(check);
   if (settings.cine_frames < 0 || settings.cine_frames > 64)
@@ -29,15 +28,12 @@ double ProgressiveRefinement::cine_angle(int k) const {
 ProgressiveStep ProgressiveRefinement::next(const Camera& view, bool changed) {
   ProgressiveStep step;
   step.settings = settings_.frame;
-  step.settings.sampling.start_spacing = settings_.start_spacing;
   step.camera = view;
-  last_was_moving_ = false;
   if (changed || !started_) {
     started_ = true;
     phase_ = Phase::moving;
     spacing_ = moving_spacing_;
     step.settings.sampling.final_spacing = spacing_;
-    last_was_moving_ = true;
     return step;
   }
   if (phase_ == Phase::moving) {
@@ -83,10 +79,12 @@ ProgressiveStep ProgressiveRefinement::next(const Camera& view, bool changed) {
 }
 
 void ProgressiveRefinement::frame_took(double seconds) {
-  if (!(settings_.target_frame_s > 0.0) || !last_was_moving_) return;
+  // Only moving frames set the moving level; the last step was one while the phase says so.
+  if (!(settings_.target_frame_s > 0.0) || !started_ || phase_ != Phase::moving) return;
   // One level finer costs about four times the rays where the image is busy and less where
   // it is not; the band between a quarter and the whole target keeps the level steady.
-  if (seconds > settings_.target_frame_s && moving_spacing_ < settings_.start_spacing)
+  if (seconds > settings_.target_frame_s &&
+      moving_spacing_ < settings_.frame.sampling.start_spacing)
     moving_spacing_ *= 2;
   else if (seconds < 0.25 * settings_.target_frame_s && moving_spacing_ > 1)
     moving_spacing_ /= 2;

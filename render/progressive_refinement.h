@@ -10,12 +10,13 @@
 namespace vista {
 
 struct ProgressiveSettings {
-  int start_spacing = 16;       // the first lattice of every frame
   int moving_spacing = 4;       // where refinement stops while the view or scene changes
   double target_frame_s = 0.0;  // > 0: adjust moving_spacing to stay near this frame time
   int cine_frames = 7;          // full-resolution frames of the rocking loop (0: none)
   double cine_amplitude_deg = 3.0;
-  FrameSettings frame;  // threshold, filter and scheme for every frame
+  // Start spacing, threshold, filter and scheme of every frame; the final spacing is the
+  // schedule's.
+  FrameSettings frame;
 };
 
 // What the display should do this frame.
@@ -60,7 +61,6 @@ class ProgressiveRefinement {
   int moving_spacing_;
   int spacing_;  // final spacing of the frame last asked for
   int cine_index_ = 0;
-  bool last_was_moving_ = false;
   bool started_ = false;
 };
 

@@ -42,6 +42,20 @@ void carry_known_side(int8_t* side, int8_t known, double t, EventKind kind, size
   *side = known;
 }
 
+// The same for structures: those in `mask` lie wholly inside (their bit set in `all`) or
+// wholly outside over a stretch starting at t; a carried side that differs is a crossing there.
+void carry_known_structures(uint32_t mask, uint32_t all, double t, uint32_t* inside,
+                            uint32_t* known, Event* events, int* n) {
+  uint32_t flipped = (mask & *known) & (*inside ^ all);
+  while (flipped) {
+    const int k = __builtin_ctz(flipped);
+    flipped &= flipped - 1;
+    events[(*n)++] = {t, EventKind::structure, uint8_t(k), ((all >> k) & 1u) != 0};
+  }
+  *inside = (*inside & ~mask) | (all & mask);
+  *known |= mask;
+}
+
 struct Accumulator {
   glm::vec3 color{0.0f};
   float alpha = 0.0f;
@@ -241,14 +255,14 @@ PixelResult RayCaster::cast(const Ray& ray) const {
   while (acc.alpha < s.opacity_cutoff) {
     const bool anat_active = anat.entered && !anat.done;
     const bool dose_active = dose.entered && !dose.done;
-    if (skip && anat_active && !anat.skipping) {
-      const size_t b = s.anatomy->bricks().index(anat.cell);
-      if (b != anat_brick) {
-        if (anatomy_brick_is_empty(s, b, mip_max, visible_structures_))
-          anat.skip_brick();
-        else
-          anat_brick = b;
-      }
+    // The anatomy brick of the current cell, for skipping and the brick-level tests below
+    // (skip_brick keeps the cell, so it stays valid for this segment).
+    const size_t anat_b = anat_active ? s.anatomy->bricks().index(anat.cell) : 0;
+    if (skip && anat_active && !anat.skipping && anat_b != anat_brick) {
+      if (anatomy_brick_is_empty(s, anat_b, mip_max, visible_structures_))
+        anat.skip_brick();
+      else
+        anat_brick = anat_b;
     }
     if (skip && dose_active && !dose.skipping) {
       const size_t b = s.dose->bricks().index(dose.cell);
@@ -281,7 +295,7 @@ PixelResult RayCaster::cast(const Ray& ray) const {
     if (anat_active && len > 0.0 && anat.skipping) {
       // A skipped brick: every surface keeps one side throughout; only a side flip at the
       // brick's entry face (rounding in the previous cell) is a crossing.
-      const size_t b = s.anatomy->bricks().index(anat.cell);
+      const size_t b = anat_b;
       if (s.mode == RenderMode::isosurface) {
         for (size_t i = 0; i < s.anatomy_surfaces.size(); ++i) {
           const int8_t known = side_without_solving(
@@ -289,17 +303,9 @@ PixelResult RayCaster::cast(const Ray& ray) const {
           carry_known_side(&anat_side[i], known, t, EventKind::anatomy, i, events, &n);
         }
       }
-      if (s.labels && visible_structures_ && !mip) {
-        const uint32_t all = s.label_bricks->all[b];
-        uint32_t flipped = (visible_structures_ & struct_known) & (struct_inside ^ all);
-        while (flipped) {
-          const int k = __builtin_ctz(flipped);
-          flipped &= flipped - 1;
-          events[n++] = {t, EventKind::structure, uint8_t(k), ((all >> k) & 1u) != 0};
-        }
-        struct_inside = (struct_inside & ~visible_structures_) | (all & visible_structures_);
-        struct_known |= visible_structures_;
-      }
+      if (s.labels && visible_structures_ && !mip)
+        carry_known_structures(visible_structures_, s.label_bricks->all[b], t, &struct_inside,
+                               &struct_known, events, &n);
     } else if (anat_active && len > 0.0) {
       s.anatomy->cell_corners(anat.cell.x, anat.cell.y, anat.cell.z, ac);
       float lo, hi;
@@ -331,7 +337,7 @@ PixelResult RayCaster::cast(const Ray& ray) const {
       }
       if (s.labels && visible_structures_ && !mip) {
         uint32_t any = 0, all = ~0u;
-        const size_t b = s.anatomy->bricks().index(anat.cell);
+        const size_t b = anat_b;
         if (s.label_bricks &&
             ((s.label_bricks->any[b] & ~s.label_bricks->all[b]) & visible_structures_) == 0) {
           // No visible structure boundary in this brick: its cells are all inside or all
@@ -346,15 +352,8 @@ PixelResult RayCaster::cast(const Ray& ray) const {
           }
         }
         // Cells wholly inside or outside a structure only update which side the ray is on.
-        const uint32_t uniform = ~(any & ~all) & visible_structures_;
-        uint32_t flipped = (uniform & struct_known) & (struct_inside ^ all);
-        while (flipped) {
-          const int k = __builtin_ctz(flipped);
-          flipped &= flipped - 1;
-          events[n++] = {t, EventKind::structure, uint8_t(k), ((all >> k) & 1u) != 0};
-        }
-        struct_inside = (struct_inside & ~uniform) | (all & uniform);
-        struct_known |= uniform;
+        carry_known_structures(~(any & ~all) & visible_structures_, all, t, &struct_inside,
+                               &struct_known, events, &n);
         uint32_t boundary = (any & ~all) & visible_structures_;
         while (boundary) {
           const int k = __builtin_ctz(boundary);

@@ -20,7 +20,7 @@ Camera view() {
 
 TEST(ProgressiveRefinement, CoarseWhileMovingThenRefinesThenRocks) {
   ProgressiveSettings s;
-  s.start_spacing = 16;
+  s.frame.sampling.start_spacing = 16;
   s.moving_spacing = 4;
   s.cine_frames = 7;
   ProgressiveRefinement p(s, {0, 0, 0});
@@ -96,7 +96,7 @@ TEST(ProgressiveRefinement, WithoutCineHoldsTheRefinedFrame) {
 
 TEST(ProgressiveRefinement, TargetFrameTimeChoosesTheMovingLevel) {
   ProgressiveSettings s;
-  s.start_spacing = 16;
+  s.frame.sampling.start_spacing = 16;
   s.moving_spacing = 4;
   s.target_frame_s = 0.010;
   ProgressiveRefinement p(s, {0, 0, 0});
