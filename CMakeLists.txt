@@ -34,6 +34,7 @@ find_package(glm REQUIRED)
 find_package(tomlplusplus REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(SDL2 REQUIRED)
+find_package(DCMTK REQUIRED CONFIG)
 pkg_check_modules(SPNG REQUIRED IMPORTED_TARGET spng)
 
 add_subdirectory(core)

@@ -7,6 +7,18 @@
 
 namespace vista {
 
+// A multileaf collimator's leaf pairs, projected to the isocentre plane (mm). Fixed capacity
+// so a beam stays a plain value that real-time threads can copy without allocating.
+inline constexpr int kMaxLeafPairs = 80;
+struct LeafBank {
+  int pairs = 0;              // 0: no MLC
+  bool moves_along_x = true;  // MLCX (leaves travel along x) or MLCY
+  // Pair p spans [boundaries[p], boundaries[p+1]] across the direction of travel; its bank A
+  // leaf tip (negative side, first half of LeafJawPositions) and bank B leaf tip.
+  std::array<double, kMaxLeafPairs + 1> boundaries_mm{};
+  std::array<double, kMaxLeafPairs> bank_a_mm{}, bank_b_mm{};
+};
+
 // A beam as a treatment plan states it. Jaw positions are at the isocentre plane (mm), in the
 // beam-limiting-device frame: x along the X jaws, y along the Y jaws.
 struct Beam {
@@ -17,7 +29,9 @@ struct Beam {
   double couch_deg = 0.0;
   double sad_mm = 1000.0;
   double x1_mm = -50.0, x2_mm = 50.0, y1_mm = -50.0, y2_mm = 50.0;
-  double weight = 1.0;
+  double weight = 1.0;     // relative weight, or the beam's meterset (MU) from a plan
+  double energy_mv = 6.0;  // nominal energy
+  LeafBank mlc;
 };
 
 // Orthonormal beam frame in patient space: the source sits at isocentre - axis * sad.

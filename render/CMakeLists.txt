@@ -3,7 +3,7 @@ add_library(vista_render
   volume.cpp brick_grid.cpp trilinear.cpp normals.cpp shading.cpp camera.cpp transfer_function.cpp
   polygon.cpp render_scene.cpp ray_caster.cpp simd_minmax.cpp worker_pool.cpp
   sample_lattice.cpp adaptive_sampling.cpp resampling.cpp frame_renderer.cpp progressive_refinement.cpp test_modes.cpp image.cpp lines.cpp beam_outline.cpp
-  bitmap_font.cpp legend.cpp pick.cpp)
+  bitmap_font.cpp legend.cpp pick.cpp contour_raster.cpp)
 find_package(hwy REQUIRED)
 target_link_libraries(vista_render PUBLIC vista_core Threads::Threads PRIVATE hwy::hwy vista_warnings)
 target_compile_options(vista_render PRIVATE $<$<CONFIG:RelWithDebInfo,Release>:-O3>)

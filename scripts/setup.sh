@@ -7,7 +7,8 @@ packages=(
   build-essential cmake ninja-build pkg-config
   libgtest-dev libgmock-dev libbenchmark-dev
   libglm-dev libeigen3-dev libtomlplusplus-dev libcli11-dev
-  libspng-dev zlib1g-dev libsdl2-dev libhwy-dev
+  libspng-dev zlib1g-dev libsdl2-dev libhwy-dev libdcmtk-dev
+  dcmtk plastimatch clang libclang-rt-14-dev
   xvfb xauth
 )
 if [ "${1:-}" = "--bench" ]; then packages+=(python3-vtk9 python3-numpy); fi
