@@ -35,6 +35,7 @@ find_package(tomlplusplus REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(SDL2 REQUIRED)
 find_package(DCMTK REQUIRED CONFIG)
+find_package(ZLIB REQUIRED)
 pkg_check_modules(SPNG REQUIRED IMPORTED_TARGET spng)
 
 add_subdirectory(core)

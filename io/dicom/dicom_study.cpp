@@ -133,8 +133,8 @@ DicomStudy scan_dicom(const std::filesystem::path& path, const StudyOptions& opt
     std::string others;
     for (const ImageSeries& s : study.series)
       if (s.series_uid != study.primary_uid) others += " " + s.series_uid;
-    study.problems.push_back("several image series; showing " + study.primary_uid +
-                             " (others:" + others + ")");
+    study.notes.push_back("several image series; showing " + study.primary_uid +
+                          " (others:" + others + ")");
   }
   return study;
 }

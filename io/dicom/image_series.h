@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "core/grid_geometry.h"
+#include "io/sample_decoding.h"
 #include "render/volume.h"
 
 namespace vista {
@@ -84,9 +85,5 @@ StackSpacing stack_spacing(const std::vector<double>& offsets, double single_thi
 // Planes at `offsets` interpolated linearly onto the even spacing; unchanged when even.
 std::vector<float> resample_stack(std::vector<float> planes, size_t plane_size,
                                   const std::vector<double>& offsets, const StackSpacing& even);
-
-// Largest volume any loader will allocate, so a header claiming absurd sizes is refused
-// before memory is touched.
-inline constexpr uint64_t kMaxVolumeBytes = uint64_t(8) << 30;
 
 }  // namespace vista

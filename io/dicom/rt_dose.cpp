@@ -59,6 +59,11 @@ RtDose read_rt_dose(const DicomFile& file, UnevenSpacing uneven) {
   out.grid_scaling = d.required_number(DCM_DoseGridScaling);
   if (!(out.grid_scaling > 0.0)) d.fail(DCM_DoseGridScaling, "must be > 0");
 
+  const uint64_t plane = uint64_t(h.rows) * uint64_t(h.columns);
+  if (plane * frames * 4 > kMaxVolumeBytes)
+    d.fail(DCM_NumberOfFrames, std::to_string(frames) + " frames of " + std::to_string(h.columns) +
+                                   " x " + std::to_string(h.rows) +
+                                   " need more memory than this loader allows");
   // Offsets relative to the first frame either way: it lies at ImagePositionPatient.
   std::vector<double> offsets(frames, 0.0);
   bool reversed = false;
@@ -75,11 +80,6 @@ RtDose read_rt_dose(const DicomFile& file, UnevenSpacing uneven) {
         d.fail(DCM_GridFrameOffsetVector,
                "offsets are not strictly monotonic at frame " + std::to_string(k + 1));
   }
-  const uint64_t plane = uint64_t(h.rows) * uint64_t(h.columns);
-  if (plane * frames * 4 > kMaxVolumeBytes)
-    d.fail(DCM_NumberOfFrames, std::to_string(frames) + " frames of " + std::to_string(h.columns) +
-                                   " x " + std::to_string(h.rows) +
-                                   " need more memory than this loader allows");
   const StackSpacing even = stack_spacing(offsets, 1.0);
   if (even.uneven) {
     if (uneven == UnevenSpacing::refuse)
