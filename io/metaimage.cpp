@@ -47,6 +47,53 @@ SampleType element_type(const std::string& v, const std::string& where) {
   throw InputError(where, "ElementType '" + v + "' is not supported");
 }
 
+// "%d", "%03d": the only conversions a slice-file pattern may hold (never a format string).
+std::string format_slice_name(const std::string& pattern, int64_t n, const std::string& where) {
+  const size_t pct = pattern.find('%');
+  size_t k = pct + 1;
+  bool zero = false;
+  if (k < pattern.size() && pattern[k] == '0') zero = true, ++k;
+  int width = 0;
+  while (k < pattern.size() && std::isdigit(static_cast<unsigned char>(pattern[k])) && width < 10)
+    width = width * 10 + (pattern[k++] - '0');
+  if (k >= pattern.size() || pattern[k] != 'd' || pattern.find('%', k) != std::string::npos)
+    throw InputError(where, "ElementDataFile pattern '" + pattern + "' must hold one %d");
+  std::string num = std::to_string(n);
+  if (int(num.size()) < width) num.insert(0, size_t(width) - num.size(), zero ? '0' : ' ');
+  return pattern.substr(0, pct) + num + pattern.substr(k + 1);
+}
+
+// The data files a header names: one file, a numbered pattern ("CT.%03d 1 113 1"), or the
+// LIST of names after the header.
+std::vector<std::string> data_files(const MetaImageHeader& h, std::span<const uint8_t> bytes,
+                                    const std::string& where) {
+  std::istringstream words(h.data_file);
+  std::vector<std::string> w;
+  for (std::string t; words >> t;) w.push_back(t);
+  if (w.empty()) throw InputError(where, "ElementDataFile is empty");
+  std::vector<std::string> out;
+  if (w[0] == "LIST") {
+    const std::string rest(reinterpret_cast<const char*>(bytes.data() + h.data_offset),
+                           bytes.size() - h.data_offset);
+    std::istringstream lines(rest);
+    for (std::string line; std::getline(lines, line);)
+      if (!trim(line).empty()) out.push_back(trim(line));
+  } else if (h.data_file.find('%') != std::string::npos) {
+    if (w.size() < 3 || w.size() > 4)
+      throw InputError(where, "ElementDataFile pattern needs 'pattern first last [step]'");
+    const auto first = numbers(w[1], where), last = numbers(w[2], where);
+    const auto step = w.size() == 4 ? numbers(w[3], where) : std::vector<double>{1.0};
+    if (!(step[0] != 0.0) || std::abs((last[0] - first[0]) / step[0]) > 1e6)
+      throw InputError(where, "ElementDataFile pattern range is not sensible");
+    for (double n = first[0]; step[0] > 0 ? n <= last[0] : n >= last[0]; n += step[0])
+      out.push_back(format_slice_name(w[0], int64_t(n), where));
+  } else {
+    out.push_back(h.data_file);
+  }
+  if (out.empty()) throw InputError(where, "ElementDataFile names no files");
+  return out;
+}
+
 }  // namespace
 
 const std::string* MetaImageHeader::field(std::string_view key) const {
@@ -160,11 +207,11 @@ MetaImage parse_metaimage(std::span<const uint8_t> bytes, const std::filesystem:
   if (h.data_file == "LOCAL") {
     data = bytes.subspan(h.data_offset);
   } else {
-    if (h.data_file.empty() || h.data_file.find("%") != std::string::npos ||
-        h.data_file.rfind("LIST", 0) == 0)
-      throw InputError(
-          where, "ElementDataFile '" + h.data_file + "': only LOCAL or one data file is supported");
-    external = read_whole_file(directory / h.data_file, kMaxVolumeBytes + 1024);
+    for (const auto& file : data_files(h, bytes, where)) {
+      const std::vector<uint8_t> part =
+          read_whole_file(directory / file, kMaxVolumeBytes + 1024 - external.size());
+      external.insert(external.end(), part.begin(), part.end());
+    }
     data = external;
   }
   std::vector<uint8_t> inflated;

@@ -29,6 +29,7 @@ ContourRasterReport rasterise_contours(const std::vector<std::vector<glm::dvec3>
     const auto& pts = contours[c];
     bool finite = pts.size() >= 3;
     double k_lo = INFINITY, k_hi = -INFINITY, sum = 0.0;
+    glm::dvec2 lo(INFINITY), hi(-INFINITY);
     int outside = 0;
     for (const glm::dvec3& p : pts) {
       const glm::dvec3 q = glm::dvec3(T * glm::dvec4(p, 1.0));
@@ -40,6 +41,8 @@ ContourRasterReport rasterise_contours(const std::vector<std::vector<glm::dvec3>
           q.z > g.dims.z - 0.5)
         ++outside;
       flat[c].emplace_back(q.x, q.y);
+      lo = glm::min(lo, glm::dvec2(q));
+      hi = glm::max(hi, glm::dvec2(q));
     }
     if (!finite) {
       report.contours[c] = Problem::degenerate;
@@ -50,7 +53,9 @@ ContourRasterReport rasterise_contours(const std::vector<std::vector<glm::dvec3>
       continue;
     }
     plane_k[c] = sum / double(pts.size());
-    if (outside == int(pts.size()))
+    // Wholly outside only when its bounds miss the grid: a contour may enclose the grid.
+    if (hi.x < -0.5 || hi.y < -0.5 || lo.x > g.dims.x - 0.5 || lo.y > g.dims.y - 0.5 ||
+        plane_k[c] < -0.5 || plane_k[c] > g.dims.z - 0.5)
       report.contours[c] = Problem::outside_grid;
     else if (outside > 0)
       report.contours[c] = Problem::partly_outside;  // kept: the inside part is filled
