@@ -28,6 +28,12 @@ if(VISTA_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
+if(VISTA_FUZZ)
+  # Coverage for libFuzzer in every library the fuzzers reach; the fuzzers add the driver.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 find_package(PkgConfig REQUIRED)
 find_package(Threads REQUIRED)
 find_package(glm REQUIRED)

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Sets up, builds and runs the whole test suite through ctest. With CI=true (or
 # --sanitize) it also builds and runs everything under AddressSanitizer and
-# UndefinedBehaviorSanitizer. Warnings are errors in every build made here.
+# UndefinedBehaviorSanitizer, and fuzzes the file parsers for a bounded time (scripts/fuzz.sh).
+# Warnings are errors in every build made here.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 sanitize=0
@@ -24,4 +25,6 @@ if [ $sanitize -eq 1 ]; then
   echo "== AddressSanitizer + UndefinedBehaviorSanitizer build =="
   ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
     run_suite build-asan -DCMAKE_BUILD_TYPE=Debug -DVISTA_SANITIZE=ON
+  echo "== fuzzing the parsers of outside bytes (libFuzzer, bounded time) =="
+  bash scripts/fuzz.sh
 fi

@@ -34,10 +34,12 @@ endforeach()
 
 # Coverage-guided fuzzing of the parsers of outside bytes (clang with libFuzzer).
 if(VISTA_FUZZ)
-  add_executable(scene_file_fuzzer fuzz/scene_file_fuzzer.cpp)
-  target_compile_options(scene_file_fuzzer PRIVATE -fsanitize=fuzzer,address)
-  target_link_options(scene_file_fuzzer PRIVATE -fsanitize=fuzzer,address)
-  target_link_libraries(scene_file_fuzzer PRIVATE vista_io)
+  foreach(fuzzer scene_file metaimage nrrd)
+    add_executable(${fuzzer}_fuzzer fuzz/${fuzzer}_fuzzer.cpp)
+    target_compile_options(${fuzzer}_fuzzer PRIVATE -fsanitize=fuzzer,address,undefined)
+    target_link_options(${fuzzer}_fuzzer PRIVATE -fsanitize=fuzzer,address,undefined)
+    target_link_libraries(${fuzzer}_fuzzer PRIVATE vista_io)
+  endforeach()
 endif()
 
 # Its own binary: it replaces the global operator new.
