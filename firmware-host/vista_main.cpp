@@ -9,6 +9,7 @@
 #include "core/error.h"
 #include "drivers/display/image_window.h"
 #include "firmware-host/bench_command.h"
+#include "firmware-host/info_command.h"
 #include "firmware-host/interactive_viewer.h"
 #include "firmware-host/progressive_command.h"
 #include "firmware-host/session/builtin_scenes.h"
@@ -228,6 +229,11 @@ int main(int argc, char** argv) {
   bench->add_flag("--table", table,
                   "every mode: coarse, refined and every-pixel frames on 1 thread and all");
 
+  auto* info = app.add_subcommand(
+      "info", "what a DICOM directory or file, MetaImage (.mha/.mhd) or NRRD holds");
+  std::string info_path;
+  info->add_option("path", info_path, "directory or file")->required();
+
   CLI11_PARSE(app, argc, argv);
   try {
     if (*render)
@@ -246,6 +252,7 @@ int main(int argc, char** argv) {
     if (*bench && table) return run_bench_table(bench_scene, width, height, frames);
     if (*bench)
       return run_bench(bench_scene, width, height, threads, frames, bench_sampling.settings());
+    if (*info) return run_info(info_path, stdout);
     if (*probe) {
       SceneDescription desc = load_scene_description(probe_scene);
       LoadedScene s = load_scene(desc);

@@ -19,9 +19,19 @@ struct SurfaceDescription {
   std::string where;  // file:line of its table, for errors found later
 };
 
+// A DICOM study: the image series (by UID, or the one its structures were drawn on), and
+// what to do with uneven slice gaps. Its RT Structure Set, RT Plan and RT Dose come with it.
+struct DicomSource {
+  std::filesystem::path path;  // directory (searched recursively) or one file
+  std::string series_uid;
+  bool resample_uneven = false;
+  bool structures = true, beams = true;
+};
+
 struct AnatomyDescription {
-  enum class Source { phantom, raw_slices } source = Source::phantom;
+  enum class Source { phantom, raw_slices, dicom } source = Source::phantom;
   RawSliceStack slices;  // when source == raw_slices
+  DicomSource dicom;     // when source == dicom
   bool centre_on_origin = true;
   std::vector<SurfaceDescription> surfaces;
   std::string where;
@@ -36,7 +46,10 @@ struct StructureDescription {
 };
 
 struct DoseDescription {
-  enum class Source { analytic } source = Source::analytic;
+  // analytic: computed from the beams; dicom: the RT Dose of the anatomy's DICOM study.
+  enum class Source { analytic, dicom } source = Source::analytic;
+  // Surface values and cut-plane contour levels as fractions of the dose maximum.
+  bool relative_to_max = false;
   double spacing_mm = 3.0;
   double prescription_gy = 60.0;
   double body_threshold = 0.0;  // anatomy value above which there is tissue

@@ -173,7 +173,8 @@ AnatomyDescription read_anatomy(Reader& r, const toml::table& t) {
   const std::string c = "anatomy";
   r.only(t, c,
          {"source", "path", "pattern", "first", "count", "width", "height", "type", "endian",
-          "spacing", "origin", "direction", "surface"});
+          "spacing", "origin", "direction", "surface", "series", "uneven_spacing", "structures",
+          "beams"});
   AnatomyDescription a;
   a.where = r.where(t);
   const std::string src = r.string(t, c, "source", "phantom");
@@ -226,8 +227,21 @@ AnatomyDescription read_anatomy(Reader& r, const toml::table& t) {
       s.geometry.origin = r.vec3(t, c, "origin", {});
       a.centre_on_origin = false;
     }
+  } else if (src == "dicom") {
+    a.source = AnatomyDescription::Source::dicom;
+    if (!t.get("path")) r.missing(t, c, "path");
+    a.dicom.path = r.path(*t.get("path"), "anatomy.path", r.string(t, c, "path", ""));
+    a.dicom.series_uid = r.string(t, c, "series", "");
+    const std::string uneven = r.string(t, c, "uneven_spacing", "refuse");
+    if (uneven != "refuse" && uneven != "resample")
+      r.fail(*t.get("uneven_spacing"), "anatomy.uneven_spacing",
+             "expected \"refuse\" or \"resample\"");
+    a.dicom.resample_uneven = uneven == "resample";
+    a.dicom.structures = r.boolean(t, c, "structures", true);
+    a.dicom.beams = r.boolean(t, c, "beams", true);
+    a.centre_on_origin = false;
   } else {
-    r.fail(*t.get("source"), "anatomy.source", "expected \"phantom\" or \"raw_slices\"");
+    r.fail(*t.get("source"), "anatomy.source", "expected \"phantom\", \"raw_slices\" or \"dicom\"");
   }
   r.tables(t, c, "surface", [&](const toml::table& s, const std::string& sc) {
     a.surfaces.push_back(read_surface(r, s, sc));
@@ -268,11 +282,16 @@ StructureDescription read_structure(Reader& r, const toml::table& t, const std::
 
 DoseDescription read_dose(Reader& r, const toml::table& t) {
   const std::string c = "dose";
-  r.only(t, c, {"source", "spacing", "prescription", "body_threshold", "unit", "surface"});
+  r.only(t, c,
+         {"source", "spacing", "prescription", "body_threshold", "unit", "surface", "relative"});
   DoseDescription d;
   d.where = r.where(t);
   const std::string src = r.string(t, c, "source", "analytic");
-  if (src != "analytic") r.fail(*t.get("source"), "dose.source", "expected \"analytic\"");
+  if (src == "dicom")
+    d.source = DoseDescription::Source::dicom;
+  else if (src != "analytic")
+    r.fail(*t.get("source"), "dose.source", "expected \"analytic\" or \"dicom\"");
+  d.relative_to_max = r.boolean(t, c, "relative", false);
   d.spacing_mm = r.positive(t, c, "spacing", 3.0);
   d.prescription_gy = r.positive(t, c, "prescription", 60.0);
   d.body_threshold = r.number(t, c, "body_threshold", 0.0);
@@ -423,7 +442,8 @@ SceneDescription parse_scene(std::string_view text, const std::filesystem::path&
   r.tables(root, "", "beam", [&](const toml::table& t, const std::string& c) {
     s.beams.push_back(read_beam(r, t, c));
   });
-  if (s.dose && s.beams.empty()) r.fail(*root.get("dose"), "dose", "analytic dose needs [[beam]]s");
+  if (s.dose && s.dose->source == DoseDescription::Source::analytic && s.beams.empty())
+    r.fail(*root.get("dose"), "dose", "analytic dose needs [[beam]]s");
   if (const toml::table* p = r.table(root, "", "cut_plane")) s.cut_plane = read_cut_plane(r, *p);
   if (const toml::table* tf = r.table(root, "", "transfer_function")) {
     r.only(*tf, "transfer_function", {"points", "step_mm"});

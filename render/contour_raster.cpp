@@ -120,4 +120,79 @@ ContourRasterReport rasterise_contours(const std::vector<std::vector<glm::dvec3>
   return report;
 }
 
+namespace {
+
+bool point_in_polygon(const glm::dvec2& p, const std::vector<glm::dvec2>& q) {
+  bool inside = false;
+  for (size_t e = 0, f = q.size() - 1; e < q.size(); f = e++)
+    if ((q[e].y > p.y) != (q[f].y > p.y) &&
+        p.x < q[f].x + (p.y - q[f].y) * (q[e].x - q[f].x) / (q[e].y - q[f].y))
+      inside = !inside;
+  return inside;
+}
+
+double polygon_area(const std::vector<glm::dvec2>& q) {
+  double a = 0.0;
+  for (size_t e = 0, f = q.size() - 1; e < q.size(); f = e++)
+    a += q[f].x * q[e].y - q[e].x * q[f].y;
+  return std::abs(0.5 * a);
+}
+
+}  // namespace
+
+double contour_volume_mm3(const std::vector<std::vector<glm::dvec3>>& contours,
+                          const glm::dvec3& normal, double lone_thickness_mm) {
+  const glm::dvec3 n = glm::normalize(normal);
+  // An in-plane basis.
+  const glm::dvec3 u = glm::normalize(std::abs(n.x) < 0.9 ? glm::cross(n, glm::dvec3(1, 0, 0))
+                                                          : glm::cross(n, glm::dvec3(0, 1, 0)));
+  const glm::dvec3 v = glm::cross(n, u);
+  struct Flat {
+    double h;
+    std::vector<glm::dvec2> pts;
+  };
+  std::vector<Flat> flat;
+  for (const auto& c : contours) {
+    if (c.size() < 3) continue;
+    Flat f{0.0, {}};
+    bool finite = true;
+    for (const glm::dvec3& p : c) {
+      f.h += glm::dot(p, n);
+      f.pts.emplace_back(glm::dot(p, u), glm::dot(p, v));
+      finite = finite && std::isfinite(f.pts.back().x) && std::isfinite(f.pts.back().y);
+    }
+    if (!finite) continue;
+    f.h /= double(c.size());
+    flat.push_back(std::move(f));
+  }
+  std::sort(flat.begin(), flat.end(), [](const Flat& a, const Flat& b) { return a.h < b.h; });
+  // Planes: contours within 0.01 mm of each other's height.
+  std::vector<std::pair<double, double>> plane_area;  // height, even-odd area
+  for (size_t a = 0; a < flat.size();) {
+    size_t b = a;
+    while (b < flat.size() && flat[b].h - flat[a].h < 0.01) ++b;
+    double area = 0.0;
+    for (size_t i = a; i < b; ++i) {
+      int depth = 0;
+      for (size_t j = a; j < b; ++j)
+        if (j != i && point_in_polygon(flat[i].pts[0], flat[j].pts)) ++depth;
+      area += (depth % 2 ? -1.0 : 1.0) * polygon_area(flat[i].pts);
+    }
+    plane_area.emplace_back(flat[a].h, area);
+    a = b;
+  }
+  double volume = 0.0;
+  for (size_t p = 0; p < plane_area.size(); ++p) {
+    const double below = p > 0 ? plane_area[p].first - plane_area[p - 1].first : -1.0;
+    const double above =
+        p + 1 < plane_area.size() ? plane_area[p + 1].first - plane_area[p].first : -1.0;
+    const double thickness = below < 0 && above < 0 ? lone_thickness_mm
+                             : below < 0            ? above
+                             : above < 0            ? below
+                                                    : 0.5 * (below + above);
+    volume += plane_area[p].second * thickness;
+  }
+  return volume;
+}
+
 }  // namespace vista

@@ -25,4 +25,12 @@ struct ContourRasterReport {
 ContourRasterReport rasterise_contours(const std::vector<std::vector<glm::dvec3>>& contours,
                                        int bit, LabelVolume& labels);
 
+// The volume (mm^3) the contours enclose, computed from the polygons themselves: per plane the
+// even-odd area (a contour inside an odd number of others is a hole), times the plane's slab
+// (half the gaps to its neighbouring planes, an end plane as thick on its open side; a lone
+// plane is `lone_thickness_mm` thick). Planes are found along `normal`. Independent of any
+// grid, so it checks a rasterisation and serves where no image grid exists.
+double contour_volume_mm3(const std::vector<std::vector<glm::dvec3>>& contours,
+                          const glm::dvec3& normal, double lone_thickness_mm);
+
 }  // namespace vista

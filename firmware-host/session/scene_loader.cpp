@@ -3,6 +3,7 @@
 #include "firmware-host/session/scene_loader.h"
 
 #include "firmware-host/session/builtin_scenes.h"
+#include "firmware-host/session/dicom_scene.h"
 #include "io/scene_file.h"
 
 #include <cmath>
@@ -61,6 +62,33 @@ LoadedScene load_scene(const SceneDescription& d, const Progress& progress) {
       ct = std::move(ph.ct);
       out.labels = std::make_unique<LabelVolume>(std::move(ph.labels));
       rs.structures = ph.structures;
+    } else if (a.source == AnatomyDescription::Source::dicom) {
+      say("anatomy: scanning " + a.dicom.path.string());
+      StudyOptions options;
+      options.series_uid = a.dicom.series_uid;
+      options.uneven = a.dicom.resample_uneven ? UnevenSpacing::resample : UnevenSpacing::refuse;
+      try {
+        out.study = std::make_unique<DicomStudy>(scan_dicom(a.dicom.path, options, say));
+      } catch (const InputError& e) {
+        throw InputError(a.where, e.what());
+      }
+      const ImageSeries* series = out.study->primary_series();
+      if (!series) throw InputError(a.where, a.dicom.path.string() + " holds no image series");
+      if (series->slices.size() < 2)
+        throw InputError(a.where, "the image series has one slice; a volume needs two or more");
+      for (const std::string& m : out.study->problems) say("dicom: " + m);
+      for (const std::string& m : out.study->notes) say("dicom: " + m);
+      for (const std::string& m : series->notes) say("dicom: " + m);
+      for (const std::string& m : out.study->skipped) say("dicom: skipped " + m);
+      say("anatomy: reading " + std::to_string(series->slices.size()) + " " + series->modality +
+          " slices");
+      ct = load_series_voxels(*series);
+      if (a.dicom.structures) {
+        out.labels = std::make_unique<LabelVolume>();
+        out.labels->geometry = ct.geometry;
+        out.labels->bits.assign(size_t(ct.geometry.voxel_count()), 0u);
+        add_dicom_structures(*out.study, *out.labels, rs.structures, say);
+      }
     } else {
       say("anatomy: reading " + std::to_string(a.slices.count) + " slices from " +
           a.slices.directory.string());
@@ -107,9 +135,23 @@ LoadedScene load_scene(const SceneDescription& d, const Progress& progress) {
     }
   }
 
+  std::vector<BeamDescription> all_beams = d.beams;
+  if (out.study && d.anatomy->dicom.beams) {
+    const auto from_plan = dicom_beams(*out.study, say);
+    all_beams.insert(all_beams.end(), from_plan.begin(), from_plan.end());
+  }
   std::vector<Beam> beams;
-  for (const auto& b : d.beams) beams.push_back(b.beam);
-  if (d.dose) {
+  for (const auto& b : all_beams) beams.push_back(b.beam);
+  float dose_scale = 1.0f;  // what relative levels are fractions of
+  if (d.dose && d.dose->source == DoseDescription::Source::dicom) {
+    if (!out.study)
+      throw InputError(d.dose->where, "a DICOM dose needs an [anatomy] with source = \"dicom\"");
+    ScalarVolume dose = dicom_dose(*out.study, d.anatomy->dicom.resample_uneven, &out.dose_unit,
+                                   d.dose->where, say);
+    dose.validate(d.dose->where);
+    out.dose = std::make_unique<RenderVolume>(dose);
+    for (const auto& s : d.dose->surfaces) rs.dose_surfaces.push_back(s.style);
+  } else if (d.dose) {
     if (!out.anatomy) throw InputError(d.dose->where, "analytic dose needs an [anatomy] grid");
     say("dose: computing the analytic dose of " + std::to_string(beams.size()) + " beams at " +
         std::to_string(d.dose->spacing_mm) + " mm");
@@ -121,6 +163,14 @@ LoadedScene load_scene(const SceneDescription& d, const Progress& progress) {
       throw InputError(d.dose->where, e.message());
     }
     for (const auto& s : d.dose->surfaces) rs.dose_surfaces.push_back(s.style);
+  }
+  if (d.dose && out.dose) {
+    if (out.dose_unit.empty()) out.dose_unit = d.dose->unit;
+    if (d.dose->relative_to_max) {
+      dose_scale = out.dose->max_value();
+      if (!(dose_scale > 0.0f)) throw InputError(d.dose->where, "the dose is zero everywhere");
+      for (IsoSurface& s : rs.dose_surfaces) s.value *= dose_scale;
+    }
   }
   if (out.anatomy) {
     rs.anatomy = out.anatomy.get();
@@ -147,13 +197,14 @@ LoadedScene load_scene(const SceneDescription& d, const Progress& progress) {
       p.color = glm::vec3(0.5f);
       p.finalize("cut_plane");
       rs.cut_plane = d.cut_plane->style;
+      for (float& level : rs.cut_plane.contour_levels) level *= dose_scale;
       rs.cut_plane.polygon_index = int(rs.polygons.size());
       rs.polygons.push_back(std::move(p));
     } else {
       say("cut plane: misses the volume; not drawn");
     }
   }
-  for (const auto& b : d.beams)
+  for (const auto& b : all_beams)
     if (b.outline) {
       auto seg = beam_outline(b.beam, b.beam.sad_mm + 150.0, b.color, 1.5f);
       out.lines.insert(out.lines.end(), seg.begin(), seg.end());
@@ -176,6 +227,14 @@ std::vector<Camera> scene_cameras(const LoadedScene& scene, int width, int heigh
 SceneDescription load_scene_description(const std::string& name_or_path) {
   if (const char* text = builtin_scene(name_or_path))
     return parse_scene(text, "builtin:" + name_or_path);
+  const std::filesystem::path p(name_or_path);
+  std::error_code ec;
+  if (std::filesystem::is_directory(p, ec) || p.extension() == ".dcm") {
+    // A DICOM study with no scene file: the default look, from the study's own contents.
+    StudyOptions options;
+    options.uneven = UnevenSpacing::resample;
+    return parse_scene(default_dicom_scene_text(scan_dicom(p, options), p), "dicom:" + p.string());
+  }
   return read_scene_file(name_or_path);
 }
 
@@ -199,7 +258,7 @@ const RgbImage& render_image(LoadedScene& scene, FrameRenderer& renderer, const 
   renderer.resolve(frame, scene.render.background, frame.display);
   RgbImage& img = frame.display;
   if (scene.description.legend) {
-    const std::string unit = scene.description.dose ? scene.description.dose->unit : "Gy";
+    const std::string unit = scene.dose_unit.empty() ? "Gy" : scene.dose_unit;
     draw_legend(img, legend_entries(scene.render, unit), camera.height >= 400 ? 2 : 1);
   }
   return img;

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "io/dicom/dicom_study.h"
 #include "io/scene_description.h"
 #include "render/camera.h"
 #include "render/frame_renderer.h"
@@ -22,6 +23,8 @@ struct LoadedScene {
   std::unique_ptr<LabelVolume> labels;
   std::unique_ptr<LabelBricks> label_bricks;
   std::unique_ptr<RenderVolume> dose;
+  std::string dose_unit;              // as the dose states it ("Gy", "(relative)")
+  std::unique_ptr<DicomStudy> study;  // when the anatomy comes from DICOM
   RenderScene render;
   std::vector<LineSegment> lines;  // beam outlines and annotations
 };

@@ -94,6 +94,50 @@ case "$case_name" in
     [ "$rows" -eq 12 ] || fail "expected 12 rows (3 modes x 4 frame kinds), got $rows"
     echo "$out" | grep -q "| isosurface | coarsest (moving, 16 only) | " || fail "no coarsest row"
     ;;
+  info)
+    # The dicompyler plan and structures as a physicist would check them.
+    data=${VISTA_DATA_DIR:-$src/../shared/data}
+    [ -d "$data/rt/dicompyler" ] || { echo "SKIP: shared data not found (set VISTA_DATA_DIR)"; exit 77; }
+    out=$("$vista" info "$data/rt/dicompyler" 2>"$tmp/err") || fail "info failed: $(cat "$tmp/err")"
+    echo "$out"
+    echo "$out" | grep -q "RT Structure Set rtss.dcm .*: 10 ROIs" || fail "not 10 ROIs"
+    echo "$out" | grep -q "Heart .* cm3" || fail "no Heart volume"
+    echo "$out" | grep -q "RT Plan rtplan.dcm .*: 4 beams" || fail "not 4 beams"
+    echo "$out" | grep -q "gantry 327.0, collimator 0.0, couch 0.0, SAD 1000 mm" || fail "beam 1 angles"
+    echo "$out" | grep -q "field X 9.0 .. 70.0, Y -40.0 .. 40.0 mm" || fail "beam 1 jaws"
+    echo "$out" | grep -q "60-pair MLCX" || fail "no MLC"
+    echo "$out" | grep -q "512 x 512 x 1 voxels, spacing 1.074 x 1.074 x 3 mm, axial" || fail "CT slice"
+    # A file that is not there, and a MetaImage with its per-frame fields.
+    "$vista" info "$tmp/none" 2>"$tmp/err"; [ $? -eq 2 ] || fail "missing path not refused"
+    grep -q "no such file or directory" "$tmp/err" || fail "missing path not named"
+    out=$("$vista" info "$data/us/SpinePhantomFreehand.igs.mha") || fail "info on a sequence"
+    echo "$out" | grep -q "820 x 616 x 21 voxels" || fail "sequence size"
+    echo "$out" | grep -q "21 frames with per-frame fields:.*ProbeToTrackerTransform" || fail "frames"
+    ;;
+  dicom)
+    # A study plastimatch writes: rendered with its structures and dose, and probed in place.
+    command -v plastimatch > /dev/null || { echo "SKIP: plastimatch not installed"; exit 77; }
+    (cd "$tmp" && plastimatch synth --pattern lung --dim '56 48 30' --spacing '9 10 6' \
+      --origin '-250 -240 -87' --lung-tumor-pos '10 0 20' --output-type short \
+      --output-dicom study > synth.log 2>&1) || fail "plastimatch synth: $(cat "$tmp/synth.log")"
+    "$vista" render "$tmp/study" -o "$tmp/study.png" --width 160 --height 128 2>"$tmp/err" ||
+      fail "render of the study: $(cat "$tmp/err")"
+    cat "$tmp/err"
+    [ -s "$tmp/study.png" ] || fail "no image"
+    grep -q "structures: rasterising Tumor" "$tmp/err" || fail "tumour not rasterised"
+    grep -q "dose: reading dose_" "$tmp/err" || fail "RT Dose not read"
+    out=$("$vista" probe "$tmp/study" --point 10 0 20 2>/dev/null) || fail "probe failed"
+    echo "$out"
+    echo "$out" | grep -q "\[Tumor\]" || fail "the tumour is not where plastimatch put it"
+    echo "$out" | grep -q "dose 15.0 Gy" || fail "the dose there is not plastimatch's 15 Gy"
+    # A structure set that claims another frame of reference is reported and not shown.
+    if command -v dcmodify > /dev/null; then
+      dcmodify -nb -m '(3006,0010)[0].(0020,0052)=1.2.3' "$tmp"/study/rtss_*.dcm > /dev/null 2>&1
+      "$vista" render "$tmp/study" -o "$tmp/s2.png" --width 64 --height 64 2>"$tmp/err" || fail "render: $(cat "$tmp/err")"
+      grep -q "frame of reference 1.2.3 is not the image series'" "$tmp/err" || fail "mismatch not reported"
+      grep -q "not shown (frame of reference differs)" "$tmp/err" || fail "mismatched structures shown"
+    fi
+    ;;
   *) fail "unknown case $case_name" ;;
 esac
 echo "PASS: $case_name"

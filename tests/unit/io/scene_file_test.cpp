@@ -85,7 +85,10 @@ TEST(SceneFile, ErrorsNameFileLineAndField) {
   expect_error("[camera]\neye = [1, 2]\n", 2, "'camera.eye': expected an array of 3 numbers");
   expect_error("[camera]\nfov_deg = \"wide\"\n", 2, "'camera.fov_deg': expected a number");
   expect_error("[camera]\nfov_deg = -5\n", 2, "must be > 0");
-  expect_error("[anatomy]\nsource = \"dicom\"\n", 2, "'anatomy.source'");
+  expect_error("[anatomy]\nsource = \"holograph\"\n", 2, "'anatomy.source'");
+  expect_error("[anatomy]\nsource = \"dicom\"\n", 1, "'anatomy.path': is required");
+  expect_error("[anatomy]\nsource = \"dicom\"\npath = \"x\"\nuneven_spacing = \"guess\"\n", 4,
+               "expected \"refuse\" or \"resample\"");
   expect_error("[anatomy]\nsource = \"raw_slices\"\n", 1, "'anatomy.path': is required");
   expect_error("\n[anatomy]\n[[anatomy.surface]]\nopacity = 0.5\n", 3,
                "'anatomy.surface[0].value'");

@@ -117,5 +117,25 @@ TEST(ContourRaster, StrayAndDegenerateContoursAreReported) {
   EXPECT_EQ(count_slice(m, 0), 64);
 }
 
+TEST(ContourVolume, StackedSquaresWithAHoleAndTheirRasterisation) {
+  // 10 x 10 mm squares with a 4 x 4 hole, every 2 mm from z = 0 to 10: six planes, each a 2 mm
+  // slab, so (100 - 16) x 12 mm^3.
+  std::vector<std::vector<glm::dvec3>> c;
+  for (int z = 0; z <= 10; z += 2) {
+    c.push_back(rect(0, 0, 10, 10, z));
+    c.push_back(rect(3, 3, 7, 7, z));
+  }
+  EXPECT_NEAR(contour_volume_mm3(c, {0, 0, 1}, 2.0), 84.0 * 12.0, 1e-9);
+  EXPECT_NEAR(contour_volume_mm3(c, {0, 0, -1}, 2.0), 84.0 * 12.0, 1e-9);  // either way up
+  // On a 0.25 mm grid the rasterised voxels add up to the same volume.
+  LabelVolume l = grid(48, 48, 56);
+  l.geometry.spacing = {0.25, 0.25, 0.25};
+  l.geometry.origin = {-0.5, -0.5, -1.0};
+  const auto rep = rasterise_contours(c, 0, l);
+  EXPECT_NEAR(double(rep.voxels) * 0.25 * 0.25 * 0.25, 84.0 * 12.0, 84.0 * 12.0 * 0.03);
+  // One plane alone takes the thickness it is given.
+  EXPECT_NEAR(contour_volume_mm3({rect(0, 0, 10, 10, 5)}, {0, 0, 1}, 3.0), 300.0, 1e-9);
+}
+
 }  // namespace
 }  // namespace vista
