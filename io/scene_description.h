@@ -29,9 +29,10 @@ struct DicomSource {
 };
 
 struct AnatomyDescription {
-  enum class Source { phantom, raw_slices, dicom } source = Source::phantom;
-  RawSliceStack slices;  // when source == raw_slices
-  DicomSource dicom;     // when source == dicom
+  enum class Source { phantom, raw_slices, dicom, volume_file } source = Source::phantom;
+  RawSliceStack slices;               // when source == raw_slices
+  std::filesystem::path volume_file;  // when source == volume_file (.mha, .mhd, .nrrd, .nhdr)
+  DicomSource dicom;                  // when source == dicom
   bool centre_on_origin = true;
   std::vector<SurfaceDescription> surfaces;
   std::string where;

@@ -240,8 +240,14 @@ AnatomyDescription read_anatomy(Reader& r, const toml::table& t) {
     a.dicom.structures = r.boolean(t, c, "structures", true);
     a.dicom.beams = r.boolean(t, c, "beams", true);
     a.centre_on_origin = false;
+  } else if (src == "volume_file") {
+    a.source = AnatomyDescription::Source::volume_file;
+    if (!t.get("path")) r.missing(t, c, "path");
+    a.volume_file = r.path(*t.get("path"), "anatomy.path", r.string(t, c, "path", ""));
+    a.centre_on_origin = false;
   } else {
-    r.fail(*t.get("source"), "anatomy.source", "expected \"phantom\", \"raw_slices\" or \"dicom\"");
+    r.fail(*t.get("source"), "anatomy.source",
+           "expected \"phantom\", \"raw_slices\", \"dicom\" or \"volume_file\"");
   }
   r.tables(t, c, "surface", [&](const toml::table& s, const std::string& sc) {
     a.surfaces.push_back(read_surface(r, s, sc));

@@ -146,6 +146,8 @@ std::vector<BeamDescription> dicom_beams(const DicomStudy& study, const DicomPro
       say("beams: " + path.filename().string() + " not shown (frame of reference differs)");
       continue;
     }
+    say("beams: " + std::to_string(plan.beams.size()) + " from " + path.filename().string() +
+        (plan.label.empty() ? "" : " (" + plan.label + ")"));
     for (const RtBeam& b : plan.beams) {
       try {
         BeamDescription d;

@@ -10,6 +10,7 @@
 
 #include "core/error.h"
 #include "io/raw_slices.h"
+#include "io/volume_file.h"
 #include "render/beam_outline.h"
 #include "render/legend.h"
 #include "sim/dose/analytic_beam_dose.h"
@@ -62,6 +63,13 @@ LoadedScene load_scene(const SceneDescription& d, const Progress& progress) {
       ct = std::move(ph.ct);
       out.labels = std::make_unique<LabelVolume>(std::move(ph.labels));
       rs.structures = ph.structures;
+    } else if (a.source == AnatomyDescription::Source::volume_file) {
+      say("anatomy: reading " + a.volume_file.string());
+      try {
+        ct = read_volume_file(a.volume_file);
+      } catch (const InputError& e) {
+        throw InputError(a.where, e.what());
+      }
     } else if (a.source == AnatomyDescription::Source::dicom) {
       say("anatomy: scanning " + a.dicom.path.string());
       StudyOptions options;

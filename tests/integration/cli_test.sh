@@ -130,13 +130,53 @@ case "$case_name" in
     echo "$out"
     echo "$out" | grep -q "\[Tumor\]" || fail "the tumour is not where plastimatch put it"
     echo "$out" | grep -q "dose 15.0 Gy" || fail "the dose there is not plastimatch's 15 Gy"
-    # A structure set that claims another frame of reference is reported and not shown.
     if command -v dcmodify > /dev/null; then
+      # The dicompyler plan moved into this study's frame, its isocentre on the tumour: its
+      # beams are drawn. A contour moved off the grid is named.
+      data=${VISTA_DATA_DIR:-$src/../shared/data}
+      if [ -f "$data/rt/dicompyler/rtplan.dcm" ]; then
+        cp "$data/rt/dicompyler/rtplan.dcm" "$tmp/study/"
+        frame=$(dcmdump +P 0020,0052 "$tmp"/study/image0000_*.dcm | sed 's/.*\[\(.*\)\].*/\1/')
+        dcmodify -nb -m "(0020,0052)=$frame" -m '(300a,00b0)[*].(300a,0111)[0].(300a,012c)=10\0\20' \
+          "$tmp/study/rtplan.dcm" > /dev/null 2>&1 || fail "dcmodify of the plan"
+      fi
+      dcmodify -nb -m '(3006,0039)[1].(3006,0040)[0].(3006,0046)=3' \
+        -m '(3006,0039)[1].(3006,0040)[0].(3006,0050)=500\500\3\510\500\3\510\510\3' \
+        "$tmp"/study/rtss_*.dcm > /dev/null 2>&1 || fail "dcmodify of the structures"
+      "$vista" render "$tmp/study" -o "$tmp/s1.png" --width 64 --height 64 2>"$tmp/err" || fail "render: $(cat "$tmp/err")"
+      cat "$tmp/err"
+      if [ -f "$tmp/study/rtplan.dcm" ]; then
+        grep -q "beams: 4 from rtplan.dcm" "$tmp/err" || fail "the plan's beams were not added"
+      fi
+      grep -q "ROIContourSequence\[1\] > ContourSequence\[0\] (Tumor) lies outside the image grid" "$tmp/err" ||
+        fail "a contour off the grid was not named"
+      # A structure set that claims another frame of reference is reported and not shown.
       dcmodify -nb -m '(3006,0010)[0].(0020,0052)=1.2.3' "$tmp"/study/rtss_*.dcm > /dev/null 2>&1
       "$vista" render "$tmp/study" -o "$tmp/s2.png" --width 64 --height 64 2>"$tmp/err" || fail "render: $(cat "$tmp/err")"
       grep -q "frame of reference 1.2.3 is not the image series'" "$tmp/err" || fail "mismatch not reported"
       grep -q "not shown (frame of reference differs)" "$tmp/err" || fail "mismatched structures shown"
     fi
+    ;;
+  volume_file)
+    # plastimatch's MetaImage and NRRD copies of one CT, each named by a scene.
+    command -v plastimatch > /dev/null || { echo "SKIP: plastimatch not installed"; exit 77; }
+    (cd "$tmp" && plastimatch synth --pattern lung --dim '56 48 30' --spacing '9 10 6' \
+      --origin '-250 -240 -87' --lung-tumor-pos '10 0 20' --output-type short --output ct.mha \
+      > synth.log 2>&1 && plastimatch convert --input ct.mha --output-img ct.nrrd >> synth.log 2>&1) ||
+      fail "plastimatch: $(cat "$tmp/synth.log")"
+    for f in ct.mha ct.nrrd; do
+      printf '[anatomy]\nsource = "volume_file"\npath = "%s"\n[[anatomy.surface]]\nvalue = -500\n[camera]\neye = [0, -900, 0]\n' \
+        "$f" > "$tmp/scene.toml"
+      "$vista" render "$tmp/scene.toml" -o "$tmp/v.png" --width 64 --height 64 2>"$tmp/err" || fail "$f: $(cat "$tmp/err")"
+      out=$("$vista" probe "$tmp/scene.toml" --point 10 0 20 2>/dev/null) || fail "probe $f"
+      echo "$f: $out"
+      echo "$out" | grep -q "anatomy value 0," || fail "$f: the tumour is not soft tissue (0 HU)"
+      out=$("$vista" probe "$tmp/scene.toml" --point -240 -230 0 2>/dev/null) || fail "probe $f"
+      echo "$out" | grep -q "anatomy value -1000," || fail "$f: the corner is not air"
+    done
+    printf '[anatomy]\nsource = "volume_file"\npath = "ct.raw"\n' > "$tmp/bad.toml"
+    "$vista" render "$tmp/bad.toml" -o "$tmp/b.png" 2>"$tmp/err"; [ $? -eq 2 ] || fail "a .raw volume was accepted"
+    grep -q "unknown volume format '.raw'" "$tmp/err" || fail "no clear error for .raw: $(cat "$tmp/err")"
     ;;
   *) fail "unknown case $case_name" ;;
 esac
