@@ -80,7 +80,7 @@ std::string default_dicom_scene_text(const DicomStudy& study, const std::filesys
   t += "window = 400\nlevel = 40\ncut_away = true\nopacity = 0.85\n";
   if (dose) t += "contours = [0.95, 0.8, 0.5, 0.3]\n";
   // From the patient's anterior left, a little above: LPS has +y posterior, +z superior.
-  const glm::dvec3 eye = focus + glm::normalize(glm::dvec3(0.55, -1.0, 0.65)) * (3.2 * radius);
+  const glm::dvec3 eye = focus + glm::normalize(glm::dvec3(0.55, -1.0, 0.65)) * (2.4 * radius);
   t += "\n[camera]\neye = " + vec(eye) + "\ntarget = " + vec(focus) +
        "\nup = [0.0, 0.0, 1.0]\nfov_deg = 30\n";
   t += "\n[[light]]\ndirection = [0.3, -0.5, 1.0]\nintensity = 0.9\n";
