@@ -26,12 +26,12 @@ namespace {
 
 using namespace vista;
 
-void report(const PointQuery& q, const std::string& unit) {
+void report(const PointQuery& q, const std::string& unit, bool has_dose) {
   std::printf("point (%.1f, %.1f, %.1f) mm LPS: ", q.point.x, q.point.y, q.point.z);
   if (q.dose)
     std::printf("dose %s", format_dose(*q.dose, unit).c_str());
   else
-    std::printf("dose: outside the dose grid");
+    std::printf(has_dose ? "dose: outside the dose grid" : "no dose");
   if (q.anatomy) std::printf(", anatomy value %.0f", double(*q.anatomy));
   std::printf(", structures:");
   if (q.structures.empty()) std::printf(" none");
@@ -103,13 +103,13 @@ int run_render(const std::string& scene_name, const std::string& out_path, int w
     images.back() = sampling_pattern(frame, renderer.stats(), images.back());
   if (test_mode == "load") draw_load_graph(images.back(), renderer.stats());
   auto t2 = std::chrono::steady_clock::now();
-  const std::string unit = desc.dose ? desc.dose->unit : "Gy";
+  const std::string unit = scene.dose_unit.empty() ? "Gy" : scene.dose_unit;
   if (pick.size() == 2) {
     RayCaster caster;
     caster.begin_frame(scene.render, cams[0]);
     if (auto q = pick_pixel(caster, pick[0], pick[1])) {
       std::printf("pick pixel (%d, %d): ", pick[0], pick[1]);
-      report(*q, unit);
+      report(*q, unit, scene.render.dose != nullptr);
       const glm::vec3 mark(1.0f, 1.0f, 1.0f);
       for (int d = -6; d <= 6; ++d) {
         images[0].blend(pick[0] + d, pick[1], mark, 1.0f);
@@ -257,7 +257,7 @@ int main(int argc, char** argv) {
       SceneDescription desc = load_scene_description(probe_scene);
       LoadedScene s = load_scene(desc);
       report(query_point(s.render, {point[0], point[1], point[2]}),
-             desc.dose ? desc.dose->unit : "Gy");
+             s.dose_unit.empty() ? "Gy" : s.dose_unit, s.render.dose != nullptr);
       return 0;
     }
   } catch (const InputError& e) {
