@@ -9,11 +9,13 @@
 #include "core/error.h"
 #include "drivers/display/image_window.h"
 #include "firmware-host/bench_command.h"
+#include "firmware-host/commission_command.h"
 #include "firmware-host/info_command.h"
 #include "firmware-host/interactive_viewer.h"
 #include "firmware-host/progressive_command.h"
 #include "firmware-host/session/builtin_scenes.h"
 #include "firmware-host/session/scene_loader.h"
+#include "io/data_directory.h"
 #include "io/png_file.h"
 #include "io/scene_file.h"
 #include "render/bitmap_font.h"
@@ -234,6 +236,13 @@ int main(int argc, char** argv) {
   std::string info_path;
   info->add_option("path", info_path, "directory or file")->required();
 
+  auto* commission = app.add_subcommand(
+      "commission", "fit the photon beam model to measured water data; write the machine file");
+  std::string commission_data = "@data/dose", commission_out;
+  commission->add_option("--data", commission_data,
+                         "directory of the measured CSV files (default: the shared data's dose/)");
+  commission->add_option("-o,--output", commission_out, "machine file to write (TOML)");
+
   CLI11_PARSE(app, argc, argv);
   try {
     if (*render)
@@ -253,6 +262,14 @@ int main(int argc, char** argv) {
     if (*bench)
       return run_bench(bench_scene, width, height, threads, frames, bench_sampling.settings());
     if (*info) return run_info(info_path, stdout);
+    if (*commission) {
+      if (commission_data.rfind("@data/", 0) == 0) {
+        const auto root = find_data_directory(std::filesystem::current_path());
+        if (!root) throw InputError("--data", "the shared data directory was not found");
+        commission_data = (*root / commission_data.substr(6)).string();
+      }
+      return run_commission(commission_data, commission_out);
+    }
     if (*probe) {
       SceneDescription desc = load_scene_description(probe_scene);
       LoadedScene s = load_scene(desc);

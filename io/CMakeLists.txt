@@ -2,6 +2,7 @@
 add_library(vista_io png_file.cpp raw_slices.cpp scene_file.cpp data_directory.cpp
             dicom/dicom_item.cpp dicom/image_series.cpp dicom/rt_dose.cpp
             dicom/rt_structure_set.cpp dicom/rt_plan.cpp dicom/dicom_study.cpp
-            sample_decoding.cpp metaimage.cpp nrrd.cpp volume_file.cpp)
+            sample_decoding.cpp metaimage.cpp nrrd.cpp volume_file.cpp
+            beam_model_file.cpp measured_beam_data.cpp)
 target_link_libraries(vista_io PUBLIC vista_render PRIVATE PkgConfig::SPNG DCMTK::dcmdata DCMTK::dcmjpeg DCMTK::dcmjpls ZLIB::ZLIB tomlplusplus::tomlplusplus
                       vista_warnings)

@@ -178,6 +178,19 @@ case "$case_name" in
     "$vista" render "$tmp/bad.toml" -o "$tmp/b.png" 2>"$tmp/err"; [ $? -eq 2 ] || fail "a .raw volume was accepted"
     grep -q "unknown volume format '.raw'" "$tmp/err" || fail "no clear error for .raw: $(cat "$tmp/err")"
     ;;
+  commission)
+    # The re-runnable fitting step: the measured 6 MV data in, the agreement table and a
+    # machine file out.
+    data=${VISTA_DATA_DIR:-$src/../shared/data}
+    [ -d "$data/dose" ] || { echo "SKIP: shared data not found (set VISTA_DATA_DIR)"; exit 77; }
+    out=$("$vista" commission --data "$data/dose" -o "$tmp/m.toml" 2>"$tmp/err") || fail "commission: $(cat "$tmp/err")"
+    echo "$out"
+    [ "$(echo "$out" | grep -c '^| \(PDD\|profile\)')" -eq 18 ] || fail "expected 18 curves"
+    grep -q "^gy_per_mu = " "$tmp/m.toml" || fail "no calibration in the machine file"
+    grep -q "^commissioned_from = " "$tmp/m.toml" || fail "no provenance in the machine file"
+    "$vista" commission --data "$tmp/nowhere" 2>"$tmp/err"; [ $? -eq 2 ] || fail "missing data not refused"
+    grep -q "nowhere/elekta_6MV_ssd90_pdd.csv: cannot open" "$tmp/err" || fail "missing data not named"
+    ;;
   *) fail "unknown case $case_name" ;;
 esac
 echo "PASS: $case_name"
