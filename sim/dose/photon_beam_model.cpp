@@ -61,11 +61,14 @@ double dose_per_mu(const PhotonBeamParameters& m, const Beam& beam, double z, do
   const double w = std::clamp(m.scatter_weight_near, 0.0, 1.0);
   const double near = (m.scatter_sigma_near_mm + m.scatter_growth * d) * mag;
   const double far = (m.scatter_sigma_far_mm + m.scatter_growth * d) * mag;
-  double far_aperture = 0.0;
-  for (const LongTailTerm& g : kLongTailKernel)
-    far_aperture += g.weight * aperture(g.width * far, g.width * far);
-  const double lateral = primary * aperture(sx, sy) + w * scatter_near * aperture(near, near) +
-                         (1.0 - w) * scatter_far * far_aperture;
+  double lateral = primary * aperture(sx, sy);
+  // Scatter switched off (amplitude 0) costs nothing.
+  if (m.scatter_amplitude > 0.0) {
+    double far_aperture = 0.0;
+    for (const LongTailTerm& g : kLongTailKernel)
+      far_aperture += g.weight * aperture(g.width * far, g.width * far);
+    lateral += w * scatter_near * aperture(near, near) + (1.0 - w) * scatter_far * far_aperture;
+  }
   const double horn = 1.0 + m.horn_per_mm2 * (X * X + Y * Y);
   return m.gy_per_mu * mag * mag * lateral * horn;
 }

@@ -1,0 +1,72 @@
+// The steerable dose engine: per-beam doses on a grid over a CT, summed by weight, recomputed
+// only for what changed.
+#pragma once
+
+#include <memory>
+#include <vector>
+
+#include "core/beam_geometry.h"
+#include "core/photon_beam_parameters.h"
+#include "render/volume.h"
+#include "render/worker_pool.h"
+
+namespace vista {
+
+// The effects a scene or plan asks for; an effect that is off costs nothing.
+struct DoseEffects {
+  bool heterogeneity = true;   // radiological depth through the CT's electron density
+  bool scatter = true;         // phantom scatter kernels (off: primary only)
+  bool inverse_square = true;  // off: every plane is treated as at the isocentre distance
+};
+
+struct DoseEngineSettings {
+  DoseEffects effects;
+  int bev_rays = 160;                // rays per side of the beam's-eye-view depth table
+  double bev_step_mm = 2.0;          // step along each ray for radiological depth
+  double scatter_margin_mm = 120.0;  // the depth table reaches this far beyond the field
+  int threads = 0;
+};
+
+class DoseEngine {
+ public:
+  // `ct` in Hounsfield units; the dose is computed on `dose_grid` (patient placement of its
+  // own). Throws InputError for an invalid grid.
+  DoseEngine(const PhotonBeamParameters& model, const ScalarVolume& ct,
+             const GridGeometry& dose_grid, const DoseEngineSettings& settings = {});
+  ~DoseEngine();
+
+  // Replaces the beams; recomputes those that differ from before. Beam weight is its MU.
+  void set_beams(const std::vector<Beam>& beams);
+  // One beam edited: only that beam's dose is recomputed.
+  void edit_beam(size_t index, const Beam& beam);
+  // A weight (MU) change recomputes nothing but the sum.
+  void set_weight(size_t index, double mu);
+
+  const GridGeometry& grid() const { return grid_; }
+  const std::vector<float>& total() const { return total_; }  // Gy
+  const std::vector<float>& beam_dose_per_mu(size_t index) const { return per_beam_[index]; }
+  size_t beams() const { return beams_.size(); }
+  int beam_computations() const { return computations_; }  // how many beam doses were computed
+
+  // The radiological depth (water-equivalent mm from the surface) of a point along a beam's
+  // ray, as the engine computes it; for tests and `vista probe`.
+  double radiological_depth(size_t beam, const glm::dvec3& p_patient) const;
+
+ private:
+  struct DepthTable;
+  void compute_beam(size_t index);
+  void resum();
+
+  PhotonBeamParameters model_;
+  DoseEngineSettings settings_;
+  RenderVolume density_;  // relative electron density on the CT grid
+  GridGeometry grid_;
+  std::vector<Beam> beams_;
+  std::vector<std::vector<float>> per_beam_;
+  std::vector<std::unique_ptr<DepthTable>> depth_;
+  std::vector<float> total_;
+  WorkerPool pool_;
+  int computations_ = 0;
+};
+
+}  // namespace vista
