@@ -7,5 +7,6 @@ add_library(vista_session session/scene_loader.cpp session/dicom_scene.cpp ${CMA
 target_link_libraries(vista_session PUBLIC vista_io vista_sim vista_render PRIVATE vista_warnings)
 
 add_executable(vista vista_main.cpp bench_command.cpp progressive_command.cpp
-  interactive_viewer.cpp info_command.cpp commission_command.cpp)
+  interactive_viewer.cpp info_command.cpp commission_command.cpp dose_command.cpp)
+target_compile_definitions(vista PRIVATE VISTA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(vista PRIVATE vista_session vista_display SDL2::SDL2 CLI11::CLI11 vista_warnings)

@@ -10,6 +10,7 @@
 #include "drivers/display/image_window.h"
 #include "firmware-host/bench_command.h"
 #include "firmware-host/commission_command.h"
+#include "firmware-host/dose_command.h"
 #include "firmware-host/info_command.h"
 #include "firmware-host/interactive_viewer.h"
 #include "firmware-host/progressive_command.h"
@@ -243,6 +244,21 @@ int main(int argc, char** argv) {
                          "directory of the measured CSV files (default: the shared data's dose/)");
   commission->add_option("-o,--output", commission_out, "machine file to write (TOML)");
 
+  auto* dose = app.add_subcommand(
+      "dose", "the dose of a DICOM RT Plan on a DICOM CT (or of a scene's beams), to a MetaImage");
+  DoseCommand dc;
+  dose->add_option("--ct", dc.ct, "DICOM CT series directory");
+  dose->add_option("--plan", dc.plan, "RT Plan file");
+  dose->add_option("--scene", dc.scene, "a scene file (its anatomy and beams) instead");
+  dose->add_option("--machine", dc.machine, "machine file (default: the commissioned 6 MV)");
+  dose->add_option("--spacing", dc.spacing_mm, "dose grid spacing, mm")
+      ->check(CLI::Range(0.5, 20.0));
+  dose->add_option("-o,--output", dc.output, "output MetaImage (.mha), Gy");
+  dose->add_option("--threads", dc.threads, "threads (0: all cores)")->check(CLI::Range(0, 256));
+  bool first_cp = false;
+  dose->add_flag("--first-control-point", first_cp,
+                 "each beam at its first control point only (fast look; not the delivered dose)");
+
   CLI11_PARSE(app, argc, argv);
   try {
     if (*render)
@@ -262,6 +278,10 @@ int main(int argc, char** argv) {
     if (*bench)
       return run_bench(bench_scene, width, height, threads, frames, bench_sampling.settings());
     if (*info) return run_info(info_path, stdout);
+    if (*dose) {
+      dc.every_control_point = !first_cp;
+      return run_dose(dc);
+    }
     if (*commission) {
       if (commission_data.rfind("@data/", 0) == 0) {
         const auto root = find_data_directory(std::filesystem::current_path());

@@ -1,9 +1,13 @@
 // MetaImage header parsing, data decoding (raw or zlib) and PLUS per-frame fields.
 #include "io/metaimage.h"
 
+#include <zlib.h>
+
 #include <charconv>
 #include <cmath>
+#include <fstream>
 #include <sstream>
+#include <variant>
 
 #include "core/error.h"
 
@@ -240,6 +244,49 @@ MetaImage parse_metaimage(std::span<const uint8_t> bytes, const std::filesystem:
 MetaImage read_metaimage(const std::filesystem::path& path) {
   const std::vector<uint8_t> bytes = read_whole_file(path, kMaxVolumeBytes + (64u << 20));
   return parse_metaimage(bytes, path.parent_path(), path.string());
+}
+
+void write_metaimage(const std::filesystem::path& path, const ScalarVolume& v, bool compress) {
+  v.validate(path.string());
+  const GridGeometry& g = v.geometry;
+  std::ostringstream h;
+  h.precision(17);
+  h << "ObjectType = Image\nNDims = 3\nBinaryData = True\nBinaryDataByteOrderMSB = False\n";
+  h << "CompressedData = " << (compress ? "True" : "False") << "\n";
+  h << "TransformMatrix =";
+  for (int axis = 0; axis < 3; ++axis)
+    for (int c = 0; c < 3; ++c) h << " " << g.direction[axis][c];
+  h << "\nOffset = " << g.origin.x << " " << g.origin.y << " " << g.origin.z << "\n";
+  h << "AnatomicalOrientation = RAI\n";  // ITK's name for this LPS frame
+  h << "ElementSpacing = " << g.spacing.x << " " << g.spacing.y << " " << g.spacing.z << "\n";
+  h << "DimSize = " << g.dims.x << " " << g.dims.y << " " << g.dims.z << "\n";
+  const char* type = v.type() == VoxelType::u8    ? "MET_UCHAR"
+                     : v.type() == VoxelType::u16 ? "MET_USHORT"
+                                                  : "MET_FLOAT";
+  h << "ElementType = " << type << "\n";
+  // Little-endian bytes, as the header says (this machine's order on x86 and Arm).
+  std::vector<uint8_t> raw;
+  std::visit(
+      [&](const auto& vec) {
+        const auto* p = reinterpret_cast<const uint8_t*>(vec.data());
+        raw.assign(p, p + vec.size() * sizeof(vec[0]));
+      },
+      v.voxels);
+  std::vector<uint8_t> body = raw;
+  if (compress) {
+    uLongf size = compressBound(uLong(raw.size()));
+    body.resize(size);
+    if (compress2(body.data(), &size, raw.data(), uLong(raw.size()), 6) != Z_OK)
+      throw InputError(path.string(), "zlib compression failed");
+    body.resize(size);
+    h << "CompressedDataSize = " << size << "\n";
+  }
+  h << "ElementDataFile = LOCAL\n";
+  std::ofstream out(path, std::ios::binary);
+  const std::string head = h.str();
+  out.write(head.data(), std::streamsize(head.size()));
+  out.write(reinterpret_cast<const char*>(body.data()), std::streamsize(body.size()));
+  if (!out) throw InputError(path.string(), "cannot write");
 }
 
 glm::dmat4 parse_transform_field(const std::string& value, const std::string& where) {

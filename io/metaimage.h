@@ -47,6 +47,12 @@ MetaImage parse_metaimage(std::span<const uint8_t> bytes, const std::filesystem:
                           const std::string& where);
 MetaImage read_metaimage(const std::filesystem::path& path);
 
+// Writes a volume as a MetaImage with its data attached (.mha): Offset, ElementSpacing and
+// TransformMatrix from the geometry (LPS), the voxels as stored (u8, u16 or f32), zlib-
+// compressed when asked. InputError names the path on failure.
+void write_metaimage(const std::filesystem::path& path, const ScalarVolume& volume,
+                     bool compress = true);
+
 // A PLUS transform field ("1 0 0 0 ..."), 16 numbers row-major, as a GLM (column-major) matrix.
 glm::dmat4 parse_transform_field(const std::string& value, const std::string& where);
 

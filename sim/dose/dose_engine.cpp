@@ -135,7 +135,18 @@ double DoseEngine::radiological_depth(size_t beam, const glm::dvec3& p) const {
 
 void DoseEngine::compute_beam(size_t index) {
   ++computations_;
-  const Beam& beam = beams_[index];
+  per_beam_[index].assign(size_t(grid_.voxel_count()), 0.0f);
+  depth_[index] = evaluate(beams_[index], 1.0f, per_beam_[index]);
+}
+
+void DoseEngine::accumulate(const Beam& beam, double mu, std::vector<float>& out) {
+  if (out.size() != size_t(grid_.voxel_count()))
+    throw InputError("dose engine", "accumulation buffer does not match the grid");
+  evaluate(beam, float(mu), out);
+}
+
+std::unique_ptr<DoseEngine::DepthTable> DoseEngine::evaluate(const Beam& beam, float scale,
+                                                             std::vector<float>& out) {
   auto table = std::make_unique<DepthTable>();
   DepthTable& t = *table;
   t.frame = beam_frame(beam);
@@ -181,8 +192,6 @@ void DoseEngine::compute_beam(size_t index) {
   };
   pool_.run(trace);
 
-  std::vector<float>& out = per_beam_[index];
-  out.assign(size_t(grid_.voxel_count()), 0.0f);
   const bool isq = settings_.effects.inverse_square;
   std::atomic<int> next_slice{0};
   auto dose = [&](int) {
@@ -193,12 +202,12 @@ void DoseEngine::compute_beam(size_t index) {
           const BeamPoint q = project(t.frame, t.sad, grid_.patient_from_index({i, j, k}));
           if (!(q.z > 0.0)) continue;
           const double depth = t.lookup(q);
-          out[size_t(i) + size_t(d.x) * (size_t(j) + size_t(d.y) * size_t(k))] =
-              float(dose_per_mu(model_, beam, isq ? q.z : t.sad, q.X, q.Y, depth));
+          out[size_t(i) + size_t(d.x) * (size_t(j) + size_t(d.y) * size_t(k))] +=
+              scale * float(dose_per_mu(model_, beam, isq ? q.z : t.sad, q.X, q.Y, depth));
         }
   };
   pool_.run(dose);
-  depth_[index] = std::move(table);
+  return table;
 }
 
 }  // namespace vista

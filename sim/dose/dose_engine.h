@@ -48,6 +48,10 @@ class DoseEngine {
   size_t beams() const { return beams_.size(); }
   int beam_computations() const { return computations_; }  // how many beam doses were computed
 
+  // Adds mu times one beam's dose per MU into `out` (the grid's size) without keeping it:
+  // for offline sums over many control-point segments.
+  void accumulate(const Beam& beam, double mu, std::vector<float>& out);
+
   // The radiological depth (water-equivalent mm from the surface) of a point along a beam's
   // ray, as the engine computes it; for tests and `vista probe`.
   double radiological_depth(size_t beam, const glm::dvec3& p_patient) const;
@@ -55,6 +59,7 @@ class DoseEngine {
  private:
   struct DepthTable;
   void compute_beam(size_t index);
+  std::unique_ptr<DepthTable> evaluate(const Beam& beam, float scale, std::vector<float>& out);
   void resum();
 
   PhotonBeamParameters model_;

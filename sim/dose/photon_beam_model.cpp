@@ -11,6 +11,8 @@ namespace {
 // The blurred indicator of [lo, hi] at x: a Gaussian of width s convolved with a box.
 double blurred_interval(double lo, double hi, double x, double s) {
   if (!(hi > lo)) return 0.0;
+  // Beyond six widths the Gaussian's tail is below 1e-9: no erf needed (most leaf pairs).
+  if (lo - x > 6.0 * s || x - hi > 6.0 * s) return 0.0;
   const double k = 1.0 / (std::sqrt(2.0) * s);
   return 0.5 * (std::erf((hi - x) * k) - std::erf((lo - x) * k));
 }
@@ -25,12 +27,17 @@ double open_fraction(const Beam& b, double X, double Y, double sx, double sy) {
   for (int p = 0; p < m.pairs; ++p) {
     const double a = m.bank_a_mm[size_t(p)], c = m.bank_b_mm[size_t(p)];
     const double lo = m.boundaries_mm[size_t(p)], hi = m.boundaries_mm[size_t(p + 1)];
-    if (m.moves_along_x)
-      sum += blurred_interval(std::max(a, b.x1_mm), std::min(c, b.x2_mm), X, sx) *
-             blurred_interval(std::max(lo, b.y1_mm), std::min(hi, b.y2_mm), Y, sy);
-    else
-      sum += blurred_interval(std::max(lo, b.x1_mm), std::min(hi, b.x2_mm), X, sx) *
-             blurred_interval(std::max(a, b.y1_mm), std::min(c, b.y2_mm), Y, sy);
+    // The factor across the leaves first: it is zero for most pairs, and then the other is
+    // not needed.
+    if (m.moves_along_x) {
+      const double across = blurred_interval(std::max(lo, b.y1_mm), std::min(hi, b.y2_mm), Y, sy);
+      if (across != 0.0)
+        sum += across * blurred_interval(std::max(a, b.x1_mm), std::min(c, b.x2_mm), X, sx);
+    } else {
+      const double across = blurred_interval(std::max(lo, b.x1_mm), std::min(hi, b.x2_mm), X, sx);
+      if (across != 0.0)
+        sum += across * blurred_interval(std::max(a, b.y1_mm), std::min(c, b.y2_mm), Y, sy);
+    }
   }
   return sum;
 }

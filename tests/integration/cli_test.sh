@@ -191,6 +191,31 @@ case "$case_name" in
     "$vista" commission --data "$tmp/nowhere" 2>"$tmp/err"; [ $? -eq 2 ] || fail "missing data not refused"
     grep -q "nowhere/elekta_6MV_ssd90_pdd.csv: cannot open" "$tmp/err" || fail "missing data not named"
     ;;
+  dose)
+    # The dicompyler plan on a plastimatch CT: computed offline to a MetaImage in Gy, and read
+    # back by vista info; a plan in another frame of reference is refused.
+    command -v plastimatch > /dev/null && command -v dcmodify > /dev/null ||
+      { echo "SKIP: plastimatch and dcmodify (dcmtk) not installed"; exit 77; }
+    data=${VISTA_DATA_DIR:-$src/../shared/data}
+    [ -f "$data/rt/dicompyler/rtplan.dcm" ] || { echo "SKIP: shared data not found"; exit 77; }
+    (cd "$tmp" && plastimatch synth --pattern lung --dim '56 48 30' --spacing '9 10 6' \
+      --origin '-250 -240 -87' --lung-tumor-pos '10 0 20' --output-type short \
+      --output-dicom study > synth.log 2>&1) || fail "plastimatch synth"
+    cp "$data/rt/dicompyler/rtplan.dcm" "$tmp/plan.dcm"
+    "$vista" dose --ct "$tmp/study" --plan "$tmp/plan.dcm" -o "$tmp/d.mha" 2>"$tmp/err"; rc=$?
+    [ $rc -eq 2 ] || fail "a plan in another frame of reference was used (rc $rc)"
+    grep -q "is not the CT's" "$tmp/err" || fail "frame mismatch not explained: $(cat "$tmp/err")"
+    frame=$(dcmdump +P 0020,0052 "$tmp"/study/image0000_*.dcm | sed 's/.*\[\(.*\)\].*/\1/')
+    dcmodify -nb -m "(0020,0052)=$frame" -m '(300a,00b0)[*].(300a,0111)[0].(300a,012c)=10\0\20' \
+      "$tmp/plan.dcm" > /dev/null 2>&1 || fail "dcmodify"
+    out=$("$vista" dose --ct "$tmp/study" --plan "$tmp/plan.dcm" -o "$tmp/d.mha" --spacing 10 \
+      --first-control-point 2>"$tmp/err") || fail "dose: $(cat "$tmp/err")"
+    echo "$out"
+    echo "$out" | grep -q "wrote $tmp/d.mha: maximum [0-9.]* Gy" || fail "no summary"
+    out=$("$vista" info "$tmp/d.mha") || fail "info on the dose"
+    echo "$out"
+    echo "$out" | grep -q "50 x 48 x 18 voxels, spacing 10 x 10 x 10 mm" || fail "dose grid not as asked"
+    ;;
   *) fail "unknown case $case_name" ;;
 esac
 echo "PASS: $case_name"

@@ -110,6 +110,40 @@ TEST(MetaImage, SidecarHeaderReadsTheRawCtheadSlices) {
   EXPECT_EQ(m.volume.geometry.spacing, glm::dvec3(1, 1, 2));
 }
 
+TEST(MetaImage, WrittenVolumesReadBackExactly) {
+  test::TempDir dir("mha_write");
+  ScalarVolume v;
+  v.geometry.dims = {3, 4, 5};
+  v.geometry.spacing = {0.5, 2, 3};
+  v.geometry.origin = {-7, 8.25, 1e-3};
+  v.geometry.direction = glm::dmat3(glm::dvec3(0, 1, 0), glm::dvec3(-1, 0, 0), glm::dvec3(0, 0, 1));
+  std::vector<float> f(60);
+  for (size_t n = 0; n < f.size(); ++n) f[n] = float(n) * 0.37f - 5.0f;
+  v.voxels = f;
+  for (bool compress : {false, true}) {
+    write_metaimage(dir.path / "v.mha", v, compress);
+    const MetaImage m = read_metaimage(dir.path / "v.mha");
+    EXPECT_EQ(m.volume.geometry.dims, v.geometry.dims);
+    EXPECT_EQ(m.volume.geometry.origin, v.geometry.origin);
+    EXPECT_EQ(m.volume.geometry.spacing, v.geometry.spacing);
+    EXPECT_EQ(m.volume.geometry.direction, v.geometry.direction);
+    for (size_t n = 0; n < f.size(); ++n) ASSERT_EQ(m.volume.at(int64_t(n)), f[n]);
+    EXPECT_EQ(m.header.compressed, compress);
+  }
+  if (test::have_program("plastimatch")) {
+    // Another program's reader (ITK inside plastimatch) agrees about the placement: its
+    // direction matrix, printed row by row, has our axis directions as its columns.
+    const std::string out =
+        test::run_program("plastimatch header '" + (dir.path / "v.mha").string() + "' 2>&1");
+    EXPECT_NE(out.find("Origin = -7.0000 8.2500 0.0010"), std::string::npos) << out;
+    EXPECT_NE(out.find("Spacing = 0.5000 2.0000 3.0000"), std::string::npos) << out;
+    EXPECT_NE(
+        out.find("Direction = 0.0000 -1.0000 0.0000 1.0000 0.0000 0.0000 0.0000 0.0000 1.0000"),
+        std::string::npos)
+        << out;
+  }
+}
+
 TEST(MetaImage, RowsOfTransformMatrixAreTheAxisDirections) {
   // ITK writes TransformMatrix row by row, each row the patient direction of one axis.
   const std::string text =
