@@ -51,7 +51,92 @@ BeamPoint project(const BeamFrame& f, double sad, const glm::dvec3& p) {
   return {z, glm::dot(v, f.field_x) * s, glm::dot(v, f.field_y) * s, glm::length(v)};
 }
 
+// A blurred aperture tabulated over the isocentre plane at a range of kernel widths: the
+// lateral part of the model costs a trilinear lookup per voxel instead of erf sums.
+struct ApertureTable {
+  double half = 0.0, h = 1.0, q0 = 0.0, dq = 1.0;
+  int n = 0, levels = 1;
+  std::vector<float> v;  // [level][iy][ix]
+
+  double lookup(double X, double Y, double q) const {
+    const double fx = std::clamp((X + half) / h, 0.0, n - 1.000001);
+    const double fy = std::clamp((Y + half) / h, 0.0, n - 1.000001);
+    const double fq = levels > 1 ? std::clamp((q - q0) / dq, 0.0, levels - 1.000001) : 0.0;
+    const int ix = int(fx), iy = int(fy), iq = int(fq);
+    const double ux = fx - ix, uy = fy - iy, uq = fq - iq;
+    auto plane = [&](int l) {
+      const float* p = v.data() + (size_t(l) * size_t(n) + size_t(iy)) * size_t(n) + size_t(ix);
+      return (p[0] * (1 - ux) + p[1] * ux) * (1 - uy) + (p[n] * (1 - ux) + p[n + 1] * ux) * uy;
+    };
+    return levels > 1 ? plane(iq) * (1 - uq) + plane(iq + 1) * uq : plane(0);
+  }
+};
+
+struct KernelTerm {
+  double sx, sy, weight;
+};
+
+// Fills the table: at each width level, sum over kernel terms of weight times the separable
+// sum over open rectangles of (blurred x interval)(blurred y interval), with transmission.
+template <class Terms>
+void build_table(const std::array<ApertureRect, kMaxLeafPairs>& rects, int nrects,
+                 double transmission, double half, double h, double q_lo, double q_hi, int levels,
+                 Terms terms_at, WorkerPool& pool, ApertureTable& t) {
+  t.half = half;
+  t.n = int(std::ceil(2 * half / h)) + 1;
+  t.h = 2 * half / (t.n - 1);
+  t.levels = q_hi > q_lo ? levels : 1;
+  t.q0 = q_lo;
+  t.dq = t.levels > 1 ? (q_hi - q_lo) / (t.levels - 1) : 1.0;
+  t.v.resize(size_t(t.levels) * size_t(t.n) * size_t(t.n));  // every entry is written
+  std::atomic<int> next{0};
+  auto job = [&](int) {
+    // Per kernel term, each rectangle's blurred x and y intervals; then row by row the
+    // separable sum, skipping rectangles whose y factor is zero on that row.
+    std::vector<std::vector<double>> fx, fy;
+    std::vector<double> row(size_t(t.n));
+    for (int l; (l = next.fetch_add(1)) < t.levels;) {
+      const auto terms = terms_at(t.q0 + t.dq * l);
+      fx.resize(terms.size());
+      fy.resize(terms.size());
+      for (size_t k = 0; k < terms.size(); ++k) {
+        fx[k].resize(size_t(nrects) * size_t(t.n));
+        fy[k].resize(size_t(nrects) * size_t(t.n));
+        for (int r = 0; r < nrects; ++r)
+          for (int i = 0; i < t.n; ++i) {
+            const double x = -half + i * t.h;
+            const ApertureRect& a = rects[size_t(r)];
+            fx[k][size_t(r) * size_t(t.n) + size_t(i)] =
+                blurred_interval(a.x1, a.x2, x, terms[k].sx);
+            fy[k][size_t(r) * size_t(t.n) + size_t(i)] =
+                terms[k].weight * blurred_interval(a.y1, a.y2, x, terms[k].sy);
+          }
+      }
+      float* out = t.v.data() + size_t(l) * size_t(t.n) * size_t(t.n);
+      for (int iy = 0; iy < t.n; ++iy) {
+        std::fill(row.begin(), row.end(), 0.0);
+        for (size_t k = 0; k < terms.size(); ++k)
+          for (int r = 0; r < nrects; ++r) {
+            const double wy = fy[k][size_t(r) * size_t(t.n) + size_t(iy)];
+            if (wy == 0.0) continue;  // most leaf pairs are far from this row
+            const double* px = fx[k].data() + size_t(r) * size_t(t.n);
+            for (int ix = 0; ix < t.n; ++ix) row[size_t(ix)] += wy * px[ix];
+          }
+        float* o = out + size_t(iy) * size_t(t.n);
+        for (int ix = 0; ix < t.n; ++ix)
+          o[ix] = float(transmission + (1.0 - transmission) * row[size_t(ix)]);
+      }
+    }
+  };
+  pool.run(job);
+}
+
 }  // namespace
+
+// The lateral tables, kept between computations so each edit reuses their memory.
+struct DoseEngine::Tables {
+  ApertureTable primary, near, far;
+};
 
 // Cumulative radiological path along divergent rays from the source, on a grid of rays over
 // the isocentre plane, so the depth of any point is a trilinear lookup, not a ray march.
@@ -82,7 +167,8 @@ DoseEngine::DoseEngine(const PhotonBeamParameters& model, const ScalarVolume& ct
       settings_(settings),
       density_(density_volume(ct, settings.effects.heterogeneity)),
       grid_(dose_grid),
-      pool_(settings.threads) {
+      pool_(settings.threads),
+      tables_(std::make_unique<Tables>()) {
   grid_.validate("dose grid");
   if (settings_.bev_rays < 8 || settings_.bev_rays > 2048 || !(settings_.bev_step_mm > 0.0))
     throw InputError("dose engine", "bev_rays must be 8..2048 and bev_step_mm > 0");
@@ -135,19 +221,26 @@ double DoseEngine::radiological_depth(size_t beam, const glm::dvec3& p) const {
 
 void DoseEngine::compute_beam(size_t index) {
   ++computations_;
-  per_beam_[index].assign(size_t(grid_.voxel_count()), 0.0f);
-  depth_[index] = evaluate(beams_[index], 1.0f, per_beam_[index]);
+  std::vector<float>& d = per_beam_[index];
+  if (d.size() != size_t(grid_.voxel_count()))
+    d.assign(size_t(grid_.voxel_count()), 0.0f);
+  else
+    std::fill(d.begin(), d.end(), 0.0f);
+  spare_ = std::move(depth_[index]);
+  depth_[index] = evaluate(beams_[index], 1.0f, d);
 }
 
 void DoseEngine::accumulate(const Beam& beam, double mu, std::vector<float>& out) {
   if (out.size() != size_t(grid_.voxel_count()))
     throw InputError("dose engine", "accumulation buffer does not match the grid");
-  evaluate(beam, float(mu), out);
+  spare_ = evaluate(beam, float(mu), out);
 }
 
 std::unique_ptr<DoseEngine::DepthTable> DoseEngine::evaluate(const Beam& beam, float scale,
                                                              std::vector<float>& out) {
-  auto table = std::make_unique<DepthTable>();
+  // Refill the previous table of this slot when there is one: no fresh 30 MB per edit.
+  std::unique_ptr<DepthTable> table = std::move(spare_);
+  if (!table) table = std::make_unique<DepthTable>();
   DepthTable& t = *table;
   t.frame = beam_frame(beam);
   t.sad = beam.sad_mm;
@@ -170,9 +263,14 @@ std::unique_ptr<DoseEngine::DepthTable> DoseEngine::evaluate(const Beam& beam, f
   t.t0 =
       std::max(0.0, std::min(lo, glm::distance(0.5 * (box[0] + box[1]), t.frame.source) - radius));
   t.samples = std::max(2, int(std::ceil((hi - t.t0) / t.step)) + 2);
-  t.cum.assign(size_t(t.n) * size_t(t.n) * size_t(t.samples), 0.0f);
+  t.cum.resize(size_t(t.n) * size_t(t.n) * size_t(t.samples));  // every entry is written
 
   std::atomic<int> next_ray{0};
+  const glm::dmat4 T = density_.T_index_patient();
+  const glm::ivec3 dims = density_.geometry().dims;
+  const glm::dvec3 top = glm::dvec3(dims - 1);
+  const float* rho_data = density_.data();
+  const int64_t sy = dims.x, sz = int64_t(dims.x) * dims.y;
   auto trace = [&](int) {
     for (int ray; (ray = next_ray.fetch_add(1)) < t.n * t.n;) {
       const double X = -t.half + 2 * t.half * (ray % t.n) / (t.n - 1);
@@ -180,10 +278,25 @@ std::unique_ptr<DoseEngine::DepthTable> DoseEngine::evaluate(const Beam& beam, f
       const glm::dvec3 dir =
           glm::normalize(t.frame.axis * t.sad + t.frame.field_x * X + t.frame.field_y * Y);
       float* c = t.cum.data() + size_t(ray) * size_t(t.samples);
+      // Stepped in the density grid's index space: one transform per ray, then a direct
+      // trilinear read per sample (outside the voxel-centre box the density is 0).
+      const glm::dvec3 p0 = glm::dvec3(T * glm::dvec4(t.frame.source + dir * t.t0, 1.0));
+      const glm::dvec3 dp = glm::dmat3(T) * (dir * t.step);
       double sum = 0.0, prev = 0.0;
       for (int k = 0; k < t.samples; ++k) {
-        float rho = 0.0f;
-        density_.sample(t.frame.source + dir * (t.t0 + k * t.step), &rho);
+        const glm::dvec3 u = p0 + dp * double(k);
+        double rho = 0.0;
+        if (u.x >= 0.0 && u.y >= 0.0 && u.z >= 0.0 && u.x <= top.x && u.y <= top.y &&
+            u.z <= top.z) {
+          const int i = std::min(int(u.x), dims.x - 2), j = std::min(int(u.y), dims.y - 2),
+                    l = std::min(int(u.z), dims.z - 2);
+          const double fx = u.x - i, fy = u.y - j, fz = u.z - l;
+          const float* q = rho_data + i + sy * j + sz * l;
+          const double c00 = q[0] + (q[1] - q[0]) * fx, c10 = q[sy] + (q[sy + 1] - q[sy]) * fx;
+          const double c01 = q[sz] + (q[sz + 1] - q[sz]) * fx,
+                       c11 = q[sz + sy] + (q[sz + sy + 1] - q[sz + sy]) * fx;
+          rho = (c00 + (c10 - c00) * fy) * (1 - fz) + (c01 + (c11 - c01) * fy) * fz;
+        }
         if (k > 0) sum += 0.5 * (prev + rho) * t.step;  // trapezoids
         prev = rho;
         c[k] = float(sum);
@@ -193,17 +306,82 @@ std::unique_ptr<DoseEngine::DepthTable> DoseEngine::evaluate(const Beam& beam, f
   pool_.run(trace);
 
   const bool isq = settings_.effects.inverse_square;
+  // Lateral tables, their width ranges bounded over the grid's depths and distances.
+  std::array<ApertureRect, kMaxLeafPairs> rects;
+  const int nrects = aperture_rects(beam, rects);
+  const bool tab = settings_.tabulate_apertures;
+  ApertureTable& primary_t = tables_->primary;
+  ApertureTable& near_t = tables_->near;
+  ApertureTable& far_t = tables_->far;
+  if (tab) {
+    double z_lo = INFINITY, z_hi = 0.0;
+    const auto gb = grid_.patient_bounds();
+    for (int c = 0; c < 8; ++c) {
+      const glm::dvec3 corner((c & 1) ? gb[1].x : gb[0].x, (c & 2) ? gb[1].y : gb[0].y,
+                              (c & 4) ? gb[1].z : gb[0].z);
+      const double z = glm::dot(corner - t.frame.source, t.frame.axis);
+      z_lo = std::min(z_lo, z);
+      z_hi = std::max(z_hi, z);
+    }
+    z_lo = std::max(z_lo, 0.05 * t.sad);  // nearer than that there is nothing to tabulate
+    z_hi = std::max(z_hi, z_lo);
+    const double mag_lo = isq ? t.sad / z_hi : 1.0, mag_hi = isq ? t.sad / z_lo : 1.0;
+    const double d_hi = *std::max_element(t.cum.begin(), t.cum.end());
+    const DepthTerms a = depth_terms(model_, 0.0, mag_lo), b = depth_terms(model_, d_hi, mag_hi);
+    const double tr = std::clamp(model_.transmission, 0.0, 1.0);
+    const double srcx = model_.source_sigma_x_mm, srcy = model_.source_sigma_y_mm;
+    auto floor_w = [](double w) { return std::max(w, 1e-3); };
+    build_table(
+        rects, nrects, tr, t.half, 0.5, a.electron, b.electron, 12,
+        [&](double e) {
+          return std::array<KernelTerm, 1>{
+              {{floor_w(std::hypot(srcx, e)), floor_w(std::hypot(srcy, e)), 1.0}}};
+        },
+        pool_, primary_t);
+    if (model_.scatter_amplitude > 0.0) {
+      build_table(
+          rects, nrects, tr, t.half, 2.0, a.near_width, b.near_width, 10,
+          [&](double s) {
+            return std::array<KernelTerm, 1>{{{floor_w(s), floor_w(s), 1.0}}};
+          },
+          pool_, near_t);
+      build_table(
+          rects, nrects, tr, t.half, 4.0, a.far_length, b.far_length, 8,
+          [&](double L) {
+            std::array<KernelTerm, 5> k;
+            for (size_t j = 0; j < 5; ++j)
+              k[j] = {floor_w(kLongTailKernel[j].width * L), floor_w(kLongTailKernel[j].width * L),
+                      kLongTailKernel[j].weight};
+            return k;
+          },
+          pool_, far_t);
+    }
+  }
   std::atomic<int> next_slice{0};
+  const glm::dmat4 to_patient = grid_.T_patient_index();
   auto dose = [&](int) {
     const glm::ivec3 d = grid_.dims;
     for (int k; (k = next_slice.fetch_add(1)) < d.z;)
       for (int j = 0; j < d.y; ++j)
         for (int i = 0; i < d.x; ++i) {
-          const BeamPoint q = project(t.frame, t.sad, grid_.patient_from_index({i, j, k}));
+          const BeamPoint q =
+              project(t.frame, t.sad, glm::dvec3(to_patient * glm::dvec4(i, j, k, 1.0)));
           if (!(q.z > 0.0)) continue;
           const double depth = t.lookup(q);
-          out[size_t(i) + size_t(d.x) * (size_t(j) + size_t(d.y) * size_t(k))] +=
-              scale * float(dose_per_mu(model_, beam, isq ? q.z : t.sad, q.X, q.Y, depth));
+          float& o = out[size_t(i) + size_t(d.x) * (size_t(j) + size_t(d.y) * size_t(k))];
+          if (!tab) {
+            o += scale * float(dose_per_mu(model_, beam, isq ? q.z : t.sad, q.X, q.Y, depth));
+            continue;
+          }
+          if (!std::isfinite(q.X) || !std::isfinite(q.Y) || !std::isfinite(depth)) continue;
+          const double mag = isq ? t.sad / q.z : 1.0;
+          const DepthTerms m = depth_terms(model_, depth, mag);
+          double lateral = m.primary * primary_t.lookup(q.X, q.Y, m.electron);
+          if (model_.scatter_amplitude > 0.0)
+            lateral += m.near * near_t.lookup(q.X, q.Y, m.near_width) +
+                       m.far * far_t.lookup(q.X, q.Y, m.far_length);
+          const double horn = 1.0 + model_.horn_per_mm2 * (q.X * q.X + q.Y * q.Y);
+          o += scale * float(model_.gy_per_mu * mag * mag * lateral * horn);
         }
   };
   pool_.run(dose);

@@ -25,6 +25,9 @@ struct DoseEngineSettings {
   double bev_step_mm = 2.0;          // step along each ray for radiological depth
   double scatter_margin_mm = 120.0;  // the depth table reaches this far beyond the field
   int threads = 0;
+  // Blurred apertures tabulated per beam over the isocentre plane (primary 0.5 mm, near scatter
+  // 2 mm, far scatter 4 mm; a dozen kernel widths each) instead of evaluated per voxel.
+  bool tabulate_apertures = true;
 };
 
 class DoseEngine {
@@ -58,6 +61,7 @@ class DoseEngine {
 
  private:
   struct DepthTable;
+  struct Tables;
   void compute_beam(size_t index);
   std::unique_ptr<DepthTable> evaluate(const Beam& beam, float scale, std::vector<float>& out);
   void resum();
@@ -69,8 +73,10 @@ class DoseEngine {
   std::vector<Beam> beams_;
   std::vector<std::vector<float>> per_beam_;
   std::vector<std::unique_ptr<DepthTable>> depth_;
+  std::unique_ptr<DepthTable> spare_;  // a table's memory kept for the next computation
   std::vector<float> total_;
   WorkerPool pool_;
+  std::unique_ptr<Tables> tables_;
   int computations_ = 0;
 };
 

@@ -6,9 +6,8 @@
 #include <cmath>
 
 namespace vista {
-namespace {
+namespace {}  // namespace
 
-// The blurred indicator of [lo, hi] at x: a Gaussian of width s convolved with a box.
 double blurred_interval(double lo, double hi, double x, double s) {
   if (!(hi > lo)) return 0.0;
   // Beyond six widths the Gaussian's tail is below 1e-9: no erf needed (most leaf pairs).
@@ -16,6 +15,8 @@ double blurred_interval(double lo, double hi, double x, double s) {
   const double k = 1.0 / (std::sqrt(2.0) * s);
   return 0.5 * (std::erf((hi - x) * k) - std::erf((lo - x) * k));
 }
+
+namespace {
 
 // The open part of the aperture, blurred by s, at (X, Y): jaws, and the MLC's leaf pairs
 // within them (each an open rectangle between its leaf tips).
@@ -47,6 +48,44 @@ double open_fraction(const Beam& b, double X, double Y, double sx, double sy) {
 const std::array<LongTailTerm, 5> kLongTailKernel = {
     {{0.08, 0.11765}, {0.22, 0.14199}, {0.55, 0.34788}, {1.30, 0.35668}, {3.00, 0.03580}}};
 
+DepthTerms depth_terms(const PhotonBeamParameters& m, double d, double mag) {
+  DepthTerms t;
+  t.primary =
+      std::exp(-m.mu_per_mm * d) * (1.0 - m.buildup_fraction * std::exp(-d / m.buildup_mm)) +
+      m.contamination * std::exp(-d / std::max(m.contamination_mm, 1e-3));
+  const double w = std::clamp(m.scatter_weight_near, 0.0, 1.0);
+  if (m.scatter_amplitude > 0.0) {
+    const double decay = m.scatter_amplitude * std::exp(-m.scatter_mu_per_mm * d);
+    t.near = w * decay * (1.0 - std::exp(-d / m.scatter_buildup_mm));
+    t.far = (1.0 - w) * decay * (1.0 - std::exp(-d / m.scatter_buildup_far_mm));
+  } else {
+    t.near = t.far = 0.0;  // scatter switched off costs nothing
+  }
+  t.electron = (m.electron_sigma_mm + m.electron_growth * d) * mag;
+  t.near_width = (m.scatter_sigma_near_mm + m.scatter_growth * d) * mag;
+  t.far_length = (m.scatter_sigma_far_mm + m.scatter_growth * d) * mag;
+  return t;
+}
+
+int aperture_rects(const Beam& b, std::array<ApertureRect, kMaxLeafPairs>& out) {
+  if (b.mlc.pairs == 0) {
+    out[0] = {b.x1_mm, b.x2_mm, b.y1_mm, b.y2_mm};
+    return 1;
+  }
+  int n = 0;
+  const LeafBank& m = b.mlc;
+  for (int p = 0; p < m.pairs; ++p) {
+    const double a = m.bank_a_mm[size_t(p)], c = m.bank_b_mm[size_t(p)];
+    const double lo = m.boundaries_mm[size_t(p)], hi = m.boundaries_mm[size_t(p + 1)];
+    ApertureRect r = m.moves_along_x ? ApertureRect{std::max(a, b.x1_mm), std::min(c, b.x2_mm),
+                                                    std::max(lo, b.y1_mm), std::min(hi, b.y2_mm)}
+                                     : ApertureRect{std::max(lo, b.x1_mm), std::min(hi, b.x2_mm),
+                                                    std::max(a, b.y1_mm), std::min(c, b.y2_mm)};
+    if (r.x2 > r.x1 && r.y2 > r.y1) out[size_t(n++)] = r;
+  }
+  return n;
+}
+
 double dose_per_mu(const PhotonBeamParameters& m, const Beam& beam, double z, double X, double Y,
                    double d) {
   if (!(z > 0.0) || !std::isfinite(X) || !std::isfinite(Y) || !(d >= 0.0) || !std::isfinite(d))
@@ -56,25 +95,15 @@ double dose_per_mu(const PhotonBeamParameters& m, const Beam& beam, double z, do
   auto aperture = [&](double sx, double sy) {
     return t + (1.0 - t) * open_fraction(beam, X, Y, std::max(sx, 1e-3), std::max(sy, 1e-3));
   };
-  const double e = (m.electron_sigma_mm + m.electron_growth * d) * mag;
-  const double sx = std::sqrt(m.source_sigma_x_mm * m.source_sigma_x_mm + e * e);
-  const double sy = std::sqrt(m.source_sigma_y_mm * m.source_sigma_y_mm + e * e);
-  const double primary =
-      std::exp(-m.mu_per_mm * d) * (1.0 - m.buildup_fraction * std::exp(-d / m.buildup_mm)) +
-      m.contamination * std::exp(-d / std::max(m.contamination_mm, 1e-3));
-  const double decay = m.scatter_amplitude * std::exp(-m.scatter_mu_per_mm * d);
-  const double scatter_near = decay * (1.0 - std::exp(-d / m.scatter_buildup_mm));
-  const double scatter_far = decay * (1.0 - std::exp(-d / m.scatter_buildup_far_mm));
-  const double w = std::clamp(m.scatter_weight_near, 0.0, 1.0);
-  const double near = (m.scatter_sigma_near_mm + m.scatter_growth * d) * mag;
-  const double far = (m.scatter_sigma_far_mm + m.scatter_growth * d) * mag;
-  double lateral = primary * aperture(sx, sy);
-  // Scatter switched off (amplitude 0) costs nothing.
+  const DepthTerms k = depth_terms(m, d, mag);
+  const double sx = std::sqrt(m.source_sigma_x_mm * m.source_sigma_x_mm + k.electron * k.electron);
+  const double sy = std::sqrt(m.source_sigma_y_mm * m.source_sigma_y_mm + k.electron * k.electron);
+  double lateral = k.primary * aperture(sx, sy);
   if (m.scatter_amplitude > 0.0) {
     double far_aperture = 0.0;
     for (const LongTailTerm& g : kLongTailKernel)
-      far_aperture += g.weight * aperture(g.width * far, g.width * far);
-    lateral += w * scatter_near * aperture(near, near) + (1.0 - w) * scatter_far * far_aperture;
+      far_aperture += g.weight * aperture(g.width * k.far_length, g.width * k.far_length);
+    lateral += k.near * aperture(k.near_width, k.near_width) + k.far * far_aperture;
   }
   const double horn = 1.0 + m.horn_per_mm2 * (X * X + Y * Y);
   return m.gy_per_mu * mag * mag * lateral * horn;

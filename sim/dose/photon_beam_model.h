@@ -25,6 +25,25 @@ extern const std::array<LongTailTerm, 5> kLongTailKernel;
 double dose_per_mu(const PhotonBeamParameters& m, const Beam& beam, double z, double X, double Y,
                    double d);
 
+// The model in its two halves, for engines that tabulate the lateral part. At radiological
+// depth d and magnification mag = SAD / z: the depth factors and the widths (at the
+// isocentre plane) of the three lateral kernels.
+struct DepthTerms {
+  double primary, near, far;  // P(d), w S_near(d), (1 - w) S_far(d)
+  double electron;            // e: lateral electron spread; primary widths sqrt(src^2 + e^2)
+  double near_width, far_length;
+};
+DepthTerms depth_terms(const PhotonBeamParameters& m, double d, double mag);
+// One open rectangle of the aperture, the jaws clipping each MLC leaf pair.
+struct ApertureRect {
+  double x1, x2, y1, y2;
+};
+// The indicator of [lo, hi] blurred by a Gaussian of width s, at x.
+double blurred_interval(double lo, double hi, double x, double s);
+
+// The open rectangles of a beam's aperture (one for jaws alone); returns how many.
+int aperture_rects(const Beam& b, std::array<ApertureRect, kMaxLeafPairs>& out);
+
 // The same for a water phantom: the beam's source at SSD from a flat water surface, the point
 // at depth d below it on the axis and `x`, `y` mm off axis in the plane at that depth.
 double water_dose_per_mu(const PhotonBeamParameters& m, const Beam& beam, double ssd_mm,

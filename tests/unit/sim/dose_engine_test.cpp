@@ -198,6 +198,31 @@ TEST_F(Engine, HardCasesStayFinite) {
     EXPECT_NEAR(at(e, e.total(), {x, 0, 0}), at(e, e.total(), {-x, 0, 0}), 1e-6);
 }
 
+TEST_F(Engine, TabulatedAperturesAgreeWithTheClosedForm) {
+  // An MLC field with an irregular opening, off-axis, on a lung slab: the per-beam tables
+  // against the per-voxel erf sums.
+  const ScalarVolume ct = phantom(29, 10.0, lung_slab);
+  DoseEngineSettings exact;
+  exact.tabulate_apertures = false;
+  DoseEngine fast(model, ct, ct.geometry), slow(model, ct, ct.geometry, exact);
+  Beam b = anterior(120);
+  b.collimator_deg = 15;
+  b.mlc.pairs = 12;
+  for (int p = 0; p <= 12; ++p) b.mlc.boundaries_mm[size_t(p)] = -60.0 + 10.0 * p;
+  for (int p = 0; p < 12; ++p) {
+    b.mlc.bank_a_mm[size_t(p)] = -50.0 + 4.0 * std::abs(p - 6);
+    b.mlc.bank_b_mm[size_t(p)] = p == 3 ? b.mlc.bank_a_mm[size_t(p)] : 30.0 + 2.0 * p;
+  }
+  fast.set_beams({b});
+  slow.set_beams({b});
+  double peak = 0.0, worst = 0.0;
+  for (size_t n = 0; n < fast.total().size(); ++n) {
+    peak = std::max(peak, double(slow.total()[n]));
+    worst = std::max(worst, std::abs(double(fast.total()[n]) - slow.total()[n]));
+  }
+  EXPECT_LT(worst, 0.005 * peak) << worst << " of " << peak;
+}
+
 TEST(ElectronDensity, TableEndsAndNaN) {
   EXPECT_EQ(electron_density(-1024), 0.0);
   EXPECT_EQ(electron_density(0), 1.0);
