@@ -136,6 +136,7 @@ void build_table(const std::array<ApertureRect, kMaxLeafPairs>& rects, int nrect
 // The lateral tables, kept between computations so each edit reuses their memory.
 struct DoseEngine::Tables {
   ApertureTable primary, near, far;
+  std::vector<double> depth_factors;
 };
 
 // Cumulative radiological path along divergent rays from the source, on a grid of rays over
@@ -357,6 +358,15 @@ std::unique_ptr<DoseEngine::DepthTable> DoseEngine::evaluate(const Beam& beam, f
           pool_, far_t);
     }
   }
+  // P(d), w S_near(d), (1 - w) S_far(d) every 0.25 mm of radiological depth.
+  constexpr double kPerMm = 4.0;
+  const double d_top = tab ? double(*std::max_element(t.cum.begin(), t.cum.end())) : 0.0;
+  std::vector<double>& factors = tables_->depth_factors;
+  factors.resize(3 * (size_t(d_top * kPerMm) + 3));
+  for (size_t k = 0; k < factors.size() / 3; ++k) {
+    const DepthTerms m = depth_terms(model_, double(k) / kPerMm, 1.0);
+    factors[3 * k] = m.primary, factors[3 * k + 1] = m.near, factors[3 * k + 2] = m.far;
+  }
   std::atomic<int> next_slice{0};
   const glm::dmat4 to_patient = grid_.T_patient_index();
   auto dose = [&](int) {
@@ -375,11 +385,23 @@ std::unique_ptr<DoseEngine::DepthTable> DoseEngine::evaluate(const Beam& beam, f
           }
           if (!std::isfinite(q.X) || !std::isfinite(q.Y) || !std::isfinite(depth)) continue;
           const double mag = isq ? t.sad / q.z : 1.0;
-          const DepthTerms m = depth_terms(model_, depth, mag);
-          double lateral = m.primary * primary_t.lookup(q.X, q.Y, m.electron);
+          // The depth factors from their table (they do not depend on the distance); the
+          // kernel widths are linear in depth and distance.
+          const double fd = std::min(depth * kPerMm, double(factors.size() / 3 - 2));
+          const int id = int(fd);
+          const double ud = fd - id;
+          const double* f = factors.data() + 3 * size_t(id);
+          const double primary = f[0] + (f[3] - f[0]) * ud;
+          const double grow = model_.scatter_growth * depth;
+          double lateral =
+              primary *
+              primary_t.lookup(q.X, q.Y,
+                               (model_.electron_sigma_mm + model_.electron_growth * depth) * mag);
           if (model_.scatter_amplitude > 0.0)
-            lateral += m.near * near_t.lookup(q.X, q.Y, m.near_width) +
-                       m.far * far_t.lookup(q.X, q.Y, m.far_length);
+            lateral += (f[1] + (f[4] - f[1]) * ud) *
+                           near_t.lookup(q.X, q.Y, (model_.scatter_sigma_near_mm + grow) * mag) +
+                       (f[2] + (f[5] - f[2]) * ud) *
+                           far_t.lookup(q.X, q.Y, (model_.scatter_sigma_far_mm + grow) * mag);
           const double horn = 1.0 + model_.horn_per_mm2 * (q.X * q.X + q.Y * q.Y);
           o += scale * float(model_.gy_per_mu * mag * mag * lateral * horn);
         }
