@@ -79,15 +79,6 @@ const char* describe(Status s) {
   return "unknown status";
 }
 
-void set_text(std::array<char, 12>& f, std::string_view t) {
-  f.fill('\0');
-  std::copy_n(t.data(), std::min(t.size(), f.size()), f.data());
-}
-void set_text(std::array<char, 20>& f, std::string_view t) {
-  f.fill('\0');
-  std::copy_n(t.data(), std::min(t.size(), f.size()), f.data());
-}
-
 void encode_header(const Header& h, std::span<uint8_t, kHeaderSize> o) {
   put<uint16_t>(o.data(), h.version);
   std::memcpy(o.data() + 2, h.type.data(), 12);

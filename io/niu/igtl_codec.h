@@ -44,8 +44,11 @@ enum class Status {
 const char* describe(Status s);
 
 // Sets the fixed-width text fields (truncating to fit) and encodes 58 bytes.
-void set_text(std::array<char, 12>& field, std::string_view text);
-void set_text(std::array<char, 20>& field, std::string_view text);
+template <size_t N>
+void set_text(std::array<char, N>& field, std::string_view text) {
+  field.fill('\0');
+  for (size_t k = 0; k < N && k < text.size(); ++k) field[k] = text[k];
+}
 void encode_header(const Header& h, std::span<uint8_t, kHeaderSize> out);
 Status decode_header(std::span<const uint8_t> in, Header* h);
 // Checks the body against the header's size and CRC.
