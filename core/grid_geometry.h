@@ -23,6 +23,12 @@ struct GridGeometry {
   glm::dmat4 T_index_patient() const;
 
   glm::dvec3 patient_from_index(const glm::dvec3& ijk) const;
+  // The centre of the voxel at a linear (x fastest) index.
+  glm::dvec3 patient_from_linear(size_t linear) const {
+    const size_t nx = size_t(dims.x), ny = size_t(dims.y);
+    return patient_from_index(
+        glm::dvec3(double(linear % nx), double(linear / nx % ny), double(linear / (nx * ny))));
+  }
   glm::dvec3 index_from_patient(const glm::dvec3& p) const;
 
   // Axis-aligned patient-space bounds of the voxel-centre box [0, dims-1].

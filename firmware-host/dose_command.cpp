@@ -118,10 +118,7 @@ int run_dose(const DoseCommand& c) {
     if (dose[n] > top) top = dose[n], at = n;
   out.voxels = std::move(dose);
   write_metaimage(c.output, out);
-  const glm::ivec3 d = grid.dims;
-  const glm::dvec3 p = grid.patient_from_index(glm::dvec3(double(at % size_t(d.x)),
-                                                          double(at / size_t(d.x) % size_t(d.y)),
-                                                          double(at / size_t(d.x * d.y))));
+  const glm::dvec3 p = grid.patient_from_linear(at);
   std::printf("wrote %s: maximum %.3f Gy at (%.1f, %.1f, %.1f) mm; %.1f s\n", c.output.c_str(), top,
               p.x, p.y, p.z,
               std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());

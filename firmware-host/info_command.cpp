@@ -51,10 +51,7 @@ void print_range(std::FILE* out, const char* indent, const ScalarVolume& v, cons
   }
   std::fprintf(out, "%svalues %.6g .. %.6g %s", indent, lo, hi, unit);
   if (with_location) {
-    const glm::ivec3 d = v.geometry.dims;
-    const glm::dvec3 ijk(double(at % size_t(d.x)), double(at / size_t(d.x) % size_t(d.y)),
-                         double(at / (size_t(d.x) * size_t(d.y))));
-    const glm::dvec3 p = v.geometry.patient_from_index(ijk);
+    const glm::dvec3 p = v.geometry.patient_from_linear(at);
     std::fprintf(out, "; maximum at (%.1f, %.1f, %.1f) mm", p.x, p.y, p.z);
   }
   std::fprintf(out, "\n");

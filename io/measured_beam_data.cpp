@@ -1,12 +1,12 @@
 // CSV parsing of water-tank measurements: depth doses, profiles and factors.
 #include "io/measured_beam_data.h"
 
-#include <charconv>
 #include <cmath>
 #include <fstream>
 #include <sstream>
 
 #include "core/error.h"
+#include "io/text_fields.h"
 
 namespace vista {
 namespace {
@@ -48,11 +48,7 @@ Csv read_csv(const std::filesystem::path& path) {
 }
 
 double number(const std::string& s, const std::string& where) {
-  double v = 0.0;
-  const auto r = std::from_chars(s.data(), s.data() + s.size(), v);
-  if (r.ec != std::errc() || r.ptr != s.data() + s.size() || !std::isfinite(v))
-    throw InputError(where, "'" + s + "' is not a number");
-  return v;
+  return parse_number(s, where);
 }
 
 double field_side(const std::string& s, const std::string& where) {

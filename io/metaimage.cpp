@@ -10,27 +10,17 @@
 #include <variant>
 
 #include "core/error.h"
+#include "io/text_fields.h"
 
 namespace vista {
 namespace {
-
-std::string trim(std::string_view s) {
-  size_t a = 0, b = s.size();
-  while (a < b && (s[a] == ' ' || s[a] == '\t' || s[a] == '\r')) ++a;
-  while (b > a && (s[b - 1] == ' ' || s[b - 1] == '\t' || s[b - 1] == '\r')) --b;
-  return std::string(s.substr(a, b - a));
-}
 
 std::vector<double> numbers(const std::string& v, const std::string& where) {
   std::vector<double> out;
   std::istringstream in(v);
   std::string tok;
   while (in >> tok) {
-    double x = 0.0;
-    const auto r = std::from_chars(tok.data(), tok.data() + tok.size(), x);
-    if (r.ec != std::errc() || r.ptr != tok.data() + tok.size() || !std::isfinite(x))
-      throw InputError(where, "'" + tok + "' is not a finite number");
-    out.push_back(x);
+    out.push_back(parse_number(tok, where));
   }
   return out;
 }

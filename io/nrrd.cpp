@@ -1,28 +1,18 @@
 // NRRD header parsing (fields, space directions, origin) and raw/gzip data decoding.
 #include "io/nrrd.h"
 
-#include <charconv>
 #include <cmath>
 #include <sstream>
 
 #include "core/error.h"
+#include "io/text_fields.h"
 
 namespace vista {
 namespace {
 
-std::string trim(std::string_view s) {
-  size_t a = 0, b = s.size();
-  while (a < b && (s[a] == ' ' || s[a] == '\t' || s[a] == '\r')) ++a;
-  while (b > a && (s[b - 1] == ' ' || s[b - 1] == '\t' || s[b - 1] == '\r')) --b;
-  return std::string(s.substr(a, b - a));
-}
-
+// NRRD fields may say "nan" (an unknown spacing); callers check finiteness where it matters.
 double number(std::string_view tok, const std::string& where) {
-  double x = 0.0;
-  const auto r = std::from_chars(tok.data(), tok.data() + tok.size(), x);
-  if (r.ec != std::errc() || r.ptr != tok.data() + tok.size())
-    throw InputError(where, "'" + std::string(tok) + "' is not a number");
-  return x;
+  return parse_number(tok, where, false);
 }
 
 std::vector<std::string> words(const std::string& v) {

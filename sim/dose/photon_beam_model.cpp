@@ -20,25 +20,14 @@ namespace {
 
 // The open part of the aperture, blurred by s, at (X, Y): jaws, and the MLC's leaf pairs
 // within them (each an open rectangle between its leaf tips).
-double open_fraction(const Beam& b, double X, double Y, double sx, double sy) {
-  if (b.mlc.pairs == 0)
-    return blurred_interval(b.x1_mm, b.x2_mm, X, sx) * blurred_interval(b.y1_mm, b.y2_mm, Y, sy);
+double open_fraction(const std::array<ApertureRect, kMaxLeafPairs>& rects, int n, double X,
+                     double Y, double sx, double sy) {
   double sum = 0.0;
-  const LeafBank& m = b.mlc;
-  for (int p = 0; p < m.pairs; ++p) {
-    const double a = m.bank_a_mm[size_t(p)], c = m.bank_b_mm[size_t(p)];
-    const double lo = m.boundaries_mm[size_t(p)], hi = m.boundaries_mm[size_t(p + 1)];
-    // The factor across the leaves first: it is zero for most pairs, and then the other is
-    // not needed.
-    if (m.moves_along_x) {
-      const double across = blurred_interval(std::max(lo, b.y1_mm), std::min(hi, b.y2_mm), Y, sy);
-      if (across != 0.0)
-        sum += across * blurred_interval(std::max(a, b.x1_mm), std::min(c, b.x2_mm), X, sx);
-    } else {
-      const double across = blurred_interval(std::max(lo, b.x1_mm), std::min(hi, b.x2_mm), X, sx);
-      if (across != 0.0)
-        sum += across * blurred_interval(std::max(a, b.y1_mm), std::min(c, b.y2_mm), Y, sy);
-    }
+  for (int r = 0; r < n; ++r) {
+    const ApertureRect& a = rects[size_t(r)];
+    // The y factor first: for an MLC it is zero for most leaf pairs, and then x is not needed.
+    const double y = blurred_interval(a.y1, a.y2, Y, sy);
+    if (y != 0.0) sum += y * blurred_interval(a.x1, a.x2, X, sx);
   }
   return sum;
 }
@@ -92,8 +81,10 @@ double dose_per_mu(const PhotonBeamParameters& m, const Beam& beam, double z, do
     return 0.0;
   const double mag = beam.sad_mm / z;  // plane at depth -> isocentre plane
   const double t = std::clamp(m.transmission, 0.0, 1.0);
+  std::array<ApertureRect, kMaxLeafPairs> rects;
+  const int n = aperture_rects(beam, rects);
   auto aperture = [&](double sx, double sy) {
-    return t + (1.0 - t) * open_fraction(beam, X, Y, std::max(sx, 1e-3), std::max(sy, 1e-3));
+    return t + (1.0 - t) * open_fraction(rects, n, X, Y, std::max(sx, 1e-3), std::max(sy, 1e-3));
   };
   const DepthTerms k = depth_terms(m, d, mag);
   const double sx = std::sqrt(m.source_sigma_x_mm * m.source_sigma_x_mm + k.electron * k.electron);
