@@ -69,20 +69,42 @@ void RenderVolume::init() {
 }
 
 void RenderVolume::build_bricked() {
-  const glm::ivec3 nb = bricks_.bricks, d = geometry_.dims;
+  const glm::ivec3 nb = bricks_.bricks;
   bricked_.assign(size_t(nb.x) * nb.y * nb.z * size_t(kApron2 * kApron), 0.0f);
   for (int bz = 0; bz < nb.z; ++bz)
-    for (int by = 0; by < nb.y; ++by)
-      for (int bx = 0; bx < nb.x; ++bx) {
-        float* out = bricked_.data() + brick_base(bx, by, bz);
-        // Past the volume's last voxel (partial bricks) the apron repeats it; no cell reads it.
-        for (int c = 0; c < kApron; ++c)
-          for (int b = 0; b < kApron; ++b)
-            for (int a = 0; a < kApron; ++a)
-              out[a + b * kApron + c * kApron2] = at(std::min(bx * kBrickCells + a, d.x - 1),
-                                                     std::min(by * kBrickCells + b, d.y - 1),
-                                                     std::min(bz * kBrickCells + c, d.z - 1));
-      }
+    for (int c = 0; c < kApron; ++c) fill_bricked_plane(bz, c);
+}
+
+void RenderVolume::fill_bricked_plane(int bz, int c) {
+  const glm::ivec3 nb = bricks_.bricks, d = geometry_.dims;
+  // Past the volume's last voxel (partial bricks) the apron repeats it; no cell reads it.
+  const int k = std::min(bz * kBrickCells + c, d.z - 1);
+  for (int by = 0; by < nb.y; ++by)
+    for (int bx = 0; bx < nb.x; ++bx) {
+      float* out = bricked_.data() + brick_base(bx, by, bz) + size_t(c) * kApron2;
+      for (int b = 0; b < kApron; ++b)
+        for (int a = 0; a < kApron; ++a)
+          out[a + b * kApron] = at(std::min(bx * kBrickCells + a, d.x - 1),
+                                   std::min(by * kBrickCells + b, d.y - 1), k);
+    }
+}
+
+void RenderVolume::write_slices(int k0, int count, const float* slices) {
+  const glm::ivec3 d = geometry_.dims;
+  k0 = std::clamp(k0, 0, d.z);
+  count = std::clamp(count, 0, d.z - k0);
+  if (count == 0 || voxels_.empty()) return;
+  std::copy(slices, slices + size_t(count) * size_t(stride_z_), voxels_.begin() + k0 * stride_z_);
+  const int k_hi = k0 + count - 1;
+  bricks_.update_slices(voxels_.data(), d, k0, k_hi);
+  for (int bz = std::max(0, (k0 - 1) / kBrickCells);
+       bz < bricks_.bricks.z && bz * kBrickCells <= k_hi; ++bz)
+    for (int c = 0; c < kApron; ++c) {
+      const int k = std::min(bz * kBrickCells + c, d.z - 1);
+      if (k >= k0 && k <= k_hi) fill_bricked_plane(bz, c);
+    }
+  min_ = *std::min_element(bricks_.lo.begin(), bricks_.lo.end());
+  max_ = *std::max_element(bricks_.hi.begin(), bricks_.hi.end());
 }
 
 namespace {

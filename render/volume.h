@@ -61,6 +61,11 @@ class RenderVolume {
   const BrickGrid& bricks() const { return bricks_; }
   float max_value() const { return max_; }
 
+  // Overwrites slices [k0, k0 + count) from x-fastest `slices` and refreshes what reads them
+  // (value ranges of the touched bricks, the bricked copy, min and max) without allocating:
+  // a dose arriving slice by slice over the link.
+  void write_slices(int k0, int count, const float* slices);
+
   // Trilinear value at a patient-space point; false outside the voxel-centre box.
   bool sample(const glm::dvec3& p_patient, float* value) const;
   // Trilinear value and its patient-space gradient; false outside.
@@ -91,6 +96,8 @@ class RenderVolume {
            size_t(kApron2 * kApron);
   }
   void build_bricked();
+  // Plane c of the apron copy of every brick in brick layer bz.
+  void fill_bricked_plane(int bz, int c);
 };
 
 }  // namespace vista

@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <cstring>
 
+#include "io/niu/big_endian.h"
+
 namespace vista::igtl {
 namespace {
 
@@ -20,27 +22,6 @@ constexpr std::array<uint64_t, 256> make_table() {
 }
 constexpr std::array<uint64_t, 256> kTable = make_table();
 
-template <typename T>
-void put(uint8_t* p, T v) {
-  for (size_t k = 0; k < sizeof(T); ++k) p[k] = uint8_t(uint64_t(v) >> (8 * (sizeof(T) - 1 - k)));
-}
-template <typename T>
-T get(const uint8_t* p) {
-  uint64_t v = 0;
-  for (size_t k = 0; k < sizeof(T); ++k) v = (v << 8) | p[k];
-  return T(v);
-}
-void put_float(uint8_t* p, float f) {
-  uint32_t u;
-  std::memcpy(&u, &f, 4);
-  put<uint32_t>(p, u);
-}
-float get_float(const uint8_t* p) {
-  const uint32_t u = get<uint32_t>(p);
-  float f;
-  std::memcpy(&f, &u, 4);
-  return f;
-}
 std::string_view text(const char* p, size_t n) {
   return {p, size_t(std::find(p, p + n, '\0') - p)};
 }
@@ -75,27 +56,31 @@ const char* describe(Status s) {
       return "extended header inconsistent with the body";
     case Status::bad_image_header:
       return "IMAGE header invalid (type, sizes or sub-volume)";
+    case Status::bad_content:
+      return "message content breaks its layout or value ranges";
+    case Status::too_large_for_link:
+      return "message larger than this link's receive buffer";
   }
   return "unknown status";
 }
 
 void encode_header(const Header& h, std::span<uint8_t, kHeaderSize> o) {
-  put<uint16_t>(o.data(), h.version);
+  put_be<uint16_t>(o.data(), h.version);
   std::memcpy(o.data() + 2, h.type.data(), 12);
   std::memcpy(o.data() + 14, h.device_name.data(), 20);
-  put<uint64_t>(o.data() + 34, h.timestamp);
-  put<uint64_t>(o.data() + 42, h.body_size);
-  put<uint64_t>(o.data() + 50, h.crc);
+  put_be<uint64_t>(o.data() + 34, h.timestamp);
+  put_be<uint64_t>(o.data() + 42, h.body_size);
+  put_be<uint64_t>(o.data() + 50, h.crc);
 }
 
 Status decode_header(std::span<const uint8_t> in, Header* h) {
   if (in.size() < kHeaderSize) return Status::truncated;
-  h->version = get<uint16_t>(in.data());
+  h->version = get_be<uint16_t>(in.data());
   std::memcpy(h->type.data(), in.data() + 2, 12);
   std::memcpy(h->device_name.data(), in.data() + 14, 20);
-  h->timestamp = get<uint64_t>(in.data() + 34);
-  h->body_size = get<uint64_t>(in.data() + 42);
-  h->crc = get<uint64_t>(in.data() + 50);
+  h->timestamp = get_be<uint64_t>(in.data() + 34);
+  h->body_size = get_be<uint64_t>(in.data() + 42);
+  h->crc = get_be<uint64_t>(in.data() + 50);
   if (h->version != 1 && h->version != 2) return Status::bad_version;
   if (h->body_size > kMaxBodySize) return Status::body_too_large;
   return Status::ok;
@@ -107,18 +92,18 @@ Status check_body(const Header& h, std::span<const uint8_t> body) {
 }
 
 void encode_extended(const ExtendedHeader& e, std::span<uint8_t, kExtendedHeaderSize> o) {
-  put<uint16_t>(o.data(), e.size);
-  put<uint16_t>(o.data() + 2, e.metadata_header_size);
-  put<uint32_t>(o.data() + 4, e.metadata_size);
-  put<uint32_t>(o.data() + 8, e.message_id);
+  put_be<uint16_t>(o.data(), e.size);
+  put_be<uint16_t>(o.data() + 2, e.metadata_header_size);
+  put_be<uint32_t>(o.data() + 4, e.metadata_size);
+  put_be<uint32_t>(o.data() + 8, e.message_id);
 }
 
 Status decode_extended(std::span<const uint8_t> body, ExtendedHeader* e) {
   if (body.size() < kExtendedHeaderSize) return Status::truncated;
-  e->size = get<uint16_t>(body.data());
-  e->metadata_header_size = get<uint16_t>(body.data() + 2);
-  e->metadata_size = get<uint32_t>(body.data() + 4);
-  e->message_id = get<uint32_t>(body.data() + 8);
+  e->size = get_be<uint16_t>(body.data());
+  e->metadata_header_size = get_be<uint16_t>(body.data() + 2);
+  e->metadata_size = get_be<uint32_t>(body.data() + 4);
+  e->message_id = get_be<uint32_t>(body.data() + 8);
   if (e->size < kExtendedHeaderSize ||
       uint64_t(e->size) + e->metadata_header_size + e->metadata_size > body.size())
     return Status::bad_extended_header;
@@ -151,23 +136,23 @@ uint64_t ImageHeader::data_bytes() const {
 
 void encode_image_header(const ImageHeader& h, std::span<uint8_t, kImageHeaderSize> o) {
   uint8_t* p = o.data();
-  put<uint16_t>(p, h.version);
+  put_be<uint16_t>(p, h.version);
   p[2] = h.components, p[3] = h.scalar_type, p[4] = h.endian, p[5] = h.coordinate;
-  for (int a = 0; a < 3; ++a) put<uint16_t>(p + 6 + 2 * a, h.size[size_t(a)]);
-  for (int k = 0; k < 12; ++k) put_float(p + 12 + 4 * k, h.matrix[size_t(k)]);
-  for (int a = 0; a < 3; ++a) put<uint16_t>(p + 60 + 2 * a, h.subvolume_offset[size_t(a)]);
-  for (int a = 0; a < 3; ++a) put<uint16_t>(p + 66 + 2 * a, h.subvolume_size[size_t(a)]);
+  for (int a = 0; a < 3; ++a) put_be<uint16_t>(p + 6 + 2 * a, h.size[size_t(a)]);
+  for (int k = 0; k < 12; ++k) put_be_float(p + 12 + 4 * k, h.matrix[size_t(k)]);
+  for (int a = 0; a < 3; ++a) put_be<uint16_t>(p + 60 + 2 * a, h.subvolume_offset[size_t(a)]);
+  for (int a = 0; a < 3; ++a) put_be<uint16_t>(p + 66 + 2 * a, h.subvolume_size[size_t(a)]);
 }
 
 Status decode_image_header(std::span<const uint8_t> in, ImageHeader* h) {
   if (in.size() < kImageHeaderSize) return Status::truncated;
   const uint8_t* p = in.data();
-  h->version = get<uint16_t>(p);
+  h->version = get_be<uint16_t>(p);
   h->components = p[2], h->scalar_type = p[3], h->endian = p[4], h->coordinate = p[5];
-  for (int a = 0; a < 3; ++a) h->size[size_t(a)] = get<uint16_t>(p + 6 + 2 * a);
-  for (int k = 0; k < 12; ++k) h->matrix[size_t(k)] = get_float(p + 12 + 4 * k);
-  for (int a = 0; a < 3; ++a) h->subvolume_offset[size_t(a)] = get<uint16_t>(p + 60 + 2 * a);
-  for (int a = 0; a < 3; ++a) h->subvolume_size[size_t(a)] = get<uint16_t>(p + 66 + 2 * a);
+  for (int a = 0; a < 3; ++a) h->size[size_t(a)] = get_be<uint16_t>(p + 6 + 2 * a);
+  for (int k = 0; k < 12; ++k) h->matrix[size_t(k)] = get_be_float(p + 12 + 4 * k);
+  for (int a = 0; a < 3; ++a) h->subvolume_offset[size_t(a)] = get_be<uint16_t>(p + 60 + 2 * a);
+  for (int a = 0; a < 3; ++a) h->subvolume_size[size_t(a)] = get_be<uint16_t>(p + 66 + 2 * a);
   if (h->scalar_bytes() == 0 || h->components == 0 || (h->endian != 1 && h->endian != 2) ||
       (h->coordinate != 1 && h->coordinate != 2))
     return Status::bad_image_header;

@@ -40,6 +40,8 @@ enum class Status {
   crc_mismatch,    // the body's CRC differs from the header's
   bad_extended_header,
   bad_image_header,
+  bad_content,         // a STATUS or VISTA_BEAM body that breaks its layout or ranges
+  too_large_for_link,  // fits the protocol but not the receiver's fixed buffer
 };
 const char* describe(Status s);
 

@@ -49,6 +49,7 @@ class DoseEngine {
   const std::vector<float>& total() const { return total_; }  // Gy
   const std::vector<float>& beam_dose_per_mu(size_t index) const { return per_beam_[index]; }
   size_t beams() const { return beams_.size(); }
+  const Beam& beam(size_t index) const { return beams_[index]; }
   int beam_computations() const { return computations_; }  // how many beam doses were computed
 
   // Adds mu times one beam's dose per MU into `out` (the grid's size) without keeping it:

@@ -1,0 +1,100 @@
+// The renderer side of the NIU dose link: a link thread receives dose slabs into a back
+// buffer, refreshes its bricks slice by slice, and publishes only complete revisions; the
+// render thread takes the newest with latest(), which never waits on the network.
+#pragma once
+
+#include <atomic>
+#include <condition_variable>
+#include <cstdint>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "firmware-host/dose_link/dose_server.h"
+#include "firmware-host/rt/spsc_ring.h"
+#include "firmware-host/rt/triple_buffer.h"
+#include "io/niu/dose_slab.h"
+#include "io/niu/igtl_messages.h"
+#include "io/niu/igtl_stream.h"
+#include "io/niu/tcp_socket.h"
+#include "render/volume.h"
+
+namespace vista {
+
+struct DoseLinkSettings {
+  net::Endpoint engine;
+  uint16_t version = 2;                          // 1 for OpenIGTLink 1.x peers
+  igtl::DoseVoxel voxel = igtl::DoseVoxel::f32;  // what to ask the engine for
+  size_t receive_capacity = size_t(64) << 20;    // largest message accepted
+  int connect_timeout_ms = 1000;
+  int reconnect_ms = 250;
+  LinkLog log;
+};
+
+// One complete dose revision as published to the renderer.
+struct DoseRevision {
+  std::unique_ptr<RenderVolume> volume;  // reallocated only when the grid changes
+  igtl::RevisionInfo info;               // from DOSE_BEGIN (revision, voxel type, scale)
+  int64_t received_ns = 0;               // steady clock when its last slab arrived
+};
+
+struct DoseLinkStats {
+  std::atomic<bool> connected{false};
+  std::atomic<uint32_t> revision{0};  // newest published
+  std::atomic<uint64_t> connects{0}, revisions{0}, slabs{0}, bytes{0}, dropped_connections{0},
+      bad_messages{0}, ignored_messages{0}, stale_slabs{0}, incomplete_revisions{0},
+      nonfinite_voxels{0}, edits_sent{0}, edits_refused_by_engine{0};
+  std::atomic<double> last_compute_ms{0.0};
+};
+
+class DoseLinkClient {
+ public:
+  explicit DoseLinkClient(DoseLinkSettings settings);
+  ~DoseLinkClient();
+  DoseLinkClient(const DoseLinkClient&) = delete;
+  DoseLinkClient& operator=(const DoseLinkClient&) = delete;
+
+  void start();
+  void stop();
+
+  // Render thread: the newest complete revision, or nullptr before the first. The revision
+  // stays intact until the next call. Never allocates, locks or waits.
+  const DoseRevision* latest();
+  // Control thread: queues a beam edit for the engine; false (counted) when the queue is full.
+  bool send_edit(const igtl::BeamEdit& e);
+
+  // For start-up and tests (blocks): until a revision newer than `after` is published.
+  bool wait_for_revision(uint32_t after, int timeout_ms);
+  const DoseLinkStats& stats() const { return stats_; }
+
+ private:
+  void run();
+  void session(net::Socket& socket);
+  bool handle(const igtl::Message& m);
+  bool on_slab(const igtl::Message& m);
+  void log(const std::string& m) const;
+
+  DoseLinkSettings settings_;
+  DoseLinkStats stats_;
+  rt::TripleBuffer<DoseRevision> buffers_;
+  const DoseRevision* front_ = nullptr;
+  rt::SpscRing<igtl::BeamEdit, 64> edits_;
+  net::Wakeup wake_;
+  std::atomic<bool> running_{false};
+  std::thread thread_;
+  std::mutex wait_mutex_;
+  std::condition_variable published_;
+
+  // Link thread state for the revision being assembled.
+  igtl::MessageReader reader_;
+  igtl::RevisionInfo assembling_;
+  bool begun_ = false;
+  std::vector<uint8_t> slice_seen_;
+  int slices_seen_ = 0;
+  std::vector<uint8_t> out_;
+  std::vector<float> staging_;  // one slab's voxels on their way into the back buffer
+};
+
+}  // namespace vista
