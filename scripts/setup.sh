@@ -8,7 +8,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libglm-dev libeigen3-dev libtomlplusplus-dev libcli11-dev
   libspng-dev zlib1g-dev libsdl2-dev libhwy-dev libdcmtk-dev
-  dcmtk plastimatch clang libclang-rt-14-dev
+  dcmtk plastimatch clang libclang-rt-14-dev libopenigtlink-dev
   xvfb xauth
 )
 if [ "${1:-}" = "--bench" ]; then packages+=(python3-vtk9 python3-numpy); fi

@@ -49,3 +49,18 @@ endif()
 vista_test(realtime_tests unit/render/no_allocation_test.cpp)
 # GCC sees the replaced new/delete pair as mismatched; they are malloc/free on both sides.
 target_compile_options(realtime_tests PRIVATE -Wno-mismatched-new-delete)
+
+vista_test(link_tests integration/dose_link_test.cpp unit/firmware-host/rt_primitives_test.cpp)
+target_link_libraries(link_tests PRIVATE vista_link)
+
+# Interoperability with an independent OpenIGTLink implementation (Debian's libopenigtlink-dev).
+find_package(OpenIGTLink CONFIG QUIET PATHS /usr/lib/openigtlink)
+if(OpenIGTLink_FOUND)
+  vista_test(interop_tests interop/openigtlink_interop_test.cpp)
+  target_include_directories(interop_tests SYSTEM PRIVATE ${OpenIGTLink_INCLUDE_DIRS})
+  target_link_directories(interop_tests PRIVATE ${OpenIGTLink_LIBRARY_DIRS})
+  target_link_libraries(interop_tests PRIVATE vista_link OpenIGTLink)
+else()
+  add_test(NAME interop.openigtlink COMMAND sh -c "echo 'libopenigtlink-dev is not installed (scripts/setup.sh installs it)'; exit 77")
+  set_tests_properties(interop.openigtlink PROPERTIES SKIP_RETURN_CODE 77)
+endif()

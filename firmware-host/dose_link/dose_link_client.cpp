@@ -67,10 +67,10 @@ bool DoseLinkClient::send_edit(const igtl::BeamEdit& e) {
   return true;
 }
 
-bool DoseLinkClient::wait_for_revision(uint32_t after, int timeout_ms) {
+bool DoseLinkClient::wait_for_revisions(uint64_t count, int timeout_ms) {
   std::unique_lock<std::mutex> lock(wait_mutex_);
   return published_.wait_for(lock, std::chrono::milliseconds(timeout_ms),
-                             [&] { return stats_.revision.load() > after; });
+                             [&] { return stats_.revisions.load() >= count; });
 }
 
 void DoseLinkClient::run() {
@@ -270,10 +270,10 @@ bool DoseLinkClient::on_slab(const igtl::Message& m) {
     back.info = assembling_;
     back.received_ns = now_ns();
     buffers_.publish();
-    ++stats_.revisions;
     {
       std::lock_guard<std::mutex> lock(wait_mutex_);
       stats_.revision = assembling_.revision;
+      ++stats_.revisions;
     }
     published_.notify_all();
     begun_ = false;

@@ -65,8 +65,8 @@ class DoseLinkClient {
   // Control thread: queues a beam edit for the engine; false (counted) when the queue is full.
   bool send_edit(const igtl::BeamEdit& e);
 
-  // For start-up and tests (blocks): until a revision newer than `after` is published.
-  bool wait_for_revision(uint32_t after, int timeout_ms);
+  // For start-up and tests (blocks): until `count` revisions in all have been published.
+  bool wait_for_revisions(uint64_t count, int timeout_ms);
   const DoseLinkStats& stats() const { return stats_; }
 
  private:

@@ -366,6 +366,7 @@ struct DoseServer::Impl {
       }
       auto p = std::make_unique<Peer>(settings.receive_capacity);
       p->socket = std::move(s);
+      net::set_send_buffer(p->socket, settings.send_buffer_bytes);
       p->name = name;
       p->last_progress_ns = t;
       ++stats.clients_accepted;

@@ -25,6 +25,7 @@ struct DoseServerSettings {
   int max_clients = 4;
   int stall_timeout_ms = 10000;       // a peer that takes nothing for this long is dropped
   size_t receive_capacity = 1 << 16;  // largest message accepted from a peer
+  int send_buffer_bytes = 1 << 20;    // kernel send buffer per peer
   LinkLog log;
 };
 

@@ -155,6 +155,10 @@ Socket connect_tcp(const Endpoint& e, int timeout_ms, std::string* why) {
   return s;
 }
 
+void set_send_buffer(const Socket& s, int bytes) {
+  setsockopt(s.fd(), SOL_SOCKET, SO_SNDBUF, &bytes, sizeof bytes);
+}
+
 IoResult read_some(const Socket& s, std::span<uint8_t> into) {
   if (into.empty()) return {Io::ok, 0, 0};
   const ssize_t n = recv(s.fd(), into.data(), into.size(), 0);

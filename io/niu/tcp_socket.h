@@ -46,6 +46,9 @@ Socket accept_tcp(const Socket& listener, std::string* peer);
 // Connects within `timeout_ms`; an invalid socket and the reason in *why on failure.
 Socket connect_tcp(const Endpoint& e, int timeout_ms, std::string* why);
 
+// Caps the kernel's send buffer for one socket (memory per peer stays bounded).
+void set_send_buffer(const Socket& s, int bytes);
+
 enum class Io { ok, would_block, closed, error };
 struct IoResult {
   Io status;

@@ -145,3 +145,39 @@ TEST(BrickSkipping, MipUnchanged) {
 
 }  // namespace
 }  // namespace vista
+
+namespace vista {
+namespace {
+
+// A volume filled slab by slab (as the dose link does) is the same, brick for brick and cell
+// for cell, as one built from the whole grid.
+TEST(RenderVolumeSlices, WritingSlabsEqualsBuildingWhole) {
+  GridGeometry g;
+  g.dims = {13, 11, 21};  // partial bricks on every axis
+  std::vector<float> whole(size_t(g.voxel_count()));
+  for (size_t n = 0; n < whole.size(); ++n) whole[n] = float((n * 7919) % 1000) * 0.01f;
+  const RenderVolume reference(g, whole);
+  RenderVolume v(g, std::vector<float>(whole.size(), 0.0f));
+  const size_t plane = 13 * 11;
+  for (int k0 : {17, 0, 5, 9, 3, 12}) {  // out of order, overlapping, ending at the last slice
+    const int n = std::min(4, 21 - k0);
+    v.write_slices(k0, n, whole.data() + plane * size_t(k0));
+  }
+  v.write_slices(16, 1, whole.data() + plane * 16);
+  for (size_t n = 0; n < whole.size(); ++n) ASSERT_EQ(v.data()[n], whole[n]);
+  EXPECT_EQ(v.bricks().lo, reference.bricks().lo);
+  EXPECT_EQ(v.bricks().hi, reference.bricks().hi);
+  EXPECT_EQ(v.min_value(), reference.min_value());
+  EXPECT_EQ(v.max_value(), reference.max_value());
+  float a[8], b[8];
+  for (int k = 0; k < 20; ++k)
+    for (int j = 0; j < 10; ++j)
+      for (int i = 0; i < 12; ++i) {
+        v.cell_corners(i, j, k, a);
+        reference.cell_corners(i, j, k, b);
+        for (int c = 0; c < 8; ++c) ASSERT_EQ(a[c], b[c]) << i << " " << j << " " << k;
+      }
+}
+
+}  // namespace
+}  // namespace vista
