@@ -34,6 +34,9 @@ struct AnatomyDescription {
   std::filesystem::path volume_file;  // when source == volume_file (.mha, .mhd, .nrrd, .nhdr)
   DicomSource dicom;                  // when source == dicom
   bool centre_on_origin = true;
+  // Subtracted from the anatomy's values to give Hounsfield units for the dose engine: the
+  // phantom stores CT numbers (HU + 1024); DICOM is rescaled to HU already.
+  double hu_offset = 0.0;
   std::vector<SurfaceDescription> surfaces;
   std::string where;
 };
@@ -47,8 +50,15 @@ struct StructureDescription {
 };
 
 struct DoseDescription {
-  // analytic: computed from the beams; dicom: the RT Dose of the anatomy's DICOM study.
-  enum class Source { analytic, dicom } source = Source::analytic;
+  // analytic: the quick closed-form dose of the beams; dicom: the RT Dose of the anatomy's
+  // DICOM study; engine: the commissioned dose engine started on loopback and streamed over
+  // the NIU link; link: an already running vista-dosed at `address`.
+  enum class Source { analytic, dicom, engine, link } source = Source::analytic;
+  std::string address = "127.0.0.1:18944";  // link
+  std::string voxel = "f32";                // link voxels: u8, u16 or f32
+  std::string machine;                      // engine: machine file (default: commissioned 6 MV)
+  bool heterogeneity = true, scatter = true, inverse_square = true;  // engine effects
+  double wait_s = 60.0;  // for the first complete revision
   // Surface values and cut-plane contour levels as fractions of the dose maximum.
   bool relative_to_max = false;
   double spacing_mm = 3.0;

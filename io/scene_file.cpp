@@ -174,12 +174,13 @@ AnatomyDescription read_anatomy(Reader& r, const toml::table& t) {
   r.only(t, c,
          {"source", "path", "pattern", "first", "count", "width", "height", "type", "endian",
           "spacing", "origin", "direction", "surface", "series", "uneven_spacing", "structures",
-          "beams"});
+          "beams", "hu_offset"});
   AnatomyDescription a;
   a.where = r.where(t);
   const std::string src = r.string(t, c, "source", "phantom");
   if (src == "phantom") {
     a.source = AnatomyDescription::Source::phantom;
+    a.hu_offset = 1024.0;
   } else if (src == "raw_slices") {
     a.source = AnatomyDescription::Source::raw_slices;
     auto& s = a.slices;
@@ -249,6 +250,7 @@ AnatomyDescription read_anatomy(Reader& r, const toml::table& t) {
     r.fail(*t.get("source"), "anatomy.source",
            "expected \"phantom\", \"raw_slices\", \"dicom\" or \"volume_file\"");
   }
+  a.hu_offset = r.number(t, c, "hu_offset", a.hu_offset);
   r.tables(t, c, "surface", [&](const toml::table& s, const std::string& sc) {
     a.surfaces.push_back(read_surface(r, s, sc));
   });
@@ -289,14 +291,30 @@ StructureDescription read_structure(Reader& r, const toml::table& t, const std::
 DoseDescription read_dose(Reader& r, const toml::table& t) {
   const std::string c = "dose";
   r.only(t, c,
-         {"source", "spacing", "prescription", "body_threshold", "unit", "surface", "relative"});
+         {"source", "spacing", "prescription", "body_threshold", "unit", "surface", "relative",
+          "address", "voxel", "machine", "heterogeneity", "scatter", "inverse_square", "wait"});
   DoseDescription d;
   d.where = r.where(t);
   const std::string src = r.string(t, c, "source", "analytic");
   if (src == "dicom")
     d.source = DoseDescription::Source::dicom;
+  else if (src == "engine")
+    d.source = DoseDescription::Source::engine;
+  else if (src == "link")
+    d.source = DoseDescription::Source::link;
   else if (src != "analytic")
-    r.fail(*t.get("source"), "dose.source", "expected \"analytic\" or \"dicom\"");
+    r.fail(*t.get("source"), "dose.source",
+           "expected \"analytic\", \"dicom\", \"engine\" or \"link\"");
+  d.address = r.string(t, c, "address", d.address);
+  d.voxel = r.string(t, c, "voxel", d.voxel);
+  if (d.voxel != "u8" && d.voxel != "u16" && d.voxel != "f32")
+    r.fail(*t.get("voxel"), "dose.voxel", "expected \"u8\", \"u16\" or \"f32\"");
+  if (t.get("machine"))
+    d.machine = r.path(*t.get("machine"), "dose.machine", r.string(t, c, "machine", "")).string();
+  d.heterogeneity = r.boolean(t, c, "heterogeneity", true);
+  d.scatter = r.boolean(t, c, "scatter", true);
+  d.inverse_square = r.boolean(t, c, "inverse_square", true);
+  d.wait_s = r.positive(t, c, "wait", 60.0);
   d.relative_to_max = r.boolean(t, c, "relative", false);
   d.spacing_mm = r.positive(t, c, "spacing", 3.0);
   d.prescription_gy = r.positive(t, c, "prescription", 60.0);

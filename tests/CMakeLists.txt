@@ -28,7 +28,8 @@ vista_test(sim_tests unit/sim/analytic_dose_test.cpp unit/sim/photon_beam_model_
   unit/sim/dose_engine_test.cpp)
 vista_test(golden_tests integration/golden_image_test.cpp)
 
-foreach(case demo probe pick bad_scene cthead stereo adaptive progressive view bench info dicom volume_file commission dose)
+foreach(case demo probe pick bad_scene cthead stereo adaptive progressive view bench info dicom volume_file commission dose
+             engine_scene dose_link)
   add_test(NAME cli.${case}
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/cli_test.sh $<TARGET_FILE:vista>
                    ${PROJECT_SOURCE_DIR} ${case})

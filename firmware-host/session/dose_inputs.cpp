@@ -36,8 +36,10 @@ void from_scene(const std::string& scene, DoseInputs* in) {
   LoadedScene s = load_scene(d);
   if (!s.anatomy) throw InputError(scene, "the scene has no anatomy to compute the dose in");
   in->ct.geometry = s.anatomy->geometry();
-  in->ct.voxels =
-      std::vector<float>(s.anatomy->data(), s.anatomy->data() + in->ct.geometry.voxel_count());
+  std::vector<float> hu(s.anatomy->data(), s.anatomy->data() + in->ct.geometry.voxel_count());
+  if (d.anatomy)
+    for (float& v : hu) v -= float(d.anatomy->hu_offset);
+  in->ct.voxels = std::move(hu);
   for (const auto& b : d.beams) in->beams.push_back({b.beam, b.beam.weight});
   if (in->beams.empty()) throw InputError(scene, "the scene has no [[beam]]s");
   in->description = "scene " + scene;

@@ -9,6 +9,7 @@
 #include <cmath>
 
 #include "core/error.h"
+#include "firmware-host/session/streamed_dose.h"
 #include "io/raw_slices.h"
 #include "io/volume_file.h"
 #include "render/beam_outline.h"
@@ -158,6 +159,14 @@ LoadedScene load_scene(const SceneDescription& d, const Progress& progress) {
                                    d.dose->where, say);
     dose.validate(d.dose->where);
     out.dose = std::make_unique<RenderVolume>(dose);
+    for (const auto& s : d.dose->surfaces) rs.dose_surfaces.push_back(s.style);
+  } else if (d.dose && (d.dose->source == DoseDescription::Source::engine ||
+                        d.dose->source == DoseDescription::Source::link)) {
+    std::string summary;
+    out.dose = streamed_dose(*d.dose, out.anatomy.get(), d.anatomy ? d.anatomy->hu_offset : 0.0,
+                             beams, say, &summary);
+    say(summary);
+    out.dose_link_summary = summary;
     for (const auto& s : d.dose->surfaces) rs.dose_surfaces.push_back(s.style);
   } else if (d.dose) {
     if (!out.anatomy) throw InputError(d.dose->where, "analytic dose needs an [anatomy] grid");

@@ -24,6 +24,7 @@ struct LoadedScene {
   std::unique_ptr<LabelBricks> label_bricks;
   std::unique_ptr<RenderVolume> dose;
   std::string dose_unit;              // as the dose states it ("Gy", "(relative)")
+  std::string dose_link_summary;      // what crossed the NIU link, for an engine or link dose
   std::unique_ptr<DicomStudy> study;  // when the anatomy comes from DICOM
   RenderScene render;
   std::vector<LineSegment> lines;  // beam outlines and annotations

@@ -216,6 +216,48 @@ case "$case_name" in
     echo "$out"
     echo "$out" | grep -q "50 x 48 x 18 voxels, spacing 10 x 10 x 10 mm" || fail "dose grid not as asked"
     ;;
+  engine_scene)
+    # A scene whose dose comes from the dose engine started on loopback, over the NIU link.
+    "$vista" render "$src/scenes/engine_demo.toml" -o "$tmp/e.png" --width 160 --height 128 \
+      2>"$tmp/err" || fail "engine scene: $(cat "$tmp/err")"
+    cat "$tmp/err"
+    grep -q "dose: revision 1 streamed from 127.0.0.1:[0-9]* as u16 voxels: 81 slabs" "$tmp/err" ||
+      fail "no streamed revision"
+    [ -s "$tmp/e.png" ] || fail "no image"
+    ;;
+  dose_link)
+    # vista-dosed as its own process; a scene reaches it with source = "link".
+    dosed="$(dirname "$vista")/vista-dosed"
+    "$dosed" --listen 127.0.0.1:0 --threads 2 > "$tmp/dosed.out" 2> "$tmp/dosed.err" &
+    pid=$!
+    for _ in $(seq 600); do grep -q "listening on" "$tmp/dosed.out" && break; sleep 0.1; done
+    port=$(sed -n 's/.*listening on 127.0.0.1:\([0-9]*\),.*/\1/p' "$tmp/dosed.out")
+    [ -n "$port" ] || { kill $pid; fail "vista-dosed did not start: $(cat "$tmp/dosed.err")"; }
+    sed "s/^source = \"engine\".*/source = \"link\"\naddress = \"127.0.0.1:$port\"/" \
+      "$src/scenes/engine_demo.toml" > "$tmp/link.toml"
+    "$vista" render "$tmp/link.toml" -o "$tmp/l.png" --width 160 --height 128 2>"$tmp/err" ||
+      { kill $pid; fail "link scene: $(cat "$tmp/err")"; }
+    grep -q "revision 1 streamed from 127.0.0.1:$port as u16" "$tmp/err" ||
+      { kill $pid; fail "no revision over the link: $(cat "$tmp/err")"; }
+    out=$("$vista" probe "$tmp/link.toml" --point -52 5 5 2>/dev/null)
+    echo "$out"
+    gy=$(echo "$out" | sed -n 's/.*dose \([0-9.]*\) Gy.*/\1/p')
+    awk -v g="${gy:-0}" 'BEGIN { exit !(g > 1.0 && g < 4.0) }' ||
+      { kill $pid; fail "isocentre dose $gy Gy is not the 3 x 100 MU expected (1-4 Gy)"; }
+    kill -TERM $pid
+    wait $pid
+    rc=$?
+    cat "$tmp/dosed.out"
+    [ $rc -eq 0 ] || fail "vista-dosed exit code $rc after SIGTERM"
+    grep -q "stopped; 1 revisions" "$tmp/dosed.out" || fail "no stop summary"
+    # Nothing listening: a clear error, no image.
+    sed "s/^address = .*/address = \"127.0.0.1:1\"\nwait = 1/" "$tmp/link.toml" > "$tmp/none.toml"
+    "$vista" render "$tmp/none.toml" -o "$tmp/n.png" 2>"$tmp/err"
+    rc=$?
+    [ $rc -eq 2 ] || fail "exit code $rc with no engine, expected 2"
+    grep -q "no complete dose revision from 127.0.0.1:1 within 1 s" "$tmp/err" || fail "unclear error: $(cat "$tmp/err")"
+    [ ! -e "$tmp/n.png" ] || fail "an image was written without a dose"
+    ;;
   *) fail "unknown case $case_name" ;;
 esac
 echo "PASS: $case_name"
