@@ -12,6 +12,7 @@ endif()
 
 option(VISTA_WERROR "Treat compiler warnings as errors" OFF)
 option(VISTA_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(VISTA_TSAN "Build with ThreadSanitizer (the threaded link and real-time tests)" OFF)
 option(VISTA_BUILD_TESTS "Build the test suite" ON)
 option(VISTA_FUZZ "Build libFuzzer targets (clang)" OFF)
 option(VISTA_BUILD_BENCH "Build benchmarks" ON)
@@ -26,6 +27,11 @@ if(VISTA_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined
                       -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
+endif()
+
+if(VISTA_TSAN)
+  add_compile_options(-fsanitize=thread -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=thread)
 endif()
 
 if(VISTA_FUZZ)

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Sets up, builds and runs the whole test suite through ctest. With CI=true (or
 # --sanitize) it also builds and runs everything under AddressSanitizer and
-# UndefinedBehaviorSanitizer, and fuzzes the file parsers for a bounded time (scripts/fuzz.sh).
+# UndefinedBehaviorSanitizer, runs the threaded link tests under ThreadSanitizer, and fuzzes
+# the parsers of outside bytes for a bounded time (scripts/fuzz.sh).
 # Warnings are errors in every build made here.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -25,6 +26,11 @@ if [ $sanitize -eq 1 ]; then
   echo "== AddressSanitizer + UndefinedBehaviorSanitizer build =="
   ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
     run_suite build-asan -DCMAKE_BUILD_TYPE=Debug -DVISTA_SANITIZE=ON
+  echo "== ThreadSanitizer: the dose link and the real-time primitives =="
+  cmake -S . -B build-tsan -G Ninja -DVISTA_WERROR=ON -DVISTA_BUILD_TESTS=ON -DVISTA_BUILD_BENCH=OFF \
+    -DCMAKE_BUILD_TYPE=RelWithDebInfo -DVISTA_TSAN=ON
+  cmake --build build-tsan -j "$jobs" --target link_tests
+  TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1 build-tsan/tests/link_tests
   echo "== fuzzing the parsers of outside bytes (libFuzzer, bounded time) =="
   bash scripts/fuzz.sh
 fi
