@@ -13,3 +13,6 @@ target_link_libraries(vtk_comparison PRIVATE vista_bench_support vista_io vista_
 add_executable(dose_bench dose_bench.cpp)
 target_link_libraries(dose_bench PRIVATE vista_session benchmark::benchmark vista_warnings)
 target_compile_definitions(dose_bench PRIVATE VISTA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_executable(link_bench link_bench.cpp)
+target_link_libraries(link_bench PRIVATE vista_session vista_link vista_warnings)
+target_compile_definitions(link_bench PRIVATE VISTA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

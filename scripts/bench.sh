@@ -6,7 +6,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh --bench
 cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo
-cmake --build build --target vista render_bench accuracy_knobs vtk_comparison
+cmake --build build --target vista render_bench accuracy_knobs vtk_comparison dose_bench link_bench
 out=docs/benchmarks
 mkdir -p "$out"
 
@@ -18,6 +18,10 @@ if [ -d ../shared/data/ct/cthead ] || [ -n "${VISTA_DATA_DIR:-}" ]; then scene=s
 echo "== Google Benchmark"
 ./build/bench/render_bench --benchmark_out="$out/render_bench.json" --benchmark_out_format=json \
   | tee "$out/render_bench.txt"
+
+echo "== dose engine and the NIU dose link"
+./build/bench/dose_bench | tee "$out/dose_bench.txt"
+./build/bench/link_bench | tee "$out/link_bench.md"
 
 echo "== accuracy against time"
 ./build/bench/accuracy_knobs "$out"
