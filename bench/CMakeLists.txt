@@ -16,3 +16,6 @@ target_compile_definitions(dose_bench PRIVATE VISTA_SOURCE_DIR="${PROJECT_SOURCE
 add_executable(link_bench link_bench.cpp)
 target_link_libraries(link_bench PRIVATE vista_session vista_link vista_warnings)
 target_compile_definitions(link_bench PRIVATE VISTA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_executable(dose_knobs dose_knobs.cpp)
+target_link_libraries(dose_knobs PRIVATE vista_session vista_warnings)
+target_compile_definitions(dose_knobs PRIVATE VISTA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -53,6 +53,11 @@ void BM_SingleBeamEdit(benchmark::State& state) {
   }
   state.counters["updates/s"] =
       benchmark::Counter(double(state.iterations()), benchmark::Counter::kIsRate);
+  // The last computation's parts: depth tracing, lateral tables, the voxel loop.
+  state.counters["depth_ms"] = e.last_timings().depth_ms;
+  state.counters["tables_ms"] = e.last_timings().tables_ms;
+  state.counters["voxels_ms"] = e.last_timings().voxels_ms;
+  state.counters["body_voxels"] = double(e.voxels_in_body());
 }
 BENCHMARK(BM_SingleBeamEdit)
     ->ArgNames({"threads"})

@@ -40,12 +40,14 @@ int main() {
   DoseServer server(std::make_unique<DoseEngine>(machine(), thorax(), g, es), three_beams(), ss);
   server.start();
 
-  std::printf("Dose link, 100 x 100 x 100 dose grid (one slice per IMAGE message), three beams, "
-              "maximum %.3f Gy; median of 5 revisions over loopback TCP\n\n",
-              double(top));
-  std::printf("| voxels | bytes per revision | wire time at 1 Gbit/s (ms) | loopback, HELLO to "
-              "published (ms) | decode + bricks per revision (ms) | max error (Gy) | max error "
-              "(%% of max) | mean error where > 10 %% (Gy) |\n|---|---|---|---|---|---|---|---|\n");
+  std::printf(
+      "Dose link, 100 x 100 x 100 dose grid (one slice per IMAGE message), three beams, "
+      "maximum %.3f Gy; median of 5 revisions over loopback TCP\n\n",
+      double(top));
+  std::printf(
+      "| voxels | bytes per revision | wire time at 1 Gbit/s (ms) | loopback, HELLO to "
+      "published (ms) | decode + bricks per revision (ms) | max error (Gy) | max error "
+      "(%% of max) | mean error where > 10 %% (Gy) |\n|---|---|---|---|---|---|---|---|\n");
   for (igtl::DoseVoxel v : {igtl::DoseVoxel::u8, igtl::DoseVoxel::u16, igtl::DoseVoxel::f32}) {
     std::vector<double> loopback;
     uint64_t bytes = 0;
@@ -96,8 +98,8 @@ int main() {
       if (want[n] > 0.1f * top) sum += e, ++counted;
     }
     std::printf("| %s | %llu | %.1f | %.1f | %.1f | %.2g | %.3g | %.2g |\n", igtl::voxel_name(v),
-                static_cast<unsigned long long>(bytes), double(bytes) * 8.0 / 1e6,
-                median(loopback), median(decode), worst, 100.0 * worst / double(top),
+                static_cast<unsigned long long>(bytes), double(bytes) * 8.0 / 1e6, median(loopback),
+                median(decode), worst, 100.0 * worst / double(top),
                 counted ? sum / double(counted) : 0.0);
   }
   server.stop();

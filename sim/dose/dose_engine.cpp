@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <cmath>
 
 #include "core/error.h"
@@ -58,10 +59,12 @@ struct ApertureTable {
   int n = 0, levels = 1;
   std::vector<float> v;  // [level][iy][ix]
 
+  double inv_h = 1.0, inv_dq = 1.0;  // multiplications, not divisions, per voxel
+
   double lookup(double X, double Y, double q) const {
-    const double fx = std::clamp((X + half) / h, 0.0, n - 1.000001);
-    const double fy = std::clamp((Y + half) / h, 0.0, n - 1.000001);
-    const double fq = levels > 1 ? std::clamp((q - q0) / dq, 0.0, levels - 1.000001) : 0.0;
+    const double fx = std::clamp((X + half) * inv_h, 0.0, n - 1.000001);
+    const double fy = std::clamp((Y + half) * inv_h, 0.0, n - 1.000001);
+    const double fq = levels > 1 ? std::clamp((q - q0) * inv_dq, 0.0, levels - 1.000001) : 0.0;
     const int ix = int(fx), iy = int(fy), iq = int(fq);
     const double ux = fx - ix, uy = fy - iy, uq = fq - iq;
     auto plane = [&](int l) {
@@ -88,6 +91,8 @@ void build_table(const std::array<ApertureRect, kMaxLeafPairs>& rects, int nrect
   t.levels = q_hi > q_lo ? levels : 1;
   t.q0 = q_lo;
   t.dq = t.levels > 1 ? (q_hi - q_lo) / (t.levels - 1) : 1.0;
+  t.inv_h = 1.0 / t.h;
+  t.inv_dq = 1.0 / t.dq;
   t.v.resize(size_t(t.levels) * size_t(t.n) * size_t(t.n));  // every entry is written
   std::atomic<int> next{0};
   auto job = [&](int) {
@@ -147,10 +152,12 @@ struct DoseEngine::DepthTable {
   int n = 0, samples = 0;
   std::vector<float> cum;  // [ray b][ray a][sample k]
 
+  double rays_per_mm = 1.0, samples_per_mm = 1.0;  // set with the table
+
   double lookup(const BeamPoint& q) const {
-    const double fa = std::clamp((q.X + half) / (2 * half) * (n - 1), 0.0, n - 1.000001);
-    const double fb = std::clamp((q.Y + half) / (2 * half) * (n - 1), 0.0, n - 1.000001);
-    const double fk = std::clamp((q.r - t0) / step, 0.0, samples - 1.000001);
+    const double fa = std::clamp((q.X + half) * rays_per_mm, 0.0, n - 1.000001);
+    const double fb = std::clamp((q.Y + half) * rays_per_mm, 0.0, n - 1.000001);
+    const double fk = std::clamp((q.r - t0) * samples_per_mm, 0.0, samples - 1.000001);
     const int a = int(fa), b = int(fb), k = int(fk);
     const double ua = fa - a, ub = fb - b, uk = fk - k;
     auto at = [&](int ia, int ib) {
@@ -175,6 +182,26 @@ DoseEngine::DoseEngine(const PhotonBeamParameters& model, const ScalarVolume& ct
     throw InputError("dose engine", "bev_rays must be 8..2048 and bev_step_mm > 0");
   if (!settings_.effects.scatter) model_.scatter_amplitude = 0.0;
   total_.assign(size_t(grid_.voxel_count()), 0.0f);
+  const glm::ivec3 d = grid_.dims;
+  spans_.assign(size_t(d.y) * size_t(d.z), {0, d.x});
+  if (settings_.body_density > 0.0) {
+    // The body's extent along each row, from the density at the voxel centres.
+    const glm::dmat4 to_patient = grid_.T_patient_index();
+    for (int k = 0; k < d.z; ++k)
+      for (int j = 0; j < d.y; ++j) {
+        int first = d.x, last = -1;
+        for (int i = 0; i < d.x; ++i) {
+          float rho = 0.0f;
+          if (density_.sample(glm::dvec3(to_patient * glm::dvec4(i, j, k, 1.0)), &rho) &&
+              rho > settings_.body_density) {
+            first = std::min(first, i);
+            last = i;
+          }
+        }
+        spans_[size_t(j) + size_t(d.y) * size_t(k)] = {first, last + 1};
+      }
+  }
+  for (const auto& s : spans_) voxels_in_body_ += std::max(0, s[1] - s[0]);
 }
 
 DoseEngine::~DoseEngine() = default;
@@ -240,6 +267,11 @@ void DoseEngine::accumulate(const Beam& beam, double mu, std::vector<float>& out
 std::unique_ptr<DoseEngine::DepthTable> DoseEngine::evaluate(const Beam& beam, float scale,
                                                              std::vector<float>& out) {
   // Refill the previous table of this slot when there is one: no fresh 30 MB per edit.
+  using Clock = std::chrono::steady_clock;
+  auto ms = [](Clock::time_point a, Clock::time_point b) {
+    return std::chrono::duration<double, std::milli>(b - a).count();
+  };
+  const Clock::time_point t_start = Clock::now();
   std::unique_ptr<DepthTable> table = std::move(spare_);
   if (!table) table = std::make_unique<DepthTable>();
   DepthTable& t = *table;
@@ -264,6 +296,8 @@ std::unique_ptr<DoseEngine::DepthTable> DoseEngine::evaluate(const Beam& beam, f
   t.t0 =
       std::max(0.0, std::min(lo, glm::distance(0.5 * (box[0] + box[1]), t.frame.source) - radius));
   t.samples = std::max(2, int(std::ceil((hi - t.t0) / t.step)) + 2);
+  t.rays_per_mm = (t.n - 1) / (2 * t.half);
+  t.samples_per_mm = 1.0 / t.step;
   t.cum.resize(size_t(t.n) * size_t(t.n) * size_t(t.samples));  // every entry is written
 
   std::atomic<int> next_ray{0};
@@ -283,8 +317,26 @@ std::unique_ptr<DoseEngine::DepthTable> DoseEngine::evaluate(const Beam& beam, f
       // trilinear read per sample (outside the voxel-centre box the density is 0).
       const glm::dvec3 p0 = glm::dvec3(T * glm::dvec4(t.frame.source + dir * t.t0, 1.0));
       const glm::dvec3 dp = glm::dmat3(T) * (dir * t.step);
+      // Only the samples near the ray's passage through the CT's voxel-centre box are read;
+      // before it the path is 0, after it constant (the per-sample test below still decides).
+      double k_lo = 0.0, k_hi = t.samples - 1.0;
+      for (int a = 0; a < 3; ++a) {
+        if (dp[a] == 0.0) {
+          if (p0[a] < 0.0 || p0[a] > top[a]) k_lo = 1.0, k_hi = 0.0;
+          continue;
+        }
+        const double e0 = (0.0 - p0[a]) / dp[a], e1 = (top[a] - p0[a]) / dp[a];
+        k_lo = std::max(k_lo, std::min(e0, e1));
+        k_hi = std::min(k_hi, std::max(e0, e1));
+      }
+      int first = t.samples, last = t.samples - 1;
+      if (k_lo <= k_hi) {
+        first = std::max(0, int(std::floor(k_lo)) - 1);
+        last = std::min(t.samples - 1, int(std::ceil(k_hi)) + 1);
+      }
+      std::fill(c, c + std::min(first, t.samples), 0.0f);
       double sum = 0.0, prev = 0.0;
-      for (int k = 0; k < t.samples; ++k) {
+      for (int k = first; k <= last; ++k) {
         const glm::dvec3 u = p0 + dp * double(k);
         double rho = 0.0;
         if (u.x >= 0.0 && u.y >= 0.0 && u.z >= 0.0 && u.x <= top.x && u.y <= top.y &&
@@ -302,9 +354,11 @@ std::unique_ptr<DoseEngine::DepthTable> DoseEngine::evaluate(const Beam& beam, f
         prev = rho;
         c[k] = float(sum);
       }
+      if (last + 1 < t.samples) std::fill(c + last + 1, c + t.samples, float(sum));
     }
   };
   pool_.run(trace);
+  const Clock::time_point t_traced = Clock::now();
 
   const bool isq = settings_.effects.inverse_square;
   // Lateral tables, their width ranges bounded over the grid's depths and distances.
@@ -332,8 +386,12 @@ std::unique_ptr<DoseEngine::DepthTable> DoseEngine::evaluate(const Beam& beam, f
     const double tr = std::clamp(model_.transmission, 0.0, 1.0);
     const double srcx = model_.source_sigma_x_mm, srcy = model_.source_sigma_y_mm;
     auto floor_w = [](double w) { return std::max(w, 1e-3); };
+    // The primary is the transmission beyond six widths from the field: its fine table
+    // need not reach as far as the scatter tables.
+    const double primary_half =
+        std::min(t.half, reach + 6.0 * std::hypot(std::max(srcx, srcy), b.electron) + 1.0);
     build_table(
-        rects, nrects, tr, t.half, 0.5, a.electron, b.electron, 12,
+        rects, nrects, tr, primary_half, 0.5, a.electron, b.electron, 12,
         [&](double e) {
           return std::array<KernelTerm, 1>{
               {{floor_w(std::hypot(srcx, e)), floor_w(std::hypot(srcy, e)), 1.0}}};
@@ -367,24 +425,38 @@ std::unique_ptr<DoseEngine::DepthTable> DoseEngine::evaluate(const Beam& beam, f
     const DepthTerms m = depth_terms(model_, double(k) / kPerMm, 1.0);
     factors[3 * k] = m.primary, factors[3 * k + 1] = m.near, factors[3 * k + 2] = m.far;
   }
+  const Clock::time_point t_tables = Clock::now();
   std::atomic<int> next_slice{0};
   const glm::dmat4 to_patient = grid_.T_patient_index();
+  // Along a row the source-relative position is affine in i, so the beam coordinates are
+  // too (before the divergence divide): three adds per voxel instead of a projection.
+  const glm::dvec3 step_i = glm::dvec3(to_patient[0]);
+  const double dz = glm::dot(step_i, t.frame.axis), dx = glm::dot(step_i, t.frame.field_x),
+               dy = glm::dot(step_i, t.frame.field_y);
   auto dose = [&](int) {
     const glm::ivec3 d = grid_.dims;
     for (int k; (k = next_slice.fetch_add(1)) < d.z;)
-      for (int j = 0; j < d.y; ++j)
-        for (int i = 0; i < d.x; ++i) {
-          const BeamPoint q =
-              project(t.frame, t.sad, glm::dvec3(to_patient * glm::dvec4(i, j, k, 1.0)));
-          if (!(q.z > 0.0)) continue;
+      for (int j = 0; j < d.y; ++j) {
+        const auto [i0, i1] = spans_[size_t(j) + size_t(d.y) * size_t(k)];
+        if (i0 >= i1) continue;
+        const glm::dvec3 v0 = glm::dvec3(to_patient * glm::dvec4(i0, j, k, 1.0)) - t.frame.source;
+        const double z0 = glm::dot(v0, t.frame.axis), x0 = glm::dot(v0, t.frame.field_x),
+                     y0 = glm::dot(v0, t.frame.field_y);
+        float* row = out.data() + size_t(d.x) * (size_t(j) + size_t(d.y) * size_t(k));
+        for (int i = i0; i < i1; ++i) {
+          const double di = double(i - i0);
+          const double z = z0 + dz * di, xs = x0 + dx * di, ys = y0 + dy * di;
+          if (!(z > 0.0)) continue;
+          const double sc = t.sad / z;
+          const BeamPoint q{z, xs * sc, ys * sc, std::sqrt(z * z + xs * xs + ys * ys)};
           const double depth = t.lookup(q);
-          float& o = out[size_t(i) + size_t(d.x) * (size_t(j) + size_t(d.y) * size_t(k))];
+          float& o = row[i];
           if (!tab) {
             o += scale * float(dose_per_mu(model_, beam, isq ? q.z : t.sad, q.X, q.Y, depth));
             continue;
           }
           if (!std::isfinite(q.X) || !std::isfinite(q.Y) || !std::isfinite(depth)) continue;
-          const double mag = isq ? t.sad / q.z : 1.0;
+          const double mag = isq ? sc : 1.0;
           // The depth factors from their table (they do not depend on the distance); the
           // kernel widths are linear in depth and distance.
           const double fd = std::min(depth * kPerMm, double(factors.size() / 3 - 2));
@@ -405,8 +477,10 @@ std::unique_ptr<DoseEngine::DepthTable> DoseEngine::evaluate(const Beam& beam, f
           const double horn = 1.0 + model_.horn_per_mm2 * (q.X * q.X + q.Y * q.Y);
           o += scale * float(model_.gy_per_mu * mag * mag * lateral * horn);
         }
+      }
   };
   pool_.run(dose);
+  timings_ = {ms(t_start, t_traced), ms(t_traced, t_tables), ms(t_tables, Clock::now())};
   return table;
 }
 

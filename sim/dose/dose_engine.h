@@ -2,6 +2,7 @@
 // only for what changed.
 #pragma once
 
+#include <array>
 #include <memory>
 #include <vector>
 
@@ -28,6 +29,15 @@ struct DoseEngineSettings {
   // Blurred apertures tabulated per beam over the isocentre plane (primary 0.5 mm, near scatter
   // 2 mm, far scatter 4 mm; a dozen kernel widths each) instead of evaluated per voxel.
   bool tabulate_apertures = true;
+  // Voxels outside the body get no dose, as clinical systems report it and at no cost: per
+  // row of the dose grid only the span from the first to the last voxel whose electron
+  // density exceeds this is computed (cavities inside stay). 0 computes every voxel.
+  double body_density = 0.1;
+};
+
+// Where one beam computation's time went (milliseconds, wall clock).
+struct DoseTimings {
+  double depth_ms = 0, tables_ms = 0, voxels_ms = 0;
 };
 
 class DoseEngine {
@@ -51,6 +61,8 @@ class DoseEngine {
   size_t beams() const { return beams_.size(); }
   const Beam& beam(size_t index) const { return beams_[index]; }
   int beam_computations() const { return computations_; }  // how many beam doses were computed
+  const DoseTimings& last_timings() const { return timings_; }
+  int64_t voxels_in_body() const { return voxels_in_body_; }
 
   // Adds mu times one beam's dose per MU into `out` (the grid's size) without keeping it:
   // for offline sums over many control-point segments.
@@ -79,6 +91,10 @@ class DoseEngine {
   WorkerPool pool_;
   std::unique_ptr<Tables> tables_;
   int computations_ = 0;
+  DoseTimings timings_;
+  // Per dose-grid row (j + ny k): the first and one past the last voxel computed.
+  std::vector<std::array<int, 2>> spans_;
+  int64_t voxels_in_body_ = 0;
 };
 
 }  // namespace vista

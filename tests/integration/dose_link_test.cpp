@@ -10,6 +10,7 @@
 
 #include <chrono>
 #include <filesystem>
+#include <limits>
 #include <thread>
 
 #include "core/error.h"
@@ -149,7 +150,9 @@ TEST(DoseLink, IntegerVoxelsStayWithinHalfAStepInBothProtocolVersions) {
       EXPECT_EQ(r->info.voxel, v);
       const float step = igtl::voxel_scale(v, top);
       EXPECT_FLOAT_EQ(r->info.scale, step);
-      EXPECT_LE(max_difference(*r->volume, ref), 0.5f * step * 1.001f)
+      // Half a step, plus the float rounding of code x scale near the maximum.
+      EXPECT_LE(max_difference(*r->volume, ref),
+                0.5f * step + 4.0f * std::numeric_limits<float>::epsilon() * top)
           << igtl::voxel_name(v) << " version " << version;
       EXPECT_GT(max_difference(*r->volume, ref), 0.0f);  // quantised, not float in disguise
     }

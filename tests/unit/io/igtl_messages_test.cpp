@@ -238,8 +238,9 @@ TEST(DoseSlab, IntegerVoxelsLoseAtMostHalfAStep) {
     ASSERT_EQ(decode_dose_slab(c, &s), Status::ok);
     std::vector<float> out(dose.size());
     copy_slab_voxels(s, scale, out.data());
-    for (size_t n = 0; n < out.size(); ++n)
-      EXPECT_LE(std::abs(out[n] - dose[n]), 0.5f * scale * 1.0001f);
+    // Half a step, plus the float rounding of code x scale near the maximum.
+    const float bound = 0.5f * scale + 4.0f * std::numeric_limits<float>::epsilon() * top;
+    for (size_t n = 0; n < out.size(); ++n) EXPECT_LE(std::abs(out[n] - dose[n]), bound);
   }
 }
 

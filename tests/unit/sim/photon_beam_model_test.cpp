@@ -63,6 +63,19 @@ TEST_F(Commissioned, PredictsOtherSsdsThatWereNotFitted) {
   EXPECT_NEAR(model_pdd(model, 100, 1000, {100.0})[0], 67.5, 0.675);
 }
 
+TEST_F(Commissioned, PredictsSmallFieldOutputFactorsOfOtherElektaMachines) {
+  // Fitted on 5 x 5 and 10 x 10 cm only. IROC Houston (then the RPC) measured Elekta 6 MV
+  // output factors relative to 10 x 10 on many machines (Followill et al., J Appl Clin Med
+  // Phys 13(5):282, 2012, Table 2): 6 x 6 0.930 (sd 0.010), 4 x 4 0.878 (0.015), 3 x 3 0.842
+  // (0.012), 2 x 2 0.790 (0.007); at 10 cm depth, SSD 100. Within two standard deviations of
+  // that spread between machines:
+  const double ref = dose(model, 100, 1000, 100);
+  EXPECT_NEAR(dose(model, 60, 1000, 100) / ref, 0.930, 0.020);
+  EXPECT_NEAR(dose(model, 40, 1000, 100) / ref, 0.878, 0.030);
+  EXPECT_NEAR(dose(model, 30, 1000, 100) / ref, 0.842, 0.024);
+  EXPECT_NEAR(dose(model, 20, 1000, 100) / ref, 0.790, 0.020);
+}
+
 TEST_F(Commissioned, RefittingFromTheMachineFileStaysConverged) {
   const CommissioningResult again = commission(data, model);
   expect_reproduces(again.model);
