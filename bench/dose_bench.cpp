@@ -67,6 +67,31 @@ BENCHMARK(BM_SingleBeamEdit)
     ->UseRealTime()
     ->MinTime(1.0);
 
+// A joystick changing a field size: the jaws move, the source does not, so the beam's depth
+// table is reused and only the lateral tables and the voxel loop run.
+void BM_ApertureEdit(benchmark::State& state) {
+  DoseEngine e(machine(), thorax(), thorax().geometry, settings(int(state.range(0)), 0));
+  std::vector<Beam> beams = three_beams();
+  e.set_beams(beams);
+  int k = 0;
+  for (auto _ : state) {
+    beams[1].x2_mm = 40.0 + double(++k % 10);
+    e.edit_beam(1, beams[1]);
+    benchmark::DoNotOptimize(e.total().data());
+  }
+  state.counters["updates/s"] =
+      benchmark::Counter(double(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["tables_ms"] = e.last_timings().tables_ms;
+  state.counters["voxels_ms"] = e.last_timings().voxels_ms;
+}
+BENCHMARK(BM_ApertureEdit)
+    ->ArgNames({"threads"})
+    ->Arg(1)
+    ->Arg(2)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->MinTime(1.0);
+
 void BM_WeightChange(benchmark::State& state) {
   DoseEngine e(machine(), thorax(), thorax().geometry, settings(2, 0));
   e.set_beams(three_beams());

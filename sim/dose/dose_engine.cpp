@@ -153,6 +153,7 @@ struct DoseEngine::DepthTable {
   std::vector<float> cum;  // [ray b][ray a][sample k]
 
   double rays_per_mm = 1.0, samples_per_mm = 1.0;  // set with the table
+  bool traced = false;
 
   double lookup(const BeamPoint& q) const {
     const double fa = std::clamp((q.X + half) * rays_per_mm, 0.0, n - 1.000001);
@@ -275,89 +276,102 @@ std::unique_ptr<DoseEngine::DepthTable> DoseEngine::evaluate(const Beam& beam, f
   std::unique_ptr<DepthTable> table = std::move(spare_);
   if (!table) table = std::make_unique<DepthTable>();
   DepthTable& t = *table;
-  t.frame = beam_frame(beam);
-  t.sad = beam.sad_mm;
-  double reach = std::max(
+  const BeamFrame frame = beam_frame(beam);
+  const double reach = std::max(
       {std::abs(beam.x1_mm), std::abs(beam.x2_mm), std::abs(beam.y1_mm), std::abs(beam.y2_mm)});
-  t.half = reach + settings_.scatter_margin_mm;
+  // The table's width in 25 mm steps: an aperture edit (jaws, leaves) that stays within the
+  // step leaves the table as it was, so it is reused instead of traced again, and the result
+  // does not depend on the edit history.
+  const double half = std::ceil((reach + settings_.scatter_margin_mm) / 25.0) * 25.0;
+  const bool reuse = t.traced && t.sad == beam.sad_mm && t.half == half &&
+                     t.n == settings_.bev_rays && t.step == settings_.bev_step_mm &&
+                     t.frame.source == frame.source && t.frame.axis == frame.axis &&
+                     t.frame.field_x == frame.field_x && t.frame.field_y == frame.field_y;
+  t.frame = frame;
+  t.sad = beam.sad_mm;
+  t.half = half;
   t.n = settings_.bev_rays;
   t.step = settings_.bev_step_mm;
-  // Sample the rays over the CT's extent.
-  const auto box = density_.geometry().patient_bounds();
-  double lo = INFINITY, hi = 0.0;
-  for (int c = 0; c < 8; ++c) {
-    const glm::dvec3 corner((c & 1) ? box[1].x : box[0].x, (c & 2) ? box[1].y : box[0].y,
-                            (c & 4) ? box[1].z : box[0].z);
-    const double r = glm::distance(corner, t.frame.source);
-    lo = std::min(lo, r);
-    hi = std::max(hi, r);
-  }
-  const double radius = 0.5 * glm::length(box[1] - box[0]);
-  t.t0 =
-      std::max(0.0, std::min(lo, glm::distance(0.5 * (box[0] + box[1]), t.frame.source) - radius));
-  t.samples = std::max(2, int(std::ceil((hi - t.t0) / t.step)) + 2);
-  t.rays_per_mm = (t.n - 1) / (2 * t.half);
-  t.samples_per_mm = 1.0 / t.step;
-  t.cum.resize(size_t(t.n) * size_t(t.n) * size_t(t.samples));  // every entry is written
-
-  std::atomic<int> next_ray{0};
-  const glm::dmat4 T = density_.T_index_patient();
-  const glm::ivec3 dims = density_.geometry().dims;
-  const glm::dvec3 top = glm::dvec3(dims - 1);
-  const float* rho_data = density_.data();
-  const int64_t sy = dims.x, sz = int64_t(dims.x) * dims.y;
-  auto trace = [&](int) {
-    for (int ray; (ray = next_ray.fetch_add(1)) < t.n * t.n;) {
-      const double X = -t.half + 2 * t.half * (ray % t.n) / (t.n - 1);
-      const double Y = -t.half + 2 * t.half * (ray / t.n) / (t.n - 1);
-      const glm::dvec3 dir =
-          glm::normalize(t.frame.axis * t.sad + t.frame.field_x * X + t.frame.field_y * Y);
-      float* c = t.cum.data() + size_t(ray) * size_t(t.samples);
-      // Stepped in the density grid's index space: one transform per ray, then a direct
-      // trilinear read per sample (outside the voxel-centre box the density is 0).
-      const glm::dvec3 p0 = glm::dvec3(T * glm::dvec4(t.frame.source + dir * t.t0, 1.0));
-      const glm::dvec3 dp = glm::dmat3(T) * (dir * t.step);
-      // Only the samples near the ray's passage through the CT's voxel-centre box are read;
-      // before it the path is 0, after it constant (the per-sample test below still decides).
-      double k_lo = 0.0, k_hi = t.samples - 1.0;
-      for (int a = 0; a < 3; ++a) {
-        if (dp[a] == 0.0) {
-          if (p0[a] < 0.0 || p0[a] > top[a]) k_lo = 1.0, k_hi = 0.0;
-          continue;
-        }
-        const double e0 = (0.0 - p0[a]) / dp[a], e1 = (top[a] - p0[a]) / dp[a];
-        k_lo = std::max(k_lo, std::min(e0, e1));
-        k_hi = std::min(k_hi, std::max(e0, e1));
-      }
-      int first = t.samples, last = t.samples - 1;
-      if (k_lo <= k_hi) {
-        first = std::max(0, int(std::floor(k_lo)) - 1);
-        last = std::min(t.samples - 1, int(std::ceil(k_hi)) + 1);
-      }
-      std::fill(c, c + std::min(first, t.samples), 0.0f);
-      double sum = 0.0, prev = 0.0;
-      for (int k = first; k <= last; ++k) {
-        const glm::dvec3 u = p0 + dp * double(k);
-        double rho = 0.0;
-        if (u.x >= 0.0 && u.y >= 0.0 && u.z >= 0.0 && u.x <= top.x && u.y <= top.y &&
-            u.z <= top.z) {
-          const int i = std::min(int(u.x), dims.x - 2), j = std::min(int(u.y), dims.y - 2),
-                    l = std::min(int(u.z), dims.z - 2);
-          const double fx = u.x - i, fy = u.y - j, fz = u.z - l;
-          const float* q = rho_data + i + sy * j + sz * l;
-          const double c00 = q[0] + (q[1] - q[0]) * fx, c10 = q[sy] + (q[sy + 1] - q[sy]) * fx;
-          const double c01 = q[sz] + (q[sz + 1] - q[sz]) * fx,
-                       c11 = q[sz + sy] + (q[sz + sy + 1] - q[sz + sy]) * fx;
-          rho = (c00 + (c10 - c00) * fy) * (1 - fz) + (c01 + (c11 - c01) * fy) * fz;
-        }
-        if (k > 0) sum += 0.5 * (prev + rho) * t.step;  // trapezoids
-        prev = rho;
-        c[k] = float(sum);
-      }
-      if (last + 1 < t.samples) std::fill(c + last + 1, c + t.samples, float(sum));
+  if (!reuse) {
+    ++depth_tables_traced_;
+    // Sample the rays over the CT's extent.
+    const auto box = density_.geometry().patient_bounds();
+    double lo = INFINITY, hi = 0.0;
+    for (int c = 0; c < 8; ++c) {
+      const glm::dvec3 corner((c & 1) ? box[1].x : box[0].x, (c & 2) ? box[1].y : box[0].y,
+                              (c & 4) ? box[1].z : box[0].z);
+      const double r = glm::distance(corner, t.frame.source);
+      lo = std::min(lo, r);
+      hi = std::max(hi, r);
     }
-  };
-  pool_.run(trace);
+    const double radius = 0.5 * glm::length(box[1] - box[0]);
+    t.t0 = std::max(0.0,
+                    std::min(lo, glm::distance(0.5 * (box[0] + box[1]), t.frame.source) - radius));
+    t.samples = std::max(2, int(std::ceil((hi - t.t0) / t.step)) + 2);
+    t.rays_per_mm = (t.n - 1) / (2 * t.half);
+    t.samples_per_mm = 1.0 / t.step;
+    t.cum.resize(size_t(t.n) * size_t(t.n) * size_t(t.samples));  // every entry is written
+
+    std::atomic<int> next_ray{0};
+    const glm::dmat4 T = density_.T_index_patient();
+    const glm::ivec3 dims = density_.geometry().dims;
+    const glm::dvec3 top = glm::dvec3(dims - 1);
+    const float* rho_data = density_.data();
+    const int64_t sy = dims.x, sz = int64_t(dims.x) * dims.y;
+    auto trace = [&](int) {
+      for (int ray; (ray = next_ray.fetch_add(1)) < t.n * t.n;) {
+        const double X = -t.half + 2 * t.half * (ray % t.n) / (t.n - 1);
+        const double Y = -t.half + 2 * t.half * (ray / t.n) / (t.n - 1);
+        const glm::dvec3 dir =
+            glm::normalize(t.frame.axis * t.sad + t.frame.field_x * X + t.frame.field_y * Y);
+        float* c = t.cum.data() + size_t(ray) * size_t(t.samples);
+        // Stepped in the density grid's index space: one transform per ray, then a direct
+        // trilinear read per sample (outside the voxel-centre box the density is 0).
+        const glm::dvec3 p0 = glm::dvec3(T * glm::dvec4(t.frame.source + dir * t.t0, 1.0));
+        const glm::dvec3 dp = glm::dmat3(T) * (dir * t.step);
+        // Only the samples near the ray's passage through the CT's voxel-centre box are read;
+        // before it the path is 0, after it constant (the per-sample test below still decides).
+        double k_lo = 0.0, k_hi = t.samples - 1.0;
+        for (int a = 0; a < 3; ++a) {
+          if (dp[a] == 0.0) {
+            if (p0[a] < 0.0 || p0[a] > top[a]) k_lo = 1.0, k_hi = 0.0;
+            continue;
+          }
+          const double e0 = (0.0 - p0[a]) / dp[a], e1 = (top[a] - p0[a]) / dp[a];
+          k_lo = std::max(k_lo, std::min(e0, e1));
+          k_hi = std::min(k_hi, std::max(e0, e1));
+        }
+        int first = t.samples, last = t.samples - 1;
+        if (k_lo <= k_hi) {
+          first = std::max(0, int(std::floor(k_lo)) - 1);
+          last = std::min(t.samples - 1, int(std::ceil(k_hi)) + 1);
+        }
+        std::fill(c, c + std::min(first, t.samples), 0.0f);
+        double sum = 0.0, prev = 0.0;
+        for (int k = first; k <= last; ++k) {
+          const glm::dvec3 u = p0 + dp * double(k);
+          double rho = 0.0;
+          if (u.x >= 0.0 && u.y >= 0.0 && u.z >= 0.0 && u.x <= top.x && u.y <= top.y &&
+              u.z <= top.z) {
+            const int i = std::min(int(u.x), dims.x - 2), j = std::min(int(u.y), dims.y - 2),
+                      l = std::min(int(u.z), dims.z - 2);
+            const double fx = u.x - i, fy = u.y - j, fz = u.z - l;
+            const float* q = rho_data + i + sy * j + sz * l;
+            const double c00 = q[0] + (q[1] - q[0]) * fx, c10 = q[sy] + (q[sy + 1] - q[sy]) * fx;
+            const double c01 = q[sz] + (q[sz + 1] - q[sz]) * fx,
+                         c11 = q[sz + sy] + (q[sz + sy + 1] - q[sz + sy]) * fx;
+            rho = (c00 + (c10 - c00) * fy) * (1 - fz) + (c01 + (c11 - c01) * fy) * fz;
+          }
+          if (k > 0) sum += 0.5 * (prev + rho) * t.step;  // trapezoids
+          prev = rho;
+          c[k] = float(sum);
+        }
+        if (last + 1 < t.samples) std::fill(c + last + 1, c + t.samples, float(sum));
+      }
+    };
+    pool_.run(trace);
+    t.traced = true;
+  }
   const Clock::time_point t_traced = Clock::now();
 
   const bool isq = settings_.effects.inverse_square;

@@ -62,6 +62,8 @@ class DoseEngine {
   const Beam& beam(size_t index) const { return beams_[index]; }
   int beam_computations() const { return computations_; }  // how many beam doses were computed
   const DoseTimings& last_timings() const { return timings_; }
+  // Depth tables traced so far; an aperture-only edit reuses its beam's table.
+  int depth_tables_traced() const { return depth_tables_traced_; }
   int64_t voxels_in_body() const { return voxels_in_body_; }
 
   // Adds mu times one beam's dose per MU into `out` (the grid's size) without keeping it:
@@ -92,6 +94,7 @@ class DoseEngine {
   std::unique_ptr<Tables> tables_;
   int computations_ = 0;
   DoseTimings timings_;
+  int depth_tables_traced_ = 0;
   // Per dose-grid row (j + ny k): the first and one past the last voxel computed.
   std::vector<std::array<int, 2>> spans_;
   int64_t voxels_in_body_ = 0;

@@ -129,6 +129,26 @@ TEST_F(Engine, OnlyWhatChangedIsRecomputed) {
     EXPECT_NEAR(e.total()[n], before[n] + 20 * e.beam_dose_per_mu(2)[n], 1e-6 + 1e-5 * before[n]);
 }
 
+TEST_F(Engine, AnApertureEditReusesTheDepthTableAndMatchesAFreshEngine) {
+  const ScalarVolume ct = phantom(21, 14.0, lung_slab);
+  DoseEngine e(model, ct, ct.geometry);
+  Beam a = anterior(80);
+  a.weight = 100;
+  e.set_beams({a});
+  EXPECT_EQ(e.depth_tables_traced(), 1);
+  a.x2_mm = 55.0;  // wider on one side, within the table's 25 mm step: no new trace
+  a.y1_mm = -30.0;
+  e.edit_beam(0, a);
+  EXPECT_EQ(e.depth_tables_traced(), 1);
+  EXPECT_EQ(e.beam_computations(), 2);
+  DoseEngine fresh(model, ct, ct.geometry);
+  fresh.set_beams({a});
+  EXPECT_EQ(e.total(), fresh.total());  // the same table, so the same dose to the bit
+  a.gantry_deg = 10.0;  // the source moved: traced again
+  e.edit_beam(0, a);
+  EXPECT_EQ(e.depth_tables_traced(), 2);
+}
+
 TEST_F(Engine, ScatterOffLeavesThePrimaryOnly) {
   const ScalarVolume ct = phantom(21, 14.0, water);
   DoseEngineSettings s;
