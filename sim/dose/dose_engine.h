@@ -97,6 +97,7 @@ class DoseEngine {
   int depth_tables_traced_ = 0;
   // Per dose-grid row (j + ny k): the first and one past the last voxel computed.
   std::vector<std::array<int, 2>> spans_;
+  std::vector<std::array<int, 2>> spans_j_;  // per column (i + nx k) along j
   int64_t voxels_in_body_ = 0;
 };
 

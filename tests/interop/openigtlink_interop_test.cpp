@@ -106,12 +106,12 @@ TEST(OpenIGTLinkInterop, ItsClientReadsOurDoseSlabs) {
       EXPECT_NEAR(m[2][3], 0.0f, 1e-4);
       EXPECT_FLOAT_EQ(m[0][0], 1.0f);
       EXPECT_FLOAT_EQ(m[1][1], 1.0f);
-      const float* v = static_cast<const float*>(im->GetScalarPointer());
+      // libOpenIGTLink's scalars sit 130 bytes into its buffer: not float-aligned.
+      const auto* v = static_cast<const unsigned char*>(im->GetScalarPointer());
       ASSERT_EQ(size[0], 25);
       ASSERT_EQ(size[1], 21);
       for (int k = 0; k < size[2]; ++k)
-        for (int n = 0; n < 25 * 21; ++n)
-          got[size_t(offset[2] + k) * 525 + size_t(n)] = v[k * 525 + n];
+        std::memcpy(got.data() + size_t(offset[2] + k) * 525, v + size_t(k) * 525 * 4, 525 * 4);
     } else if (std::strcmp(h->GetDeviceType(), "STATUS") == 0) {
       ::igtl::StatusMessage::Pointer st = ::igtl::StatusMessage::New();
       st->SetMessageHeader(h);
