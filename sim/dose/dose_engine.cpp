@@ -56,10 +56,11 @@ BeamPoint project(const BeamFrame& f, double sad, const glm::dvec3& p) {
 // lateral part of the model costs a trilinear lookup per voxel instead of erf sums.
 struct ApertureTable {
   double half = 0.0, h = 1.0, q0 = 0.0, dq = 1.0;
-  int n = 0, levels = 1;
-  std::vector<float> v;  // [level][iy][ix]
-
   double inv_h = 1.0, inv_dq = 1.0;  // multiplications, not divisions, per voxel
+  int n = 0, levels = 1;
+  // [iy][ix][level]: a lookup's two width levels share a cache line, and a voxel's four
+  // corners span two lines per row instead of eight lines across two level planes.
+  std::vector<float> v;
 
   double lookup(double X, double Y, double q) const {
     const double fx = std::clamp((X + half) * inv_h, 0.0, n - 1.000001);
@@ -67,11 +68,13 @@ struct ApertureTable {
     const double fq = levels > 1 ? std::clamp((q - q0) * inv_dq, 0.0, levels - 1.000001) : 0.0;
     const int ix = int(fx), iy = int(fy), iq = int(fq);
     const double ux = fx - ix, uy = fy - iy, uq = fq - iq;
-    auto plane = [&](int l) {
-      const float* p = v.data() + (size_t(l) * size_t(n) + size_t(iy)) * size_t(n) + size_t(ix);
-      return (p[0] * (1 - ux) + p[1] * ux) * (1 - uy) + (p[n] * (1 - ux) + p[n + 1] * ux) * uy;
-    };
-    return levels > 1 ? plane(iq) * (1 - uq) + plane(iq + 1) * uq : plane(0);
+    const size_t L = size_t(levels), row = size_t(n) * L;
+    const float* p = v.data() + (size_t(iy) * size_t(n) + size_t(ix)) * L + size_t(iq);
+    // Along the width first (adjacent floats), then x, then y.
+    auto at = [&](const float* c) { return levels > 1 ? c[0] + (c[1] - c[0]) * uq : double(c[0]); };
+    const double a = at(p) + (at(p + L) - at(p)) * ux;
+    const double b = at(p + row) + (at(p + row + L) - at(p + row)) * ux;
+    return a + (b - a) * uy;
   }
 };
 
@@ -117,7 +120,7 @@ void build_table(const std::array<ApertureRect, kMaxLeafPairs>& rects, int nrect
                 terms[k].weight * blurred_interval(a.y1, a.y2, x, terms[k].sy);
           }
       }
-      float* out = t.v.data() + size_t(l) * size_t(t.n) * size_t(t.n);
+      const size_t L = size_t(t.levels);
       for (int iy = 0; iy < t.n; ++iy) {
         std::fill(row.begin(), row.end(), 0.0);
         for (size_t k = 0; k < terms.size(); ++k)
@@ -127,9 +130,9 @@ void build_table(const std::array<ApertureRect, kMaxLeafPairs>& rects, int nrect
             const double* px = fx[k].data() + size_t(r) * size_t(t.n);
             for (int ix = 0; ix < t.n; ++ix) row[size_t(ix)] += wy * px[ix];
           }
-        float* o = out + size_t(iy) * size_t(t.n);
+        float* o = t.v.data() + size_t(iy) * size_t(t.n) * L + size_t(l);
         for (int ix = 0; ix < t.n; ++ix)
-          o[ix] = float(transmission + (1.0 - transmission) * row[size_t(ix)]);
+          o[size_t(ix) * L] = float(transmission + (1.0 - transmission) * row[size_t(ix)]);
       }
     }
   };
@@ -154,6 +157,7 @@ struct DoseEngine::DepthTable {
 
   double rays_per_mm = 1.0, samples_per_mm = 1.0;  // set with the table
   bool traced = false;
+  double max_depth = 0.0;  // the largest radiological depth in the table
 
   double lookup(const BeamPoint& q) const {
     const double fa = std::clamp((q.X + half) * rays_per_mm, 0.0, n - 1.000001);
@@ -245,12 +249,22 @@ void DoseEngine::set_weight(size_t index, double mu) {
 }
 
 void DoseEngine::resum() {
-  std::fill(total_.begin(), total_.end(), 0.0f);
-  for (size_t i = 0; i < beams_.size(); ++i) {
-    const float w = float(beams_[i].weight);
-    const std::vector<float>& d = per_beam_[i];
-    for (size_t n = 0; n < total_.size(); ++n) total_[n] += w * d[n];
-  }
+  // In blocks across the pool; each block summed beam by beam (vectorised by the compiler).
+  constexpr size_t kBlock = 1 << 16;
+  const size_t blocks = (total_.size() + kBlock - 1) / kBlock;
+  std::atomic<size_t> next{0};
+  auto sum = [&](int) {
+    for (size_t b; (b = next.fetch_add(1)) < blocks;) {
+      const size_t lo = b * kBlock, hi = std::min(total_.size(), lo + kBlock);
+      std::fill(total_.begin() + std::ptrdiff_t(lo), total_.begin() + std::ptrdiff_t(hi), 0.0f);
+      for (size_t i = 0; i < beams_.size(); ++i) {
+        const float w = float(beams_[i].weight);
+        const float* d = per_beam_[i].data();
+        for (size_t n = lo; n < hi; ++n) total_[n] += w * d[n];
+      }
+    }
+  };
+  pool_.run(sum);
 }
 
 double DoseEngine::radiological_depth(size_t beam, const glm::dvec3& p) const {
@@ -261,22 +275,22 @@ double DoseEngine::radiological_depth(size_t beam, const glm::dvec3& p) const {
 void DoseEngine::compute_beam(size_t index) {
   ++computations_;
   std::vector<float>& d = per_beam_[index];
-  if (d.size() != size_t(grid_.voxel_count()))
-    d.assign(size_t(grid_.voxel_count()), 0.0f);
-  else
-    std::fill(d.begin(), d.end(), 0.0f);
+  // Voxels outside the body are never written, so they stay the zero they start as; those
+  // inside are overwritten: no clearing pass per edit.
+  if (d.size() != size_t(grid_.voxel_count())) d.assign(size_t(grid_.voxel_count()), 0.0f);
   spare_ = std::move(depth_[index]);
-  depth_[index] = evaluate(beams_[index], 1.0f, d);
+  depth_[index] = evaluate(beams_[index], 1.0f, d, true);
 }
 
 void DoseEngine::accumulate(const Beam& beam, double mu, std::vector<float>& out) {
   if (out.size() != size_t(grid_.voxel_count()))
     throw InputError("dose engine", "accumulation buffer does not match the grid");
-  spare_ = evaluate(beam, float(mu), out);
+  spare_ = evaluate(beam, float(mu), out, false);
 }
 
 std::unique_ptr<DoseEngine::DepthTable> DoseEngine::evaluate(const Beam& beam, float scale,
-                                                             std::vector<float>& out) {
+                                                             std::vector<float>& out,
+                                                             bool overwrite) {
   // Refill the previous table of this slot when there is one: no fresh 30 MB per edit.
   using Clock = std::chrono::steady_clock;
   auto ms = [](Clock::time_point a, Clock::time_point b) {
@@ -380,6 +394,10 @@ std::unique_ptr<DoseEngine::DepthTable> DoseEngine::evaluate(const Beam& beam, f
       }
     };
     pool_.run(trace);
+    // Each ray's path is cumulative, so the deepest point is some ray's last sample.
+    t.max_depth = 0.0;
+    for (size_t ray = 0; ray < size_t(t.n) * size_t(t.n); ++ray)
+      t.max_depth = std::max(t.max_depth, double(t.cum[(ray + 1) * size_t(t.samples) - 1]));
     t.traced = true;
   }
   const Clock::time_point t_traced = Clock::now();
@@ -405,7 +423,7 @@ std::unique_ptr<DoseEngine::DepthTable> DoseEngine::evaluate(const Beam& beam, f
     z_lo = std::max(z_lo, 0.05 * t.sad);  // nearer than that there is nothing to tabulate
     z_hi = std::max(z_hi, z_lo);
     const double mag_lo = isq ? t.sad / z_hi : 1.0, mag_hi = isq ? t.sad / z_lo : 1.0;
-    const double d_hi = *std::max_element(t.cum.begin(), t.cum.end());
+    const double d_hi = t.max_depth;
     const DepthTerms a = depth_terms(model_, 0.0, mag_lo), b = depth_terms(model_, d_hi, mag_hi);
     const double tr = std::clamp(model_.transmission, 0.0, 1.0);
     const double srcx = model_.source_sigma_x_mm, srcy = model_.source_sigma_y_mm;
@@ -442,7 +460,7 @@ std::unique_ptr<DoseEngine::DepthTable> DoseEngine::evaluate(const Beam& beam, f
   }
   // P(d), w S_near(d), (1 - w) S_far(d) every 0.25 mm of radiological depth.
   constexpr double kPerMm = 4.0;
-  const double d_top = tab ? double(*std::max_element(t.cum.begin(), t.cum.end())) : 0.0;
+  const double d_top = tab ? t.max_depth : 0.0;
   std::vector<double>& factors = tables_->depth_factors;
   factors.resize(3 * (size_t(d_top * kPerMm) + 3));
   for (size_t k = 0; k < factors.size() / 3; ++k) {
@@ -464,16 +482,13 @@ std::unique_ptr<DoseEngine::DepthTable> DoseEngine::evaluate(const Beam& beam, f
   const double dz = glm::dot(step, t.frame.axis), dx = glm::dot(step, t.frame.field_x),
                dy = glm::dot(step, t.frame.field_y);
   const size_t stride = along_j ? size_t(grid_.dims.x) : 1;
-  auto voxel = [&](double z, double xs, double ys, float& o) {
-    if (!(z > 0.0)) return;
+  auto voxel = [&](double z, double xs, double ys) -> float {
+    if (!(z > 0.0)) return 0.0f;
     const double sc = t.sad / z;
     const BeamPoint q{z, xs * sc, ys * sc, std::sqrt(z * z + xs * xs + ys * ys)};
     const double depth = t.lookup(q);
-    if (!tab) {
-      o += scale * float(dose_per_mu(model_, beam, isq ? q.z : t.sad, q.X, q.Y, depth));
-      return;
-    }
-    if (!std::isfinite(q.X) || !std::isfinite(q.Y) || !std::isfinite(depth)) return;
+    if (!tab) return scale * float(dose_per_mu(model_, beam, isq ? q.z : t.sad, q.X, q.Y, depth));
+    if (!std::isfinite(q.X) || !std::isfinite(q.Y) || !std::isfinite(depth)) return 0.0f;
     const double mag = isq ? sc : 1.0;
     // The depth factors from their table (they do not depend on the distance); the kernel
     // widths are linear in depth and distance.
@@ -492,7 +507,7 @@ std::unique_ptr<DoseEngine::DepthTable> DoseEngine::evaluate(const Beam& beam, f
                  (f[2] + (f[5] - f[2]) * ud) *
                      far_t.lookup(q.X, q.Y, (model_.scatter_sigma_far_mm + grow) * mag);
     const double horn = 1.0 + model_.horn_per_mm2 * (q.X * q.X + q.Y * q.Y);
-    o += scale * float(model_.gy_per_mu * mag * mag * lateral * horn);
+    return scale * float(model_.gy_per_mu * mag * mag * lateral * horn);
   };
   auto dose = [&](int) {
     const glm::ivec3 d = grid_.dims;
@@ -512,7 +527,8 @@ std::unique_ptr<DoseEngine::DepthTable> DoseEngine::evaluate(const Beam& beam, f
             const auto& sp = spans_[size_t(s0 + n) + size_t(d.y) * size_t(k)];
             if (i < sp[0] || i >= sp[1]) continue;
           }
-          voxel(z0 + dz * n, x0 + dx * n, y0 + dy * n, *o);
+          const float v = voxel(z0 + dz * n, x0 + dx * n, y0 + dy * n);
+          *o = overwrite ? v : *o + v;
         }
       }
   };

@@ -78,7 +78,9 @@ class DoseEngine {
   struct DepthTable;
   struct Tables;
   void compute_beam(size_t index);
-  std::unique_ptr<DepthTable> evaluate(const Beam& beam, float scale, std::vector<float>& out);
+  // overwrite: the body's voxels of `out` are set (a beam's own dose); else added to.
+  std::unique_ptr<DepthTable> evaluate(const Beam& beam, float scale, std::vector<float>& out,
+                                       bool overwrite);
   void resum();
 
   PhotonBeamParameters model_;
