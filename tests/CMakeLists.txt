@@ -25,7 +25,7 @@ vista_test(io_tests unit/io/scene_file_test.cpp unit/io/raw_slices_test.cpp
   unit/io/metaimage_test.cpp unit/io/igtl_codec_test.cpp unit/io/nrrd_test.cpp
   unit/io/igtl_messages_test.cpp)
 vista_test(sim_tests unit/sim/analytic_dose_test.cpp unit/sim/photon_beam_model_test.cpp
-  unit/sim/dose_engine_test.cpp)
+  unit/sim/dose_engine_test.cpp unit/sim/radiological_path_test.cpp)
 vista_test(golden_tests integration/golden_image_test.cpp)
 
 foreach(case demo probe pick bad_scene cthead stereo adaptive progressive view bench info dicom volume_file commission dose

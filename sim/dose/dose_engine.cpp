@@ -10,6 +10,7 @@
 #include "core/error.h"
 #include "sim/dose/electron_density.h"
 #include "sim/dose/photon_beam_model.h"
+#include "sim/dose/radiological_path.h"
 
 namespace vista {
 namespace {
@@ -336,61 +337,57 @@ std::unique_ptr<DoseEngine::DepthTable> DoseEngine::evaluate(const Beam& beam, f
     t.samples_per_mm = 1.0 / t.step;
     t.cum.resize(size_t(t.n) * size_t(t.n) * size_t(t.samples));  // every entry is written
 
-    std::atomic<int> next_ray{0};
+    std::atomic<int> next_row{0};
     const glm::dmat4 T = density_.T_index_patient();
     const glm::ivec3 dims = density_.geometry().dims;
     const glm::dvec3 top = glm::dvec3(dims - 1);
-    const float* rho_data = density_.data();
-    const int64_t sy = dims.x, sz = int64_t(dims.x) * dims.y;
+    // A row of rays at a time, traced in lockstep (SIMD lanes across the row's rays) over the
+    // samples where any of them crosses the CT; before that the path is 0, after it constant.
     auto trace = [&](int) {
-      for (int ray; (ray = next_ray.fetch_add(1)) < t.n * t.n;) {
-        const double X = -t.half + 2 * t.half * (ray % t.n) / (t.n - 1);
-        const double Y = -t.half + 2 * t.half * (ray / t.n) / (t.n - 1);
-        const glm::dvec3 dir =
-            glm::normalize(t.frame.axis * t.sad + t.frame.field_x * X + t.frame.field_y * Y);
-        float* c = t.cum.data() + size_t(ray) * size_t(t.samples);
-        // Stepped in the density grid's index space: one transform per ray, then a direct
-        // trilinear read per sample (outside the voxel-centre box the density is 0).
-        const glm::dvec3 p0 = glm::dvec3(T * glm::dvec4(t.frame.source + dir * t.t0, 1.0));
-        const glm::dvec3 dp = glm::dmat3(T) * (dir * t.step);
-        // Only the samples near the ray's passage through the CT's voxel-centre box are read;
-        // before it the path is 0, after it constant (the per-sample test below still decides).
-        double k_lo = 0.0, k_hi = t.samples - 1.0;
-        for (int a = 0; a < 3; ++a) {
-          if (dp[a] == 0.0) {
-            if (p0[a] < 0.0 || p0[a] > top[a]) k_lo = 1.0, k_hi = 0.0;
-            continue;
+      const size_t n = size_t(t.n);
+      std::vector<float> soa(6 * n), sums;
+      const RayBundle bundle{{soa.data(), soa.data() + n, soa.data() + 2 * n},
+                             {soa.data() + 3 * n, soa.data() + 4 * n, soa.data() + 5 * n},
+                             n};
+      for (int row; (row = next_row.fetch_add(1)) < t.n;) {
+        int k0 = t.samples, k1 = -1;
+        for (int col = 0; col < t.n; ++col) {
+          const double X = -t.half + 2 * t.half * col / (t.n - 1);
+          const double Y = -t.half + 2 * t.half * row / (t.n - 1);
+          const glm::dvec3 dir =
+              glm::normalize(t.frame.axis * t.sad + t.frame.field_x * X + t.frame.field_y * Y);
+          // In the density grid's index space: one transform per ray.
+          const glm::dvec3 p0 = glm::dvec3(T * glm::dvec4(t.frame.source + dir * t.t0, 1.0));
+          const glm::dvec3 dp = glm::dmat3(T) * (dir * t.step);
+          double k_lo = 0.0, k_hi = t.samples - 1.0;
+          for (int a = 0; a < 3; ++a) {
+            soa[size_t(a) * n + size_t(col)] = float(p0[a]);
+            soa[size_t(3 + a) * n + size_t(col)] = float(dp[a]);
+            if (dp[a] == 0.0) {
+              if (p0[a] < 0.0 || p0[a] > top[a]) k_lo = 1.0, k_hi = 0.0;
+              continue;
+            }
+            const double e0 = (0.0 - p0[a]) / dp[a], e1 = (top[a] - p0[a]) / dp[a];
+            k_lo = std::max(k_lo, std::min(e0, e1));
+            k_hi = std::min(k_hi, std::max(e0, e1));
           }
-          const double e0 = (0.0 - p0[a]) / dp[a], e1 = (top[a] - p0[a]) / dp[a];
-          k_lo = std::max(k_lo, std::min(e0, e1));
-          k_hi = std::min(k_hi, std::max(e0, e1));
-        }
-        int first = t.samples, last = t.samples - 1;
-        if (k_lo <= k_hi) {
-          first = std::max(0, int(std::floor(k_lo)) - 1);
-          last = std::min(t.samples - 1, int(std::ceil(k_hi)) + 1);
-        }
-        std::fill(c, c + std::min(first, t.samples), 0.0f);
-        double sum = 0.0, prev = 0.0;
-        for (int k = first; k <= last; ++k) {
-          const glm::dvec3 u = p0 + dp * double(k);
-          double rho = 0.0;
-          if (u.x >= 0.0 && u.y >= 0.0 && u.z >= 0.0 && u.x <= top.x && u.y <= top.y &&
-              u.z <= top.z) {
-            const int i = std::min(int(u.x), dims.x - 2), j = std::min(int(u.y), dims.y - 2),
-                      l = std::min(int(u.z), dims.z - 2);
-            const double fx = u.x - i, fy = u.y - j, fz = u.z - l;
-            const float* q = rho_data + i + sy * j + sz * l;
-            const double c00 = q[0] + (q[1] - q[0]) * fx, c10 = q[sy] + (q[sy + 1] - q[sy]) * fx;
-            const double c01 = q[sz] + (q[sz + 1] - q[sz]) * fx,
-                         c11 = q[sz + sy] + (q[sz + sy + 1] - q[sz + sy]) * fx;
-            rho = (c00 + (c10 - c00) * fy) * (1 - fz) + (c01 + (c11 - c01) * fy) * fz;
+          if (k_lo <= k_hi) {
+            k0 = std::min(k0, std::max(0, int(std::floor(k_lo)) - 1));
+            k1 = std::max(k1, std::min(t.samples - 1, int(std::ceil(k_hi)) + 1));
           }
-          if (k > 0) sum += 0.5 * (prev + rho) * t.step;  // trapezoids
-          prev = rho;
-          c[k] = float(sum);
         }
-        if (last + 1 < t.samples) std::fill(c + last + 1, c + t.samples, float(sum));
+        float* c = t.cum.data() + size_t(row) * n * size_t(t.samples);
+        if (k1 < k0) {
+          std::fill(c, c + n * size_t(t.samples), 0.0f);
+          continue;
+        }
+        sums.resize(size_t(k1 - k0 + 1) * n);
+        trace_radiological_paths(density_.data(), dims, bundle, k0, k1, float(t.step), sums.data());
+        for (size_t col = 0; col < n; ++col, c += t.samples) {
+          std::fill(c, c + k0, 0.0f);
+          for (int k = k0; k <= k1; ++k) c[k] = sums[size_t(k - k0) * n + col];
+          std::fill(c + k1 + 1, c + t.samples, sums[size_t(k1 - k0) * n + col]);
+        }
       }
     };
     pool_.run(trace);
