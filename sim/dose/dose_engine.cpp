@@ -8,6 +8,7 @@
 #include <cmath>
 
 #include "core/error.h"
+#include "sim/dose/dose_voxels.h"
 #include "sim/dose/electron_density.h"
 #include "sim/dose/photon_beam_model.h"
 #include "sim/dose/radiological_path.h"
@@ -97,7 +98,9 @@ void build_table(const std::array<ApertureRect, kMaxLeafPairs>& rects, int nrect
   t.dq = t.levels > 1 ? (q_hi - q_lo) / (t.levels - 1) : 1.0;
   t.inv_h = 1.0 / t.h;
   t.inv_dq = 1.0 / t.dq;
-  t.v.resize(size_t(t.levels) * size_t(t.n) * size_t(t.n));  // every entry is written
+  // Every entry is written; one more float of padding for the vector lookups' far corner.
+  t.v.resize(size_t(t.levels) * size_t(t.n) * size_t(t.n) + 1);
+  t.v.back() = 0.0f;
   std::atomic<int> next{0};
   auto job = [&](int) {
     // Per kernel term, each rectangle's blurred x and y intervals; then row by row the
@@ -137,7 +140,11 @@ void build_table(const std::array<ApertureRect, kMaxLeafPairs>& rects, int nrect
       }
     }
   };
-  pool.run(job);
+  // A small table is built faster on this thread than woken workers can share it.
+  if (size_t(t.levels) * size_t(t.n) * size_t(t.n) < (size_t(1) << 21))
+    job(0);
+  else
+    pool.run(job);
 }
 
 }  // namespace
@@ -146,6 +153,7 @@ void build_table(const std::array<ApertureRect, kMaxLeafPairs>& rects, int nrect
 struct DoseEngine::Tables {
   ApertureTable primary, near, far;
   std::vector<double> depth_factors;
+  std::vector<float> depth_factors_f;  // the same for the vector kernel
 };
 
 // Cumulative radiological path along divergent rays from the source, on a grid of rays over
@@ -154,7 +162,9 @@ struct DoseEngine::DepthTable {
   BeamFrame frame;
   double sad = 1000.0, half = 0.0, t0 = 0.0, step = 2.0;
   int n = 0, samples = 0;
-  std::vector<float> cum;  // [ray b][ray a][sample k]
+  // [ray row b][sample k][ray a]: what a row traced in lockstep produces, and neighbouring
+  // rays of a lookup share cache lines.
+  std::vector<float> cum;
 
   double rays_per_mm = 1.0, samples_per_mm = 1.0;  // set with the table
   bool traced = false;
@@ -167,8 +177,8 @@ struct DoseEngine::DepthTable {
     const int a = int(fa), b = int(fb), k = int(fk);
     const double ua = fa - a, ub = fb - b, uk = fk - k;
     auto at = [&](int ia, int ib) {
-      const float* c = cum.data() + (size_t(ib) * size_t(n) + size_t(ia)) * size_t(samples) + k;
-      return c[0] + (c[1] - c[0]) * uk;
+      const float* c = cum.data() + (size_t(ib) * size_t(samples) + size_t(k)) * size_t(n) + ia;
+      return c[0] + (c[n] - c[0]) * uk;
     };
     return (at(a, b) * (1 - ua) + at(a + 1, b) * ua) * (1 - ub) +
            (at(a, b + 1) * (1 - ua) + at(a + 1, b + 1) * ua) * ub;
@@ -345,7 +355,7 @@ std::unique_ptr<DoseEngine::DepthTable> DoseEngine::evaluate(const Beam& beam, f
     // samples where any of them crosses the CT; before that the path is 0, after it constant.
     auto trace = [&](int) {
       const size_t n = size_t(t.n);
-      std::vector<float> soa(6 * n), sums;
+      std::vector<float> soa(6 * n);
       const RayBundle bundle{{soa.data(), soa.data() + n, soa.data() + 2 * n},
                              {soa.data() + 3 * n, soa.data() + 4 * n, soa.data() + 5 * n},
                              n};
@@ -381,20 +391,24 @@ std::unique_ptr<DoseEngine::DepthTable> DoseEngine::evaluate(const Beam& beam, f
           std::fill(c, c + n * size_t(t.samples), 0.0f);
           continue;
         }
-        sums.resize(size_t(k1 - k0 + 1) * n);
-        trace_radiological_paths(density_.data(), dims, bundle, k0, k1, float(t.step), sums.data());
-        for (size_t col = 0; col < n; ++col, c += t.samples) {
-          std::fill(c, c + k0, 0.0f);
-          for (int k = k0; k <= k1; ++k) c[k] = sums[size_t(k - k0) * n + col];
-          std::fill(c + k1 + 1, c + t.samples, sums[size_t(k1 - k0) * n + col]);
-        }
+        // Traced straight into place for samples k0..k1; zero before, the last row after.
+        float* traced = c + size_t(k0) * n;
+        trace_radiological_paths(density_.data(), dims, bundle, k0, k1, float(t.step), traced);
+        std::fill(c, traced, 0.0f);
+        const float* last_row = c + size_t(k1) * n;
+        for (int k = k1 + 1; k < t.samples; ++k)
+          std::copy(last_row, last_row + n, c + size_t(k) * n);
       }
     };
     pool_.run(trace);
     // Each ray's path is cumulative, so the deepest point is some ray's last sample.
     t.max_depth = 0.0;
     for (size_t ray = 0; ray < size_t(t.n) * size_t(t.n); ++ray)
-      t.max_depth = std::max(t.max_depth, double(t.cum[(ray + 1) * size_t(t.samples) - 1]));
+      t.max_depth =
+          std::max(t.max_depth,
+                   double(t.cum[((ray / size_t(t.n)) * size_t(t.samples) + size_t(t.samples) - 1) *
+                                    size_t(t.n) +
+                                ray % size_t(t.n)]));
     t.traced = true;
   }
   const Clock::time_point t_traced = Clock::now();
@@ -506,9 +520,41 @@ std::unique_ptr<DoseEngine::DepthTable> DoseEngine::evaluate(const Beam& beam, f
     const double horn = 1.0 + model_.horn_per_mm2 * (q.X * q.X + q.Y * q.Y);
     return scale * float(model_.gy_per_mu * mag * mag * lateral * horn);
   };
+  // The vector kernel for the tabulated model (its gathers index with 32-bit integers).
+  VoxelModel vm;
+  const bool simd = tab && settings_.vector_kernel && t.cum.size() < (size_t(1) << 31) &&
+                    primary_t.v.size() < (size_t(1) << 31) && near_t.v.size() < (size_t(1) << 31) &&
+                    far_t.v.size() < (size_t(1) << 31);
+  std::vector<float>& factors_f = tables_->depth_factors_f;
+  if (simd) {
+    factors_f.assign(factors.begin(), factors.end());
+    vm.cum = t.cum.data();
+    vm.rays = t.n, vm.samples = t.samples;
+    vm.half = float(t.half), vm.rays_per_mm = float(t.rays_per_mm), vm.t0 = float(t.t0);
+    vm.samples_per_mm = float(t.samples_per_mm);
+    vm.factors = factors_f.data();
+    vm.factor_entries = int(factors.size() / 3);
+    vm.per_mm = float(kPerMm);
+    auto view = [](const ApertureTable& a) {
+      return ApertureTableView{a.v.data(),     a.n,         a.levels,       float(a.half),
+                               float(a.inv_h), float(a.q0), float(a.inv_dq)};
+    };
+    vm.primary = view(primary_t);
+    vm.scatter = model_.scatter_amplitude > 0.0;
+    if (vm.scatter) vm.near = view(near_t), vm.far = view(far_t);
+    vm.inverse_square = isq;
+    vm.sad = float(t.sad), vm.scale = scale, vm.gy_per_mu = float(model_.gy_per_mu);
+    vm.horn_per_mm2 = float(model_.horn_per_mm2);
+    vm.electron_sigma = float(model_.electron_sigma_mm);
+    vm.electron_growth = float(model_.electron_growth);
+    vm.scatter_growth = float(model_.scatter_growth);
+    vm.sigma_near = float(model_.scatter_sigma_near_mm);
+    vm.sigma_far = float(model_.scatter_sigma_far_mm);
+  }
   auto dose = [&](int) {
     const glm::ivec3 d = grid_.dims;
     const int rows = along_j ? d.x : d.y;
+    std::vector<float> line(size_t(std::max(d.x, d.y)));
     for (int k; (k = next_slice.fetch_add(1)) < d.z;)
       for (int r = 0; r < rows; ++r) {
         const auto [s0, s1] = spans[size_t(r) + size_t(rows) * size_t(k)];
@@ -518,13 +564,16 @@ std::unique_ptr<DoseEngine::DepthTable> DoseEngine::evaluate(const Beam& beam, f
         const double z0 = glm::dot(v0, t.frame.axis), x0 = glm::dot(v0, t.frame.field_x),
                      y0 = glm::dot(v0, t.frame.field_y);
         float* o = out.data() + size_t(i) + size_t(d.x) * (size_t(j) + size_t(d.y) * size_t(k));
+        if (simd)
+          dose_along_line(vm, float(z0), float(x0), float(y0), float(dz), float(dx), float(dy),
+                          s1 - s0, line.data());
         for (int n = 0; n < s1 - s0; ++n, o += stride) {
           // The body is the union of the rows along i: a column keeps to it exactly.
           if (along_j) {
             const auto& sp = spans_[size_t(s0 + n) + size_t(d.y) * size_t(k)];
             if (i < sp[0] || i >= sp[1]) continue;
           }
-          const float v = voxel(z0 + dz * n, x0 + dx * n, y0 + dy * n);
+          const float v = simd ? line[size_t(n)] : voxel(z0 + dz * n, x0 + dx * n, y0 + dy * n);
           *o = overwrite ? v : *o + v;
         }
       }

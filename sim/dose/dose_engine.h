@@ -29,6 +29,9 @@ struct DoseEngineSettings {
   // Blurred apertures tabulated per beam over the isocentre plane (primary 0.5 mm, near scatter
   // 2 mm, far scatter 4 mm; a dozen kernel widths each) instead of evaluated per voxel.
   bool tabulate_apertures = true;
+  // The tabulated model's voxel loop in SIMD lanes (float); false: the scalar (double) loop,
+  // kept as the reference the vector kernel is tested against.
+  bool vector_kernel = true;
   // Voxels outside the body get no dose, as clinical systems report it and at no cost: per
   // row of the dose grid only the span from the first to the last voxel whose electron
   // density exceeds this is computed (cavities inside stay). 0 computes every voxel.

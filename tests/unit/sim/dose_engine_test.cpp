@@ -144,7 +144,7 @@ TEST_F(Engine, AnApertureEditReusesTheDepthTableAndMatchesAFreshEngine) {
   DoseEngine fresh(model, ct, ct.geometry);
   fresh.set_beams({a});
   EXPECT_EQ(e.total(), fresh.total());  // the same table, so the same dose to the bit
-  a.gantry_deg = 10.0;  // the source moved: traced again
+  a.gantry_deg = 10.0;                  // the source moved: traced again
   e.edit_beam(0, a);
   EXPECT_EQ(e.depth_tables_traced(), 2);
 }
@@ -241,6 +241,25 @@ TEST_F(Engine, TabulatedAperturesAgreeWithTheClosedForm) {
     worst = std::max(worst, std::abs(double(fast.total()[n]) - slow.total()[n]));
   }
   EXPECT_LT(worst, 0.005 * peak) << worst << " of " << peak;
+}
+
+TEST_F(Engine, VectorKernelAgreesWithTheScalarLoop) {
+  // Lung slab, an off-axis MLC-like field, oblique gantry, rows along both grid axes.
+  const ScalarVolume ct = phantom(29, 10.0, lung_slab);
+  for (double gantry : {0.0, 35.0, 90.0}) {
+    Beam b = anterior(90);
+    b.gantry_deg = gantry;
+    b.x1_mm = -20.0;
+    b.weight = 100;
+    DoseEngineSettings vec, scalar;
+    scalar.vector_kernel = false;
+    DoseEngine a(model, ct, ct.geometry, vec), c(model, ct, ct.geometry, scalar);
+    a.set_beams({b});
+    c.set_beams({b});
+    const float top = *std::max_element(c.total().begin(), c.total().end());
+    for (size_t n = 0; n < c.total().size(); ++n)
+      ASSERT_NEAR(a.total()[n], c.total()[n], 1e-4f * top) << "gantry " << gantry << " voxel " << n;
+  }
 }
 
 TEST(ElectronDensity, TableEndsAndNaN) {
