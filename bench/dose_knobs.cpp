@@ -19,7 +19,7 @@ Result measure(const DoseEngineSettings& s, const std::vector<float>& ref, float
   DoseEngine e(machine(), thorax(), thorax().geometry, s);
   std::vector<double> times;
   std::vector<Beam> beams = three_beams();
-  for (int run = 0; run < 3; ++run) {
+  for (int run = 0; run < 5; ++run) {
     const auto t0 = std::chrono::steady_clock::now();
     e.set_beams(beams);
     times.push_back(
@@ -36,7 +36,7 @@ Result measure(const DoseEngineSettings& s, const std::vector<float>& ref, float
     worst = std::max(worst, d);
     if (ref[v] > 0.2f * top) sum += d, ++n;
   }
-  return {times[1], 100.0 * worst / top, n ? 100.0 * sum / double(n) / top : 0.0};
+  return {times[2], 100.0 * worst / top, n ? 100.0 * sum / double(n) / top : 0.0};
 }
 
 }  // namespace
@@ -55,7 +55,7 @@ int main() {
   std::printf(
       "Dose engine knobs, 100^3 thorax at 3 mm, three beams, 2 threads; error against "
       "640 rays per side at 0.5 mm steps, in %% of the maximum (%.3f Gy); mean over "
-      "voxels above 20 %%; median of 3 full updates\n\n",
+      "voxels above 20 %%; median of 5 full updates\n\n",
       double(top));
   std::printf(
       "| depth-table rays per side | step (mm) | full update (ms) | max error (%%) | mean "
@@ -73,13 +73,15 @@ int main() {
   std::printf(
       "\n| lateral model (160 rays, 2 mm) | full update (ms) | max error (%%) | mean error "
       "(%%) |\n|---|---|---|---|\n");
-  for (bool tab : {true, false}) {
+  const char* names[] = {"tabulated apertures, SIMD lanes (float)",
+                         "tabulated apertures, scalar loop (double)", "closed form per voxel"};
+  for (int mode = 0; mode < 3; ++mode) {
     DoseEngineSettings s;
     s.threads = 2;
-    s.tabulate_apertures = tab;
+    s.tabulate_apertures = mode < 2;
+    s.vector_kernel = mode == 0;
     const Result r = measure(s, ref, top);
-    std::printf("| %s | %.0f | %.3f | %.4f |\n",
-                tab ? "tabulated apertures" : "closed form per voxel", r.ms, r.max_pct, r.mean_pct);
+    std::printf("| %s | %.0f | %.3f | %.4f |\n", names[mode], r.ms, r.max_pct, r.mean_pct);
   }
   return 0;
 }

@@ -6,7 +6,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh --bench
 cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo
-cmake --build build --target vista render_bench accuracy_knobs vtk_comparison dose_bench link_bench
+cmake --build build --target vista render_bench accuracy_knobs vtk_comparison dose_bench dose_knobs link_bench
 out=docs/benchmarks
 mkdir -p "$out"
 
@@ -21,6 +21,7 @@ echo "== Google Benchmark"
 
 echo "== dose engine and the NIU dose link"
 ./build/bench/dose_bench | tee "$out/dose_bench.txt"
+./build/bench/dose_knobs | tee "$out/dose_knobs.md"
 ./build/bench/link_bench | tee "$out/link_bench.md"
 
 echo "== accuracy against time"
