@@ -31,6 +31,7 @@ bool same_grid(const GridGeometry& a, const GridGeometry& b) {
 }
 
 constexpr size_t kOutCapacity = 8192;  // a HELLO or one VISTA_BEAM with a full MLC
+static_assert(igtl::message_size(2, igtl::kMaxBeamEditSize) <= kOutCapacity);
 
 }  // namespace
 
@@ -62,7 +63,10 @@ const DoseRevision* DoseLinkClient::latest() {
 }
 
 bool DoseLinkClient::send_edit(const igtl::BeamEdit& e) {
-  if (!edits_.push(e)) return false;
+  staged_.id = e.edit_id;
+  staged_.size = uint16_t(igtl::beam_edit_content_size(e.beam));
+  igtl::encode_beam_edit(e, std::span<uint8_t>(staged_.bytes).first(staged_.size));
+  if (!edits_.push(staged_)) return false;
   wake_.signal();
   return true;
 }
@@ -117,13 +121,12 @@ void DoseLinkClient::session(net::Socket& s) {
   while (running_) {
     if (out_sent == out_size) {
       out_size = out_sent = 0;
-      igtl::BeamEdit e;
-      if (edits_.pop(&e)) {
-        const size_t n =
-            igtl::message_size(settings_.version, igtl::beam_edit_content_size(e.beam));
+      if (edits_.pop(&sending_)) {
+        const size_t n = igtl::message_size(settings_.version, sending_.size);
         const std::span<uint8_t> m(out_.data(), n);
-        igtl::encode_beam_edit(e, m.subspan(igtl::content_offset(settings_.version)));
-        igtl::seal_message(m, settings_.version, "VISTA_BEAM", "vista-render", 0, e.edit_id);
+        std::copy_n(sending_.bytes.begin(), sending_.size,
+                    m.begin() + std::ptrdiff_t(igtl::content_offset(settings_.version)));
+        igtl::seal_message(m, settings_.version, "VISTA_BEAM", "vista-render", 0, sending_.id);
         out_size = n;
         ++stats_.edits_sent;
       }

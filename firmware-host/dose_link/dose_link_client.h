@@ -3,6 +3,7 @@
 // render thread takes the newest with latest(), which never waits on the network.
 #pragma once
 
+#include <array>
 #include <atomic>
 #include <condition_variable>
 #include <cstdint>
@@ -62,7 +63,8 @@ class DoseLinkClient {
   // Render thread: the newest complete revision, or nullptr before the first. The revision
   // stays intact until the next call. Never allocates, locks or waits.
   const DoseRevision* latest();
-  // Control thread: queues a beam edit for the engine; false (counted) when the queue is full.
+  // Control thread: encodes a beam edit and queues its bytes for the engine (never allocates,
+  // whatever the beam's name); false (counted) when the queue is full.
   bool send_edit(const igtl::BeamEdit& e);
 
   // For start-up and tests (blocks): until `count` revisions in all have been published.
@@ -80,7 +82,15 @@ class DoseLinkClient {
   DoseLinkStats stats_;
   rt::TripleBuffer<DoseRevision> buffers_;
   const DoseRevision* front_ = nullptr;
-  rt::SpscRing<igtl::BeamEdit, 64> edits_;
+  // Encoded VISTA_BEAM content: plain bytes, so the ring's copies allocate nothing.
+  struct EncodedEdit {
+    uint32_t id = 0;
+    uint16_t size = 0;
+    std::array<uint8_t, igtl::kMaxBeamEditSize> bytes{};
+  };
+  rt::SpscRing<EncodedEdit, 64> edits_;
+  EncodedEdit staged_;   // the control thread's encoding space (one producer)
+  EncodedEdit sending_;  // the link thread's copy of the edit it is sending
   net::Wakeup wake_;
   std::atomic<bool> running_{false};
   std::thread thread_;

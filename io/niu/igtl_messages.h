@@ -74,6 +74,7 @@ struct BeamEdit {
   Beam beam;  // name not sent
 };
 size_t beam_edit_content_size(const Beam& beam);
+inline constexpr size_t kMaxBeamEditSize = kBeamEditFixedSize + (3 * kMaxLeafPairs + 1) * 8;
 void encode_beam_edit(const BeamEdit& e, std::span<uint8_t> out);  // beam_edit_content_size
 // Refuses a wrong size, more than kMaxLeafPairs pairs, non-finite values, SAD <= 0, negative
 // weight, jaws or leaves crossed, boundaries not increasing.

@@ -1,11 +1,13 @@
-// The render path allocates nothing once started: a frame is cast with a counting global
-// operator new armed, across the caller and the worker threads.
+// The real-time paths allocate nothing once started: a frame is cast with a counting global
+// operator new armed, across the caller and the worker threads; the dose link's render and
+// control sides likewise.
 #include <gtest/gtest.h>
 
 #include <atomic>
 #include <cstdlib>
 #include <new>
 
+#include "firmware-host/dose_link/dose_link_client.h"
 #include "render/frame_renderer.h"
 #include "render/lines.h"
 #include "tests/support/test_volumes.h"
@@ -91,6 +93,34 @@ TEST(RenderPath, FramesAllocateNothing) {
     }
   }
   EXPECT_GT(frame.image.at(32, 24).a, 0.0f);  // it did render something
+}
+
+// The renderer's and the controller's sides of the dose link: taking the newest dose and
+// queueing a beam edit (a long name included, which a copied std::string would allocate for),
+// and a slab landing in a volume (the link thread's per-slice work).
+TEST(DoseLinkPath, LatestSendEditAndSliceWritesAllocateNothing) {
+  DoseLinkSettings ls;
+  ls.engine.port = 1;  // never started: only the calling thread runs
+  DoseLinkClient client(ls);
+  igtl::BeamEdit e;
+  e.beam.name = "a beam name far longer than any small-string buffer holds";
+  e.beam.mlc.pairs = 40;
+  for (int p = 0; p <= 40; ++p) e.beam.mlc.boundaries_mm[size_t(p)] = -100.0 + 5.0 * p;
+  const GridGeometry g = test::cube_grid(24);
+  RenderVolume v(g, std::vector<float>(size_t(g.voxel_count()), 0.0f));
+  std::vector<float> slab(size_t(24 * 24 * 2), 1.5f);
+  allocations = 0;
+  armed = true;
+  for (uint32_t k = 0; k < 80; ++k) {
+    e.edit_id = k;
+    client.send_edit(e);  // the ring fills at 64 and then refuses: both paths run
+    (void)client.latest();
+    v.write_slices(int(k % 22), 2, slab.data());
+  }
+  armed = false;
+  EXPECT_EQ(allocations.load(), 0);
+  EXPECT_EQ(v.max_value(), 1.5f);
+  EXPECT_EQ(client.stats().edits_sent, 0u);  // nothing left this thread
 }
 
 TEST(RenderPath, TheTrapCountsAllocations) {
