@@ -228,6 +228,28 @@ DoseEngine::DoseEngine(const PhotonBeamParameters& model, const ScalarVolume& ct
       }
     }
   for (const auto& s : spans_) voxels_in_body_ += std::max(0, s[1] - s[0]);
+  // The body's box in the density grid (a voxel of margin for the interpolation): the depth
+  // tables' rays are traced only through it; the air around it adds nothing measurable.
+  const glm::ivec3 cd = density_.geometry().dims;
+  body_lo_ = glm::dvec3(0.0);
+  body_hi_ = glm::dvec3(cd - 1);
+  if (settings_.body_density > 0.0) {
+    glm::ivec3 lo = cd, hi(-1);
+    const float* rho = density_.data();
+    for (int k = 0, n = 0; k < cd.z; ++k)
+      for (int j = 0; j < cd.y; ++j)
+        for (int i = 0; i < cd.x; ++i, ++n)
+          if (rho[n] > settings_.body_density) {
+            lo = glm::min(lo, glm::ivec3(i, j, k));
+            hi = glm::max(hi, glm::ivec3(i, j, k));
+          }
+    if (hi.x >= 0) {
+      body_lo_ = glm::dvec3(glm::max(lo - 1, glm::ivec3(0)));
+      body_hi_ = glm::dvec3(glm::min(hi + 1, cd - 1));
+    } else {
+      body_hi_ = glm::dvec3(-1.0);  // no body: no ray meets it
+    }
+  }
 }
 
 DoseEngine::~DoseEngine() = default;
@@ -350,9 +372,9 @@ std::unique_ptr<DoseEngine::DepthTable> DoseEngine::evaluate(const Beam& beam, f
     std::atomic<int> next_row{0};
     const glm::dmat4 T = density_.T_index_patient();
     const glm::ivec3 dims = density_.geometry().dims;
-    const glm::dvec3 top = glm::dvec3(dims - 1);
     // A row of rays at a time, traced in lockstep (SIMD lanes across the row's rays) over the
-    // samples where any of them crosses the CT; before that the path is 0, after it constant.
+    // samples where any of them crosses the body's box; before that the path is 0, after it
+    // constant.
     auto trace = [&](int) {
       const size_t n = size_t(t.n);
       std::vector<float> soa(6 * n);
@@ -374,10 +396,10 @@ std::unique_ptr<DoseEngine::DepthTable> DoseEngine::evaluate(const Beam& beam, f
             soa[size_t(a) * n + size_t(col)] = float(p0[a]);
             soa[size_t(3 + a) * n + size_t(col)] = float(dp[a]);
             if (dp[a] == 0.0) {
-              if (p0[a] < 0.0 || p0[a] > top[a]) k_lo = 1.0, k_hi = 0.0;
+              if (p0[a] < body_lo_[a] || p0[a] > body_hi_[a]) k_lo = 1.0, k_hi = 0.0;
               continue;
             }
-            const double e0 = (0.0 - p0[a]) / dp[a], e1 = (top[a] - p0[a]) / dp[a];
+            const double e0 = (body_lo_[a] - p0[a]) / dp[a], e1 = (body_hi_[a] - p0[a]) / dp[a];
             k_lo = std::max(k_lo, std::min(e0, e1));
             k_hi = std::min(k_hi, std::max(e0, e1));
           }

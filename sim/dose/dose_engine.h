@@ -104,6 +104,7 @@ class DoseEngine {
   std::vector<std::array<int, 2>> spans_;
   std::vector<std::array<int, 2>> spans_j_;  // per column (i + nx k) along j
   int64_t voxels_in_body_ = 0;
+  glm::dvec3 body_lo_{0.0}, body_hi_{0.0};  // the body's box in the density grid's index space
 };
 
 }  // namespace vista
