@@ -60,7 +60,8 @@ struct Peer {
   std::vector<uint8_t> out;
   size_t out_size = 0, out_sent = 0;
   int64_t last_progress_ns = 0;
-  std::string notice;  // a STATUS to send before the next dose message
+  int64_t partial_since_ns = 0;  // when a message began arriving and has not been completed
+  std::string notice;            // a STATUS to send before the next dose message
   bool warned_unknown = false;
 
   explicit Peer(size_t capacity) : reader(capacity) {}
@@ -288,6 +289,21 @@ struct DoseServer::Impl {
     }
   }
 
+  // A slow writer: part of a message has sat unfinished for the stall timeout.
+  bool stalled_mid_message(Peer& p, int64_t t) {
+    if (p.reader.buffered() == 0) {
+      p.partial_since_ns = 0;
+      return false;
+    }
+    if (p.partial_since_ns == 0) p.partial_since_ns = t;
+    if (t - p.partial_since_ns <= int64_t(settings.stall_timeout_ms) * 1000000) return false;
+    ++stats.bad_messages;
+    log(p.name + ": " + std::to_string(p.reader.buffered()) +
+        " bytes of a message unfinished for " + std::to_string(settings.stall_timeout_ms) +
+        " ms; dropping it");
+    return true;
+  }
+
   bool write_to(Peer& p, int64_t t) {
     while (true) {
       if (p.out_sent == p.out_size) {
@@ -339,6 +355,7 @@ struct DoseServer::Impl {
         const short ev = k + 2 < fds.size() ? fds[k + 2].revents : 0;
         bool keep = !(ev & (POLLERR | POLLNVAL));
         if (keep && (ev & (POLLIN | POLLHUP))) keep = read_from(p);
+        if (keep) keep = !stalled_mid_message(p, t);
         if (keep) keep = write_to(p, t);
         if (!keep) {
           ++stats.clients_dropped;

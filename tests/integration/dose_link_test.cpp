@@ -302,6 +302,24 @@ TEST(DoseLink, ASlowReaderSkipsRevisionsAndNeverStallsOthers) {
   EXPECT_TRUE(eventually([&] { return server.stats().clients_dropped >= 1; }));
 }
 
+TEST(DoseLink, ASlowWriterIsDroppedMidMessage) {
+  DoseServerSettings s = server_settings();
+  s.stall_timeout_ms = 300;
+  DoseServer server(make_engine(), two_beams(), s);
+  server.start();
+  // A valid header announcing a 1000-byte body, then 10 bytes of it, then silence.
+  net::Socket slow = raw_peer(server.port());
+  igtl::Header h;
+  igtl::set_text(h.type, "VISTA_BEAM");
+  h.body_size = 1000;
+  std::vector<uint8_t> bytes(igtl::kHeaderSize + 10, 0);
+  igtl::encode_header(h, std::span(bytes).first<igtl::kHeaderSize>());
+  send_all(slow, bytes);
+  EXPECT_TRUE(peer_closed(slow, 5000));
+  EXPECT_EQ(server.stats().clients_dropped, 1u);
+  EXPECT_EQ(server.stats().bad_messages, 1u);
+}
+
 TEST(DoseLink, TheLastGoodDoseSurvivesAnEngineRestart) {
   auto server = std::make_unique<DoseServer>(make_engine(), two_beams(), server_settings());
   const uint16_t port = server->port();
