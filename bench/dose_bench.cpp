@@ -42,8 +42,8 @@ BENCHMARK(BM_FullUpdate)
     ->UseRealTime()
     ->MinTime(1.0);
 
-void BM_SingleBeamEdit(benchmark::State& state) {
-  DoseEngine e(machine(), thorax(), thorax().geometry, settings(int(state.range(0)), 0));
+// Turns beam 1 of three by a degree per iteration: one beam recomputed, its depth retraced.
+void gantry_edits(benchmark::State& state, DoseEngine& e) {
   std::vector<Beam> beams = three_beams();
   e.set_beams(beams);
   for (auto _ : state) {
@@ -58,6 +58,11 @@ void BM_SingleBeamEdit(benchmark::State& state) {
   state.counters["tables_ms"] = e.last_timings().tables_ms;
   state.counters["voxels_ms"] = e.last_timings().voxels_ms;
   state.counters["body_voxels"] = double(e.voxels_in_body());
+}
+
+void BM_SingleBeamEdit(benchmark::State& state) {
+  DoseEngine e(machine(), thorax(), thorax().geometry, settings(int(state.range(0)), 0));
+  gantry_edits(state, e);
 }
 BENCHMARK(BM_SingleBeamEdit)
     ->ArgNames({"threads"})
@@ -85,6 +90,26 @@ void BM_ApertureEdit(benchmark::State& state) {
   state.counters["voxels_ms"] = e.last_timings().voxels_ms;
 }
 BENCHMARK(BM_ApertureEdit)
+    ->ArgNames({"threads"})
+    ->Arg(1)
+    ->Arg(2)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->MinTime(1.0);
+
+// The coarse-first pass of a gantry edit: twice the spacing (125 000 voxels), half the rays
+// and twice the step of the depth table.
+void BM_CoarseFirstEdit(benchmark::State& state) {
+  DoseEngineSettings s = settings(int(state.range(0)), 0);
+  s.bev_rays /= 2;
+  s.bev_step_mm *= 2;
+  GridGeometry coarse = thorax().geometry;
+  coarse.dims = glm::ivec3(50);
+  coarse.spacing = glm::dvec3(6.0);
+  DoseEngine e(machine(), thorax(), coarse, s);
+  gantry_edits(state, e);
+}
+BENCHMARK(BM_CoarseFirstEdit)
     ->ArgNames({"threads"})
     ->Arg(1)
     ->Arg(2)

@@ -18,7 +18,8 @@ int main(int argc, char** argv) {
   request.every_control_point = false;
   double spacing = 3.0;
   int threads = 0, slab = 1;
-  bool no_heterogeneity = false, no_scatter = false, no_inverse_square = false;
+  bool no_heterogeneity = false, no_scatter = false, no_inverse_square = false,
+       coarse_first = false;
   app.add_option("--listen", listen,
                  "ADDR:PORT to listen on (default 127.0.0.1:18944; port 0 picks a free one). "
                  "An address other than loopback must be given here explicitly");
@@ -34,6 +35,8 @@ int main(int argc, char** argv) {
   app.add_flag("--no-heterogeneity", no_heterogeneity, "water everywhere (no CT density tracing)");
   app.add_flag("--no-scatter", no_scatter, "primary dose only");
   app.add_flag("--no-inverse-square", no_inverse_square, "no inverse-square falloff");
+  app.add_flag("--coarse-first", coarse_first,
+               "publish each edit first on a grid of twice the spacing, then the full grid");
   CLI11_PARSE(app, argc, argv);
   try {
     DoseServerSettings s;
@@ -62,10 +65,18 @@ int main(int argc, char** argv) {
     sigaddset(&stop_signals, SIGINT);
     sigaddset(&stop_signals, SIGTERM);
     pthread_sigmask(SIG_BLOCK, &stop_signals, nullptr);
-    DoseServer server(
-        std::make_unique<DoseEngine>(
-            read_beam_model(machine.empty() ? default_machine_path() : machine), in.ct, grid, es),
-        beams, std::move(s));
+    const PhotonBeamParameters model =
+        read_beam_model(machine.empty() ? default_machine_path() : machine);
+    std::unique_ptr<DoseEngine> coarse;
+    if (coarse_first) {
+      DoseEngineSettings cs = es;
+      cs.bev_rays = es.bev_rays / 2;
+      cs.bev_step_mm = 2 * es.bev_step_mm;
+      coarse = std::make_unique<DoseEngine>(model, in.ct,
+                                            dose_grid_over(in.ct.geometry, 2 * spacing), cs);
+    }
+    DoseServer server(std::make_unique<DoseEngine>(model, in.ct, grid, es), beams, std::move(s),
+                      std::move(coarse));
     server.start();
     std::printf("vista-dosed: listening on %s:%u, revision %u ready\n",
                 net::parse_endpoint(listen, "--listen").host.c_str(), server.port(),

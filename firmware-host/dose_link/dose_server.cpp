@@ -39,6 +39,8 @@ constexpr const char* kDevice = "vista-dosed";
 
 struct Snapshot {
   uint32_t revision = 0;
+  GridGeometry grid;  // the full dose grid, or the coarse one of a coarse-first pass
+  bool coarse = false;
   std::vector<float> dose;
   float max_dose = 0;
   uint32_t edits = 0;
@@ -77,6 +79,7 @@ LinkLog stderr_log(std::string prefix) {
 
 struct DoseServer::Impl {
   std::unique_ptr<DoseEngine> engine;
+  std::unique_ptr<DoseEngine> coarse;  // coarse-first passes, when given
   DoseServerSettings settings;
   DoseServerStats stats;
   net::Socket listener;
@@ -95,9 +98,11 @@ struct DoseServer::Impl {
     if (settings.log) settings.log(m);
   }
 
-  void publish(uint32_t edits, double ms) {
+  void publish(const DoseEngine& from, bool coarse_pass, uint32_t edits, double ms) {
     auto s = std::make_shared<Snapshot>();
-    s->dose = engine->total();
+    s->grid = from.grid();
+    s->coarse = coarse_pass;
+    s->dose = from.total();
     for (float v : s->dose) s->max_dose = std::max(s->max_dose, v);
     s->edits = edits;
     s->compute_ms = ms;
@@ -120,20 +125,26 @@ struct DoseServer::Impl {
         if (!running) return;
         edits.swap(pending);  // edits that arrived meanwhile are coalesced: newest per beam
       }
-      const auto t0 = std::chrono::steady_clock::now();
       uint32_t newest = 0;
       for (auto& [index, e] : edits) {
         e.beam.name = engine->beam(index).name;
-        engine->edit_beam(index, e.beam);
         newest = std::max(newest, e.edit_id);
-        ++stats.edits_applied;
       }
-      const double ms =
-          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-      publish(newest, ms);
-      log("revision " + std::to_string(stats.revision.load()) + ": " +
-          std::to_string(edits.size()) + " beam edit(s) up to #" + std::to_string(newest) + ", " +
-          std::to_string(int(ms + 0.5)) + " ms");
+      // Coarse first when asked: a quick look on a grid of twice the spacing, then the full.
+      for (DoseEngine* pass : {coarse.get(), engine.get()}) {
+        if (pass == nullptr) continue;
+        const auto t0 = std::chrono::steady_clock::now();
+        for (const auto& [index, e] : edits) pass->edit_beam(index, e.beam);
+        const double ms =
+            std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
+                .count();
+        publish(*pass, pass == coarse.get(), newest, ms);
+        log("revision " + std::to_string(stats.revision.load()) +
+            (pass == coarse.get() ? " (coarse)" : "") + ": " + std::to_string(edits.size()) +
+            " beam edit(s) up to #" + std::to_string(newest) + ", " +
+            std::to_string(int(ms + 0.5)) + " ms");
+      }
+      stats.edits_applied += edits.size();
     }
   }
 
@@ -160,7 +171,8 @@ struct DoseServer::Impl {
     r.revision = p.sending->revision;
     r.voxel = p.voxel;
     r.scale = p.scale;
-    r.slices = engine->grid().dims.z;
+    r.slices = p.sending->grid.dims.z;
+    r.coarse = p.sending->coarse;
     r.edits = p.sending->edits;
     r.compute_ms = p.sending->compute_ms;
     r.computed_ns = p.sending->computed_ns;
@@ -180,7 +192,6 @@ struct DoseServer::Impl {
       std::lock_guard<std::mutex> lock(mutex);
       now = latest;
     }
-    const GridGeometry& g = engine->grid();
     if (now && now != p.sending) {
       if (p.sending && !p.end_sent) ++stats.revisions_abandoned;
       p.sending = now;
@@ -192,6 +203,7 @@ struct DoseServer::Impl {
       return;
     }
     if (!p.sending || p.end_sent) return;
+    const GridGeometry& g = p.sending->grid;
     if (p.next_slice < g.dims.z) {
       const int k0 = p.next_slice, n = std::min(settings.slab_slices, g.dims.z - k0);
       compose(p, "IMAGE", p.sending->revision, igtl::dose_slab_content_size(g, n, p.voxel),
@@ -394,7 +406,7 @@ struct DoseServer::Impl {
 };
 
 DoseServer::DoseServer(std::unique_ptr<DoseEngine> engine, const std::vector<Beam>& beams,
-                       DoseServerSettings settings)
+                       DoseServerSettings settings, std::unique_ptr<DoseEngine> coarse)
     : impl_(std::make_unique<Impl>()) {
   Impl& m = *impl_;
   if (!net::is_loopback(settings.listen) && !settings.allow_remote)
@@ -406,11 +418,14 @@ DoseServer::DoseServer(std::unique_ptr<DoseEngine> engine, const std::vector<Bea
   settings.slab_slices = std::clamp(settings.slab_slices, 1, g.dims.z);
   m.settings = std::move(settings);
   m.engine = std::move(engine);
+  m.coarse = std::move(coarse);
   m.listener = net::listen_tcp(m.settings.listen);
+  if (m.coarse) m.coarse->set_beams(beams);
   const auto t0 = std::chrono::steady_clock::now();
   m.engine->set_beams(beams);
   m.publish(
-      0, std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+      *m.engine, false, 0,
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
 }
 
 DoseServer::~DoseServer() {

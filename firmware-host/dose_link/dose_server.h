@@ -39,8 +39,10 @@ struct DoseServerStats {
 class DoseServer {
  public:
   // Listens at once (throws InputError when it cannot) and computes revision 1 of `beams`.
+  // With `coarse` (an engine on a coarser grid over the same patient), every edit is first
+  // published as a coarse revision, then as the full one.
   DoseServer(std::unique_ptr<DoseEngine> engine, const std::vector<Beam>& beams,
-             DoseServerSettings settings);
+             DoseServerSettings settings, std::unique_ptr<DoseEngine> coarse = nullptr);
   ~DoseServer();
   DoseServer(const DoseServer&) = delete;
   DoseServer& operator=(const DoseServer&) = delete;

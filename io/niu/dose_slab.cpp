@@ -160,9 +160,9 @@ std::string format_revision(const RevisionInfo& r) {
   char text[256];
   std::snprintf(text, sizeof text,
                 "revision=%u voxel=%s scale=%.9g slices=%d edits=%u compute_ms=%.3f "
-                "computed_ns=%lld",
+                "computed_ns=%lld pass=%s",
                 r.revision, voxel_name(r.voxel), double(r.scale), r.slices, r.edits, r.compute_ms,
-                static_cast<long long>(r.computed_ns));
+                static_cast<long long>(r.computed_ns), r.coarse ? "coarse" : "full");
   return text;
 }
 
@@ -199,6 +199,9 @@ bool parse_revision(std::string_view text, RevisionInfo* r) {
       ok = number(value, &r->compute_ms);
     } else if (key == "computed_ns") {
       ok = number(value, &r->computed_ns);
+    } else if (key == "pass") {
+      ok = value == "coarse" || value == "full";
+      r->coarse = value == "coarse";
     }
     if (!ok) return false;
   }

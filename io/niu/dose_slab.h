@@ -51,6 +51,7 @@ struct RevisionInfo {
   uint32_t edits = 0;       // the newest edit id included
   double compute_ms = 0.0;  // engine time for this revision
   int64_t computed_ns = 0;  // engine's monotonic clock when the revision was complete
+  bool coarse = false;      // a coarse-first pass (a coarser grid); the full one follows
 };
 std::string format_revision(const RevisionInfo& r);
 // Unknown keys are ignored; false when a known key's value does not parse.

@@ -222,6 +222,36 @@ bool peer_closed(const net::Socket& s, int timeout_ms) {
   return false;
 }
 
+TEST(DoseLink, CoarseFirstPublishesAQuickLookThenTheFullDose) {
+  GridGeometry coarse_grid = dose_grid();
+  coarse_grid.dims = glm::ivec3(16);
+  coarse_grid.spacing = glm::dvec3(16.0);
+  DoseEngineSettings cs = engine_settings();
+  cs.bev_rays = 80;
+  DoseServer server(
+      make_engine(), two_beams(), server_settings(),
+      std::make_unique<DoseEngine>(read_beam_model(kMachine), water_cube(), coarse_grid, cs));
+  server.start();
+  DoseLinkClient client(link_to(server.port()));
+  client.start();
+  ASSERT_TRUE(client.wait_for_revisions(1, 20000));
+  EXPECT_FALSE(client.latest()->info.coarse);  // revision 1 is the full dose
+  std::vector<Beam> edited = two_beams();
+  edited[0].gantry_deg = 20.0;
+  igtl::BeamEdit e;
+  e.edit_id = 3;
+  e.beam = edited[0];
+  ASSERT_TRUE(client.send_edit(e));
+  // Both passes arrive, coarse (revision 2, the 16^3 grid) before full (revision 3).
+  ASSERT_TRUE(client.wait_for_revisions(3, 20000));
+  const DoseRevision* r = client.latest();
+  EXPECT_EQ(r->info.revision, 3u);
+  EXPECT_FALSE(r->info.coarse);
+  EXPECT_EQ(r->volume->geometry().dims, glm::ivec3(31));
+  EXPECT_EQ(max_difference(*r->volume, reference_dose(edited)), 0.0f);
+  EXPECT_EQ(server.stats().revision, 3u);
+}
+
 TEST(DoseLink, MalformedPeersAreDroppedAndGoodOnesServed) {
   DoseServer server(make_engine(), two_beams(), server_settings());
   server.start();

@@ -287,7 +287,7 @@ TEST(DoseSlab, NonFiniteFloatVoxelsAreZeroedAndCounted) {
 TEST(RevisionText, RoundTripsAndRefusesBadValues) {
   RevisionInfo r;
   r.revision = 12, r.voxel = DoseVoxel::u8, r.scale = 0.0123f, r.slices = 81, r.edits = 9;
-  r.compute_ms = 101.25, r.computed_ns = 123456789012345;
+  r.compute_ms = 101.25, r.computed_ns = 123456789012345, r.coarse = true;
   RevisionInfo p;
   ASSERT_TRUE(parse_revision(format_revision(r), &p));
   EXPECT_EQ(p.revision, 12u);
@@ -297,6 +297,8 @@ TEST(RevisionText, RoundTripsAndRefusesBadValues) {
   EXPECT_EQ(p.edits, 9u);
   EXPECT_DOUBLE_EQ(p.compute_ms, 101.25);
   EXPECT_EQ(p.computed_ns, 123456789012345);
+  EXPECT_TRUE(p.coarse);
+  EXPECT_FALSE(parse_revision("pass=half", &p));
   EXPECT_TRUE(parse_revision("future_key=1 revision=3", &p));
   EXPECT_FALSE(parse_revision("revision=three", &p));
   EXPECT_FALSE(parse_revision("voxel=u12", &p));
