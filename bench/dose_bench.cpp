@@ -11,6 +11,16 @@ namespace {
 
 using namespace vista;
 
+// Registration shared by the per-thread-count cases.
+void one_and_two_threads(benchmark::internal::Benchmark* b) {
+  b->ArgNames({"threads"})
+      ->Arg(1)
+      ->Arg(2)
+      ->Unit(benchmark::kMillisecond)
+      ->UseRealTime()
+      ->MinTime(1.0);
+}
+
 DoseEngineSettings settings(int threads, int effects) {
   DoseEngineSettings s;
   s.threads = threads;
@@ -64,13 +74,7 @@ void BM_SingleBeamEdit(benchmark::State& state) {
   DoseEngine e(machine(), thorax(), thorax().geometry, settings(int(state.range(0)), 0));
   gantry_edits(state, e);
 }
-BENCHMARK(BM_SingleBeamEdit)
-    ->ArgNames({"threads"})
-    ->Arg(1)
-    ->Arg(2)
-    ->Unit(benchmark::kMillisecond)
-    ->UseRealTime()
-    ->MinTime(1.0);
+BENCHMARK(BM_SingleBeamEdit)->Apply(one_and_two_threads);
 
 // A joystick changing a field size: the jaws move, the source does not, so the beam's depth
 // table is reused and only the lateral tables and the voxel loop run.
@@ -89,13 +93,7 @@ void BM_ApertureEdit(benchmark::State& state) {
   state.counters["tables_ms"] = e.last_timings().tables_ms;
   state.counters["voxels_ms"] = e.last_timings().voxels_ms;
 }
-BENCHMARK(BM_ApertureEdit)
-    ->ArgNames({"threads"})
-    ->Arg(1)
-    ->Arg(2)
-    ->Unit(benchmark::kMillisecond)
-    ->UseRealTime()
-    ->MinTime(1.0);
+BENCHMARK(BM_ApertureEdit)->Apply(one_and_two_threads);
 
 // The coarse-first pass of a gantry edit: twice the spacing (125 000 voxels), half the rays
 // and twice the step of the depth table.
@@ -109,13 +107,7 @@ void BM_CoarseFirstEdit(benchmark::State& state) {
   DoseEngine e(machine(), thorax(), coarse, s);
   gantry_edits(state, e);
 }
-BENCHMARK(BM_CoarseFirstEdit)
-    ->ArgNames({"threads"})
-    ->Arg(1)
-    ->Arg(2)
-    ->Unit(benchmark::kMillisecond)
-    ->UseRealTime()
-    ->MinTime(1.0);
+BENCHMARK(BM_CoarseFirstEdit)->Apply(one_and_two_threads);
 
 void BM_WeightChange(benchmark::State& state) {
   DoseEngine e(machine(), thorax(), thorax().geometry, settings(2, 0));
