@@ -15,19 +15,19 @@ namespace vista {
 
 int run_dose(const DoseCommand& c) {
   const auto t0 = std::chrono::steady_clock::now();
-  const PhotonBeamParameters model =
-      read_beam_model(c.machine.empty() ? default_machine_path() : c.machine);
+  const std::vector<PhotonBeamParameters> machines = read_machines(c.machines);
   if (c.scene.empty() && (c.ct.empty() || c.plan.empty()))
     throw InputError("vista dose", "give --ct and --plan, or --scene");
   DoseInputs in = load_dose_inputs({c.ct, c.plan, c.scene, c.every_control_point});
   const ScalarVolume& ct = in.ct;
   const auto& parts = in.beams;
+  check_energies(parts, machines, c.plan.empty() ? c.scene : c.plan);
   const GridGeometry grid = dose_grid_over(ct.geometry, c.spacing_mm);
   std::fprintf(stderr, "dose grid %d x %d x %d at %.3g mm; %zu beam segments\n", grid.dims.x,
                grid.dims.y, grid.dims.z, c.spacing_mm, parts.size());
   DoseEngineSettings settings;
   settings.threads = c.threads;
-  DoseEngine engine(model, ct, grid, settings);
+  DoseEngine engine(machines, ct, grid, settings);
   std::vector<float> dose(size_t(grid.voxel_count()), 0.0f);
   for (size_t k = 0; k < parts.size(); ++k) {
     engine.accumulate(parts[k].beam, parts[k].mu, dose);

@@ -3,12 +3,13 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 namespace vista {
 
 struct DoseCommand {
-  std::string ct, plan, scene;  // ct + plan, or a scene
-  std::string machine;          // machine file (default: the commissioned Elekta 6 MV)
+  std::string ct, plan, scene;        // ct + plan, or a scene
+  std::vector<std::string> machines;  // one per energy (default: the commissioned Elekta 6 MV)
   std::string output = "dose.mha";
   double spacing_mm = 3.0;
   bool every_control_point = true;  // false: each beam at its first control point only

@@ -13,7 +13,8 @@
 int main(int argc, char** argv) {
   using namespace vista;
   CLI::App app{"vista-dosed: the dose engine serving dose slices over the NIU link"};
-  std::string listen = "127.0.0.1:18944", machine;
+  std::string listen = "127.0.0.1:18944";
+  std::vector<std::string> machine_files;
   DoseInputRequest request;
   request.every_control_point = false;
   double spacing = 3.0;
@@ -28,7 +29,8 @@ int main(int argc, char** argv) {
                  "RT Plan: its beams at their first control points (default with --ct: three "
                  "10 x 10 cm fields at the CT centre)");
   app.add_option("--scene", request.scene, "a scene file: its anatomy and beams");
-  app.add_option("--machine", machine, "machine file (default: the commissioned 6 MV)");
+  app.add_option("--machine", machine_files,
+                 "machine file, one per energy, repeatable (default: the commissioned 6 MV)");
   app.add_option("--spacing", spacing, "dose grid spacing, mm")->check(CLI::Range(0.5, 20.0));
   app.add_option("--threads", threads, "engine threads (0: all cores)")->check(CLI::Range(0, 256));
   app.add_option("--slab", slab, "slices per IMAGE message")->check(CLI::Range(1, 4096));
@@ -65,8 +67,8 @@ int main(int argc, char** argv) {
     sigaddset(&stop_signals, SIGINT);
     sigaddset(&stop_signals, SIGTERM);
     pthread_sigmask(SIG_BLOCK, &stop_signals, nullptr);
-    const PhotonBeamParameters model =
-        read_beam_model(machine.empty() ? default_machine_path() : machine);
+    const std::vector<PhotonBeamParameters> model = read_machines(machine_files);
+    check_energies(in.beams, model, in.description);
     std::unique_ptr<DoseEngine> coarse;
     if (coarse_first) {
       DoseEngineSettings cs = es;

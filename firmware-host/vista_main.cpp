@@ -250,7 +250,8 @@ int main(int argc, char** argv) {
   dose->add_option("--ct", dc.ct, "DICOM CT series directory");
   dose->add_option("--plan", dc.plan, "RT Plan file");
   dose->add_option("--scene", dc.scene, "a scene file (its anatomy and beams) instead");
-  dose->add_option("--machine", dc.machine, "machine file (default: the commissioned 6 MV)");
+  dose->add_option("--machine", dc.machines,
+                   "machine file, one per energy, repeatable (default: the commissioned 6 MV)");
   dose->add_option("--spacing", dc.spacing_mm, "dose grid spacing, mm")
       ->check(CLI::Range(0.5, 20.0));
   dose->add_option("-o,--output", dc.output, "output MetaImage (.mha), Gy");

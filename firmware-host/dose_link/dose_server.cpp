@@ -255,6 +255,8 @@ struct DoseServer::Impl {
       else if (e.beam_index >= engine->beams())
         why = "VISTA_BEAM refused: no beam " + std::to_string(e.beam_index) + " (the plan has " +
               std::to_string(engine->beams()) + ")";
+      else if (const std::string no = engine->cannot_compute(e.beam); !no.empty())
+        why = "VISTA_BEAM refused: " + no;
       if (!why.empty()) {
         ++stats.edits_refused;
         log(p.name + ": " + why);

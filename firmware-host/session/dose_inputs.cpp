@@ -6,6 +6,7 @@
 
 #include "core/error.h"
 #include "firmware-host/session/scene_loader.h"
+#include "io/beam_model_file.h"
 #include "io/dicom/dicom_item.h"
 #include "io/dicom/dicom_study.h"
 #include "io/dicom/rt_plan.h"
@@ -109,6 +110,26 @@ GridGeometry dose_grid_over(const GridGeometry& ct, double spacing) {
 
 std::string default_machine_path() {
   return std::string(VISTA_SOURCE_DIR) + "/sim/dose/machines/elekta_6mv.toml";
+}
+
+std::vector<PhotonBeamParameters> read_machines(const std::vector<std::string>& paths) {
+  std::vector<PhotonBeamParameters> out;
+  for (const std::string& p : paths) out.push_back(read_beam_model(p));
+  if (out.empty()) out.push_back(read_beam_model(default_machine_path()));
+  return out;
+}
+
+void check_energies(const std::vector<WeightedBeam>& beams,
+                    const std::vector<PhotonBeamParameters>& machines, const std::string& where) {
+  for (const WeightedBeam& b : beams) {
+    bool served = false;
+    for (const PhotonBeamParameters& m : machines)
+      served = served || std::abs(b.beam.energy_mv - m.energy_mv) <= 0.05;
+    if (!served)
+      throw InputError(where, "beam '" + b.beam.name + "' is " +
+                                  std::to_string(int(std::lround(b.beam.energy_mv))) +
+                                  " MV and no machine file given is (add one with --machine)");
+  }
 }
 
 std::vector<WeightedBeam> three_field_plan(const GridGeometry& ct) {

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "core/beam_geometry.h"
+#include "core/photon_beam_parameters.h"
 #include "render/volume.h"
 
 namespace vista {
@@ -35,6 +36,11 @@ DoseInputs load_dose_inputs(const DoseInputRequest& request);
 GridGeometry dose_grid_over(const GridGeometry& ct, double spacing_mm);
 // The commissioned Elekta 6 MV machine file in the source tree.
 std::string default_machine_path();
+// The machine files given (one per energy), or the default when none is.
+std::vector<PhotonBeamParameters> read_machines(const std::vector<std::string>& paths);
+// Throws InputError naming `where` for the first beam no machine file serves.
+void check_energies(const std::vector<WeightedBeam>& beams,
+                    const std::vector<PhotonBeamParameters>& machines, const std::string& where);
 // Three 10 x 10 cm fields (AP, left and right lateral) at the CT's centre, 100 MU each.
 std::vector<WeightedBeam> three_field_plan(const GridGeometry& ct);
 

@@ -187,16 +187,22 @@ struct DoseEngine::DepthTable {
 
 DoseEngine::DoseEngine(const PhotonBeamParameters& model, const ScalarVolume& ct,
                        const GridGeometry& dose_grid, const DoseEngineSettings& settings)
-    : model_(model),
+    : DoseEngine(std::vector<PhotonBeamParameters>{model}, ct, dose_grid, settings) {}
+
+DoseEngine::DoseEngine(const std::vector<PhotonBeamParameters>& models, const ScalarVolume& ct,
+                       const GridGeometry& dose_grid, const DoseEngineSettings& settings)
+    : models_(models),
       settings_(settings),
       density_(density_volume(ct, settings.effects.heterogeneity)),
       grid_(dose_grid),
       pool_(settings.threads),
       tables_(std::make_unique<Tables>()) {
   grid_.validate("dose grid");
+  if (models_.empty()) throw InputError("dose engine", "no machine file");
   if (settings_.bev_rays < 8 || settings_.bev_rays > 2048 || !(settings_.bev_step_mm > 0.0))
     throw InputError("dose engine", "bev_rays must be 8..2048 and bev_step_mm > 0");
-  if (!settings_.effects.scatter) model_.scatter_amplitude = 0.0;
+  if (!settings_.effects.scatter)
+    for (PhotonBeamParameters& m : models_) m.scatter_amplitude = 0.0;
   total_.assign(size_t(grid_.voxel_count()), 0.0f);
   const glm::ivec3 d = grid_.dims;
   spans_.assign(size_t(d.y) * size_t(d.z), {0, d.x});
@@ -254,7 +260,32 @@ DoseEngine::DoseEngine(const PhotonBeamParameters& model, const ScalarVolume& ct
 
 DoseEngine::~DoseEngine() = default;
 
+const PhotonBeamParameters* DoseEngine::find_model(const Beam& b) const {
+  for (const PhotonBeamParameters& m : models_)
+    if (std::abs(b.energy_mv - m.energy_mv) <= 0.05) return &m;
+  return nullptr;
+}
+
+const PhotonBeamParameters& DoseEngine::model_for(const Beam& b) const {
+  const PhotonBeamParameters* m = find_model(b);
+  if (!m) throw InputError("dose engine", cannot_compute(b));
+  return *m;
+}
+
+std::string DoseEngine::cannot_compute(const Beam& b) const {
+  // A beam of another energy would be computed with another energy's kernels: silently wrong.
+  if (find_model(b)) return {};
+  std::string have;
+  for (const PhotonBeamParameters& m : models_)
+    have += (have.empty() ? "" : ", ") + std::to_string(int(std::lround(m.energy_mv))) + " MV";
+  return "beam '" + b.name + "' is " + std::to_string(int(std::lround(b.energy_mv))) +
+         " MV; the machine files are for " + have;
+}
+
 void DoseEngine::set_beams(const std::vector<Beam>& beams) {
+  for (const Beam& b : beams)
+    if (const std::string why = cannot_compute(b); !why.empty())
+      throw InputError("dose engine", why);
   const size_t old = beams_.size();
   beams_.resize(beams.size());
   per_beam_.resize(beams.size());
@@ -269,6 +300,8 @@ void DoseEngine::set_beams(const std::vector<Beam>& beams) {
 
 void DoseEngine::edit_beam(size_t index, const Beam& beam) {
   if (index >= beams_.size()) throw InputError("dose engine", "no beam " + std::to_string(index));
+  if (const std::string why = cannot_compute(beam); !why.empty())
+    throw InputError("dose engine", why);
   const bool changed = !same_geometry(beams_[index], beam);
   beams_[index] = beam;
   if (changed) compute_beam(index);
@@ -318,12 +351,15 @@ void DoseEngine::compute_beam(size_t index) {
 void DoseEngine::accumulate(const Beam& beam, double mu, std::vector<float>& out) {
   if (out.size() != size_t(grid_.voxel_count()))
     throw InputError("dose engine", "accumulation buffer does not match the grid");
+  if (const std::string why = cannot_compute(beam); !why.empty())
+    throw InputError("dose engine", why);
   spare_ = evaluate(beam, float(mu), out, false);
 }
 
 std::unique_ptr<DoseEngine::DepthTable> DoseEngine::evaluate(const Beam& beam, float scale,
                                                              std::vector<float>& out,
                                                              bool overwrite) {
+  const PhotonBeamParameters& model = model_for(beam);
   // Refill the previous table of this slot when there is one: no fresh 30 MB per edit.
   using Clock = std::chrono::steady_clock;
   auto ms = [](Clock::time_point a, Clock::time_point b) {
@@ -457,9 +493,9 @@ std::unique_ptr<DoseEngine::DepthTable> DoseEngine::evaluate(const Beam& beam, f
     z_hi = std::max(z_hi, z_lo);
     const double mag_lo = isq ? t.sad / z_hi : 1.0, mag_hi = isq ? t.sad / z_lo : 1.0;
     const double d_hi = t.max_depth;
-    const DepthTerms a = depth_terms(model_, 0.0, mag_lo), b = depth_terms(model_, d_hi, mag_hi);
-    const double tr = std::clamp(model_.transmission, 0.0, 1.0);
-    const double srcx = model_.source_sigma_x_mm, srcy = model_.source_sigma_y_mm;
+    const DepthTerms a = depth_terms(model, 0.0, mag_lo), b = depth_terms(model, d_hi, mag_hi);
+    const double tr = std::clamp(model.transmission, 0.0, 1.0);
+    const double srcx = model.source_sigma_x_mm, srcy = model.source_sigma_y_mm;
     auto floor_w = [](double w) { return std::max(w, 1e-3); };
     // The primary is the transmission beyond six widths from the field: its fine table
     // need not reach as far as the scatter tables.
@@ -472,7 +508,7 @@ std::unique_ptr<DoseEngine::DepthTable> DoseEngine::evaluate(const Beam& beam, f
               {{floor_w(std::hypot(srcx, e)), floor_w(std::hypot(srcy, e)), 1.0}}};
         },
         pool_, primary_t);
-    if (model_.scatter_amplitude > 0.0) {
+    if (model.scatter_amplitude > 0.0) {
       build_table(
           rects, nrects, tr, t.half, 2.0, a.near_width, b.near_width, 10,
           [&](double s) {
@@ -497,7 +533,7 @@ std::unique_ptr<DoseEngine::DepthTable> DoseEngine::evaluate(const Beam& beam, f
   std::vector<double>& factors = tables_->depth_factors;
   factors.resize(3 * (size_t(d_top * kPerMm) + 3));
   for (size_t k = 0; k < factors.size() / 3; ++k) {
-    const DepthTerms m = depth_terms(model_, double(k) / kPerMm, 1.0);
+    const DepthTerms m = depth_terms(model, double(k) / kPerMm, 1.0);
     factors[3 * k] = m.primary, factors[3 * k + 1] = m.near, factors[3 * k + 2] = m.far;
   }
   const Clock::time_point t_tables = Clock::now();
@@ -520,7 +556,7 @@ std::unique_ptr<DoseEngine::DepthTable> DoseEngine::evaluate(const Beam& beam, f
     const double sc = t.sad / z;
     const BeamPoint q{z, xs * sc, ys * sc, std::sqrt(z * z + xs * xs + ys * ys)};
     const double depth = t.lookup(q);
-    if (!tab) return scale * float(dose_per_mu(model_, beam, isq ? q.z : t.sad, q.X, q.Y, depth));
+    if (!tab) return scale * float(dose_per_mu(model, beam, isq ? q.z : t.sad, q.X, q.Y, depth));
     if (!std::isfinite(q.X) || !std::isfinite(q.Y) || !std::isfinite(depth)) return 0.0f;
     const double mag = isq ? sc : 1.0;
     // The depth factors from their table (they do not depend on the distance); the kernel
@@ -530,17 +566,17 @@ std::unique_ptr<DoseEngine::DepthTable> DoseEngine::evaluate(const Beam& beam, f
     const double ud = fd - id;
     const double* f = factors.data() + 3 * size_t(id);
     const double primary = f[0] + (f[3] - f[0]) * ud;
-    const double grow = model_.scatter_growth * depth;
+    const double grow = model.scatter_growth * depth;
     double lateral =
-        primary * primary_t.lookup(
-                      q.X, q.Y, (model_.electron_sigma_mm + model_.electron_growth * depth) * mag);
-    if (model_.scatter_amplitude > 0.0)
+        primary *
+        primary_t.lookup(q.X, q.Y, (model.electron_sigma_mm + model.electron_growth * depth) * mag);
+    if (model.scatter_amplitude > 0.0)
       lateral += (f[1] + (f[4] - f[1]) * ud) *
-                     near_t.lookup(q.X, q.Y, (model_.scatter_sigma_near_mm + grow) * mag) +
+                     near_t.lookup(q.X, q.Y, (model.scatter_sigma_near_mm + grow) * mag) +
                  (f[2] + (f[5] - f[2]) * ud) *
-                     far_t.lookup(q.X, q.Y, (model_.scatter_sigma_far_mm + grow) * mag);
-    const double horn = 1.0 + model_.horn_per_mm2 * (q.X * q.X + q.Y * q.Y);
-    return scale * float(model_.gy_per_mu * mag * mag * lateral * horn);
+                     far_t.lookup(q.X, q.Y, (model.scatter_sigma_far_mm + grow) * mag);
+    const double horn = 1.0 + model.horn_per_mm2 * (q.X * q.X + q.Y * q.Y);
+    return scale * float(model.gy_per_mu * mag * mag * lateral * horn);
   };
   // The vector kernel for the tabulated model (its gathers index with 32-bit integers).
   VoxelModel vm;
@@ -562,16 +598,16 @@ std::unique_ptr<DoseEngine::DepthTable> DoseEngine::evaluate(const Beam& beam, f
                                float(a.inv_h), float(a.q0), float(a.inv_dq)};
     };
     vm.primary = view(primary_t);
-    vm.scatter = model_.scatter_amplitude > 0.0;
+    vm.scatter = model.scatter_amplitude > 0.0;
     if (vm.scatter) vm.near = view(near_t), vm.far = view(far_t);
     vm.inverse_square = isq;
-    vm.sad = float(t.sad), vm.scale = scale, vm.gy_per_mu = float(model_.gy_per_mu);
-    vm.horn_per_mm2 = float(model_.horn_per_mm2);
-    vm.electron_sigma = float(model_.electron_sigma_mm);
-    vm.electron_growth = float(model_.electron_growth);
-    vm.scatter_growth = float(model_.scatter_growth);
-    vm.sigma_near = float(model_.scatter_sigma_near_mm);
-    vm.sigma_far = float(model_.scatter_sigma_far_mm);
+    vm.sad = float(t.sad), vm.scale = scale, vm.gy_per_mu = float(model.gy_per_mu);
+    vm.horn_per_mm2 = float(model.horn_per_mm2);
+    vm.electron_sigma = float(model.electron_sigma_mm);
+    vm.electron_growth = float(model.electron_growth);
+    vm.scatter_growth = float(model.scatter_growth);
+    vm.sigma_near = float(model.scatter_sigma_near_mm);
+    vm.sigma_far = float(model.scatter_sigma_far_mm);
   }
   auto dose = [&](int) {
     const glm::ivec3 d = grid_.dims;

@@ -4,6 +4,7 @@
 
 #include <array>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "core/beam_geometry.h"
@@ -49,10 +50,16 @@ class DoseEngine {
   // own). Throws InputError for an invalid grid.
   DoseEngine(const PhotonBeamParameters& model, const ScalarVolume& ct,
              const GridGeometry& dose_grid, const DoseEngineSettings& settings = {});
+  // Several machine files, one per energy; each beam is computed with its energy's.
+  DoseEngine(const std::vector<PhotonBeamParameters>& models, const ScalarVolume& ct,
+             const GridGeometry& dose_grid, const DoseEngineSettings& settings = {});
   ~DoseEngine();
 
   // Replaces the beams; recomputes those that differ from before. Beam weight is its MU.
+  // Throws InputError (changing nothing) for a beam of another energy than the machine's.
   void set_beams(const std::vector<Beam>& beams);
+  // Empty when the engine can compute `beam`, else why not (its energy is not the machine's).
+  std::string cannot_compute(const Beam& beam) const;
   // One beam edited: only that beam's dose is recomputed.
   void edit_beam(size_t index, const Beam& beam);
   // A weight (MU) change recomputes nothing but the sum.
@@ -86,7 +93,9 @@ class DoseEngine {
                                        bool overwrite);
   void resum();
 
-  PhotonBeamParameters model_;
+  const PhotonBeamParameters* find_model(const Beam& beam) const;
+  const PhotonBeamParameters& model_for(const Beam& beam) const;  // throws InputError
+  std::vector<PhotonBeamParameters> models_;                      // one per energy
   DoseEngineSettings settings_;
   RenderVolume density_;  // relative electron density on the CT grid
   GridGeometry grid_;

@@ -208,6 +208,15 @@ case "$case_name" in
     frame=$(dcmdump +P 0020,0052 "$tmp"/study/image0000_*.dcm | sed 's/.*\[\(.*\)\].*/\1/')
     dcmodify -nb -m "(0020,0052)=$frame" -m '(300a,00b0)[*].(300a,0111)[0].(300a,012c)=10\0\20' \
       "$tmp/plan.dcm" > /dev/null 2>&1 || fail "dcmodify"
+    # Two of its beams are 10 MV and only a 6 MV machine is commissioned: refused, not
+    # computed with the wrong energy's kernels.
+    "$vista" dose --ct "$tmp/study" --plan "$tmp/plan.dcm" -o "$tmp/d.mha" 2>"$tmp/err"; rc=$?
+    [ $rc -eq 2 ] || fail "a 10 MV beam was computed with the 6 MV machine (rc $rc)"
+    grep -q "beam '3 RAO' is 10 MV and no machine file given is" "$tmp/err" ||
+      fail "energy refusal not explained: $(cat "$tmp/err")"
+    [ ! -e "$tmp/d.mha" ] || fail "a dose was written for a refused plan"
+    dcmodify -nb -m '(300a,00b0)[*].(300a,0111)[0].(300a,0114)=6' "$tmp/plan.dcm" > /dev/null 2>&1 ||
+      fail "dcmodify of the energies"
     out=$("$vista" dose --ct "$tmp/study" --plan "$tmp/plan.dcm" -o "$tmp/d.mha" --spacing 10 \
       --first-control-point 2>"$tmp/err") || fail "dose: $(cat "$tmp/err")"
     echo "$out"

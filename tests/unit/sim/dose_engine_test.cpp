@@ -243,6 +243,43 @@ TEST_F(Engine, TabulatedAperturesAgreeWithTheClosedForm) {
   EXPECT_LT(worst, 0.005 * peak) << worst << " of " << peak;
 }
 
+TEST_F(Engine, ABeamOfAnotherEnergyIsRefusedNotMiscomputed) {
+  const ScalarVolume ct = phantom(11, 20.0, water);
+  DoseEngine e(model, ct, ct.geometry);
+  Beam six = anterior(100), ten = anterior(100);
+  ten.name = "boost";
+  ten.energy_mv = 10.0;
+  e.set_beams({six});
+  const std::vector<float> before = e.total();
+  EXPECT_THROW(e.set_beams({six, ten}), InputError);
+  EXPECT_THROW(e.edit_beam(0, ten), InputError);
+  EXPECT_EQ(e.beams(), 1u);
+  EXPECT_EQ(e.total(), before);  // nothing computed or lost
+  EXPECT_NE(e.cannot_compute(ten).find("'boost' is 10 MV; the machine files are for 6 MV"),
+            std::string::npos);
+}
+
+TEST_F(Engine, EachBeamIsComputedWithItsEnergysMachineFile) {
+  // A second machine file (here the 6 MV one made more penetrating and relabelled: the
+  // mechanism, not a commissioned 10 MV beam) serves the 10 MV beam only.
+  PhotonBeamParameters ten_mv = model;
+  ten_mv.energy_mv = 10.0;
+  ten_mv.mu_per_mm *= 0.7;
+  const ScalarVolume ct = phantom(15, 16.0, water);
+  Beam a = anterior(80), b = anterior(80);
+  a.weight = b.weight = 100;
+  b.gantry_deg = 90;
+  b.energy_mv = 10.0;
+  DoseEngine both({model, ten_mv}, ct, ct.geometry);
+  both.set_beams({a, b});
+  DoseEngine six_only(model, ct, ct.geometry), ten_only(ten_mv, ct, ct.geometry);
+  six_only.set_beams({a});
+  ten_only.set_beams({b});
+  for (size_t n = 0; n < both.total().size(); n += 7)
+    EXPECT_NEAR(both.total()[n], six_only.total()[n] + ten_only.total()[n],
+                1e-6f + 1e-5f * both.total()[n]);
+}
+
 TEST_F(Engine, VectorKernelAgreesWithTheScalarLoop) {
   // Lung slab, an off-axis MLC-like field, oblique gantry, rows along both grid axes.
   const ScalarVolume ct = phantom(29, 10.0, lung_slab);
