@@ -95,11 +95,11 @@ void BM_ApertureEdit(benchmark::State& state) {
 }
 BENCHMARK(BM_ApertureEdit)->Apply(one_and_two_threads);
 
-// The coarse-first pass of a gantry edit: twice the spacing (125 000 voxels), half the rays
-// and twice the step of the depth table.
+// The coarse-first pass of a gantry edit: twice the spacing (125 000 voxels), and twice the
+// ray spacing and step of the depth table.
 void BM_CoarseFirstEdit(benchmark::State& state) {
   DoseEngineSettings s = settings(int(state.range(0)), 0);
-  s.bev_rays /= 2;
+  s.bev_ray_spacing_mm *= 2;
   s.bev_step_mm *= 2;
   GridGeometry coarse = thorax().geometry;
   coarse.dims = glm::ivec3(50);

@@ -1,8 +1,9 @@
 // The dose engine's accuracy knobs against time: beam's-eye-view depth-table ray spacing and
 // step, and tabulated against closed-form apertures, on the 1-million-voxel thorax with three
-// beams; error against a fine reference (640 rays per side, 0.5 mm steps). Prints Markdown.
+// beams; error against a fine reference (rays 0.55 mm apart, 0.5 mm steps, 120 mm margin).
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 
 #include "bench/thorax_phantom.h"
@@ -44,9 +45,10 @@ Result measure(const DoseEngineSettings& s, const std::vector<float>& ref, float
 int main() {
   DoseEngineSettings fine;
   fine.threads = 2;
-  fine.bev_rays = 640;
+  fine.bev_ray_spacing_mm = 0.55;
+  fine.scatter_margin_mm = 120.0;
   fine.bev_step_mm = 0.5;
-  std::fprintf(stderr, "dose_knobs: computing the reference (640 rays, 0.5 mm)...\n");
+  std::fprintf(stderr, "dose_knobs: computing the reference (0.55 mm rays, 0.5 mm steps)...\n");
   DoseEngine reference(machine(), thorax(), thorax().geometry, fine);
   reference.set_beams(three_beams());
   const std::vector<float> ref = reference.total();
@@ -54,24 +56,36 @@ int main() {
 
   std::printf(
       "Dose engine knobs, 100^3 thorax at 3 mm, three beams, 2 threads; error against "
-      "640 rays per side at 0.5 mm steps, in %% of the maximum (%.3f Gy); mean over "
+      "rays 0.55 mm apart, 0.5 mm steps, 120 mm margin, in %% of the maximum (%.3f Gy); mean over "
       "voxels above 20 %%; median of 5 full updates\n\n",
       double(top));
   std::printf(
-      "| depth-table rays per side | step (mm) | full update (ms) | max error (%%) | mean "
+      "| depth-table ray spacing (mm) | step (mm) | full update (ms) | max error (%%) | mean "
       "error (%%) |\n|---|---|---|---|---|\n");
-  for (int rays : {80, 120, 160, 240})
+  for (double spacing : {4.4, 2.9, 2.2, 1.5})
     for (double step : {1.0, 2.0, 3.0, 4.0}) {
       DoseEngineSettings s;
       s.threads = 2;
-      s.bev_rays = rays;
+      s.bev_ray_spacing_mm = spacing;
       s.bev_step_mm = step;
       const Result r = measure(s, ref, top);
-      std::printf("| %d | %.0f | %.0f | %.3f | %.4f |\n", rays, step, r.ms, r.max_pct, r.mean_pct);
+      std::printf("| %.1f | %.0f | %.0f | %.3f | %.4f |\n", spacing, step, r.ms, r.max_pct,
+                  r.mean_pct);
       std::fflush(stdout);
     }
   std::printf(
-      "\n| lateral model (160 rays, 2 mm) | full update (ms) | max error (%%) | mean error "
+      "\n| scatter margin of the depth table (mm), rays 2.2 mm apart | full update (ms) | max "
+      "error (%%) | mean error (%%) |\n|---|---|---|---|\n");
+  for (double margin : {40.0, 60.0, 90.0, 120.0}) {
+    DoseEngineSettings s;
+    s.threads = 2;
+    s.scatter_margin_mm = margin;
+    const Result r = measure(s, ref, top);
+    std::printf("| %.0f | %.0f | %.3f | %.4f |\n", margin, r.ms, r.max_pct, r.mean_pct);
+    std::fflush(stdout);
+  }
+  std::printf(
+      "\n| lateral model (defaults) | full update (ms) | max error (%%) | mean error "
       "(%%) |\n|---|---|---|---|\n");
   const char* names[] = {"tabulated apertures, SIMD lanes (float)",
                          "tabulated apertures, scalar loop (double)", "closed form per voxel"};

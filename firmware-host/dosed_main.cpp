@@ -72,7 +72,7 @@ int main(int argc, char** argv) {
     std::unique_ptr<DoseEngine> coarse;
     if (coarse_first) {
       DoseEngineSettings cs = es;
-      cs.bev_rays = es.bev_rays / 2;
+      cs.bev_ray_spacing_mm = 2 * es.bev_ray_spacing_mm;
       cs.bev_step_mm = 2 * es.bev_step_mm;
       coarse = std::make_unique<DoseEngine>(model, in.ct,
                                             dose_grid_over(in.ct.geometry, 2 * spacing), cs);

@@ -199,8 +199,10 @@ DoseEngine::DoseEngine(const std::vector<PhotonBeamParameters>& models, const Sc
       tables_(std::make_unique<Tables>()) {
   grid_.validate("dose grid");
   if (models_.empty()) throw InputError("dose engine", "no machine file");
-  if (settings_.bev_rays < 8 || settings_.bev_rays > 2048 || !(settings_.bev_step_mm > 0.0))
-    throw InputError("dose engine", "bev_rays must be 8..2048 and bev_step_mm > 0");
+  if (!(settings_.bev_ray_spacing_mm >= 0.1) || !(settings_.bev_step_mm > 0.0) ||
+      !(settings_.scatter_margin_mm >= 0.0))
+    throw InputError("dose engine",
+                     "bev_ray_spacing_mm must be >= 0.1, bev_step_mm > 0, scatter_margin_mm >= 0");
   if (!settings_.effects.scatter)
     for (PhotonBeamParameters& m : models_) m.scatter_amplitude = 0.0;
   total_.assign(size_t(grid_.voxel_count()), 0.0f);
@@ -376,14 +378,17 @@ std::unique_ptr<DoseEngine::DepthTable> DoseEngine::evaluate(const Beam& beam, f
   // step leaves the table as it was, so it is reused instead of traced again, and the result
   // does not depend on the edit history.
   const double half = std::ceil((reach + settings_.scatter_margin_mm) / 25.0) * 25.0;
-  const bool reuse = t.traced && t.sad == beam.sad_mm && t.half == half &&
-                     t.n == settings_.bev_rays && t.step == settings_.bev_step_mm &&
-                     t.frame.source == frame.source && t.frame.axis == frame.axis &&
-                     t.frame.field_x == frame.field_x && t.frame.field_y == frame.field_y;
+  // Rays at about the asked spacing across the table (at most 2048 per side).
+  const int rays =
+      std::clamp(int(std::lround(2.0 * half / settings_.bev_ray_spacing_mm)) + 1, 8, 2048);
+  const bool reuse = t.traced && t.sad == beam.sad_mm && t.half == half && t.n == rays &&
+                     t.step == settings_.bev_step_mm && t.frame.source == frame.source &&
+                     t.frame.axis == frame.axis && t.frame.field_x == frame.field_x &&
+                     t.frame.field_y == frame.field_y;
   t.frame = frame;
   t.sad = beam.sad_mm;
   t.half = half;
-  t.n = settings_.bev_rays;
+  t.n = rays;
   t.step = settings_.bev_step_mm;
   if (!reuse) {
     ++depth_tables_traced_;

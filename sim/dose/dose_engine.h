@@ -23,9 +23,12 @@ struct DoseEffects {
 
 struct DoseEngineSettings {
   DoseEffects effects;
-  int bev_rays = 160;                // rays per side of the beam's-eye-view depth table
-  double bev_step_mm = 2.0;          // step along each ray for radiological depth
-  double scatter_margin_mm = 120.0;  // the depth table reaches this far beyond the field
+  // Beam's-eye-view depth table: rays this far apart at the isocentre plane, reaching the
+  // field plus `scatter_margin_mm` (farther voxels take the edge rays' depth; their dose is
+  // scatter of a few per cent at most). Error against time for both: docs/accuracy.md.
+  double bev_ray_spacing_mm = 2.2;
+  double bev_step_mm = 2.0;  // step along each ray for radiological depth
+  double scatter_margin_mm = 60.0;
   int threads = 0;
   // Blurred apertures tabulated per beam over the isocentre plane (primary 0.5 mm, near scatter
   // 2 mm, far scatter 4 mm; a dozen kernel widths each) instead of evaluated per voxel.

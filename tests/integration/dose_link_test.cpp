@@ -227,7 +227,7 @@ TEST(DoseLink, CoarseFirstPublishesAQuickLookThenTheFullDose) {
   coarse_grid.dims = glm::ivec3(16);
   coarse_grid.spacing = glm::dvec3(16.0);
   DoseEngineSettings cs = engine_settings();
-  cs.bev_rays = 80;
+  cs.bev_ray_spacing_mm = 4.4;
   DoseServer server(
       make_engine(), two_beams(), server_settings(),
       std::make_unique<DoseEngine>(read_beam_model(kMachine), water_cube(), coarse_grid, cs));

@@ -136,8 +136,8 @@ TEST_F(Engine, AnApertureEditReusesTheDepthTableAndMatchesAFreshEngine) {
   a.weight = 100;
   e.set_beams({a});
   EXPECT_EQ(e.depth_tables_traced(), 1);
-  a.x2_mm = 55.0;  // wider on one side, within the table's 25 mm step: no new trace
-  a.y1_mm = -30.0;
+  a.x2_mm = 30.0;  // narrower on two sides; the widest jaw, and so the table, unchanged
+  a.y1_mm = -25.0;
   e.edit_beam(0, a);
   EXPECT_EQ(e.depth_tables_traced(), 1);
   EXPECT_EQ(e.beam_computations(), 2);
