@@ -52,22 +52,29 @@ BENCHMARK(BM_FullUpdate)
     ->UseRealTime()
     ->MinTime(1.0);
 
-// Turns beam 1 of three by a degree per iteration: one beam recomputed, its depth retraced.
-void gantry_edits(benchmark::State& state, DoseEngine& e) {
+// Edits beam 1 of three once per iteration with `edit(beam, k)`: one beam recomputed.
+template <typename Edit>
+void beam_edits(benchmark::State& state, DoseEngine& e, Edit edit) {
   std::vector<Beam> beams = three_beams();
   e.set_beams(beams);
+  int k = 0;
   for (auto _ : state) {
-    beams[1].gantry_deg += 1.0;
+    edit(beams[1], ++k);
     e.edit_beam(1, beams[1]);
     benchmark::DoNotOptimize(e.total().data());
   }
   state.counters["updates/s"] =
       benchmark::Counter(double(state.iterations()), benchmark::Counter::kIsRate);
-  // The last computation's parts: depth tracing, lateral tables, the voxel loop.
+  // The last computation's parts: depth tracing (0 when reused), lateral tables, voxel loop.
   state.counters["depth_ms"] = e.last_timings().depth_ms;
   state.counters["tables_ms"] = e.last_timings().tables_ms;
   state.counters["voxels_ms"] = e.last_timings().voxels_ms;
   state.counters["body_voxels"] = double(e.voxels_in_body());
+}
+
+// The gantry turns a degree: the depth table is traced again.
+void gantry_edits(benchmark::State& state, DoseEngine& e) {
+  beam_edits(state, e, [](Beam& b, int) { b.gantry_deg += 1.0; });
 }
 
 void BM_SingleBeamEdit(benchmark::State& state) {
@@ -76,22 +83,12 @@ void BM_SingleBeamEdit(benchmark::State& state) {
 }
 BENCHMARK(BM_SingleBeamEdit)->Apply(one_and_two_threads);
 
-// A joystick changing a field size: the jaws move, the source does not, so the beam's depth
-// table is reused and only the lateral tables and the voxel loop run.
+// A joystick changing a field size: one jaw moves inside the widest (so the depth table's
+// width, set by the widest jaw, stays), the source does not: the table is reused and only the
+// lateral tables and the voxel loop run.
 void BM_ApertureEdit(benchmark::State& state) {
   DoseEngine e(machine(), thorax(), thorax().geometry, settings(int(state.range(0)), 0));
-  std::vector<Beam> beams = three_beams();
-  e.set_beams(beams);
-  int k = 0;
-  for (auto _ : state) {
-    beams[1].x2_mm = 40.0 + double(++k % 10);
-    e.edit_beam(1, beams[1]);
-    benchmark::DoNotOptimize(e.total().data());
-  }
-  state.counters["updates/s"] =
-      benchmark::Counter(double(state.iterations()), benchmark::Counter::kIsRate);
-  state.counters["tables_ms"] = e.last_timings().tables_ms;
-  state.counters["voxels_ms"] = e.last_timings().voxels_ms;
+  beam_edits(state, e, [](Beam& b, int k) { b.x2_mm = 30.0 + double(k % 10); });
 }
 BENCHMARK(BM_ApertureEdit)->Apply(one_and_two_threads);
 

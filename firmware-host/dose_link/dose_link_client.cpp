@@ -1,6 +1,7 @@
 // The renderer's dose-link thread: connect (and reconnect), HELLO, assemble revisions from
 // slabs, publish complete ones through the triple buffer, forward beam edits.
 #include "firmware-host/dose_link/dose_link_client.h"
+#include "core/monotonic_clock.h"
 
 #include <poll.h>
 
@@ -10,12 +11,6 @@
 
 namespace vista {
 namespace {
-
-int64_t now_ns() {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(
-             std::chrono::steady_clock::now().time_since_epoch())
-      .count();
-}
 
 bool same_grid(const GridGeometry& a, const GridGeometry& b) {
   // The wire carries float32 geometry: compare to well under a micrometre of it.
@@ -107,17 +102,9 @@ void DoseLinkClient::run() {
 
 void DoseLinkClient::session(net::Socket& s) {
   size_t out_size = 0, out_sent = 0;
-  {
-    igtl::RevisionInfo want;
-    want.voxel = settings_.voxel;
-    const std::string text = std::string("voxel=") + igtl::voxel_name(settings_.voxel);
-    const size_t n = igtl::message_size(settings_.version, igtl::status_content_size(text));
-    const std::span<uint8_t> m(out_.data(), n);
-    igtl::encode_status(igtl::kStatusOk, 0, "HELLO", text,
-                        m.subspan(igtl::content_offset(settings_.version)));
-    igtl::seal_message(m, settings_.version, "STATUS", "vista-render", 0, 0);
-    out_size = n;
-  }
+  out_size = igtl::write_status_message(out_, settings_.version, "vista-render", igtl::kStatusOk, 0,
+                                        "HELLO",
+                                        std::string("voxel=") + igtl::voxel_name(settings_.voxel));
   while (running_) {
     if (out_sent == out_size) {
       out_size = out_sent = 0;
@@ -271,7 +258,7 @@ bool DoseLinkClient::on_slab(const igtl::Message& m) {
     // A version 1 peer without DOSE_BEGIN numbers nothing: count its revisions here.
     if (!begun_ && m.header.version < 2) assembling_.revision = stats_.revision.load() + 1;
     back.info = assembling_;
-    back.received_ns = now_ns();
+    back.received_ns = monotonic_ns();
     buffers_.publish();
     {
       std::lock_guard<std::mutex> lock(wait_mutex_);

@@ -1,6 +1,7 @@
 // vista-dosed's network loop and compute thread. Each peer gets only the newest revision: a
 // slow peer skips revisions instead of queueing them, so memory stays one message per peer.
 #include "firmware-host/dose_link/dose_server.h"
+#include "core/monotonic_clock.h"
 
 #include <poll.h>
 
@@ -20,12 +21,6 @@
 
 namespace vista {
 namespace {
-
-int64_t now_ns() {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(
-             std::chrono::steady_clock::now().time_since_epoch())
-      .count();
-}
 
 // OpenIGTLink timestamps: seconds since 1970 above, a binary fraction below.
 uint64_t igtl_timestamp() {
@@ -106,7 +101,7 @@ struct DoseServer::Impl {
     for (float v : s->dose) s->max_dose = std::max(s->max_dose, v);
     s->edits = edits;
     s->compute_ms = ms;
-    s->computed_ns = now_ns();
+    s->computed_ns = monotonic_ns();
     {
       std::lock_guard<std::mutex> lock(mutex);
       s->revision = ++revision;
@@ -362,7 +357,7 @@ struct DoseServer::Impl {
       }
       poll(fds.data(), nfds_t(fds.size()), 100);
       if (fds[1].revents & POLLIN) wake.drain();
-      const int64_t t = now_ns();
+      const int64_t t = monotonic_ns();
       if (fds[0].revents & POLLIN) accept_peers(t);
       for (size_t k = 0; k < peers.size();) {
         Peer& p = *peers[k];

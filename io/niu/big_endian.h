@@ -1,8 +1,9 @@
 // Big-endian stores and loads for the OpenIGTLink codecs (network byte order, any alignment).
 #pragma once
 
+#include <bit>
 #include <cstdint>
-#include <cstring>
+#include <type_traits>
 
 namespace vista::igtl {
 
@@ -16,27 +17,28 @@ inline T get_be(const uint8_t* p) {
   for (size_t k = 0; k < sizeof(T); ++k) v = (v << 8) | p[k];
   return T(v);
 }
+// IEEE floats travel as the integer of their bits.
+template <typename F>
+inline void put_be_real(uint8_t* p, F f) {
+  using U = std::conditional_t<sizeof(F) == 4, uint32_t, uint64_t>;
+  put_be<U>(p, std::bit_cast<U>(f));
+}
+template <typename F>
+inline F get_be_real(const uint8_t* p) {
+  using U = std::conditional_t<sizeof(F) == 4, uint32_t, uint64_t>;
+  return std::bit_cast<F>(get_be<U>(p));
+}
 inline void put_be_float(uint8_t* p, float f) {
-  uint32_t u;
-  std::memcpy(&u, &f, 4);
-  put_be<uint32_t>(p, u);
+  put_be_real(p, f);
 }
 inline float get_be_float(const uint8_t* p) {
-  const uint32_t u = get_be<uint32_t>(p);
-  float f;
-  std::memcpy(&f, &u, 4);
-  return f;
+  return get_be_real<float>(p);
 }
 inline void put_be_double(uint8_t* p, double d) {
-  uint64_t u;
-  std::memcpy(&u, &d, 8);
-  put_be<uint64_t>(p, u);
+  put_be_real(p, d);
 }
 inline double get_be_double(const uint8_t* p) {
-  const uint64_t u = get_be<uint64_t>(p);
-  double d;
-  std::memcpy(&d, &u, 8);
-  return d;
+  return get_be_real<double>(p);
 }
 
 }  // namespace vista::igtl

@@ -73,6 +73,15 @@ Status decode_status(std::span<const uint8_t> content, StatusBody* s) {
   return Status::ok;
 }
 
+size_t write_status_message(std::span<uint8_t> out, uint16_t version, std::string_view device,
+                            uint16_t code, int64_t subcode, std::string_view name,
+                            std::string_view text, uint32_t message_id, uint64_t timestamp) {
+  const std::span<uint8_t> m = out.first(message_size(version, status_content_size(text)));
+  encode_status(code, subcode, name, text, m.subspan(content_offset(version)));
+  seal_message(m, version, "STATUS", device, timestamp, message_id);
+  return m.size();
+}
+
 size_t beam_edit_content_size(const Beam& beam) {
   const size_t pairs = size_t(std::clamp(beam.mlc.pairs, 0, kMaxLeafPairs));
   return kBeamEditFixedSize + (pairs > 0 ? (3 * pairs + 1) * 8 : 0);

@@ -64,6 +64,11 @@ inline constexpr size_t status_content_size(std::string_view text) {
 void encode_status(uint16_t code, int64_t subcode, std::string_view name, std::string_view text,
                    std::span<uint8_t> out);  // out: status_content_size(text) bytes
 Status decode_status(std::span<const uint8_t> content, StatusBody* s);
+// A whole STATUS message written to the front of `out` (which must hold
+// message_size(version, status_content_size(text)) bytes); returns its size.
+size_t write_status_message(std::span<uint8_t> out, uint16_t version, std::string_view device,
+                            uint16_t code, int64_t subcode, std::string_view name,
+                            std::string_view text, uint32_t message_id = 0, uint64_t timestamp = 0);
 
 // VISTA_BEAM: the renderer's edit of one beam, the whole beam so the engine needs no state
 // from earlier edits. Layout in docs/niu-protocol.md.

@@ -209,6 +209,14 @@ void send_all(const net::Socket& s, std::span<const uint8_t> bytes) {
   }
 }
 
+// A version 2 HELLO asking for float voxels, as a raw peer sends it.
+std::vector<uint8_t> hello_message(std::string_view device) {
+  const std::string text = "voxel=f32";
+  std::vector<uint8_t> m(igtl::message_size(2, igtl::status_content_size(text)));
+  igtl::write_status_message(m, 2, device, igtl::kStatusOk, 0, "HELLO", text);
+  return m;
+}
+
 bool peer_closed(const net::Socket& s, int timeout_ms) {
   pollfd p{s.fd(), POLLIN, 0};
   uint8_t sink[65536];
@@ -266,11 +274,7 @@ TEST(DoseLink, MalformedPeersAreDroppedAndGoodOnesServed) {
   EXPECT_TRUE(peer_closed(junk, 5000));
   // A good header over a corrupted body: CRC mismatch.
   net::Socket corrupt = raw_peer(server.port());
-  const std::string text = "voxel=f32";
-  std::vector<uint8_t> m(igtl::message_size(2, igtl::status_content_size(text)));
-  igtl::encode_status(igtl::kStatusOk, 0, "HELLO", text,
-                      std::span(m).subspan(igtl::content_offset(2)));
-  igtl::seal_message(m, 2, "STATUS", "bad", 0, 0);
+  std::vector<uint8_t> m = hello_message("bad");
   m.back() ^= 0x40;
   send_all(corrupt, m);
   EXPECT_TRUE(peer_closed(corrupt, 5000));
@@ -310,12 +314,7 @@ TEST(DoseLink, ASlowReaderSkipsRevisionsAndNeverStallsOthers) {
   a.sin_port = htons(server.port());
   a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
   ASSERT_EQ(connect(slow.fd(), reinterpret_cast<sockaddr*>(&a), sizeof a), 0);
-  const std::string text = "voxel=f32";
-  std::vector<uint8_t> hello(igtl::message_size(2, igtl::status_content_size(text)));
-  igtl::encode_status(igtl::kStatusOk, 0, "HELLO", text,
-                      std::span(hello).subspan(igtl::content_offset(2)));
-  igtl::seal_message(hello, 2, "STATUS", "slow", 0, 0);
-  send_all(slow, hello);
+  send_all(slow, hello_message("slow"));
 
   DoseLinkClient fast(link_to(server.port()));
   fast.start();

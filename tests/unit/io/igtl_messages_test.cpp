@@ -17,8 +17,7 @@ namespace {
 std::vector<uint8_t> status_message(uint16_t version, std::string_view name, std::string_view text,
                                     uint32_t id = 0) {
   std::vector<uint8_t> m(message_size(version, status_content_size(text)));
-  encode_status(kStatusOk, -5, name, text, std::span(m).subspan(content_offset(version)));
-  seal_message(m, version, "STATUS", "test", 42, id);
+  write_status_message(m, version, "test", kStatusOk, -5, name, text, id, 42);
   return m;
 }
 
