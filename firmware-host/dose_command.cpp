@@ -21,13 +21,16 @@ int run_dose(const DoseCommand& c) {
   DoseInputs in = load_dose_inputs({c.ct, c.plan, c.scene, c.every_control_point});
   const ScalarVolume& ct = in.ct;
   const auto& parts = in.beams;
-  check_energies(parts, machines, c.plan.empty() ? c.scene : c.plan);
   const GridGeometry grid = dose_grid_over(ct.geometry, c.spacing_mm);
   std::fprintf(stderr, "dose grid %d x %d x %d at %.3g mm; %zu beam segments\n", grid.dims.x,
                grid.dims.y, grid.dims.z, c.spacing_mm, parts.size());
   DoseEngineSettings settings;
   settings.threads = c.threads;
   DoseEngine engine(machines, ct, grid, settings);
+  for (const auto& p : parts)  // before any segment is computed
+    if (const std::string why = engine.cannot_compute(p.beam); !why.empty())
+      throw InputError(c.plan.empty() ? c.scene : c.plan,
+                       why + "; add a machine file for that energy with --machine");
   std::vector<float> dose(size_t(grid.voxel_count()), 0.0f);
   for (size_t k = 0; k < parts.size(); ++k) {
     engine.accumulate(parts[k].beam, parts[k].mu, dose);

@@ -68,7 +68,6 @@ int main(int argc, char** argv) {
     sigaddset(&stop_signals, SIGTERM);
     pthread_sigmask(SIG_BLOCK, &stop_signals, nullptr);
     const std::vector<PhotonBeamParameters> model = read_machines(machine_files);
-    check_energies(in.beams, model, in.description);
     std::unique_ptr<DoseEngine> coarse;
     if (coarse_first) {
       DoseEngineSettings cs = es;

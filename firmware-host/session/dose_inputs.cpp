@@ -119,19 +119,6 @@ std::vector<PhotonBeamParameters> read_machines(const std::vector<std::string>& 
   return out;
 }
 
-void check_energies(const std::vector<WeightedBeam>& beams,
-                    const std::vector<PhotonBeamParameters>& machines, const std::string& where) {
-  for (const WeightedBeam& b : beams) {
-    bool served = false;
-    for (const PhotonBeamParameters& m : machines)
-      served = served || std::abs(b.beam.energy_mv - m.energy_mv) <= 0.05;
-    if (!served)
-      throw InputError(where, "beam '" + b.beam.name + "' is " +
-                                  std::to_string(int(std::lround(b.beam.energy_mv))) +
-                                  " MV and no machine file given is (add one with --machine)");
-  }
-}
-
 std::vector<WeightedBeam> three_field_plan(const GridGeometry& ct) {
   const glm::dvec3 centre = ct.patient_from_index(glm::dvec3(ct.dims - 1) * 0.5);
   std::vector<WeightedBeam> out;

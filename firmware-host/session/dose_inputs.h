@@ -38,9 +38,6 @@ GridGeometry dose_grid_over(const GridGeometry& ct, double spacing_mm);
 std::string default_machine_path();
 // The machine files given (one per energy), or the default when none is.
 std::vector<PhotonBeamParameters> read_machines(const std::vector<std::string>& paths);
-// Throws InputError naming `where` for the first beam no machine file serves.
-void check_energies(const std::vector<WeightedBeam>& beams,
-                    const std::vector<PhotonBeamParameters>& machines, const std::string& where);
 // Three 10 x 10 cm fields (AP, left and right lateral) at the CT's centre, 100 MU each.
 std::vector<WeightedBeam> three_field_plan(const GridGeometry& ct);
 

@@ -212,7 +212,7 @@ case "$case_name" in
     # computed with the wrong energy's kernels.
     "$vista" dose --ct "$tmp/study" --plan "$tmp/plan.dcm" -o "$tmp/d.mha" 2>"$tmp/err"; rc=$?
     [ $rc -eq 2 ] || fail "a 10 MV beam was computed with the 6 MV machine (rc $rc)"
-    grep -q "beam '3 RAO' is 10 MV and no machine file given is" "$tmp/err" ||
+    grep -q "beam '3 RAO' is 10 MV; the machine files are for 6 MV; add a machine file" "$tmp/err" ||
       fail "energy refusal not explained: $(cat "$tmp/err")"
     [ ! -e "$tmp/d.mha" ] || fail "a dose was written for a refused plan"
     dcmodify -nb -m '(300a,00b0)[*].(300a,0111)[0].(300a,0114)=6' "$tmp/plan.dcm" > /dev/null 2>&1 ||
