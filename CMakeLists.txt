@@ -55,6 +55,7 @@ add_subdirectory(render)
 add_subdirectory(io)
 add_subdirectory(sim)
 add_subdirectory(drivers)
+add_subdirectory(mocks)
 add_subdirectory(firmware-host)
 
 if(VISTA_BUILD_BENCH)

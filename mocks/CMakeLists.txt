@@ -1,0 +1,3 @@
+# mocks: fakes behind the drivers' seams (HID replay, reference descriptors, simulated devices).
+add_library(vista_mocks hid_replay_transport.cpp reference_descriptors.cpp)
+target_link_libraries(vista_mocks PUBLIC vista_hid vista_io PRIVATE vista_warnings)
