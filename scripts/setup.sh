@@ -10,6 +10,8 @@ packages=(
   libspng-dev zlib1g-dev libsdl2-dev libhwy-dev libdcmtk-dev
   dcmtk plastimatch clang libclang-rt-14-dev libopenigtlink-dev
   xvfb xauth
+  libhidapi-dev libusb-1.0-0-dev libv4l-dev
+  qemu-system-x86 busybox-static kmod
 )
 if [ "${1:-}" = "--bench" ]; then packages+=(python3-vtk9 python3-numpy); fi
 

@@ -41,11 +41,11 @@ endforeach()
 
 # Coverage-guided fuzzing of the parsers of outside bytes (clang with libFuzzer).
 if(VISTA_FUZZ)
-  foreach(fuzzer scene_file metaimage nrrd igtl)
+  foreach(fuzzer scene_file metaimage nrrd igtl hid)
     add_executable(${fuzzer}_fuzzer fuzz/${fuzzer}_fuzzer.cpp)
     target_compile_options(${fuzzer}_fuzzer PRIVATE -fsanitize=fuzzer,address,undefined)
     target_link_options(${fuzzer}_fuzzer PRIVATE -fsanitize=fuzzer,address,undefined)
-    target_link_libraries(${fuzzer}_fuzzer PRIVATE vista_io)
+    target_link_libraries(${fuzzer}_fuzzer PRIVATE vista_io vista_hid)
   endforeach()
 endif()
 
