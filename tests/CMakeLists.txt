@@ -69,3 +69,15 @@ else()
   add_test(NAME interop.openigtlink COMMAND sh -c "echo 'libopenigtlink-dev is not installed (scripts/setup.sh installs it)'; exit 77")
   set_tests_properties(interop.openigtlink PROPERTIES SKIP_RETURN_CODE 77)
 endif()
+
+# The real-kernel tier: kernel_tests runs inside a qemu guest booted by run_kernel_tier.sh,
+# against uhid, vivid and dummy_hcd (a skip, with the reason, where qemu or the kernel cannot be
+# had). The binary alone skips its tests when the virtual devices are absent.
+option(VISTA_KERNEL_TIER "Run the real-kernel tier under qemu" ON)
+add_executable(kernel_tests kernel/kernel_hid_test.cpp kernel/uhid_device.cpp)
+target_link_libraries(kernel_tests PRIVATE vista_mocks vista_hid GTest::gtest_main Threads::Threads vista_warnings)
+if(VISTA_KERNEL_TIER)
+  add_test(NAME kernel.tier COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/kernel/run_kernel_tier.sh
+                                    $<TARGET_FILE:kernel_tests>)
+  set_tests_properties(kernel.tier PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
+endif()

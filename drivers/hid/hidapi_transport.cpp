@@ -101,10 +101,11 @@ class HidapiTransport final : public HidTransport {
     } else if (n == 0) {
       r.status = HidIo::timeout;
     } else {
-      // hidapi reports a vanished hidraw node as a poll error, or read() failing with ENODEV.
-      const int e = errno;
-      r.status = (e == ENODEV || e == EIO || access(info_.path.c_str(), F_OK) != 0) ? HidIo::lost
-                                                                                    : HidIo::error;
+      // With either backend hidapi's read fails only once the device is gone: hidraw polls
+      // POLLERR|POLLHUP and reads EIO when its device no longer exists, hidapi-libusb when its
+      // transfer reports NO_DEVICE. (Asking sysfs instead races the kernel's teardown.) If it
+      // was something else, reopening succeeds and the reader carries on.
+      r.status = HidIo::lost;
     }
     return r;
   }
