@@ -28,7 +28,7 @@ vista_test(sim_tests unit/sim/analytic_dose_test.cpp unit/sim/photon_beam_model_
   unit/sim/dose_engine_test.cpp unit/sim/radiological_path_test.cpp)
 vista_test(golden_tests integration/golden_image_test.cpp)
 vista_test(driver_tests unit/drivers/report_descriptor_test.cpp unit/drivers/axis_device_test.cpp
-  unit/drivers/imu_tracker_test.cpp unit/drivers/pose_tracker_report_test.cpp
+  unit/drivers/imu_tracker_test.cpp unit/drivers/pose_tracker_report_test.cpp unit/drivers/uevent_test.cpp
   integration/hid_replay_test.cpp)
 
 foreach(case demo probe pick bad_scene cthead stereo adaptive progressive view bench info dicom volume_file commission dose
@@ -74,7 +74,8 @@ endif()
 # against uhid, vivid and dummy_hcd (a skip, with the reason, where qemu or the kernel cannot be
 # had). The binary alone skips its tests when the virtual devices are absent.
 option(VISTA_KERNEL_TIER "Run the real-kernel tier under qemu" ON)
-add_executable(kernel_tests kernel/kernel_hid_test.cpp kernel/uhid_device.cpp)
+add_executable(kernel_tests kernel/kernel_hid_test.cpp kernel/uhid_device.cpp kernel/kernel_usb_test.cpp
+  kernel/usb_gadget.cpp)
 target_link_libraries(kernel_tests PRIVATE vista_mocks vista_hid GTest::gtest_main Threads::Threads vista_warnings)
 if(VISTA_KERNEL_TIER)
   add_test(NAME kernel.tier COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/kernel/run_kernel_tier.sh

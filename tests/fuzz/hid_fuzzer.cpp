@@ -1,6 +1,6 @@
 // libFuzzer target for the HID parsers of outside bytes: report descriptors (then reports
-// decoded through every device class the descriptor allows), IMU tracker reports, and
-// hid-recorder text files. Nothing may crash, hang or read out of bounds.
+// decoded through every device class the descriptor allows), IMU tracker reports,
+// hid-recorder text files and kernel uevents. Nothing may crash, hang or read out of bounds.
 #include <cstddef>
 #include <cstdint>
 #include <span>
@@ -10,12 +10,13 @@
 #include "drivers/hid/axis_device.h"
 #include "drivers/hid/imu_tracker_packet.h"
 #include "drivers/hid/pose_tracker_report.h"
+#include "drivers/usb/uevent.h"
 #include "io/hid_recording.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (size < 3) return 0;
   const std::span<const uint8_t> all(data + 1, size - 1);
-  switch (data[0] % 3) {
+  switch (data[0] % 4) {
     case 0: {  // descriptor of length given by byte 1, then reports of 1..16 bytes
       const size_t n = std::min<size_t>(data[1] * 4u, all.size() - 1);
       const auto desc = all.subspan(1, n);
@@ -57,6 +58,12 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       } catch (const vista::InputError&) {
       }
       break;
+    case 3: {
+      vista::usb::Uevent u;
+      (void)vista::usb::parse_uevent(
+          std::span(reinterpret_cast<const char*>(all.data()), all.size()), &u);
+      break;
+    }
   }
   return 0;
 }

@@ -18,7 +18,7 @@ for m in dummy_hcd libcomposite usb_f_hid; do modprobe "$m" || echo "guest: modp
 mount -t configfs none /sys/kernel/config 2> /dev/null
 mount -t 9p -o trans=virtio,version=9p2000.L,msize=262144,ro hostroot /h || { echo "guest: no host root"; poweroff -f; }
 mount --bind /proc /h/proc
-mount --bind /sys /h/sys
+mount -o rbind /sys /h/sys
 mount --bind /dev /h/dev
 mount -t 9p -o trans=virtio,version=9p2000.L,msize=262144 results /h/mnt || { echo "guest: no result share"; poweroff -f; }
 chroot /h /bin/sh /mnt/run.sh

@@ -10,10 +10,11 @@
 #include <thread>
 
 #include "drivers/hid/axis_device.h"
-#include "drivers/hid/hidapi_transport.h"
+#include "drivers/hid/hid_devices.h"
 #include "drivers/hid/imu_tracker_packet.h"
 #include "drivers/hid/pose_tracker_report.h"
 #include "mocks/reference_descriptors.h"
+#include "tests/kernel/kernel_tier.h"
 #include "tests/kernel/uhid_device.h"
 
 namespace vista::kernel_tier {

@@ -61,7 +61,7 @@ chmod +x "$stage/init"
 
 # What the guest runs, inside the chroot; the result share is /mnt there.
 {
-  echo "cd / && mkdir -p /mnt/tmp && export TMPDIR=/mnt/tmp"
+  echo "cd / && mkdir -p /mnt/tmp && export TMPDIR=/mnt/tmp VISTA_KERNEL_GUEST=1"
   printf '%q ' "$binary" "$@"
   echo "> /mnt/log 2>&1"
   echo "echo \$? > /mnt/rc"

@@ -1,5 +1,5 @@
-// Real HID devices through hidapi, with the hidraw or libusb backend chosen at run time (both
-// are loaded with dlopen because the two libraries export the same symbols).
+// Finding and opening real HID devices: through hidapi's hidraw backend (/dev/hidrawN), or
+// through Vista's own libusb transport (drivers/usb), chosen per device.
 #pragma once
 
 #include <memory>
@@ -15,18 +15,18 @@ const char* hid_backend_name(HidBackend b);
 
 struct HidEnumerated {
   HidDeviceInfo info;
-  uint16_t usage_page = 0, usage = 0;  // 0 from the libusb backend
+  uint16_t usage_page = 0, usage = 0;  // from hidapi's descriptor scan; 0 from libusb
   int interface_number = -1;
 };
 
-// Throws InputError naming the library if it cannot be loaded.
+// hidraw: what hidapi lists; libusb: every HID-class USB interface. 0 matches any id.
 std::vector<HidEnumerated> enumerate_hid(HidBackend backend, uint16_t vendor_id = 0,
                                          uint16_t product_id = 0);
 
-// Opens a device by its hidapi path and reads its report descriptor (HIDIOCGRDESC for hidraw;
-// a GET_DESCRIPTOR control transfer through libusb for the libusb backend; hidapi's own
-// hid_get_report_descriptor when the library is 0.14 or newer). Throws InputError naming the
-// path and the reason.
+// Opens a device by path (/dev/hidrawN, or BUS-PORT:CONFIG.INTERFACE for libusb) and reads
+// its report descriptor: HIDIOCGRDESC for hidraw (hidapi 0.13 has no call for it; 0.14's
+// hid_get_report_descriptor is used when built against it), GET_DESCRIPTOR over libusb.
+// Throws InputError naming the path and the reason.
 std::unique_ptr<HidTransport> open_hid(HidBackend backend, const std::string& path);
 
 // The report descriptor of a hidraw node, through the HIDIOCGRDESC ioctl.
