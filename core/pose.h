@@ -3,7 +3,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <glm/gtc/quaternion.hpp>
+#include <glm/mat4x4.hpp>
 #include <glm/vec3.hpp>
 
 namespace vista {
@@ -13,6 +15,19 @@ struct Pose {
   glm::dvec3 position{0.0};
   glm::dquat orientation{1.0, 0.0, 0.0, 0.0};  // GLM order (w, x, y, z) in its constructor
 };
+
+// A pose at a time, as trackers deliver them.
+struct TimedPose {
+  int64_t t_ns = 0;
+  Pose pose;
+  bool valid = true;  // false: the tracker reported the sensor as not seen (kept, never bridged)
+};
+
+// The rigid part of a homogeneous transform: its translation, and the rotation nearest its 3x3
+// block when that is a rotation up to small errors (glm::quat_cast, renormalised).
+inline Pose pose_from_matrix(const glm::dmat4& m) {
+  return {glm::dvec3(m[3]), glm::normalize(glm::quat_cast(glm::dmat3(m)))};
+}
 
 // Spherical linear interpolation on the shorter arc; falls back to normalised linear
 // interpolation when the quaternions are nearly parallel, where slerp's 1/sin(theta) is

@@ -10,3 +10,8 @@ add_library(vista_hid hid/report_descriptor.cpp hid/axis_device.cpp hid/imu_trac
             hid/imu_fusion.cpp hid/pose_tracker_report.cpp hid/hid_devices.cpp
             usb/libusb_hid_transport.cpp usb/uevent.cpp usb/hotplug_source.cpp)
 target_link_libraries(vista_hid PUBLIC vista_core PRIVATE PkgConfig::LIBUSB PkgConfig::HIDAPI vista_warnings)
+
+# V4L2 capture over a system-call seam; libv4lconvert for formats other than GREY and YUYV.
+pkg_check_modules(V4LCONVERT REQUIRED IMPORTED_TARGET libv4lconvert)
+add_library(vista_v4l2 v4l2/v4l2_capture.cpp)
+target_link_libraries(vista_v4l2 PUBLIC vista_core PRIVATE PkgConfig::V4LCONVERT vista_warnings)

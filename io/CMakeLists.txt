@@ -4,6 +4,6 @@ add_library(vista_io png_file.cpp raw_slices.cpp scene_file.cpp data_directory.c
             dicom/rt_structure_set.cpp dicom/rt_plan.cpp dicom/dicom_study.cpp
             sample_decoding.cpp metaimage.cpp nrrd.cpp volume_file.cpp
             beam_model_file.cpp measured_beam_data.cpp niu/igtl_codec.cpp niu/igtl_messages.cpp niu/igtl_stream.cpp
-            niu/dose_slab.cpp niu/tcp_socket.cpp text_fields.cpp hid_recording.cpp)
+            niu/dose_slab.cpp niu/tcp_socket.cpp text_fields.cpp hid_recording.cpp plus_sequence.cpp)
 target_link_libraries(vista_io PUBLIC vista_render PRIVATE PkgConfig::SPNG DCMTK::dcmdata DCMTK::dcmjpeg DCMTK::dcmjpls ZLIB::ZLIB tomlplusplus::tomlplusplus
                       vista_warnings)

@@ -236,6 +236,24 @@ MetaImage read_metaimage(const std::filesystem::path& path) {
   return parse_metaimage(bytes, path.parent_path(), path.string());
 }
 
+void write_metaimage_data(const std::filesystem::path& path, std::string header,
+                          std::span<const uint8_t> raw, bool compress) {
+  std::vector<uint8_t> body(raw.begin(), raw.end());
+  if (compress) {
+    uLongf size = compressBound(uLong(raw.size()));
+    body.resize(size);
+    if (compress2(body.data(), &size, raw.data(), uLong(raw.size()), 6) != Z_OK)
+      throw InputError(path.string(), "zlib compression failed");
+    body.resize(size);
+    header += "CompressedDataSize = " + std::to_string(size) + "\n";
+  }
+  header += "ElementDataFile = LOCAL\n";
+  std::ofstream out(path, std::ios::binary);
+  out.write(header.data(), std::streamsize(header.size()));
+  out.write(reinterpret_cast<const char*>(body.data()), std::streamsize(body.size()));
+  if (!out) throw InputError(path.string(), "cannot write");
+}
+
 void write_metaimage(const std::filesystem::path& path, const ScalarVolume& v, bool compress) {
   v.validate(path.string());
   const GridGeometry& g = v.geometry;
@@ -262,21 +280,7 @@ void write_metaimage(const std::filesystem::path& path, const ScalarVolume& v, b
         raw.assign(p, p + vec.size() * sizeof(vec[0]));
       },
       v.voxels);
-  std::vector<uint8_t> body = raw;
-  if (compress) {
-    uLongf size = compressBound(uLong(raw.size()));
-    body.resize(size);
-    if (compress2(body.data(), &size, raw.data(), uLong(raw.size()), 6) != Z_OK)
-      throw InputError(path.string(), "zlib compression failed");
-    body.resize(size);
-    h << "CompressedDataSize = " << size << "\n";
-  }
-  h << "ElementDataFile = LOCAL\n";
-  std::ofstream out(path, std::ios::binary);
-  const std::string head = h.str();
-  out.write(head.data(), std::streamsize(head.size()));
-  out.write(reinterpret_cast<const char*>(body.data()), std::streamsize(body.size()));
-  if (!out) throw InputError(path.string(), "cannot write");
+  write_metaimage_data(path, h.str(), raw, compress);
 }
 
 glm::dmat4 parse_transform_field(const std::string& value, const std::string& where) {

@@ -53,6 +53,12 @@ MetaImage read_metaimage(const std::filesystem::path& path);
 void write_metaimage(const std::filesystem::path& path, const ScalarVolume& volume,
                      bool compress = true);
 
+// Writes `header` (complete "key = value" lines saying CompressedData as `compress`), then the
+// compressed size when compressing, ElementDataFile = LOCAL and the data. For writers whose
+// header is not a plain volume's (PLUS sequences).
+void write_metaimage_data(const std::filesystem::path& path, std::string header,
+                          std::span<const uint8_t> raw, bool compress);
+
 // A PLUS transform field ("1 0 0 0 ..."), 16 numbers row-major, as a GLM (column-major) matrix.
 glm::dmat4 parse_transform_field(const std::string& value, const std::string& where);
 

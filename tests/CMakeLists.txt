@@ -23,13 +23,13 @@ vista_test(io_tests unit/io/scene_file_test.cpp unit/io/raw_slices_test.cpp
   unit/io/dicom_rt_plan_test.cpp unit/io/dicom_rt_structure_set_test.cpp
   unit/io/dicom_study_test.cpp unit/io/dicom_image_series_test.cpp unit/io/dicom_rt_dose_test.cpp
   unit/io/metaimage_test.cpp unit/io/igtl_codec_test.cpp unit/io/nrrd_test.cpp
-  unit/io/igtl_messages_test.cpp unit/io/hid_recording_test.cpp)
+  unit/io/igtl_messages_test.cpp unit/io/hid_recording_test.cpp unit/io/plus_sequence_test.cpp)
 vista_test(sim_tests unit/sim/analytic_dose_test.cpp unit/sim/photon_beam_model_test.cpp
   unit/sim/dose_engine_test.cpp unit/sim/radiological_path_test.cpp)
 vista_test(golden_tests integration/golden_image_test.cpp)
 vista_test(driver_tests unit/drivers/report_descriptor_test.cpp unit/drivers/axis_device_test.cpp
   unit/drivers/imu_tracker_test.cpp unit/drivers/pose_tracker_report_test.cpp unit/drivers/uevent_test.cpp
-  integration/hid_replay_test.cpp)
+  integration/hid_replay_test.cpp integration/fake_v4l2_test.cpp)
 
 foreach(case demo probe pick bad_scene cthead stereo adaptive progressive view bench info dicom volume_file commission dose
              engine_scene dose_link)

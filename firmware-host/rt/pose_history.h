@@ -12,11 +12,7 @@
 
 namespace vista::rt {
 
-struct PoseSample {
-  int64_t t_ns = 0;
-  Pose pose;
-  bool valid = true;  // false: the tracker reported the sensor as not seen (kept, never bridged)
-};
+using PoseSample = TimedPose;
 
 enum class PoseLookup : uint8_t {
   ok,
