@@ -129,13 +129,18 @@ V4l2Capture::V4l2Capture(V4l2System& system, const std::string& path,
   fmt.fmt.pix.pixelformat = chosen;
   if (settings.width > 0) fmt.fmt.pix.width = uint32_t(settings.width);
   if (settings.height > 0) fmt.fmt.pix.height = uint32_t(settings.height);
-  fmt.fmt.pix.field = V4L2_FIELD_ANY;
+  fmt.fmt.pix.field = V4L2_FIELD_NONE;  // progressive when the device can; it may pick another
+  // Left from the current format, these would ask for its line padding (drivers honour a
+  // larger bytesperline); zero lets the driver size the new format.
+  fmt.fmt.pix.bytesperline = 0;
+  fmt.fmt.pix.sizeimage = 0;
   if (sys_.ioctl(fd_, VIDIOC_S_FMT, &fmt) != 0) fail(error_text("VIDIOC_S_FMT", errno));
   format_.fourcc = fmt.fmt.pix.pixelformat;  // what the driver settled on
   format_.width = int(fmt.fmt.pix.width);
   format_.height = int(fmt.fmt.pix.height);
   format_.bytes_per_line = int(fmt.fmt.pix.bytesperline);
   format_.image_bytes = fmt.fmt.pix.sizeimage;
+  format_.field = fmt.fmt.pix.field;
   if (format_.width <= 0 || format_.height <= 0 || format_.image_bytes == 0)
     fail("driver set an empty format");
 

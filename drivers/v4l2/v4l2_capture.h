@@ -26,6 +26,7 @@ struct CaptureFormat {
   int width = 0, height = 0;
   int bytes_per_line = 0;
   size_t image_bytes = 0;
+  uint32_t field = 0;  // V4L2_FIELD_*: with alternating fields two buffers share a sequence number
 };
 std::string fourcc_name(uint32_t fourcc);
 
