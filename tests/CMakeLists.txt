@@ -50,7 +50,9 @@ if(VISTA_FUZZ)
 endif()
 
 # Its own binary: it replaces the global operator new.
-vista_test(realtime_tests unit/render/no_allocation_test.cpp)
+vista_test(realtime_tests unit/render/no_allocation_test.cpp unit/drivers/device_realtime_test.cpp
+  support/allocation_trap.cpp)
+target_link_libraries(realtime_tests PRIVATE ${CMAKE_DL_LIBS})
 # GCC sees the replaced new/delete pair as mismatched; they are malloc/free on both sides.
 target_compile_options(realtime_tests PRIVATE -Wno-mismatched-new-delete)
 

@@ -4,39 +4,19 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
-#include <cstdlib>
-#include <new>
 
 #include "firmware-host/dose_link/dose_link_client.h"
 #include "render/frame_renderer.h"
 #include "render/lines.h"
+#include "tests/support/allocation_trap.h"
 #include "tests/support/test_volumes.h"
 
 namespace {
-std::atomic<bool> armed{false};
-std::atomic<long> allocations{0};
+using vista::test::allocation_count;
+using vista::test::allocation_trap_armed;
+auto& armed = allocation_trap_armed;
+auto& allocations = allocation_count;
 }  // namespace
-
-void* operator new(std::size_t n) {
-  if (armed.load(std::memory_order_relaxed)) allocations.fetch_add(1);
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n) {
-  return operator new(n);
-}
-void operator delete(void* p) noexcept {
-  std::free(p);
-}
-void operator delete[](void* p) noexcept {
-  std::free(p);
-}
-void operator delete(void* p, std::size_t) noexcept {
-  std::free(p);
-}
-void operator delete[](void* p, std::size_t) noexcept {
-  std::free(p);
-}
 
 namespace vista {
 namespace {

@@ -1,0 +1,26 @@
+// The real-time traps for the realtime_tests binary: a replaced global operator new that
+// counts allocations while armed (on any thread), and an interposed pthread_mutex_lock that
+// counts locks taken by the armed thread.
+#pragma once
+
+#include <atomic>
+
+namespace vista::test {
+
+extern std::atomic<bool> allocation_trap_armed;
+extern std::atomic<long> allocation_count;
+long mutex_locks_on_this_thread();
+
+// Arms both traps for its lifetime on the calling thread.
+class RealtimeTraps {
+ public:
+  RealtimeTraps();
+  ~RealtimeTraps();
+  long allocations() const;
+  long mutex_locks() const;
+
+ private:
+  long locks_at_start_;
+};
+
+}  // namespace vista::test
