@@ -26,7 +26,7 @@ if [ $sanitize -eq 1 ]; then
   echo "== AddressSanitizer + UndefinedBehaviorSanitizer build =="
   ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
     run_suite build-asan -DCMAKE_BUILD_TYPE=Debug -DVISTA_SANITIZE=ON -DVISTA_KERNEL_TIER=OFF
-  echo "== ThreadSanitizer: the dose link and the real-time primitives =="
+  echo "== ThreadSanitizer: the dose link, the device threads and the real-time primitives =="
   cmake -S . -B build-tsan -G Ninja -DVISTA_WERROR=ON -DVISTA_BUILD_TESTS=ON -DVISTA_BUILD_BENCH=OFF \
     -DCMAKE_BUILD_TYPE=RelWithDebInfo -DVISTA_TSAN=ON
   cmake --build build-tsan -j "$jobs" --target link_tests

@@ -42,13 +42,15 @@ bool PoseHistory::push(const PoseSample& s) {
     rejected_.fetch_add(1, std::memory_order_relaxed);
     return false;
   }
+  // Sequence lock without fences (ThreadSanitizer does not model them): the odd sequence is
+  // published by an acquire-release exchange, and each word by a release store, so a reader
+  // whose acquire load sees a new word also sees the odd sequence on its re-check.
   Slot& slot = slots_[n % capacity_];
-  slot.seq.store(2 * n + 1, std::memory_order_relaxed);
-  std::atomic_thread_fence(std::memory_order_release);
-  slot.w[0].store(uint64_t(s.t_ns), std::memory_order_relaxed);
+  slot.seq.exchange(2 * n + 1, std::memory_order_acq_rel);
+  slot.w[0].store(uint64_t(s.t_ns), std::memory_order_release);
   for (int k = 0; k < 7; ++k)
-    slot.w[1 + k].store(std::bit_cast<uint64_t>(values[k]), std::memory_order_relaxed);
-  slot.w[8].store(s.valid ? 1 : 0, std::memory_order_relaxed);
+    slot.w[1 + k].store(std::bit_cast<uint64_t>(values[k]), std::memory_order_release);
+  slot.w[8].store(s.valid ? 1 : 0, std::memory_order_release);
   slot.seq.store(2 * n + 2, std::memory_order_release);
   last_t_ = s.t_ns;
   count_.store(n + 1, std::memory_order_release);
@@ -60,8 +62,7 @@ bool PoseHistory::read(uint64_t n, PoseSample* s) const {
   const uint64_t want = 2 * n + 2;
   if (slot.seq.load(std::memory_order_acquire) != want) return false;
   uint64_t w[kWords];
-  for (int k = 0; k < kWords; ++k) w[k] = slot.w[k].load(std::memory_order_relaxed);
-  std::atomic_thread_fence(std::memory_order_acquire);
+  for (int k = 0; k < kWords; ++k) w[k] = slot.w[k].load(std::memory_order_acquire);
   if (slot.seq.load(std::memory_order_relaxed) != want) return false;
   s->t_ns = int64_t(w[0]);
   double v[7];

@@ -1,0 +1,69 @@
+// One device thread per HID device: opens it (retrying while it is absent), reads its reports
+// with their arrival times into a sink that decodes them into the real-time primitives, marks
+// the device lost when it vanishes and picks it up again when it returns. The session never
+// waits on it.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <span>
+#include <string>
+#include <thread>
+
+#include "drivers/hid/hid_transport.h"
+
+namespace vista::devices {
+
+enum class DeviceState : uint8_t { absent, running, lost, ended };
+const char* device_state_name(DeviceState s);
+
+// Decodes one device's reports. opened() runs on the reader thread each time the device is
+// (re)opened and may allocate (it builds decoders from the descriptor); report() and tick() run
+// in the steady state and must not allocate, lock or block.
+class HidReportSink {
+ public:
+  virtual ~HidReportSink() = default;
+  virtual void opened(hid::HidTransport& t) = 0;
+  virtual void report(std::span<const uint8_t> bytes, int64_t t_ns) = 0;
+  virtual void tick(hid::HidTransport&, int64_t /*now_ns*/) {}
+  virtual void closed() {}
+};
+
+struct HidReaderOptions {
+  std::string name;  // for messages: "joystick", "head tracker"
+  // Opens the device; throws InputError while it is absent.
+  std::function<std::unique_ptr<hid::HidTransport>()> open;
+  int retry_ms = 500;        // between attempts to open an absent or lost device
+  int read_timeout_ms = 20;  // also the tick period
+  bool quiet = false;        // no messages on stderr (tests)
+};
+
+struct HidReaderCounters {
+  std::atomic<uint64_t> reports{0}, losses{0}, opens{0}, failed_opens{0};
+};
+
+class HidReader {
+ public:
+  HidReader(HidReaderOptions options, HidReportSink& sink);
+  ~HidReader();  // stops the thread
+  void start();
+  void stop();
+  DeviceState state() const { return state_.load(std::memory_order_acquire); }
+  const HidReaderCounters& counters() const { return counters_; }
+  const std::string& name() const { return options_.name; }
+
+ private:
+  void run();
+  void say(const std::string& message) const;
+
+  HidReaderOptions options_;
+  HidReportSink& sink_;
+  std::atomic<DeviceState> state_{DeviceState::absent};
+  std::atomic<bool> stop_{false};
+  HidReaderCounters counters_;
+  std::thread thread_;
+};
+
+}  // namespace vista::devices
