@@ -29,7 +29,7 @@ vista_test(sim_tests unit/sim/analytic_dose_test.cpp unit/sim/photon_beam_model_
 vista_test(golden_tests integration/golden_image_test.cpp)
 vista_test(driver_tests unit/drivers/report_descriptor_test.cpp unit/drivers/axis_device_test.cpp
   unit/drivers/imu_tracker_test.cpp unit/drivers/pose_tracker_report_test.cpp unit/drivers/uevent_test.cpp
-  integration/hid_replay_test.cpp integration/fake_v4l2_test.cpp)
+  integration/hid_replay_test.cpp integration/fake_v4l2_test.cpp integration/simulated_devices_test.cpp)
 
 foreach(case demo probe pick bad_scene cthead stereo adaptive progressive view bench info dicom volume_file commission dose
              engine_scene dose_link)
@@ -45,7 +45,7 @@ if(VISTA_FUZZ)
     add_executable(${fuzzer}_fuzzer fuzz/${fuzzer}_fuzzer.cpp)
     target_compile_options(${fuzzer}_fuzzer PRIVATE -fsanitize=fuzzer,address,undefined)
     target_link_options(${fuzzer}_fuzzer PRIVATE -fsanitize=fuzzer,address,undefined)
-    target_link_libraries(${fuzzer}_fuzzer PRIVATE vista_io vista_hid)
+    target_link_libraries(${fuzzer}_fuzzer PRIVATE vista_io vista_hid vista_mocks)
   endforeach()
 endif()
 

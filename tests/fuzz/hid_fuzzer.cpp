@@ -1,6 +1,7 @@
 // libFuzzer target for the HID parsers of outside bytes: report descriptors (then reports
 // decoded through every device class the descriptor allows), IMU tracker reports,
-// hid-recorder text files and kernel uevents. Nothing may crash, hang or read out of bounds.
+// hid-recorder text files, kernel uevents and joystick scripts. Nothing may crash, hang or read out
+// of bounds.
 #include <cstddef>
 #include <cstdint>
 #include <span>
@@ -12,11 +13,12 @@
 #include "drivers/hid/pose_tracker_report.h"
 #include "drivers/usb/uevent.h"
 #include "io/hid_recording.h"
+#include "mocks/simulated_devices.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (size < 3) return 0;
   const std::span<const uint8_t> all(data + 1, size - 1);
-  switch (data[0] % 4) {
+  switch (data[0] % 5) {
     case 0: {  // descriptor of length given by byte 1, then reports of 1..16 bytes
       const size_t n = std::min<size_t>(data[1] * 4u, all.size() - 1);
       const auto desc = all.subspan(1, n);
@@ -55,6 +57,14 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       try {
         (void)vista::parse_hid_recording(
             std::string_view(reinterpret_cast<const char*>(all.data()), all.size()), "fuzz");
+      } catch (const vista::InputError&) {
+      }
+      break;
+    case 4:
+      try {
+        const auto script = vista::mocks::parse_joystick_script(
+            std::string_view(reinterpret_cast<const char*>(all.data()), all.size()), "fuzz");
+        (void)script.at(0.5);
       } catch (const vista::InputError&) {
       }
       break;
