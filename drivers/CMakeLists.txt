@@ -7,7 +7,7 @@ target_link_libraries(vista_display PUBLIC vista_render PRIVATE SDL2::SDL2 vista
 pkg_check_modules(LIBUSB REQUIRED IMPORTED_TARGET libusb-1.0)
 pkg_check_modules(HIDAPI REQUIRED IMPORTED_TARGET hidapi-hidraw)
 add_library(vista_hid hid/report_descriptor.cpp hid/axis_device.cpp hid/imu_tracker_packet.cpp
-            hid/imu_fusion.cpp hid/pose_tracker_report.cpp hid/hid_devices.cpp
+            hid/imu_fusion.cpp hid/pose_tracker_report.cpp hid/hid_devices.cpp hid/known_devices.cpp
             usb/libusb_hid_transport.cpp usb/uevent.cpp usb/hotplug_source.cpp)
 target_link_libraries(vista_hid PUBLIC vista_core PRIVATE PkgConfig::LIBUSB PkgConfig::HIDAPI vista_warnings)
 

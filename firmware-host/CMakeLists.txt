@@ -12,12 +12,12 @@ target_link_libraries(vista_devices PUBLIC vista_hid vista_rt Threads::Threads P
 add_library(vista_link dose_link/dose_server.cpp dose_link/dose_link_client.cpp)
 target_link_libraries(vista_link PUBLIC vista_io vista_sim vista_render Threads::Threads PRIVATE vista_warnings)
 
-add_library(vista_session session/scene_loader.cpp session/dicom_scene.cpp session/dose_inputs.cpp session/streamed_dose.cpp ${CMAKE_CURRENT_BINARY_DIR}/builtin_scenes.cpp)
+add_library(vista_session session/scene_loader.cpp session/dicom_scene.cpp session/dose_inputs.cpp session/streamed_dose.cpp session/recorder.cpp ${CMAKE_CURRENT_BINARY_DIR}/builtin_scenes.cpp)
 target_compile_definitions(vista_session PRIVATE VISTA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(vista_session PUBLIC vista_link vista_rt vista_devices vista_mocks vista_io vista_sim vista_render PRIVATE vista_warnings)
 
 add_executable(vista vista_main.cpp bench_command.cpp progressive_command.cpp
-  interactive_viewer.cpp info_command.cpp commission_command.cpp dose_command.cpp)
+  interactive_viewer.cpp info_command.cpp commission_command.cpp dose_command.cpp devices_command.cpp)
 target_compile_definitions(vista PRIVATE VISTA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(vista PRIVATE vista_session vista_display SDL2::SDL2 CLI11::CLI11 vista_warnings)
 

@@ -10,6 +10,7 @@
 #include "drivers/display/image_window.h"
 #include "firmware-host/bench_command.h"
 #include "firmware-host/commission_command.h"
+#include "firmware-host/devices_command.h"
 #include "firmware-host/dose_command.h"
 #include "firmware-host/info_command.h"
 #include "firmware-host/interactive_viewer.h"
@@ -260,8 +261,28 @@ int main(int argc, char** argv) {
   dose->add_flag("--first-control-point", first_cp,
                  "each beam at its first control point only (fast look; not the delivered dose)");
 
+  auto* devices = app.add_subcommand("devices", "the HID devices, USB HID interfaces and V4L2 capture nodes attached");
+
+  auto* record = app.add_subcommand(
+      "record", "record HID devices (hid-recorder format) and video with probe poses (PLUS sequence)");
+  RecordOptions ro;
+  bool record_libusb = false;
+  record->add_option("--hid", ro.hid_paths, "a HID device to record (/dev/hidrawN, or BUS-PORT:C.I with --libusb); repeatable");
+  record->add_flag("--libusb", record_libusb, "open the HID devices through libusb instead of hidraw");
+  record->add_option("--video", ro.video, "a V4L2 capture node (/dev/videoN)");
+  record->add_option("--probe-tracker", ro.probe_tracker,
+                     "one of the --hid devices: a pose tracker whose sensor gives each frame's ProbeToTracker");
+  record->add_option("--probe-sensor", ro.probe_sensor, "the probe's sensor number on that tracker")->check(CLI::Range(0, 7));
+  record->add_option("--seconds", ro.seconds, "how long")->check(CLI::Range(0.1, 3600.0));
+  record->add_option("-o,--output", ro.output, "directory for devices.hid and video.igs.mha")->required();
+
   CLI11_PARSE(app, argc, argv);
   try {
+    if (*devices) return run_devices(stdout);
+    if (*record) {
+      ro.backend = record_libusb ? hid::HidBackend::libusb : hid::HidBackend::hidraw;
+      return run_record(ro);
+    }
     if (*render)
       return run_render(scene, out, width, height, threads, render_sampling.settings(), test_mode,
                         window, window_timeout, pick);

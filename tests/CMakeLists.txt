@@ -29,7 +29,8 @@ vista_test(sim_tests unit/sim/analytic_dose_test.cpp unit/sim/photon_beam_model_
 vista_test(golden_tests integration/golden_image_test.cpp)
 vista_test(driver_tests unit/drivers/report_descriptor_test.cpp unit/drivers/axis_device_test.cpp
   unit/drivers/imu_tracker_test.cpp unit/drivers/pose_tracker_report_test.cpp unit/drivers/uevent_test.cpp
-  integration/hid_replay_test.cpp integration/fake_v4l2_test.cpp integration/simulated_devices_test.cpp)
+  integration/hid_replay_test.cpp integration/fake_v4l2_test.cpp integration/simulated_devices_test.cpp
+  integration/recorder_test.cpp)
 
 foreach(case demo probe pick bad_scene cthead stereo adaptive progressive view bench info dicom volume_file commission dose
              engine_scene dose_link)
@@ -77,8 +78,8 @@ endif()
 # had). The binary alone skips its tests when the virtual devices are absent.
 option(VISTA_KERNEL_TIER "Run the real-kernel tier under qemu" ON)
 add_executable(kernel_tests kernel/kernel_hid_test.cpp kernel/uhid_device.cpp kernel/kernel_usb_test.cpp
-  kernel/usb_gadget.cpp kernel/kernel_v4l2_test.cpp)
-target_link_libraries(kernel_tests PRIVATE vista_mocks vista_hid vista_v4l2 GTest::gtest_main Threads::Threads vista_warnings)
+  kernel/usb_gadget.cpp kernel/vivid_loop.cpp kernel/kernel_record_test.cpp kernel/kernel_v4l2_test.cpp)
+target_link_libraries(kernel_tests PRIVATE vista_session vista_mocks vista_hid vista_v4l2 GTest::gtest_main Threads::Threads vista_warnings)
 if(VISTA_KERNEL_TIER)
   add_test(NAME kernel.tier COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/kernel/run_kernel_tier.sh
                                     $<TARGET_FILE:kernel_tests>)

@@ -21,138 +21,17 @@
 #include "core/monotonic_clock.h"
 #include "drivers/v4l2/v4l2_capture.h"
 #include "tests/kernel/kernel_tier.h"
+#include "tests/kernel/vivid_loop.h"
 
 namespace vista::kernel_tier {
 namespace {
-
-constexpr uint32_t kLoopVideo = 0x00f0f025, kOsdTextMode = 0x00f0f001;  // vivid's controls
-constexpr int kWidth = 640, kHeight = 480;
-
-// The vivid node with the given capability, by asking each /dev/videoN.
-std::string vivid_node(uint32_t capability) {
-  for (int k = 0; k < 16; ++k) {
-    const std::string path = "/dev/video" + std::to_string(k);
-    const int fd = ::open(path.c_str(), O_RDWR);
-    if (fd < 0) continue;
-    v4l2_capability cap{};
-    const bool ok = ioctl(fd, VIDIOC_QUERYCAP, &cap) == 0 &&
-                    std::string(reinterpret_cast<char*>(cap.driver)) == "vivid" &&
-                    (cap.device_caps & capability);
-    ::close(fd);
-    if (ok) return path;
-  }
-  return {};
-}
-
-bool xioctl(int fd, unsigned long request, void* arg) {
-  int r;
-  do r = ioctl(fd, request, arg);
-  while (r < 0 && errno == EINTR);
-  return r == 0;
-}
-
-// The first DV timings (640x480p59.94) on a node.
-bool set_dv_timings(int fd) {
-  v4l2_enum_dv_timings e{};
-  e.index = 0;
-  if (!xioctl(fd, VIDIOC_ENUM_DV_TIMINGS, &e)) return false;
-  return xioctl(fd, VIDIOC_S_DV_TIMINGS, &e.timings);
-}
-
-std::vector<uint8_t> pattern(uint32_t fourcc) {
-  const size_t bpp = fourcc == V4L2_PIX_FMT_GREY ? 1 : 2;
-  std::vector<uint8_t> p(size_t(kWidth) * kHeight * bpp);
-  for (size_t k = 0; k < p.size(); ++k) p[k] = uint8_t((k * 7 + (k / 1280) * 3) & 0xFF);
-  return p;
-}
-
-// Streams one frame over and over into vivid's output node until stopped.
-class LoopWriter {
- public:
-  LoopWriter(const std::string& path, uint32_t fourcc, std::vector<uint8_t> frame)
-      : frame_(std::move(frame)) {
-    fd_ = ::open(path.c_str(), O_RDWR | O_NONBLOCK);
-    if (fd_ < 0) throw std::runtime_error("cannot open " + path);
-    int output = 1;  // HDMI
-    if (!xioctl(fd_, VIDIOC_S_OUTPUT, &output) || !set_dv_timings(fd_))
-      throw std::runtime_error("vivid output setup");
-    v4l2_format f{};
-    f.type = V4L2_BUF_TYPE_VIDEO_OUTPUT;
-    xioctl(fd_, VIDIOC_G_FMT, &f);
-    f.fmt.pix.width = kWidth;
-    f.fmt.pix.height = kHeight;
-    f.fmt.pix.pixelformat = fourcc;
-    f.fmt.pix.bytesperline = 0;  // unpadded lines
-    f.fmt.pix.sizeimage = 0;
-    if (!xioctl(fd_, VIDIOC_S_FMT, &f)) throw std::runtime_error("vivid output format");
-    v4l2_requestbuffers req{};
-    req.count = 4;
-    req.type = V4L2_BUF_TYPE_VIDEO_OUTPUT;
-    req.memory = V4L2_MEMORY_MMAP;
-    if (!xioctl(fd_, VIDIOC_REQBUFS, &req)) throw std::runtime_error("vivid output buffers");
-    for (uint32_t i = 0; i < req.count; ++i) {
-      v4l2_buffer b{};
-      b.type = V4L2_BUF_TYPE_VIDEO_OUTPUT;
-      b.memory = V4L2_MEMORY_MMAP;
-      b.index = i;
-      xioctl(fd_, VIDIOC_QUERYBUF, &b);
-      void* p = mmap(nullptr, b.length, PROT_READ | PROT_WRITE, MAP_SHARED, fd_, b.m.offset);
-      maps_.push_back({p, b.length});
-      std::memcpy(p, frame_.data(), std::min<size_t>(b.length, frame_.size()));
-      b.bytesused = uint32_t(frame_.size());
-      xioctl(fd_, VIDIOC_QBUF, &b);
-    }
-    int type = V4L2_BUF_TYPE_VIDEO_OUTPUT;
-    if (!xioctl(fd_, VIDIOC_STREAMON, &type)) throw std::runtime_error("vivid output stream");
-    thread_ = std::thread([this] {
-      while (!stop_) {
-        pollfd p{fd_, POLLOUT, 0};
-        if (::poll(&p, 1, 100) <= 0) continue;
-        v4l2_buffer b{};
-        b.type = V4L2_BUF_TYPE_VIDEO_OUTPUT;
-        b.memory = V4L2_MEMORY_MMAP;
-        if (!xioctl(fd_, VIDIOC_DQBUF, &b)) continue;
-        b.bytesused = uint32_t(frame_.size());
-        xioctl(fd_, VIDIOC_QBUF, &b);
-      }
-    });
-  }
-  ~LoopWriter() {
-    stop_ = true;
-    if (thread_.joinable()) thread_.join();
-    int type = V4L2_BUF_TYPE_VIDEO_OUTPUT;
-    xioctl(fd_, VIDIOC_STREAMOFF, &type);
-    for (auto [p, n] : maps_) munmap(p, n);
-    ::close(fd_);
-  }
-
- private:
-  int fd_ = -1;
-  std::vector<uint8_t> frame_;
-  std::vector<std::pair<void*, size_t>> maps_;
-  std::atomic<bool> stop_{false};
-  std::thread thread_;
-};
-
-// Capture side: HDMI input at the same timings, loop video on, no on-screen text.
-void prepare_capture(const std::string& path) {
-  const int fd = ::open(path.c_str(), O_RDWR);
-  ASSERT_GE(fd, 0);
-  int input = 3;  // HDMI
-  ASSERT_TRUE(xioctl(fd, VIDIOC_S_INPUT, &input));
-  ASSERT_TRUE(set_dv_timings(fd));
-  v4l2_control loop{kLoopVideo, 1}, osd{kOsdTextMode, 2};
-  ASSERT_TRUE(xioctl(fd, VIDIOC_S_CTRL, &loop));
-  ASSERT_TRUE(xioctl(fd, VIDIOC_S_CTRL, &osd));
-  ::close(fd);
-}
 
 void expect_loop_frames(uint32_t fourcc) {
   const std::string cap_node = vivid_node(V4L2_CAP_VIDEO_CAPTURE),
                     out_node = vivid_node(V4L2_CAP_VIDEO_OUTPUT);
   VISTA_REQUIRE_KERNEL_DEVICE(!cap_node.empty() && !out_node.empty(),
                               "vivid capture and output nodes");
-  prepare_capture(cap_node);
+  ASSERT_TRUE(prepare_capture(cap_node));
   const std::vector<uint8_t> want = pattern(fourcc);
   LoopWriter writer(out_node, fourcc, want);
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
