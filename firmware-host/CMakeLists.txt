@@ -6,8 +6,8 @@ set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_
 add_library(vista_rt rt/pose_history.cpp)
 target_link_libraries(vista_rt PUBLIC vista_core PRIVATE vista_warnings)
 
-add_library(vista_devices devices/hid_reader.cpp devices/hid_sinks.cpp)
-target_link_libraries(vista_devices PUBLIC vista_hid vista_rt Threads::Threads PRIVATE vista_warnings)
+add_library(vista_devices devices/hid_reader.cpp devices/hid_sinks.cpp devices/video_reader.cpp)
+target_link_libraries(vista_devices PUBLIC vista_hid vista_v4l2 vista_rt Threads::Threads PRIVATE vista_warnings)
 
 add_library(vista_link dose_link/dose_server.cpp dose_link/dose_link_client.cpp)
 target_link_libraries(vista_link PUBLIC vista_io vista_sim vista_render Threads::Threads PRIVATE vista_warnings)

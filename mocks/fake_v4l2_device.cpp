@@ -131,11 +131,7 @@ int FakeV4l2Device::ioctl(int fd, unsigned long request, void* arg) {
       return 0;
     }
     case VIDIOC_DQBUF: {
-      if (fail_next_) {
-        const int e = fail_next_;
-        fail_next_ = 0;
-        return errno = e, -1;
-      }
+      if (const int e = fail_next_.exchange(0)) return errno = e, -1;
       if (!streaming_ || queued_.empty() || !due(monotonic_ns())) return errno = EAGAIN, -1;
       auto* b = static_cast<v4l2_buffer*>(arg);
       const size_t index = queued_.front();

@@ -3,6 +3,7 @@
 // faults: dropped frames, EIO on a dequeue, and unplugging (ENODEV).
 #pragma once
 
+#include <atomic>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -31,6 +32,7 @@ class FakeV4l2Device final : public v4l2::V4l2System {
   }
   void fail_next_dequeue(int error) { fail_next_ = error; }
   void unplug() { unplugged_ = true; }
+  void replug() { unplugged_ = false; }            // opens work again (a new stream)
   void set_output_only() { output_only_ = true; }  // pretends to be an output device
   void set_loop(bool loop) { loop_ = loop; }
 
@@ -46,14 +48,15 @@ class FakeV4l2Device final : public v4l2::V4l2System {
   std::string path_;
   Pacing pacing_;
   int64_t start_ns_;
-  bool open_ = false, streaming_ = false, unplugged_ = false, output_only_ = false, loop_ = false;
+  bool open_ = false, streaming_ = false, output_only_ = false, loop_ = false;
+  std::atomic<bool> unplugged_{false};  // set from a test's thread while a capture thread runs
   uint32_t fourcc_;
   std::vector<std::vector<uint8_t>> buffers_;
   std::vector<size_t> queued_;  // buffer indices in queue order (capacity reserved at REQBUFS)
   size_t next_frame_ = 0, played_ = 0;
   uint32_t sequence_ = 0;
   uint32_t skip_after_ = UINT32_MAX, skip_count_ = 0;
-  int fail_next_ = 0;
+  std::atomic<int> fail_next_{0};
 };
 
 }  // namespace vista::mocks
