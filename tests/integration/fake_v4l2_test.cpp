@@ -11,32 +11,18 @@
 #include "core/monotonic_clock.h"
 #include "drivers/v4l2/v4l2_capture.h"
 #include "firmware-host/rt/pose_history.h"
-#include "io/data_directory.h"
 #include "mocks/fake_v4l2_device.h"
 #include "mocks/sequence_tracker.h"
+#include "tests/support/shared_sequences.h"
 
 namespace vista {
 namespace {
 
-const PlusSequence* spine() {
-  static std::optional<PlusSequence> s;
-  if (!s) {
-    const auto data = find_data_directory(VISTA_SOURCE_DIR);
-    if (!data || !std::filesystem::exists(*data / "us/SpinePhantomFreehand.igs.mha"))
-      return nullptr;
-    s = read_plus_sequence(*data / "us/SpinePhantomFreehand.igs.mha");
-  }
-  return &*s;
-}
-
-#define REQUIRE_SPINE() \
-  if (!spine()) GTEST_SKIP() << "shared data not found (../shared/data or $VISTA_DATA_DIR)"
-
 constexpr int64_t kStart = 5'000'000'000;
 
 TEST(FakeV4l2, EveryFrameComesBackExactlyWithItsRecordedTime) {
-  REQUIRE_SPINE();
-  const PlusSequence& seq = *spine();
+  VISTA_REQUIRE_SPINE_PHANTOM();
+  const PlusSequence& seq = *test::spine_phantom();
   for (uint32_t fourcc : {V4L2_PIX_FMT_GREY, V4L2_PIX_FMT_YUYV}) {
     mocks::FakeV4l2Device dev(seq, "/dev/video7", mocks::Pacing::fastest, kStart);
     v4l2::V4l2Capture cap(dev, "/dev/video7", {0, 0, {fourcc}, 4});
@@ -68,8 +54,8 @@ TEST(FakeV4l2, EveryFrameComesBackExactlyWithItsRecordedTime) {
 }
 
 TEST(FakeV4l2, DroppedFramesEioAndUnplug) {
-  REQUIRE_SPINE();
-  mocks::FakeV4l2Device dev(*spine(), "/dev/video7", mocks::Pacing::fastest, kStart);
+  VISTA_REQUIRE_SPINE_PHANTOM();
+  mocks::FakeV4l2Device dev(*test::spine_phantom(), "/dev/video7", mocks::Pacing::fastest, kStart);
   dev.skip_frames_after(5, 3);
   v4l2::V4l2Capture cap(dev, "/dev/video7", {});
   for (int k = 0; k <= 6; ++k) {
@@ -91,8 +77,8 @@ TEST(FakeV4l2, DroppedFramesEioAndUnplug) {
 }
 
 TEST(FakeV4l2, RefusesDevicesThatCannotCaptureByName) {
-  REQUIRE_SPINE();
-  mocks::FakeV4l2Device dev(*spine(), "/dev/video7", mocks::Pacing::fastest, kStart);
+  VISTA_REQUIRE_SPINE_PHANTOM();
+  mocks::FakeV4l2Device dev(*test::spine_phantom(), "/dev/video7", mocks::Pacing::fastest, kStart);
   dev.set_output_only();
   try {
     v4l2::V4l2Capture cap(dev, "/dev/video7", {});
@@ -105,8 +91,8 @@ TEST(FakeV4l2, RefusesDevicesThatCannotCaptureByName) {
 }
 
 TEST(FakeV4l2, RecordedPacingAndTheTrackerShareOneClock) {
-  REQUIRE_SPINE();
-  const PlusSequence& seq = *spine();
+  VISTA_REQUIRE_SPINE_PHANTOM();
+  const PlusSequence& seq = *test::spine_phantom();
   const int64_t start = monotonic_ns() / 1000 * 1000;  // a whole microsecond, as V4L2 carries
   mocks::FakeV4l2Device dev(seq, "/dev/video7", mocks::Pacing::recorded, start);
   mocks::SequenceTracker tracker(seq, "ProbeToTracker", start);

@@ -29,8 +29,7 @@ void check_golden(SceneDescription desc, const std::string& name) {
   resolve_lights(scene, cams[0]);
   FrameRenderer renderer(2);
   Frame frame;
-  const RgbImage img =
-      render_image(scene, renderer, cams[0], FrameSettings::every_pixel(), frame);
+  const RgbImage img = render_image(scene, renderer, cams[0], FrameSettings::every_pixel(), frame);
   const std::filesystem::path golden =
       std::filesystem::path(VISTA_SOURCE_DIR) / "tests/golden" / (name + ".png");
   if (const char* regen = std::getenv("VISTA_REGENERATE_GOLDEN"); regen && *regen == '1') {

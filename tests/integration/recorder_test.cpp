@@ -13,16 +13,14 @@
 #include "io/plus_sequence.h"
 #include "mocks/fake_v4l2_device.h"
 #include "mocks/simulated_devices.h"
+#include "tests/support/shared_sequences.h"
 
 namespace vista {
 namespace {
 
 TEST(Recorder, SimulatedSessionRecordsAndReplays) {
-  const auto data = find_data_directory(VISTA_SOURCE_DIR);
-  if (!data || !std::filesystem::exists(*data / "us/SpinePhantomFreehand.igs.mha")) {
-    GTEST_SKIP() << "shared data not found (../shared/data or $VISTA_DATA_DIR)";
-  }
-  const PlusSequence source = read_plus_sequence(*data / "us/SpinePhantomFreehand.igs.mha");
+  VISTA_REQUIRE_SPINE_PHANTOM();
+  const PlusSequence& source = *test::spine_phantom();
   const int64_t t0 = monotonic_ns();
   mocks::FakeV4l2Device camera(source, "/dev/video7", mocks::Pacing::recorded, t0);
   camera.set_loop(true);
@@ -37,8 +35,8 @@ TEST(Recorder, SimulatedSessionRecordsAndReplays) {
   o.progress = [](const std::string&) {};
   o.open_hid = [&](const std::string& path) -> std::unique_ptr<hid::HidTransport> {
     if (path == "sim:joystick") {
-      return std::make_unique<mocks::ScriptedJoystick>(mocks::parse_joystick_script("0 x=-1\n1 x=1\n", "s"),
-                                                       mocks::Pacing::recorded, t0);
+      return std::make_unique<mocks::ScriptedJoystick>(
+          mocks::parse_joystick_script("0 x=-1\n1 x=1\n", "s"), mocks::Pacing::recorded, t0);
     }
     return std::make_unique<mocks::SimulatedHeadTracker>(motion, mocks::Pacing::recorded, t0);
   };
@@ -71,7 +69,8 @@ TEST(Recorder, SimulatedSessionRecordsAndReplays) {
     if (!t.valid) continue;  // the first frame can precede the first pose
     // The recorded time is relative to the recorder's start, a little after t0.
     const Pose p = pose_from_matrix(t.matrix);
-    const Pose expected = mocks::simulated_head_pose(motion, double(camera.frame_time(k) - t0) * 1e-9);
+    const Pose expected =
+        mocks::simulated_head_pose(motion, double(camera.frame_time(k) - t0) * 1e-9);
     EXPECT_LT(glm::length(p.position - expected.position), 0.1) << "frame " << k;
   }
   EXPECT_LE(s.frames_without_pose, 1u);

@@ -9,25 +9,11 @@
 
 #include "core/monotonic_clock.h"
 #include "firmware-host/devices/video_reader.h"
-#include "io/data_directory.h"
 #include "mocks/fake_v4l2_device.h"
+#include "tests/support/shared_sequences.h"
 
 namespace vista::devices {
 namespace {
-
-const PlusSequence* spine() {
-  static std::optional<PlusSequence> s;
-  if (!s) {
-    const auto data = find_data_directory(VISTA_SOURCE_DIR);
-    if (!data || !std::filesystem::exists(*data / "us/SpinePhantomFreehand.igs.mha"))
-      return nullptr;
-    s = read_plus_sequence(*data / "us/SpinePhantomFreehand.igs.mha");
-  }
-  return &*s;
-}
-
-#define REQUIRE_SPINE() \
-  if (!spine()) GTEST_SKIP() << "shared data not found (../shared/data or $VISTA_DATA_DIR)"
 
 template <typename Pred>
 bool eventually(Pred p, int ms = 10000) {
@@ -39,28 +25,29 @@ bool eventually(Pred p, int ms = 10000) {
 }
 
 TEST(VideoReader, EveryFrameArrivesInOrderWithItsPixels) {
-  REQUIRE_SPINE();
-  mocks::FakeV4l2Device dev(*spine(), "/dev/video7", mocks::Pacing::recorded, monotonic_ns());
+  VISTA_REQUIRE_SPINE_PHANTOM();
+  mocks::FakeV4l2Device dev(*test::spine_phantom(), "/dev/video7", mocks::Pacing::recorded,
+                            monotonic_ns());
   VideoReader reader(dev, "/dev/video7", {}, true);
   reader.start();
   size_t k = 0;
   ASSERT_TRUE(eventually([&] {
     v4l2::CapturedFrame f;
     while (reader.next(&f)) {
-      const auto px = reader.pixels(f), want = spine()->frame_pixels(k);
+      const auto px = reader.pixels(f), want = test::spine_phantom()->frame_pixels(k);
       EXPECT_TRUE(std::equal(want.begin(), want.end(), px.begin())) << k;
       EXPECT_EQ(f.sequence, k);
       reader.release(f);
       ++k;
     }
-    return k == spine()->frames.size();
+    return k == test::spine_phantom()->frames.size();
   }));
   EXPECT_EQ(reader.dropped_here(), 0u);
 }
 
 TEST(VideoReader, AConsumerHoldingEveryBufferCausesDropsNotAStall) {
-  REQUIRE_SPINE();
-  mocks::FakeV4l2Device dev(*spine(), "/dev/video7", mocks::Pacing::fastest, 0);
+  VISTA_REQUIRE_SPINE_PHANTOM();
+  mocks::FakeV4l2Device dev(*test::spine_phantom(), "/dev/video7", mocks::Pacing::fastest, 0);
   dev.set_loop(true);
   VideoReader reader(dev, "/dev/video7", {0, 0, {}, 8}, true);
   reader.start();
@@ -83,8 +70,8 @@ TEST(VideoReader, AConsumerHoldingEveryBufferCausesDropsNotAStall) {
 }
 
 TEST(VideoReader, UnpluggedCameraIsLostThenPickedUpAgain) {
-  REQUIRE_SPINE();
-  mocks::FakeV4l2Device dev(*spine(), "/dev/video7", mocks::Pacing::fastest, 0);
+  VISTA_REQUIRE_SPINE_PHANTOM();
+  mocks::FakeV4l2Device dev(*test::spine_phantom(), "/dev/video7", mocks::Pacing::fastest, 0);
   dev.set_loop(true);
   VideoReader reader(dev, "/dev/video7", {}, true);
   reader.start();

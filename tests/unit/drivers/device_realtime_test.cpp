@@ -18,6 +18,7 @@
 #include "mocks/hid_replay_transport.h"
 #include "mocks/reference_descriptors.h"
 #include "tests/support/allocation_trap.h"
+#include "tests/support/shared_sequences.h"
 
 namespace vista {
 namespace {
@@ -89,11 +90,8 @@ TEST(DeviceRealtime, HidReplayReads) {
 }
 
 TEST(DeviceRealtime, V4l2CaptureLoop) {
-  const auto data = find_data_directory(VISTA_SOURCE_DIR);
-  if (!data || !std::filesystem::exists(*data / "us/SpinePhantomFreehand.igs.mha")) {
-    GTEST_SKIP() << "shared data not found (../shared/data or $VISTA_DATA_DIR)";
-  }
-  const PlusSequence seq = read_plus_sequence(*data / "us/SpinePhantomFreehand.igs.mha");
+  VISTA_REQUIRE_SPINE_PHANTOM();
+  const PlusSequence& seq = *test::spine_phantom();
   for (uint32_t fourcc : {V4L2_PIX_FMT_GREY, V4L2_PIX_FMT_YUYV}) {
     mocks::FakeV4l2Device dev(seq, "/dev/video7", mocks::Pacing::fastest, 0);
     v4l2::V4l2Capture cap(dev, "/dev/video7", {0, 0, {fourcc}, 4});
