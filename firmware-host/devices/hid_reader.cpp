@@ -1,8 +1,11 @@
 // The HID device thread.
 #include "firmware-host/devices/hid_reader.h"
 
+#include <unistd.h>
 #include <array>
 #include <chrono>
+
+#include <algorithm>
 #include <cstdio>
 
 #include "core/error.h"
@@ -44,6 +47,21 @@ void HidReader::stop() {
 
 void HidReader::say(const std::string& message) const {
   if (!options_.quiet) std::fprintf(stderr, "%s: %s\n", options_.name.c_str(), message.c_str());
+}
+
+void HidReader::note_bad_reports(const hid::HidTransport& t, int64_t now_ns) {
+  const uint64_t bad = sink_.bad_reports();
+  if (bad == bad_logged_ || now_ns - bad_logged_at_ < 1'000'000'000) return;
+  char line[256];
+  const int n = std::snprintf(line, sizeof line,
+                              "%s: %s: %llu malformed report%s dropped (%s); the device goes on\n",
+                              options_.name.c_str(), t.info().path.c_str(),
+                              static_cast<unsigned long long>(bad - bad_logged_),
+                              bad - bad_logged_ == 1 ? "" : "s", sink_.last_problem());
+  // write(2) rather than stdio, whose stream lock this thread may not take.
+  if (!options_.quiet && n > 0) (void)!::write(2, line, size_t(std::min(n, int(sizeof line) - 1)));
+  bad_logged_ = bad;
+  bad_logged_at_ = now_ns;
 }
 
 void HidReader::run() {
@@ -99,7 +117,9 @@ void HidReader::run() {
         sink_.closed();
         return;
     }
-    sink_.tick(*t, monotonic_ns());
+    const int64_t now = monotonic_ns();
+    sink_.tick(*t, now);
+    note_bad_reports(*t, now);
   }
   if (t) sink_.closed();
 }

@@ -29,6 +29,9 @@ class HidReportSink {
   virtual void report(std::span<const uint8_t> bytes, int64_t t_ns) = 0;
   virtual void tick(hid::HidTransport&, int64_t /*now_ns*/) {}
   virtual void closed() {}
+  // Malformed reports dropped so far, and what was wrong with the last (a static string).
+  virtual uint64_t bad_reports() const { return 0; }
+  virtual const char* last_problem() const { return ""; }
 };
 
 struct HidReaderOptions {
@@ -57,12 +60,16 @@ class HidReader {
  private:
   void run();
   void say(const std::string& message) const;
+  // At most once a second, without allocating: "NAME: PATH: N malformed reports dropped (why)".
+  void note_bad_reports(const hid::HidTransport& t, int64_t now_ns);
 
   HidReaderOptions options_;
   HidReportSink& sink_;
   std::atomic<DeviceState> state_{DeviceState::absent};
   std::atomic<bool> stop_{false};
   HidReaderCounters counters_;
+  uint64_t bad_logged_ = 0;
+  int64_t bad_logged_at_ = 0;
   std::thread thread_;
 };
 

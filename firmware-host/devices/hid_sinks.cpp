@@ -18,11 +18,12 @@ void JoystickSink::opened(hid::HidTransport& t) {
 void JoystickSink::report(std::span<const uint8_t> bytes, int64_t t_ns) {
   if (!device_) return;
   if (t_ns < last_t_) {
-    counters_.backwards.fetch_add(1, std::memory_order_relaxed);
+    counters_.reject("time went backwards", true);
     return;
   }
-  if (device_->decode(bytes, t_ns, &state_) != hid::ReportStatus::ok) {
-    counters_.bad.fetch_add(1, std::memory_order_relaxed);
+  if (const hid::ReportStatus s = device_->decode(bytes, t_ns, &state_);
+      s != hid::ReportStatus::ok) {
+    counters_.reject(hid::report_status_name(s));
     return;
   }
   last_t_ = t_ns;
@@ -46,15 +47,18 @@ void PoseTrackerSink::report(std::span<const uint8_t> bytes, int64_t t_ns) {
   if (!decoder_) return;
   hid::PoseReport r;
   const hid::PoseReportStatus s = decoder_->decode(bytes, &r);
-  if ((s != hid::PoseReportStatus::ok && s != hid::PoseReportStatus::not_seen) ||
-      r.sensor >= kMaxSensors) {
-    counters_.bad.fetch_add(1, std::memory_order_relaxed);
+  if (s != hid::PoseReportStatus::ok && s != hid::PoseReportStatus::not_seen) {
+    counters_.reject(hid::pose_report_status_name(s));
+    return;
+  }
+  if (r.sensor >= kMaxSensors) {
+    counters_.reject("sensor number above 7");
     return;
   }
   rt::PoseHistory* h = histories_[r.sensor];
   if (!h) return;
   if (!h->push({t_ns, r.pose, s == hid::PoseReportStatus::ok})) {
-    counters_.backwards.fetch_add(1, std::memory_order_relaxed);
+    counters_.reject("time went backwards", true);
     return;
   }
   counters_.decoded.fetch_add(1, std::memory_order_relaxed);
@@ -68,8 +72,12 @@ void ImuTrackerSink::opened(hid::HidTransport& t) {
 
 void ImuTrackerSink::report(std::span<const uint8_t> bytes, int64_t t_ns) {
   hid::ImuSensorReport r;
-  if (hid::decode_imu_sensor_report(bytes, &r) != hid::ImuPacketStatus::ok || r.sample_count == 0) {
-    counters_.bad.fetch_add(1, std::memory_order_relaxed);
+  if (const auto st = hid::decode_imu_sensor_report(bytes, &r); st != hid::ImuPacketStatus::ok) {
+    counters_.reject(hid::imu_packet_status_name(st));
+    return;
+  }
+  if (r.sample_count == 0) {
+    counters_.reject("sensor report with no samples");
     return;
   }
   // The device clock counts milliseconds, one per sample; a count above three means samples
@@ -79,7 +87,7 @@ void ImuTrackerSink::report(std::span<const uint8_t> bytes, int64_t t_ns) {
   if (have_timestamp_) {
     const uint16_t elapsed = uint16_t(r.timestamp - last_timestamp_);
     if (elapsed == 0 || elapsed > 1000) {
-      counters_.backwards.fetch_add(1, std::memory_order_relaxed);
+      counters_.reject("device clock repeated or jumped", true);
       last_timestamp_ = r.timestamp;
       return;
     }
@@ -92,7 +100,7 @@ void ImuTrackerSink::report(std::span<const uint8_t> bytes, int64_t t_ns) {
   Pose p;
   p.orientation = fusion_.orientation();
   if (!history_.push({t_ns, p, true})) {
-    counters_.backwards.fetch_add(1, std::memory_order_relaxed);
+    counters_.reject("time went backwards", true);
     return;
   }
   counters_.decoded.fetch_add(1, std::memory_order_relaxed);

@@ -19,6 +19,11 @@ namespace vista::devices {
 
 struct SinkCounters {
   std::atomic<uint64_t> decoded{0}, bad{0}, backwards{0};
+  std::atomic<const char*> last_problem{""};
+  void reject(const char* why, bool backwards_in_time = false) {
+    (backwards_in_time ? backwards : bad).fetch_add(1, std::memory_order_relaxed);
+    last_problem.store(why, std::memory_order_relaxed);
+  }
 };
 
 class JoystickSink final : public HidReportSink {
@@ -29,6 +34,8 @@ class JoystickSink final : public HidReportSink {
   // Reader side (control thread): true when a newer state was taken.
   bool latest(hid::AxisState* out);
   const SinkCounters& counters() const { return counters_; }
+  uint64_t bad_reports() const override { return counters_.bad + counters_.backwards; }
+  const char* last_problem() const override { return counters_.last_problem; }
   hid::DeviceClass device_class() const { return class_.load(); }
 
  private:
@@ -50,6 +57,8 @@ class PoseTrackerSink final : public HidReportSink {
   void opened(hid::HidTransport& t) override;
   void report(std::span<const uint8_t> bytes, int64_t t_ns) override;
   const SinkCounters& counters() const { return counters_; }
+  uint64_t bad_reports() const override { return counters_.bad + counters_.backwards; }
+  const char* last_problem() const override { return counters_.last_problem; }
 
  private:
   std::array<rt::PoseHistory*, kMaxSensors> histories_;
@@ -67,6 +76,8 @@ class ImuTrackerSink final : public HidReportSink {
   void report(std::span<const uint8_t> bytes, int64_t t_ns) override;
   void tick(hid::HidTransport& t, int64_t now_ns) override;
   const SinkCounters& counters() const { return counters_; }
+  uint64_t bad_reports() const override { return counters_.bad + counters_.backwards; }
+  const char* last_problem() const override { return counters_.last_problem; }
   uint64_t lost_samples() const { return lost_samples_.load(); }
   uint64_t keep_alives() const { return keep_alives_.load(); }
 
