@@ -64,6 +64,21 @@ void HidReader::note_bad_reports(const hid::HidTransport& t, int64_t now_ns) {
   bad_logged_at_ = now_ns;
 }
 
+void HidReader::wait_for_device() {
+  for (int waited = 0; waited < options_.retry_ms && !stop_; waited += 20) {
+    if (options_.hotplug) {
+      usb::HotplugEvent e;
+      if (options_.hotplug->next(&e, 20) && e.kind == usb::HotplugEvent::Kind::arrived) {
+        // udev may still be setting the node's permissions: a short grace before opening.
+        std::this_thread::sleep_for(std::chrono::milliseconds(20));
+        return;
+      }
+    } else {
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+  }
+}
+
 void HidReader::run() {
   std::array<uint8_t, 4096> buffer{};  // hidraw's largest report
   std::unique_ptr<hid::HidTransport> t;
@@ -88,9 +103,7 @@ void HidReader::run() {
         if (e.what() != last_failure)
           say(std::string("not available (") + e.what() + "); retrying");
         last_failure = e.what();
-        for (int waited = 0; waited < options_.retry_ms && !stop_; waited += 20) {
-          std::this_thread::sleep_for(std::chrono::milliseconds(20));
-        }
+        wait_for_device();
         continue;
       }
     }

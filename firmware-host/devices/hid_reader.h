@@ -13,6 +13,7 @@
 #include <thread>
 
 #include "drivers/hid/hid_transport.h"
+#include "drivers/usb/hotplug_source.h"
 
 namespace vista::devices {
 
@@ -41,6 +42,9 @@ struct HidReaderOptions {
   int retry_ms = 500;        // between attempts to open an absent or lost device
   int read_timeout_ms = 20;  // also the tick period
   bool quiet = false;        // no messages on stderr (tests)
+  // When given, an arrival cuts the wait short, so a replugged device is back at once (the
+  // source is this reader's alone: it consumes the events).
+  usb::HotplugSource* hotplug = nullptr;
 };
 
 struct HidReaderCounters {
@@ -59,6 +63,7 @@ class HidReader {
 
  private:
   void run();
+  void wait_for_device();  // up to retry_ms, less when a hotplug arrival comes
   void say(const std::string& message) const;
   // At most once a second, without allocating: "NAME: PATH: N malformed reports dropped (why)".
   void note_bad_reports(const hid::HidTransport& t, int64_t now_ns);

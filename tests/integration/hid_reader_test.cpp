@@ -12,6 +12,7 @@
 #include "core/error.h"
 #include "drivers/hid/imu_tracker_packet.h"
 #include "firmware-host/devices/hid_sinks.h"
+#include "mocks/fake_hotplug_source.h"
 #include "mocks/hid_replay_transport.h"
 #include "mocks/reference_descriptors.h"
 
@@ -91,6 +92,30 @@ TEST(HidReader, UnpluggedDeviceIsLostThenPickedUpAgain) {
   EXPECT_EQ(reader.counters().failed_opens.load(), 2u);
   EXPECT_EQ(reader.counters().opens.load(), 2u);
   EXPECT_EQ(sink.counters().decoded.load(), 250u);  // 50 before the unplug, then all 200
+}
+
+TEST(HidReader, AHotplugArrivalBringsTheDeviceBackAtOnce) {
+  HidRecording rec = recording(mocks::extreme_3d_pro_descriptor());
+  for (int k = 0; k < 20; ++k)
+    rec.events.push_back({0, k * 1'000'000, {uint8_t(k), 0, 0x80, 0, 0, 0, 0}});
+  JoystickSink sink;
+  mocks::FakeHotplugSource hotplug;
+  std::atomic<bool> present{false};
+  HidReaderOptions o{"joystick",
+                     [&]() -> std::unique_ptr<hid::HidTransport> {
+                       if (!present) throw InputError("replay:stick", "no such device");
+                       return std::make_unique<mocks::HidReplayTransport>(
+                           rec, 0, mocks::Pacing::fastest, 0);
+                     },
+                     60'000, 5, true};  // a minute between retries: only the arrival can bring it
+  o.hotplug = &hotplug;
+  HidReader reader(o, sink);
+  reader.start();
+  ASSERT_TRUE(eventually([&] { return reader.counters().failed_opens.load() == 1; }));
+  present = true;
+  hotplug.arrive("hidraw3", 0x046D, 0xC215);
+  ASSERT_TRUE(eventually([&] { return reader.state() == DeviceState::ended; }, 2000));
+  EXPECT_EQ(sink.counters().decoded.load(), 20u);
 }
 
 TEST(HidReader, PoseTrackerSensorsLandInTheirHistories) {

@@ -9,10 +9,13 @@
 #include <random>
 #include <thread>
 
+#include "core/error.h"
 #include "drivers/hid/axis_device.h"
 #include "drivers/hid/hid_devices.h"
 #include "drivers/hid/imu_tracker_packet.h"
 #include "drivers/hid/pose_tracker_report.h"
+#include "drivers/usb/hotplug_source.h"
+#include "firmware-host/devices/hid_sinks.h"
 #include "mocks/reference_descriptors.h"
 #include "tests/kernel/kernel_tier.h"
 #include "tests/kernel/uhid_device.h"
@@ -185,6 +188,48 @@ TEST(KernelHid, DeviceVanishingMidReadIsLostThenFoundAgain) {
   const uint8_t report[7] = {1, 2, 3, 4, 5, 6, 7};
   again.uhid->send_input(report);
   EXPECT_EQ(next_report(*again.transport), std::vector<uint8_t>(report, report + 7));
+}
+
+// The device thread on a real hidraw device: unplugged (uhid destroyed) it is marked lost, and
+// the kernel's uevent for its return brings it back without waiting for a retry.
+TEST(KernelHid, ReaderLosesAndRecoversAJoystickThroughUevents) {
+  REQUIRE_UHID();
+  auto hotplug = usb::open_uevent_hotplug();
+  devices::JoystickSink sink;
+  devices::HidReaderOptions o;
+  o.name = "joystick";
+  o.open = [] {
+    const std::string node = find_hidraw_by_name("vista-reader");
+    if (node.empty()) throw InputError("vista-reader", "not plugged in");
+    return hid::open_hid(hid::HidBackend::hidraw, node);
+  };
+  o.retry_ms = 60'000;  // only a hotplug arrival can bring it back in time
+  o.quiet = true;
+  o.hotplug = hotplug.get();
+  devices::HidReader reader(o, sink);
+  reader.start();
+  auto until = [](auto pred) {
+    for (int k = 0; k < 1000 && !pred(); ++k)
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    return pred();
+  };
+  const uint8_t report[7] = {0xFF, 0x03, 0x80, 0, 0, 0, 0};
+  for (int round = 0; round < 2; ++round) {
+    UhidDevice stick("vista-reader", kTestVendor, 0xC215, mocks::extreme_3d_pro_descriptor());
+    ASSERT_TRUE(until([&] { return reader.state() == devices::DeviceState::running; }))
+        << "round " << round;
+    ASSERT_TRUE(stick.wait_open(5000));
+    const uint64_t before = sink.counters().decoded;
+    stick.send_input(report);
+    ASSERT_TRUE(until([&] { return sink.counters().decoded > before; }));
+    stick.destroy();
+    ASSERT_TRUE(until([&] { return reader.state() == devices::DeviceState::lost; }));
+  }
+  EXPECT_EQ(reader.counters().losses.load(), 2u);
+  EXPECT_EQ(reader.counters().opens.load(), 2u);
+  hid::AxisState s;
+  ASSERT_TRUE(sink.latest(&s));
+  EXPECT_EQ(s.raw[int(hid::Axis::x)], 1023);
 }
 
 }  // namespace

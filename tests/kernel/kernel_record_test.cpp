@@ -6,6 +6,7 @@
 #include <linux/videodev2.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <chrono>
 #include <filesystem>
 #include <thread>
@@ -45,11 +46,15 @@ TEST(KernelRecord, HidAndVideoFromRealDevices) {
   o.hid_paths = {stick_node, tracker_node};
   o.probe_tracker = tracker_node;
   o.video = cap_node;
-  o.seconds = 1.5;
+  o.seconds = 2.5;  // ample for the 0.5 s of stick reports below even on a loaded machine
   o.output = "/mnt/tmp/record";
   o.progress = [](const std::string&) {};
   RecordSummary summary;
-  std::thread recording([&] { summary = record_session(o); });
+  std::atomic<bool> done{false};
+  std::thread recording([&] {
+    summary = record_session(o);
+    done = true;
+  });
   ASSERT_TRUE(stick.wait_open(5000));
   ASSERT_TRUE(tracker.wait_open(5000));
 
@@ -60,18 +65,22 @@ TEST(KernelRecord, HidAndVideoFromRealDevices) {
   hid::PoseReport still;
   still.pose.position = {10, 20, 30};
   still.pose.orientation = glm::angleAxis(0.5, glm::dvec3(0, 0, 1));
-  for (int k = 0; k < 150; ++k) {
-    hid::AxisState s;
-    s.raw[int(hid::Axis::x)] = k * 6;
-    s.hat = -1;
-    std::vector<uint8_t> r(7);
-    enc.encode(s, 0, r);
-    stick.send_input(r);
-    sent.push_back(r);
+  // The stick sends 100 reports; the tracker keeps reporting until the recording ends, so
+  // every frame has poses on both sides.
+  for (int k = 0; !done; ++k) {
+    if (k < 100) {
+      hid::AxisState s;
+      s.raw[int(hid::Axis::x)] = k * 6;
+      s.hat = -1;
+      std::vector<uint8_t> r(7);
+      enc.encode(s, 0, r);
+      stick.send_input(r);
+      sent.push_back(r);
+    }
     uint8_t p[32];
     still.device_time_us = uint32_t(k * 8000);
     tracker.send_input(std::span(p, pose_enc.encode(still, true, p)));
-    std::this_thread::sleep_for(std::chrono::milliseconds(8));
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
   recording.join();
 

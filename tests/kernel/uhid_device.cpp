@@ -98,21 +98,27 @@ void UhidDevice::pump() {
   }
 }
 
-std::string UhidDevice::wait_for_hidraw(int timeout_ms) const {
+std::string find_hidraw_by_name(const std::string& name) {
   namespace fs = std::filesystem;
-  const auto until = std::chrono::steady_clock::now() + std::chrono::milliseconds(timeout_ms);
-  do {
-    std::error_code ec;
-    for (const auto& e : fs::directory_iterator("/sys/class/hidraw", ec)) {
-      std::ifstream uevent(e.path() / "device" / "uevent");
-      std::string line;
-      while (std::getline(uevent, line)) {
-        if (line == "HID_NAME=" + name_) {
-          const std::string node = "/dev/" + e.path().filename().string();
-          if (fs::exists(node)) return node;
-        }
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator("/sys/class/hidraw", ec)) {
+    std::ifstream uevent(e.path() / "device" / "uevent");
+    std::string line;
+    while (std::getline(uevent, line)) {
+      if (line == "HID_NAME=" + name) {
+        const std::string node = "/dev/" + e.path().filename().string();
+        if (fs::exists(node)) return node;
       }
     }
+  }
+  return {};
+}
+
+std::string UhidDevice::wait_for_hidraw(int timeout_ms) const {
+  const auto until = std::chrono::steady_clock::now() + std::chrono::milliseconds(timeout_ms);
+  do {
+    const std::string node = find_hidraw_by_name(name_);
+    if (!node.empty()) return node;
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   } while (std::chrono::steady_clock::now() < until);
   return {};

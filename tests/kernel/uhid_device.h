@@ -13,6 +13,9 @@
 
 namespace vista::kernel_tier {
 
+// The /dev/hidrawN node of the HID device with this name (HID_NAME), or empty.
+std::string find_hidraw_by_name(const std::string& name);
+
 class UhidDevice {
  public:
   // Throws std::runtime_error if /dev/uhid cannot be opened or the device not created.
