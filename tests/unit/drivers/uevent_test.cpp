@@ -37,18 +37,19 @@ TEST(Uevent, UsbDeviceArrival) {
 }
 
 TEST(Uevent, HidrawRemovalAndInterfaceEvents) {
+  // Uevent's fields view the message, so each message outlives its use.
   Uevent u;
-  ASSERT_TRUE(
-      parse_uevent(message({"remove@/devices/virtual/misc/uhid/0003:1209:C215.0001/hidraw/hidraw0",
-                            "ACTION=remove", "SUBSYSTEM=hidraw", "DEVNAME=hidraw0"}),
-                   &u));
+  const std::string removal =
+      message({"remove@/devices/virtual/misc/uhid/0003:1209:C215.0001/hidraw/hidraw0",
+               "ACTION=remove", "SUBSYSTEM=hidraw", "DEVNAME=hidraw0"});
+  ASSERT_TRUE(parse_uevent(removal, &u));
   EXPECT_EQ(u.action, UeventAction::remove);
   EXPECT_EQ(u.subsystem, "hidraw");
   EXPECT_EQ(u.devname, "hidraw0");
   EXPECT_FALSE(u.is_usb_device());
-  ASSERT_TRUE(parse_uevent(message({"bind@/devices/x/1-1/1-1:1.0", "ACTION=bind", "SUBSYSTEM=usb",
-                                    "DEVTYPE=usb_interface", "PRODUCT=46d/zz/1"}),
-                           &u));
+  const std::string bind = message({"bind@/devices/x/1-1/1-1:1.0", "ACTION=bind", "SUBSYSTEM=usb",
+                                    "DEVTYPE=usb_interface", "PRODUCT=46d/zz/1"});
+  ASSERT_TRUE(parse_uevent(bind, &u));
   EXPECT_EQ(u.action, UeventAction::bind);
   EXPECT_FALSE(u.is_usb_device());
   EXPECT_EQ(u.product_id, 0);  // malformed hex reads as 0
