@@ -19,3 +19,5 @@ target_compile_definitions(link_bench PRIVATE VISTA_SOURCE_DIR="${PROJECT_SOURCE
 add_executable(dose_knobs dose_knobs.cpp)
 target_link_libraries(dose_knobs PRIVATE vista_session vista_warnings)
 target_compile_definitions(dose_knobs PRIVATE VISTA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_executable(device_bench device_bench.cpp)
+target_link_libraries(device_bench PRIVATE vista_mocks vista_rt benchmark::benchmark vista_warnings)

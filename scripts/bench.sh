@@ -6,7 +6,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh --bench
 cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo
-cmake --build build --target vista render_bench accuracy_knobs vtk_comparison dose_bench dose_knobs link_bench
+cmake --build build --target vista render_bench accuracy_knobs vtk_comparison dose_bench dose_knobs link_bench device_bench
 out=docs/benchmarks
 mkdir -p "$out"
 
@@ -23,6 +23,9 @@ echo "== dose engine and the NIU dose link"
 ./build/bench/dose_bench | tee "$out/dose_bench.txt"
 ./build/bench/dose_knobs | tee "$out/dose_knobs.md"
 ./build/bench/link_bench | tee "$out/link_bench.md"
+
+echo "== device threads: per-report decoding, fusion, pose history, V4L2 frames"
+./build/bench/device_bench | tee "$out/device_bench.txt"
 
 echo "== accuracy against time"
 ./build/bench/accuracy_knobs "$out"
