@@ -33,7 +33,7 @@ vista_test(driver_tests unit/drivers/report_descriptor_test.cpp unit/drivers/axi
   integration/recorder_test.cpp)
 
 foreach(case demo probe pick bad_scene cthead stereo adaptive progressive view bench info dicom volume_file commission dose
-             engine_scene dose_link)
+             engine_scene dose_link devices)
   add_test(NAME cli.${case}
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/cli_test.sh $<TARGET_FILE:vista>
                    ${PROJECT_SOURCE_DIR} ${case})

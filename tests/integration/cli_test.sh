@@ -267,6 +267,27 @@ case "$case_name" in
     grep -q "no complete dose revision from 127.0.0.1:1 within 1 s" "$tmp/err" || fail "unclear error: $(cat "$tmp/err")"
     [ ! -e "$tmp/n.png" ] || fail "an image was written without a dose"
     ;;
+  devices)
+    # No hardware on a build machine: every section says so, and the prober table is listed.
+    "$vista" devices > "$tmp/out" 2>"$tmp/err" || fail "vista devices failed: $(cat "$tmp/err")"
+    cat "$tmp/out"
+    grep -q "^HID devices (hidraw):" "$tmp/out" || fail "no hidraw section"
+    grep -q "^USB HID interfaces (libusb):" "$tmp/out" || fail "no libusb section"
+    grep -q "^V4L2 capture devices:" "$tmp/out" || fail "no V4L2 section"
+    grep -q "046d:c215  joystick .*Logitech Extreme 3D Pro" "$tmp/out" || fail "prober table missing the Extreme 3D Pro"
+    # Recording: nothing named, and a device that is not there, are clear errors with no files.
+    "$vista" record -o "$tmp/rec" --seconds 0.2 2>"$tmp/err"
+    rc=$?
+    [ $rc -eq 2 ] || fail "record with nothing: exit code $rc, expected 2"
+    grep -q "nothing to record: give --hid and/or --video" "$tmp/err" || fail "unclear error: $(cat "$tmp/err")"
+    "$vista" record -o "$tmp/rec" --hid /dev/hidraw-none --seconds 0.2 2>"$tmp/err"
+    rc=$?
+    [ $rc -eq 2 ] || fail "record of a missing device: exit code $rc, expected 2"
+    grep -q "/dev/hidraw-none" "$tmp/err" || fail "the error does not name the device: $(cat "$tmp/err")"
+    "$vista" record -o "$tmp/rec" --video /dev/video-none --seconds 0.2 2>"$tmp/err"
+    grep -q "/dev/video-none: cannot open" "$tmp/err" || fail "the error does not name the video node: $(cat "$tmp/err")"
+    [ ! -e "$tmp/rec" ] || fail "files were written without a recording"
+    ;;
   *) fail "unknown case $case_name" ;;
 esac
 echo "PASS: $case_name"
