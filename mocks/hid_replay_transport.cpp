@@ -9,6 +9,18 @@
 
 namespace vista::mocks {
 
+bool wait_until_due(Pacing pacing, int64_t due_ns, int timeout_ms) {
+  if (pacing == Pacing::fastest) return true;
+  const int64_t now = monotonic_ns();
+  const int64_t limit = timeout_ms < 0 ? INT64_MAX : now + int64_t(timeout_ms) * 1'000'000;
+  if (due_ns > limit) {
+    std::this_thread::sleep_for(std::chrono::nanoseconds(limit - now));
+    return false;
+  }
+  if (due_ns > now) std::this_thread::sleep_for(std::chrono::nanoseconds(due_ns - now));
+  return true;
+}
+
 HidReplayTransport::HidReplayTransport(const HidRecording& recording, int device, Pacing pacing,
                                        int64_t start_ns)
     : recording_(recording), device_(device), pacing_(pacing), start_ns_(start_ns) {
@@ -34,15 +46,9 @@ hid::HidRead HidReplayTransport::read(std::span<uint8_t> buffer, int timeout_ms)
   }
   const HidRecordedEvent& e = recording_.events[next_];
   const int64_t due = start_ns_ + e.t_ns;
-  if (pacing_ == Pacing::recorded) {
-    const int64_t now = monotonic_ns();
-    const int64_t limit = timeout_ms < 0 ? INT64_MAX : now + int64_t(timeout_ms) * 1'000'000;
-    if (due > limit) {
-      std::this_thread::sleep_for(std::chrono::nanoseconds(limit - now));
-      r.t_ns = monotonic_ns();
-      return r;  // timeout
-    }
-    if (due > now) std::this_thread::sleep_for(std::chrono::nanoseconds(due - now));
+  if (!wait_until_due(pacing_, due, timeout_ms)) {
+    r.t_ns = monotonic_ns();
+    return r;  // timeout
   }
   // Like hidraw, a report longer than the buffer is truncated.
   r.size = std::min(buffer.size(), e.report.size());

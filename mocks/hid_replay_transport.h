@@ -15,6 +15,10 @@ enum class Pacing : uint8_t {
   fastest,   // at once, stamped with its recorded time after start (deterministic tests)
 };
 
+// With recorded pacing, sleeps until due_ns and returns true, or, when that lies beyond the
+// timeout (ms; < 0: none), sleeps the timeout out and returns false. Fastest: true at once.
+bool wait_until_due(Pacing pacing, int64_t due_ns, int timeout_ms);
+
 class HidReplayTransport final : public hid::HidTransport {
  public:
   // Plays the events of device `device` of `recording`; time 0 of the recording is start_ns.

@@ -5,10 +5,8 @@
 #include <cmath>
 #include <fstream>
 #include <sstream>
-#include <thread>
 
 #include "core/error.h"
-#include "core/monotonic_clock.h"
 #include "io/text_fields.h"
 #include "mocks/reference_descriptors.h"
 
@@ -152,15 +150,7 @@ hid::HidRead SimulatedHidTransport::read(std::span<uint8_t> buffer, int timeout_
     return r;
   }
   const int64_t due = start_ns_ + int64_t(std::llround(t * 1e9));
-  if (pacing_ == Pacing::recorded) {
-    const int64_t now = monotonic_ns();
-    const int64_t limit = timeout_ms < 0 ? INT64_MAX : now + int64_t(timeout_ms) * 1'000'000;
-    if (due > limit) {
-      std::this_thread::sleep_for(std::chrono::nanoseconds(limit - now));
-      return r;
-    }
-    if (due > now) std::this_thread::sleep_for(std::chrono::nanoseconds(due - now));
-  }
+  if (!wait_until_due(pacing_, due, timeout_ms)) return r;  // timeout
   r.size = make_report(t, buffer);
   r.status = r.size ? hid::HidIo::ok : hid::HidIo::error;
   r.t_ns = due;

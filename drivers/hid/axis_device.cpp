@@ -65,6 +65,9 @@ AxisDevice::AxisDevice(ReportDescriptor descriptor, const std::string& where)
       class_ = DeviceClass::unknown;
   }
   const auto& fields = descriptor_.fields;
+  for (int id = 0; id < 256; ++id) {
+    input_bytes_[size_t(id)] = uint16_t(descriptor_.report_bytes(ReportKind::input, uint8_t(id)));
+  }
   for (size_t fi = 0; fi < fields.size(); ++fi) {
     const ReportField& f = fields[fi];
     if (f.kind != ReportKind::input || f.is_constant()) continue;
@@ -136,7 +139,7 @@ ReportStatus AxisDevice::decode(std::span<const uint8_t> report, int64_t t_ns,
                                 AxisState* state) const {
   const ReportView view = split_report(report, descriptor_.uses_report_ids);
   if (!view.ok) return ReportStatus::empty;
-  const size_t need = descriptor_.report_bytes(ReportKind::input, view.report_id);
+  const size_t need = input_bytes_[view.report_id];
   if (need == 0) return ReportStatus::unknown_report_id;
   if (view.data.size() < need) return ReportStatus::too_short;
   const auto& fields = descriptor_.fields;
@@ -193,7 +196,7 @@ ReportStatus AxisDevice::decode(std::span<const uint8_t> report, int64_t t_ns,
 }
 
 size_t AxisDevice::encode(const AxisState& state, uint8_t report_id, std::span<uint8_t> out) const {
-  const size_t data_bytes = descriptor_.report_bytes(ReportKind::input, report_id);
+  const size_t data_bytes = input_bytes_[report_id];
   const size_t prefix = descriptor_.uses_report_ids ? 1 : 0;
   if (data_bytes == 0 || out.size() < data_bytes + prefix) return 0;
   std::fill(out.begin(), out.begin() + std::ptrdiff_t(data_bytes + prefix), uint8_t(0));

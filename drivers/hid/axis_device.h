@@ -94,6 +94,8 @@ class AxisDevice {
   int button_run_count_ = 0;
   int button_count_ = 0;
   std::array<AxisCalibration, kAxisCount> calibration_{};
+  // Input report data sizes by report ID, from the descriptor once rather than per report.
+  std::array<uint16_t, 256> input_bytes_{};
 };
 
 }  // namespace vista::hid
