@@ -1,7 +1,9 @@
 # firmware-host: session assembly and the `vista` program.
 file(READ ${PROJECT_SOURCE_DIR}/scenes/demo.toml DEMO_SCENE)
+file(READ ${PROJECT_SOURCE_DIR}/scenes/session.toml SESSION_SCENE)
 configure_file(session/builtin_scenes.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/builtin_scenes.cpp @ONLY)
-set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/scenes/demo.toml)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/scenes/demo.toml
+             ${PROJECT_SOURCE_DIR}/scenes/session.toml)
 
 add_library(vista_rt rt/pose_history.cpp)
 target_link_libraries(vista_rt PUBLIC vista_core PRIVATE vista_warnings)
@@ -12,12 +14,12 @@ target_link_libraries(vista_devices PUBLIC vista_hid vista_v4l2 vista_rt Threads
 add_library(vista_link dose_link/dose_server.cpp dose_link/dose_link_client.cpp)
 target_link_libraries(vista_link PUBLIC vista_io vista_sim vista_render Threads::Threads PRIVATE vista_warnings)
 
-add_library(vista_session session/scene_loader.cpp session/dicom_scene.cpp session/dose_inputs.cpp session/streamed_dose.cpp session/recorder.cpp ${CMAKE_CURRENT_BINARY_DIR}/builtin_scenes.cpp)
+add_library(vista_session session/scene_loader.cpp session/dicom_scene.cpp session/dose_inputs.cpp session/streamed_dose.cpp session/recorder.cpp session/steering.cpp session/interactive_session.cpp session/frame_sinks.cpp session/session_devices.cpp session/window_controls.cpp ${CMAKE_CURRENT_BINARY_DIR}/builtin_scenes.cpp)
 target_compile_definitions(vista_session PRIVATE VISTA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-target_link_libraries(vista_session PUBLIC vista_link vista_rt vista_devices vista_mocks vista_io vista_sim vista_render PRIVATE vista_warnings)
+target_link_libraries(vista_session PUBLIC vista_display vista_link vista_rt vista_devices vista_mocks vista_io vista_sim vista_render PRIVATE vista_warnings)
 
 add_executable(vista vista_main.cpp bench_command.cpp progressive_command.cpp
-  interactive_viewer.cpp info_command.cpp commission_command.cpp dose_command.cpp devices_command.cpp)
+  interactive_viewer.cpp run_command.cpp info_command.cpp commission_command.cpp dose_command.cpp devices_command.cpp)
 target_compile_definitions(vista PRIVATE VISTA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(vista PRIVATE vista_session vista_display SDL2::SDL2 CLI11::CLI11 vista_warnings)
 

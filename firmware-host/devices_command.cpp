@@ -40,8 +40,9 @@ void list_hid(std::FILE* out, hid::HidBackend backend) {
       detail = std::string(" (cannot open: ") + err.what() + ")";
     }
     const hid::KnownDevice* known = hid::find_known_device(e.info.vendor_id, e.info.product_id);
-    std::fprintf(out, "  %-20s %04x:%04x  %-18s %s%s\n", e.info.path.c_str(), e.info.vendor_id, e.info.product_id,
-                 kind.c_str(), known ? known->name : e.info.name.c_str(), detail.c_str());
+    std::fprintf(out, "  %-20s %04x:%04x  %-18s %s%s\n", e.info.path.c_str(), e.info.vendor_id,
+                 e.info.product_id, kind.c_str(), known ? known->name : e.info.name.c_str(),
+                 detail.c_str());
   }
 }
 
@@ -62,10 +63,12 @@ int run_devices(std::FILE* out) {
     if (fd < 0) continue;
     v4l2_capability cap{};
     if (ioctl(fd, VIDIOC_QUERYCAP, &cap) == 0) {
-      const uint32_t caps = (cap.capabilities & V4L2_CAP_DEVICE_CAPS) ? cap.device_caps : cap.capabilities;
+      const uint32_t caps =
+          (cap.capabilities & V4L2_CAP_DEVICE_CAPS) ? cap.device_caps : cap.capabilities;
       if (caps & V4L2_CAP_VIDEO_CAPTURE) {
-        std::fprintf(out, "  %-20s %s (%s)%s\n", e.path().c_str(), reinterpret_cast<char*>(cap.card),
-                     reinterpret_cast<char*>(cap.driver), (caps & V4L2_CAP_STREAMING) ? "" : " no streaming");
+        std::fprintf(out, "  %-20s %s (%s)%s\n", e.path().c_str(),
+                     reinterpret_cast<char*>(cap.card), reinterpret_cast<char*>(cap.driver),
+                     (caps & V4L2_CAP_STREAMING) ? "" : " no streaming");
         ++captures;
       }
     }
@@ -74,14 +77,16 @@ int run_devices(std::FILE* out) {
   if (captures == 0) std::fprintf(out, "  none\n");
   std::fprintf(out, "Known devices (docs/devices.md):\n");
   for (const hid::KnownDevice& k : hid::known_devices()) {
-    std::fprintf(out, "  %04x:%04x  %-18s %s\n", k.vendor_id, k.product_id, hid::device_kind_name(k.kind), k.name);
+    std::fprintf(out, "  %04x:%04x  %-18s %s\n", k.vendor_id, k.product_id,
+                 hid::device_kind_name(k.kind), k.name);
   }
   return 0;
 }
 
 int run_record(const RecordOptions& options) {
   if (options.hid_paths.empty() && options.video.empty()) {
-    throw InputError("vista record", "nothing to record: give --hid and/or --video (see `vista devices`)");
+    throw InputError("vista record",
+                     "nothing to record: give --hid and/or --video (see `vista devices`)");
   }
   const RecordSummary s = record_session(options);
   for (size_t d = 0; d < s.events.size(); ++d) {
@@ -89,8 +94,8 @@ int run_record(const RecordOptions& options) {
   }
   if (!s.hid_file.empty()) std::printf("wrote %s (hid-recorder format)\n", s.hid_file.c_str());
   if (!s.video_file.empty()) {
-    std::printf("wrote %s: %zu frames, %zu dropped by the driver, %zu without a probe pose\n", s.video_file.c_str(),
-                s.frames, s.dropped_frames, s.frames_without_pose);
+    std::printf("wrote %s: %zu frames, %zu dropped by the driver, %zu without a probe pose\n",
+                s.video_file.c_str(), s.frames, s.dropped_frames, s.frames_without_pose);
   }
   return 0;
 }

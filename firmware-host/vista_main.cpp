@@ -15,6 +15,7 @@
 #include "firmware-host/info_command.h"
 #include "firmware-host/interactive_viewer.h"
 #include "firmware-host/progressive_command.h"
+#include "firmware-host/run_command.h"
 #include "firmware-host/session/builtin_scenes.h"
 #include "firmware-host/session/scene_loader.h"
 #include "io/data_directory.h"
@@ -261,23 +262,54 @@ int main(int argc, char** argv) {
   dose->add_flag("--first-control-point", first_cp,
                  "each beam at its first control point only (fast look; not the delivered dose)");
 
-  auto* devices = app.add_subcommand("devices", "the HID devices, USB HID interfaces and V4L2 capture nodes attached");
+  auto* devices = app.add_subcommand(
+      "devices", "the HID devices, USB HID interfaces and V4L2 capture nodes attached");
 
   auto* record = app.add_subcommand(
-      "record", "record HID devices (hid-recorder format) and video with probe poses (PLUS sequence)");
+      "record",
+      "record HID devices (hid-recorder format) and video with probe poses (PLUS sequence)");
   RecordOptions ro;
   bool record_libusb = false;
-  record->add_option("--hid", ro.hid_paths, "a HID device to record (/dev/hidrawN, or BUS-PORT:C.I with --libusb); repeatable");
-  record->add_flag("--libusb", record_libusb, "open the HID devices through libusb instead of hidraw");
+  record->add_option(
+      "--hid", ro.hid_paths,
+      "a HID device to record (/dev/hidrawN, or BUS-PORT:C.I with --libusb); repeatable");
+  record->add_flag("--libusb", record_libusb,
+                   "open the HID devices through libusb instead of hidraw");
   record->add_option("--video", ro.video, "a V4L2 capture node (/dev/videoN)");
-  record->add_option("--probe-tracker", ro.probe_tracker,
-                     "one of the --hid devices: a pose tracker whose sensor gives each frame's ProbeToTracker");
-  record->add_option("--probe-sensor", ro.probe_sensor, "the probe's sensor number on that tracker")->check(CLI::Range(0, 7));
+  record->add_option(
+      "--probe-tracker", ro.probe_tracker,
+      "one of the --hid devices: a pose tracker whose sensor gives each frame's ProbeToTracker");
+  record->add_option("--probe-sensor", ro.probe_sensor, "the probe's sensor number on that tracker")
+      ->check(CLI::Range(0, 7));
   record->add_option("--seconds", ro.seconds, "how long")->check(CLI::Range(0.1, 3600.0));
-  record->add_option("-o,--output", ro.output, "directory for devices.hid and video.igs.mha")->required();
+  record->add_option("-o,--output", ro.output, "directory for devices.hid and video.igs.mha")
+      ->required();
+
+  auto* run = app.add_subcommand(
+      "run",
+      "an interactive session: joystick-steered beams, live dose, stereo and head-tracked "
+      "views (with no scene: the built-in session, no hardware needed)");
+  RunOptions run_o;
+  run->add_option("scene", run_o.scene, "scene file with a [session] table (default: built-in)");
+  run->add_option("--seconds", run_o.seconds, "how long (default: the scene's)")
+      ->check(CLI::Range(0.0, 86400.0));
+  run->add_option("--frames", run_o.frames, "stop after this many frames");
+  run->add_flag("--headless", run_o.headless, "no window even when a display exists");
+  run->add_option("--frames-dir", run_o.frames_dir,
+                  "write every frame as PNG here (headless default: vista-run)");
+  run->add_option("--video", run_o.video, "write the frames as a YUV4MPEG2 video (.y4m)");
+  run->add_option("--stereo", run_o.stereo,
+                  "mono, side_by_side, top_bottom, frame_sequential or anaglyph");
+  run->add_option("--view", run_o.view, "orbit, screen (head-tracked) or hmd");
+  run->add_option("--width", run_o.width, "output width")->check(CLI::Range(16, 8192));
+  run->add_option("--height", run_o.height, "output height")->check(CLI::Range(16, 8192));
+  run->add_option("--threads", run_o.threads, "render threads (0: one per core)");
+  run->add_option("--fps", run_o.fps, "frame-rate cap (0: none)")->check(CLI::Range(0.0, 1000.0));
+  run->add_flag("--quiet", run_o.quiet, "only the summary");
 
   CLI11_PARSE(app, argc, argv);
   try {
+    if (*run) return run_session(run_o);
     if (*devices) return run_devices(stdout);
     if (*record) {
       ro.backend = record_libusb ? hid::HidBackend::libusb : hid::HidBackend::hidraw;

@@ -1,5 +1,5 @@
 # io: bytes <-> objects (PNG, raw slice stacks, scene files, DICOM through DCMTK).
-add_library(vista_io png_file.cpp raw_slices.cpp scene_file.cpp data_directory.cpp
+add_library(vista_io png_file.cpp y4m_video.cpp raw_slices.cpp scene_file.cpp data_directory.cpp
             dicom/dicom_item.cpp dicom/image_series.cpp dicom/rt_dose.cpp
             dicom/rt_structure_set.cpp dicom/rt_plan.cpp dicom/dicom_study.cpp
             sample_decoding.cpp metaimage.cpp nrrd.cpp volume_file.cpp

@@ -1,6 +1,7 @@
 // A scene as its file states it: sources, styles, geometry. Nothing is loaded yet.
 #pragma once
 
+#include <array>
 #include <filesystem>
 #include <glm/glm.hpp>
 #include <optional>
@@ -95,6 +96,106 @@ struct CutPlaneDescription {
   float opacity = 1.0f;
 };
 
+// A HID input device of an interactive session (`vista run`), as the scene names it.
+struct InputDeviceDescription {
+  // none: not used; script: a joystick script (inline text or a file) played as an Extreme 3D
+  // Pro; replay: a hid-recorder file; simulated: the simulated head tracker; hidraw: a
+  // /dev/hidrawN node through hidapi; libusb: BUS-PORT:CONFIG.INTERFACE through libusb.
+  enum class Source { none, script, replay, simulated, hidraw, libusb } source = Source::none;
+  std::string path;    // file, node or USB interface path (resolved against the scene)
+  std::string script;  // inline joystick script (source = "script" without a path)
+  int device = 0;      // which device of a hid-recorder file
+  std::string where;
+};
+
+// What a joystick axis steers, and how fast at full deflection (units per second).
+enum class SteerTarget : uint8_t {
+  none,
+  beam_gantry,      // degrees
+  beam_collimator,  // degrees
+  beam_field_x,     // mm of field width (X jaws), symmetric about their centre
+  beam_field_y,     // mm of field length (Y jaws)
+  beam_field,       // mm of both
+  beam_iso_x,       // mm, patient LPS
+  beam_iso_y,
+  beam_iso_z,
+  beam_weight,       // relative units (or MU)
+  cut_plane_offset,  // mm along the plane's normal
+  camera_yaw,        // degrees about the scene's up axis
+  camera_pitch,      // degrees
+  camera_zoom,       // e-folds of viewing distance (1: distance x e per second)
+  dose_isovalue,     // e-folds of the dose isosurface values
+  contour_scale,     // e-folds of the cut-plane contour levels
+};
+const char* steer_target_name(SteerTarget t);
+
+// What a joystick button (or the matching key) does when pressed.
+enum class SteerAction : uint8_t {
+  none,
+  next_beam,
+  previous_beam,
+  next_mode,   // isosurface -> dvr -> dvr_shaded -> mip -> isosurface
+  reset_view,  // the scene's camera, cut plane and levels
+  toggle_cut_plane,
+};
+const char* steer_action_name(SteerAction a);
+
+struct AxisBinding {
+  int axis = 0;  // hid::Axis order: x y z rx ry rz slider dial wheel; 9, 10: hat x, hat y
+  SteerTarget target = SteerTarget::none;
+  double rate = 0;  // units per second at full deflection; negative inverts
+};
+struct ButtonBinding {
+  int button = 1;  // 1-based, as the device numbers them
+  SteerAction action = SteerAction::none;
+};
+
+struct ControlsDescription {
+  double dead_zone = 0.08;  // of each half-range of every joystick axis
+  std::vector<AxisBinding> axes;
+  std::vector<ButtonBinding> buttons;
+  // What a 6-DoF controller moves: the camera (orbit and zoom) or the cut plane (offset and
+  // tilt), at these rates at full deflection.
+  enum class SixDof { camera, cut_plane, none } six_dof = SixDof::camera;
+  double six_dof_mm_per_s = 150.0, six_dof_deg_per_s = 45.0;
+  // Beam edits to the dose engine: at most this many a second, and no more than this many
+  // sent and not yet in a revision, so the engine is never flooded.
+  double edit_rate_hz = 10.0;
+  int edits_in_flight = 2;
+  std::string where;
+};
+// The bindings used when a scene has no [controls] table (docs/session.md).
+ControlsDescription default_controls();
+
+// How an interactive session shows the scene.
+struct SessionDescription {
+  InputDeviceDescription joystick, six_dof, head_tracker;
+  // orbit: the scene's camera steered by the controls; screen: head-tracked perspective for a
+  // fixed screen; hmd: head-tracked per-eye frusta with lens pre-distortion.
+  enum class View { orbit, screen, hmd } view = View::orbit;
+  enum class Stereo {
+    mono,
+    side_by_side,
+    top_bottom,
+    frame_sequential,
+    anaglyph
+  } stereo = Stereo::mono;
+  int width = 960, height = 480;  // the whole output image (both eyes when side by side)
+  double seconds = 0.0;           // 0: until the window is closed (or the input ends headless)
+  double ipd_mm = 64.0;
+  double prediction_ms = -1.0;  // head pose predicted this far ahead; < 0: measured
+  // screen view: the screen in the tracker's frame (mm) and where the viewer's eyes are in
+  // the scene's camera pose (the tracker point that maps onto the scene camera's eye).
+  glm::dvec3 screen_lower_left{-260, -160, 0}, screen_lower_right{260, -160, 0},
+      screen_upper_left{-260, 160, 0};
+  glm::dvec3 nominal_eye{0, 0, 600};
+  // hmd view: field-of-view half-angles (degrees: left, right, up, down) and the lens.
+  std::array<double, 4> hmd_fov_deg{45, 45, 45, 45};
+  std::array<double, 4> hmd_k{1.0, 0.22, 0.24, 0.0};
+  double hmd_scale = 1.7;
+  std::string where;
+};
+
 struct SceneDescription {
   std::filesystem::path file;
   std::string title;
@@ -116,6 +217,8 @@ struct SceneDescription {
   Lighting lighting;  // coefficients only; lights come from `lights`
   std::vector<Polygon> polygons;
   std::vector<LineSegment> lines;
+  std::optional<SessionDescription> session;
+  ControlsDescription controls = default_controls();
 };
 
 }  // namespace vista

@@ -419,6 +419,178 @@ void read_camera(Reader& r, const toml::table& t, CameraDescription& cam) {
   }
 }
 
+constexpr const char* kAxisNames[] = {"x",      "y",    "z",     "rx",    "ry",   "rz",
+                                      "slider", "dial", "wheel", "hat_x", "hat_y"};
+constexpr const char* kTargetNames[] = {"none",
+                                        "beam.gantry",
+                                        "beam.collimator",
+                                        "beam.field_x",
+                                        "beam.field_y",
+                                        "beam.field",
+                                        "beam.isocentre_x",
+                                        "beam.isocentre_y",
+                                        "beam.isocentre_z",
+                                        "beam.weight",
+                                        "cut_plane.offset",
+                                        "camera.yaw",
+                                        "camera.pitch",
+                                        "camera.zoom",
+                                        "dose.isovalue",
+                                        "cut_plane.contours"};
+constexpr const char* kActionNames[] = {"none",      "next_beam",  "previous_beam",
+                                        "next_mode", "reset_view", "toggle_cut_plane"};
+static_assert(std::size(kTargetNames) == size_t(SteerTarget::contour_scale) + 1);
+static_assert(std::size(kActionNames) == size_t(SteerAction::toggle_cut_plane) + 1);
+
+// The index of `value` among `names`, or a failure listing them.
+template <size_t N>
+int one_of(Reader& r, const toml::table& t, const std::string& ctx, const char* key,
+           const char* const (&names)[N], const std::string& def) {
+  const std::string v = r.string(t, ctx, key, def);
+  for (size_t i = 0; i < N; ++i)
+    if (v == names[i]) return int(i);
+  std::string list;
+  for (size_t i = 0; i < N; ++i) list += std::string(i ? ", " : "") + "\"" + names[i] + "\"";
+  r.fail(t.get(key) ? *t.get(key) : static_cast<const toml::node&>(t), Reader::join(ctx, key),
+         "expected one of " + list);
+}
+
+InputDeviceDescription read_input_device(Reader& r, const toml::table& t, const std::string& c) {
+  r.only(t, c, {"source", "path", "script", "device"});
+  InputDeviceDescription d;
+  d.where = r.where(t);
+  static const char* const kSources[] = {"none",      "script", "replay",
+                                         "simulated", "hidraw", "libusb"};
+  d.source = InputDeviceDescription::Source(one_of(r, t, c, "source", kSources, "none"));
+  using S = InputDeviceDescription::Source;
+  if (const toml::node* n = t.get("path")) {
+    const std::string p = r.string(t, c, "path", "");
+    d.path =
+        (d.source == S::script || d.source == S::replay) ? r.path(*n, c + ".path", p).string() : p;
+  }
+  d.script = r.string(t, c, "script", "");
+  d.device = r.integer(t, c, "device", 0);
+  if (d.device < 0) r.fail(*t.get("device"), c + ".device", "must be >= 0");
+  if (d.source == S::script && d.path.empty() && d.script.empty())
+    r.fail(t, c, "a script source needs 'path' or an inline 'script'");
+  if ((d.source == S::replay || d.source == S::hidraw || d.source == S::libusb) && d.path.empty())
+    r.missing(t, c, "path");
+  return d;
+}
+
+SessionDescription read_session(Reader& r, const toml::table& t) {
+  const std::string c = "session";
+  r.only(t, c,
+         {"joystick", "six_dof", "head_tracker", "view", "stereo", "width", "height", "seconds",
+          "ipd_mm", "prediction_ms", "screen", "hmd"});
+  SessionDescription s;
+  s.where = r.where(t);
+  if (const toml::table* j = r.table(t, c, "joystick"))
+    s.joystick = read_input_device(r, *j, c + ".joystick");
+  if (const toml::table* j = r.table(t, c, "six_dof"))
+    s.six_dof = read_input_device(r, *j, c + ".six_dof");
+  if (const toml::table* j = r.table(t, c, "head_tracker"))
+    s.head_tracker = read_input_device(r, *j, c + ".head_tracker");
+  static const char* const kViews[] = {"orbit", "screen", "hmd"};
+  static const char* const kStereo[] = {"mono", "side_by_side", "top_bottom", "frame_sequential",
+                                        "anaglyph"};
+  s.view = SessionDescription::View(one_of(r, t, c, "view", kViews, "orbit"));
+  s.stereo = SessionDescription::Stereo(one_of(r, t, c, "stereo", kStereo, "mono"));
+  s.width = r.integer(t, c, "width", s.width);
+  s.height = r.integer(t, c, "height", s.height);
+  for (const char* k : {"width", "height"})
+    if (const toml::node* n = t.get(k)) {
+      const int v = r.integer(t, c, k, 0);
+      if (v < 16 || v > 8192) r.fail(*n, c + "." + k, "must lie in [16, 8192]");
+    }
+  s.seconds = r.number(t, c, "seconds", 0.0);
+  if (s.seconds < 0.0) r.fail(*t.get("seconds"), c + ".seconds", "must be >= 0");
+  s.ipd_mm = r.number(t, c, "ipd_mm", s.ipd_mm);
+  if (s.ipd_mm < 0.0 || s.ipd_mm > 100.0)
+    r.fail(*t.get("ipd_mm"), c + ".ipd_mm", "must lie in [0, 100]");
+  s.prediction_ms = r.number(t, c, "prediction_ms", s.prediction_ms);
+  if (s.view == SessionDescription::View::hmd && s.stereo != SessionDescription::Stereo::mono &&
+      s.stereo != SessionDescription::Stereo::side_by_side)
+    r.fail(*t.get("stereo"), c + ".stereo", "an HMD shows its eyes side by side");
+  if (s.view == SessionDescription::View::hmd) s.stereo = SessionDescription::Stereo::side_by_side;
+  if (const toml::table* sc = r.table(t, c, "screen")) {
+    const std::string cs = c + ".screen";
+    r.only(*sc, cs, {"lower_left", "lower_right", "upper_left", "nominal_eye"});
+    s.screen_lower_left = r.vec3(*sc, cs, "lower_left", s.screen_lower_left);
+    s.screen_lower_right = r.vec3(*sc, cs, "lower_right", s.screen_lower_right);
+    s.screen_upper_left = r.vec3(*sc, cs, "upper_left", s.screen_upper_left);
+    s.nominal_eye = r.vec3(*sc, cs, "nominal_eye", s.nominal_eye);
+    const glm::dvec3 right = s.screen_lower_right - s.screen_lower_left;
+    const glm::dvec3 up = s.screen_upper_left - s.screen_lower_left;
+    if (!(glm::length(right) > 1.0 && glm::length(up) > 1.0) ||
+        std::abs(glm::dot(glm::normalize(right), glm::normalize(up))) > 1e-6)
+      r.fail(*sc, cs, "the corners must span a rectangle (right angle at lower_left)");
+    const glm::dvec3 n = glm::normalize(glm::cross(right, up));
+    if (!(glm::dot(s.nominal_eye - s.screen_lower_left, n) > 1.0))
+      r.fail(*sc, cs + ".nominal_eye", "must lie in front of the screen");
+  }
+  if (const toml::table* h = r.table(t, c, "hmd")) {
+    const std::string ch = c + ".hmd";
+    r.only(*h, ch, {"fov_deg", "k", "scale"});
+    if (const toml::node* n = h->get("fov_deg")) {
+      auto v = r.numbers(*n, ch + ".fov_deg", 4);
+      for (double a : v)
+        if (!(a > 1.0 && a < 89.0))
+          r.fail(*n, ch + ".fov_deg", "each half-angle must lie in (1, 89)");
+      for (int i = 0; i < 4; ++i) s.hmd_fov_deg[size_t(i)] = v[size_t(i)];
+    }
+    if (const toml::node* n = h->get("k")) {
+      auto v = r.numbers(*n, ch + ".k", 4);
+      if (!(v[0] > 0.0)) r.fail(*n, ch + ".k", "k0 must be > 0");
+      for (int i = 0; i < 4; ++i) s.hmd_k[size_t(i)] = v[size_t(i)];
+    }
+    s.hmd_scale = r.positive(*h, ch, "scale", s.hmd_scale);
+  }
+  return s;
+}
+
+ControlsDescription read_controls(Reader& r, const toml::table& t) {
+  const std::string c = "controls";
+  r.only(t, c,
+         {"dead_zone", "axis", "button", "six_dof", "six_dof_mm_per_s", "six_dof_deg_per_s",
+          "edit_rate_hz", "edits_in_flight", "defaults"});
+  ControlsDescription d =
+      r.boolean(t, c, "defaults", true) ? default_controls() : ControlsDescription{};
+  d.where = r.where(t);
+  d.dead_zone = r.unit_interval(t, c, "dead_zone", d.dead_zone);
+  if (d.dead_zone > 0.9) r.fail(*t.get("dead_zone"), c + ".dead_zone", "must be <= 0.9");
+  // Bindings given here replace the defaults' for the same axis or button.
+  r.tables(t, c, "axis", [&](const toml::table& a, const std::string& ca) {
+    r.only(a, ca, {"axis", "target", "rate"});
+    if (!a.get("axis")) r.missing(a, ca, "axis");
+    AxisBinding b;
+    b.axis = one_of(r, a, ca, "axis", kAxisNames, "x");
+    b.target = SteerTarget(one_of(r, a, ca, "target", kTargetNames, "none"));
+    b.rate = r.number(a, ca, "rate", 0.0);
+    std::erase_if(d.axes, [&](const AxisBinding& o) { return o.axis == b.axis; });
+    d.axes.push_back(b);
+  });
+  r.tables(t, c, "button", [&](const toml::table& a, const std::string& ca) {
+    r.only(a, ca, {"button", "action"});
+    if (!a.get("button")) r.missing(a, ca, "button");
+    ButtonBinding b;
+    b.button = r.integer(a, ca, "button", 1);
+    if (b.button < 1 || b.button > 64)
+      r.fail(*a.get("button"), ca + ".button", "must lie in [1, 64]");
+    b.action = SteerAction(one_of(r, a, ca, "action", kActionNames, "none"));
+    std::erase_if(d.buttons, [&](const ButtonBinding& o) { return o.button == b.button; });
+    d.buttons.push_back(b);
+  });
+  static const char* const kSixDof[] = {"camera", "cut_plane", "none"};
+  d.six_dof = ControlsDescription::SixDof(one_of(r, t, c, "six_dof", kSixDof, "camera"));
+  d.six_dof_mm_per_s = r.positive(t, c, "six_dof_mm_per_s", d.six_dof_mm_per_s);
+  d.six_dof_deg_per_s = r.positive(t, c, "six_dof_deg_per_s", d.six_dof_deg_per_s);
+  d.edit_rate_hz = r.positive(t, c, "edit_rate_hz", d.edit_rate_hz);
+  d.edits_in_flight = r.integer(t, c, "edits_in_flight", d.edits_in_flight);
+  if (d.edits_in_flight < 1 || d.edits_in_flight > 32)
+    r.fail(*t.get("edits_in_flight"), c + ".edits_in_flight", "must lie in [1, 32]");
+  return d;
+}
 }  // namespace
 
 SceneDescription parse_scene(std::string_view text, const std::filesystem::path& path) {
@@ -434,7 +606,7 @@ SceneDescription parse_scene(std::string_view text, const std::filesystem::path&
   r.only(root, "",
          {"title", "mode", "background", "opacity_cutoff", "legend", "anatomy", "structure", "dose",
           "beam", "cut_plane", "transfer_function", "mip", "camera", "light", "lighting", "polygon",
-          "line"});
+          "line", "session", "controls"});
   SceneDescription s;
   s.file = path;
   s.title = r.string(root, "", "title", path.stem().string());
@@ -535,8 +707,32 @@ SceneDescription parse_scene(std::string_view text, const std::filesystem::path&
     l.opacity = float(r.unit_interval(t, c, "opacity", 1.0));
     s.lines.push_back(l);
   });
+  if (const toml::table* t = r.table(root, "", "session")) s.session = read_session(r, *t);
+  if (const toml::table* t = r.table(root, "", "controls")) s.controls = read_controls(r, *t);
   if (s.lights.empty()) s.lights.push_back({glm::normalize(glm::dvec3(0.3, -0.4, 1.0)), 1.0, true});
   return s;
+}
+
+const char* steer_target_name(SteerTarget t) {
+  return size_t(t) < std::size(kTargetNames) ? kTargetNames[size_t(t)] : "?";
+}
+const char* steer_action_name(SteerAction a) {
+  return size_t(a) < std::size(kActionNames) ? kActionNames[size_t(a)] : "?";
+}
+
+ControlsDescription default_controls() {
+  ControlsDescription d;
+  d.axes = {{0, SteerTarget::beam_gantry, 40.0},         // stick left/right: gantry, deg/s
+            {1, SteerTarget::beam_field, -60.0},         // stick forward: wider field, mm/s
+            {5, SteerTarget::beam_collimator, 30.0},     // twist: collimator, deg/s
+            {9, SteerTarget::camera_yaw, 45.0},          // hat left/right: orbit
+            {10, SteerTarget::cut_plane_offset, 30.0}};  // hat up/down: cut plane, mm/s
+  d.buttons = {{1, SteerAction::next_beam},
+               {2, SteerAction::previous_beam},
+               {3, SteerAction::next_mode},
+               {4, SteerAction::reset_view},
+               {5, SteerAction::toggle_cut_plane}};
+  return d;
 }
 
 SceneDescription read_scene_file(const std::filesystem::path& path) {

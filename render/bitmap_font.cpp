@@ -98,11 +98,11 @@ const uint8_t* rows_for(char c) {
 
 }  // namespace
 
-int text_width(const std::string& text, int scale) {
+int text_width(std::string_view text, int scale) {
   return text.empty() ? 0 : int(text.size()) * (kGlyphWidth + 1) * scale - scale;
 }
 
-void draw_text(RgbImage& img, int x, int y, const std::string& text, const glm::vec3& color,
+void draw_text(RgbImage& img, int x, int y, std::string_view text, const glm::vec3& color,
                int scale) {
   for (size_t i = 0; i < text.size(); ++i) {
     const uint8_t* rows = rows_for(text[i]);

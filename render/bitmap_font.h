@@ -2,7 +2,7 @@
 #pragma once
 
 #include <glm/glm.hpp>
-#include <string>
+#include <string_view>
 
 #include "render/image.h"
 
@@ -14,8 +14,8 @@ inline constexpr int kGlyphWidth = 5, kGlyphHeight = 7;
 
 // Draws text with its top-left corner at (x, y), each font pixel scale x scale image pixels.
 // Unknown characters are drawn as a box.
-void draw_text(RgbImage& img, int x, int y, const std::string& text, const glm::vec3& color,
+void draw_text(RgbImage& img, int x, int y, std::string_view text, const glm::vec3& color,
                int scale = 1);
-int text_width(const std::string& text, int scale = 1);
+int text_width(std::string_view text, int scale = 1);
 
 }  // namespace vista

@@ -11,14 +11,26 @@ namespace vista {
 
 void Polygon::finalize(const char* where) {
   if (vertices.size() < 3) throw InputError(where, "a polygon needs at least 3 vertices");
-  box_lo = glm::dvec3(INFINITY);
-  box_hi = glm::dvec3(-INFINITY);
-  glm::dvec3 centroid(0.0);
-  for (const auto& v : vertices) {
+  for (const auto& v : vertices)
     if (!std::isfinite(v.x) || !std::isfinite(v.y) || !std::isfinite(v.z))
       throw InputError(where, "polygon vertex is not finite");
-    box_lo = glm::min(box_lo, v);
-    box_hi = glm::max(box_hi, v);
+  if (!try_finalize()) throw InputError(where, "polygon vertices are collinear");
+}
+
+void Polygon::hide() {
+  box_lo = glm::dvec3(INFINITY);
+  box_hi = glm::dvec3(-INFINITY);
+}
+
+bool Polygon::try_finalize() {
+  hide();
+  if (vertices.size() < 3) return false;
+  glm::dvec3 lo(INFINITY), hi(-INFINITY);
+  glm::dvec3 centroid(0.0);
+  for (const auto& v : vertices) {
+    if (!std::isfinite(v.x) || !std::isfinite(v.y) || !std::isfinite(v.z)) return false;
+    lo = glm::min(lo, v);
+    hi = glm::max(hi, v);
     centroid += v;
   }
   centroid /= double(vertices.size());
@@ -30,16 +42,16 @@ void Polygon::finalize(const char* where) {
     n +=
         glm::dvec3((a.y - b.y) * (a.z + b.z), (a.z - b.z) * (a.x + b.x), (a.x - b.x) * (a.y + b.y));
   }
-  const double extent = glm::length(box_hi - box_lo);
-  if (!(glm::length(n) > 1e-12 * extent * extent))
-    throw InputError(where, "polygon vertices are collinear");
+  const double extent = glm::length(hi - lo);
+  if (!(glm::length(n) > 1e-12 * extent * extent)) return false;
   plane = {centroid, glm::normalize(n)};
   const glm::dvec3 an = glm::abs(plane.normal);
   drop_axis = (an.x >= an.y && an.x >= an.z) ? 0 : (an.y >= an.z ? 1 : 2);
   // Pad the box by a hair so rays hitting an axis-aligned polygon are not culled by rounding.
   const glm::dvec3 pad(1e-9 * (1.0 + extent));
-  box_lo -= pad;
-  box_hi += pad;
+  box_lo = lo - pad;
+  box_hi = hi + pad;
+  return true;
 }
 
 double Polygon::intersect(const Ray& ray) const {
@@ -74,47 +86,54 @@ double Polygon::intersect(const Ray& ray) const {
   return inside ? t : -1.0;
 }
 
-std::vector<glm::dvec3> clip_plane_to_box(const Plane& plane, const glm::dmat4& T_patient_index,
-                                          const glm::ivec3& dims) {
+int clip_plane_to_box(const Plane& plane, const glm::dmat4& T_patient_index, const glm::ivec3& dims,
+                      std::array<glm::dvec3, kMaxBoxSection>& out) {
   glm::dvec3 corner[8];
   for (int c = 0; c < 8; ++c)
     corner[c] =
         glm::dvec3(T_patient_index * glm::dvec4((c & 1) ? dims.x - 1 : 0, (c & 2) ? dims.y - 1 : 0,
                                                 (c & 4) ? dims.z - 1 : 0, 1.0));
-  std::vector<glm::dvec3> pts;
+  std::array<glm::dvec3, 20> pts;  // 12 edge crossings, corners on the plane counted per edge
+  int n = 0;
   for (int a = 0; a < 8; ++a) {
     for (int bit = 1; bit < 8; bit <<= 1) {
       if (a & bit) continue;
       const int b = a | bit;  // the 12 edges join corners differing in one bit
       const double da = plane.signed_distance(corner[a]), db = plane.signed_distance(corner[b]);
-      if (da == 0.0) pts.push_back(corner[a]);
-      if ((da < 0.0 && db > 0.0) || (da > 0.0 && db < 0.0))
-        pts.push_back(corner[a] + (corner[b] - corner[a]) * (da / (da - db)));
+      if (da == 0.0 && n < int(pts.size())) pts[size_t(n++)] = corner[a];
+      if (((da < 0.0 && db > 0.0) || (da > 0.0 && db < 0.0)) && n < int(pts.size()))
+        pts[size_t(n++)] = corner[a] + (corner[b] - corner[a]) * (da / (da - db));
     }
   }
-  for (int c = 0; c < 8; ++c)
-    if (plane.signed_distance(corner[c]) == 0.0 && (c & 7) == 7) pts.push_back(corner[c]);
-  if (pts.size() < 3) return {};
+  if (plane.signed_distance(corner[7]) == 0.0 && n < int(pts.size())) pts[size_t(n++)] = corner[7];
+  if (n < 3) return 0;
   glm::dvec3 centre(0.0);
-  for (const auto& p : pts) centre += p;
-  centre /= double(pts.size());
+  for (int i = 0; i < n; ++i) centre += pts[size_t(i)];
+  centre /= double(n);
   // Order by angle around the centre in the plane.
   glm::dvec3 u = glm::cross(
       plane.normal, std::abs(plane.normal.x) < 0.9 ? glm::dvec3(1, 0, 0) : glm::dvec3(0, 1, 0));
   u = glm::normalize(u);
   const glm::dvec3 v = glm::cross(plane.normal, u);
-  std::sort(pts.begin(), pts.end(), [&](const glm::dvec3& a, const glm::dvec3& b) {
+  std::sort(pts.begin(), pts.begin() + n, [&](const glm::dvec3& a, const glm::dvec3& b) {
     return std::atan2(glm::dot(a - centre, v), glm::dot(a - centre, u)) <
            std::atan2(glm::dot(b - centre, v), glm::dot(b - centre, u));
   });
   // Drop duplicates (a plane through a corner meets several edges there).
-  std::vector<glm::dvec3> out;
+  int m = 0;
   const double tol = 1e-9 * (1.0 + glm::length(corner[7] - corner[0]));
-  for (const auto& p : pts)
-    if (out.empty() || glm::length(p - out.back()) > tol) out.push_back(p);
-  if (out.size() > 1 && glm::length(out.front() - out.back()) <= tol) out.pop_back();
-  if (out.size() < 3) return {};
-  return out;
+  for (int i = 0; i < n; ++i)
+    if ((m == 0 || glm::length(pts[size_t(i)] - out[size_t(m - 1)]) > tol) && m < kMaxBoxSection)
+      out[size_t(m++)] = pts[size_t(i)];
+  if (m > 1 && glm::length(out[0] - out[size_t(m - 1)]) <= tol) --m;
+  return m < 3 ? 0 : m;
+}
+
+std::vector<glm::dvec3> clip_plane_to_box(const Plane& plane, const glm::dmat4& T_patient_index,
+                                          const glm::ivec3& dims) {
+  std::array<glm::dvec3, kMaxBoxSection> v;
+  const int n = clip_plane_to_box(plane, T_patient_index, dims, v);
+  return std::vector<glm::dvec3>(v.begin(), v.begin() + n);
 }
 
 }  // namespace vista

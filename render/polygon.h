@@ -1,6 +1,7 @@
 // Planar polygons composited with the volume: cut planes and reference geometry.
 #pragma once
 
+#include <array>
 #include <glm/glm.hpp>
 #include <vector>
 
@@ -27,6 +28,11 @@ struct Polygon {
   // Computes the plane and bounding box; throws InputError for fewer than 3 vertices,
   // non-finite or collinear vertices.
   void finalize(const char* where);
+  // The same without throwing (for the render thread, which must not allocate): false, and
+  // the polygon hidden, when the vertices cannot make one.
+  bool try_finalize();
+  // No ray meets it until it is finalized again.
+  void hide();
   // Distance along the ray to the polygon, or a negative value when it misses. The bounding
   // box is tested first, so most rays never reach the plane test.
   double intersect(const Ray& ray) const;
@@ -36,5 +42,9 @@ struct Polygon {
 // do not meet). Vertices are ordered around the convex outline.
 std::vector<glm::dvec3> clip_plane_to_box(const Plane& plane, const glm::dmat4& T_patient_index,
                                           const glm::ivec3& dims);
+// The same into fixed storage, without allocating: returns the vertex count (0, or 3 to 6).
+inline constexpr int kMaxBoxSection = 6;
+int clip_plane_to_box(const Plane& plane, const glm::dmat4& T_patient_index, const glm::ivec3& dims,
+                      std::array<glm::dvec3, kMaxBoxSection>& out);
 
 }  // namespace vista

@@ -1,8 +1,10 @@
 // HID sinks: decode on the device thread, publish through lock-free primitives.
 #include "firmware-host/devices/hid_sinks.h"
 
+#include "core/error.h"
 #include "core/monotonic_clock.h"
 #include "drivers/hid/imu_tracker_packet.h"
+#include "drivers/hid/known_devices.h"
 
 namespace vista::devices {
 
@@ -117,6 +119,18 @@ void ImuTrackerSink::send_keep_alive(hid::HidTransport& t) {
   uint8_t ka[hid::kImuKeepAliveSize];
   hid::encode_keep_alive(++command_id_, 10000, ka);
   if (t.send_feature(ka) == int(sizeof ka)) keep_alives_.fetch_add(1, std::memory_order_relaxed);
+}
+
+void HeadTrackerSink::opened(hid::HidTransport& t) {
+  const hid::DeviceKind k =
+      hid::device_kind(t.info().vendor_id, t.info().product_id, t.report_descriptor());
+  active_ = k == hid::DeviceKind::imu_tracker    ? static_cast<HidReportSink*>(&imu_)
+            : k == hid::DeviceKind::pose_tracker ? static_cast<HidReportSink*>(&pose_)
+                                                 : nullptr;
+  if (!active_)
+    throw InputError(t.info().path, std::string("a ") + hid::device_kind_name(k) +
+                                        ", not a head tracker (pose tracker or IMU)");
+  active_->opened(t);
 }
 
 }  // namespace vista::devices

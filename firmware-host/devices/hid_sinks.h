@@ -94,4 +94,29 @@ class ImuTrackerSink final : public HidReportSink {
   std::atomic<uint64_t> lost_samples_{0}, keep_alives_{0};
 };
 
+// A head tracker of either kind, chosen from the device's ids or descriptor each time it
+// opens: Vista's pose tracker (sensor 0) or a DK1-style IMU, both into one pose history.
+class HeadTrackerSink final : public HidReportSink {
+ public:
+  explicit HeadTrackerSink(rt::PoseHistory& history)
+      : pose_({&history, nullptr, nullptr, nullptr, nullptr, nullptr, nullptr, nullptr}),
+        imu_(history) {}
+  void opened(hid::HidTransport& t) override;
+  void report(std::span<const uint8_t> bytes, int64_t t_ns) override {
+    if (active_) active_->report(bytes, t_ns);
+  }
+  void tick(hid::HidTransport& t, int64_t now_ns) override {
+    if (active_) active_->tick(t, now_ns);
+  }
+  uint64_t bad_reports() const override { return pose_.bad_reports() + imu_.bad_reports(); }
+  const char* last_problem() const override {
+    return active_ ? active_->last_problem() : "not a head tracker";
+  }
+
+ private:
+  PoseTrackerSink pose_;
+  ImuTrackerSink imu_;
+  HidReportSink* active_ = nullptr;
+};
+
 }  // namespace vista::devices

@@ -259,6 +259,7 @@ bool DoseLinkClient::on_slab(const igtl::Message& m) {
     if (!begun_ && m.header.version < 2) assembling_.revision = stats_.revision.load() + 1;
     back.info = assembling_;
     back.received_ns = monotonic_ns();
+    stats_.edits_included.store(std::max(stats_.edits_included.load(), back.info.edits));
     buffers_.publish();
     {
       std::lock_guard<std::mutex> lock(wait_mutex_);

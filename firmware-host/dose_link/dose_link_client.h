@@ -44,6 +44,7 @@ struct DoseRevision {
 struct DoseLinkStats {
   std::atomic<bool> connected{false};
   std::atomic<uint32_t> revision{0};  // newest published
+  std::atomic<uint32_t> edits_included{0};  // the newest edit id in a published revision
   std::atomic<uint64_t> connects{0}, revisions{0}, slabs{0}, bytes{0}, dropped_connections{0},
       bad_messages{0}, ignored_messages{0}, stale_slabs{0}, incomplete_revisions{0},
       nonfinite_voxels{0}, edits_sent{0}, edits_refused_by_engine{0};

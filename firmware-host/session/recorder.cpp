@@ -4,9 +4,9 @@
 
 #include <algorithm>
 #include <atomic>
-#include <optional>
 #include <cstdio>
 #include <cstring>
+#include <optional>
 #include <thread>
 
 #include "core/error.h"
@@ -36,8 +36,10 @@ struct DeviceTape {
 
 RecordSummary record_session(const RecordOptions& o) {
   auto say = [&](const std::string& m) {
-    if (o.progress) o.progress(m);
-    else std::fprintf(stderr, "%s\n", m.c_str());
+    if (o.progress)
+      o.progress(m);
+    else
+      std::fprintf(stderr, "%s\n", m.c_str());
   };
   std::vector<std::unique_ptr<DeviceTape>> tapes;
   int probe_index = -1;
@@ -57,13 +59,16 @@ RecordSummary record_session(const RecordOptions& o) {
   rt::PoseHistory probe_history(4096);
   if (probe_index >= 0) {
     const auto& t = *tapes[size_t(probe_index)]->transport;
-    probe_decoder.emplace(hid::parse_report_descriptor(t.report_descriptor(), t.info().path), t.info().path);
+    probe_decoder.emplace(hid::parse_report_descriptor(t.report_descriptor(), t.info().path),
+                          t.info().path);
   }
   std::optional<v4l2::V4l2Capture> capture;
   if (!o.video.empty()) {
     capture.emplace(o.v4l2 ? *o.v4l2 : v4l2::kernel_v4l2(), o.video, v4l2::CaptureSettings{});
-    say("recording " + o.video + " (" + capture->card() + ", " + v4l2::fourcc_name(capture->format().fourcc) + " " +
-        std::to_string(capture->format().width) + "x" + std::to_string(capture->format().height) + ")");
+    say("recording " + o.video + " (" + capture->card() + ", " +
+        v4l2::fourcc_name(capture->format().fourcc) + " " +
+        std::to_string(capture->format().width) + "x" + std::to_string(capture->format().height) +
+        ")");
   }
 
   const int64_t start = monotonic_ns();
@@ -82,7 +87,8 @@ RecordSummary record_session(const RecordOptions& o) {
           return;
         }
         if (r.status != hid::HidIo::ok) continue;
-        if (tape.events.size() == tape.events.capacity() || tape.arena.size() + r.size > tape.arena.capacity()) {
+        if (tape.events.size() == tape.events.capacity() ||
+            tape.arena.size() + r.size > tape.arena.capacity()) {
           tape.full = true;
           return;
         }
@@ -91,7 +97,8 @@ RecordSummary record_session(const RecordOptions& o) {
         if (int(d) == probe_index) {
           hid::PoseReport p;
           const auto s = probe_decoder->decode(std::span(buf, r.size), &p);
-          if ((s == hid::PoseReportStatus::ok || s == hid::PoseReportStatus::not_seen) && p.sensor == o.probe_sensor) {
+          if ((s == hid::PoseReportStatus::ok || s == hid::PoseReportStatus::not_seen) &&
+              p.sensor == o.probe_sensor) {
             probe_history.push({r.t_ns, p.pose, s == hid::PoseReportStatus::ok});
           }
         }
@@ -112,10 +119,12 @@ RecordSummary record_session(const RecordOptions& o) {
     while (monotonic_ns() < end && frame_times.size() < o.max_frames) {
       const v4l2::CapturedFrame fr = capture->next(100);
       if (fr.status == v4l2::FrameStatus::lost) {
-        say(o.video + ": lost; keeping the " + std::to_string(frame_times.size()) + " frames so far");
+        say(o.video + ": lost; keeping the " + std::to_string(frame_times.size()) +
+            " frames so far");
         break;
       }
-      if (fr.status == v4l2::FrameStatus::error) say(o.video + ": " + std::strerror(fr.error) + "; going on");
+      if (fr.status == v4l2::FrameStatus::error)
+        say(o.video + ": " + std::strerror(fr.error) + "; going on");
       if (fr.status != v4l2::FrameStatus::ok) continue;
       if (capture->to_grey(fr, grey)) {
         video.pixels.insert(video.pixels.end(), grey.begin(), grey.end());
@@ -123,7 +132,8 @@ RecordSummary record_session(const RecordOptions& o) {
       }
       capture->release(fr);
       if (monotonic_ns() > next_report) {
-        say(std::to_string(frame_times.size()) + " frames, " + std::to_string(capture->dropped()) + " dropped");
+        say(std::to_string(frame_times.size()) + " frames, " + std::to_string(capture->dropped()) +
+            " dropped");
         next_report += 1'000'000'000;
       }
     }
@@ -148,17 +158,22 @@ RecordSummary record_session(const RecordOptions& o) {
     dev.descriptor.assign(desc.begin(), desc.end());
     rec.devices.push_back(dev);
     for (const auto& e : tape.events) {
-      rec.events.push_back({int(d), std::max<int64_t>(0, e.t_ns - start),
-                            std::vector<uint8_t>(tape.arena.begin() + std::ptrdiff_t(e.offset),
-                                                 tape.arena.begin() + std::ptrdiff_t(e.offset + e.size))});
+      rec.events.push_back(
+          {int(d), std::max<int64_t>(0, e.t_ns - start),
+           std::vector<uint8_t>(tape.arena.begin() + std::ptrdiff_t(e.offset),
+                                tape.arena.begin() + std::ptrdiff_t(e.offset + e.size))});
     }
     summary.events.push_back(tape.events.size());
-    if (tape.lost) say(info.path + ": was lost during the recording; its events until then are kept");
-    if (tape.full) say(info.path + ": more than " + std::to_string(o.max_events) + " events; the rest were not kept");
+    if (tape.lost)
+      say(info.path + ": was lost during the recording; its events until then are kept");
+    if (tape.full)
+      say(info.path + ": more than " + std::to_string(o.max_events) +
+          " events; the rest were not kept");
   }
   if (!tapes.empty()) {
-    std::stable_sort(rec.events.begin(), rec.events.end(),
-                     [](const HidRecordedEvent& a, const HidRecordedEvent& b) { return a.t_ns < b.t_ns; });
+    std::stable_sort(
+        rec.events.begin(), rec.events.end(),
+        [](const HidRecordedEvent& a, const HidRecordedEvent& b) { return a.t_ns < b.t_ns; });
     summary.hid_file = o.output / "devices.hid";
     write_hid_recording(summary.hid_file.string(), rec);
   }

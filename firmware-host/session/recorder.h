@@ -27,7 +27,7 @@ struct RecordOptions {
   // Seams, for the kernel tier and tests.
   v4l2::V4l2System* v4l2 = nullptr;  // null: the kernel
   std::function<std::unique_ptr<hid::HidTransport>(const std::string&)> open_hid;  // null: open_hid
-  std::function<void(const std::string&)> progress;                              // null: stderr
+  std::function<void(const std::string&)> progress;                                // null: stderr
 };
 
 struct RecordSummary {

@@ -38,7 +38,18 @@ void rasterise(const StructureDescription& s, int bit, LabelVolume& labels) {
 
 }  // namespace
 
-LoadedScene load_scene(const SceneDescription& d, const Progress& progress) {
+std::vector<BeamDescription> scene_beams(const LoadedScene& scene, const Progress& progress) {
+  std::vector<BeamDescription> all = scene.description.beams;
+  if (scene.study && scene.description.anatomy->dicom.beams) {
+    const auto from_plan = dicom_beams(
+        *scene.study, progress ? progress : [](const std::string&) {});
+    all.insert(all.end(), from_plan.begin(), from_plan.end());
+  }
+  return all;
+}
+
+LoadedScene load_scene(const SceneDescription& d, const Progress& progress,
+                       bool fetch_streamed_dose) {
   auto say = [&](const std::string& m) {
     if (progress) progress(m);
   };
@@ -144,11 +155,7 @@ LoadedScene load_scene(const SceneDescription& d, const Progress& progress) {
     }
   }
 
-  std::vector<BeamDescription> all_beams = d.beams;
-  if (out.study && d.anatomy->dicom.beams) {
-    const auto from_plan = dicom_beams(*out.study, say);
-    all_beams.insert(all_beams.end(), from_plan.begin(), from_plan.end());
-  }
+  const std::vector<BeamDescription> all_beams = scene_beams(out, say);
   std::vector<Beam> beams;
   for (const auto& b : all_beams) beams.push_back(b.beam);
   float dose_scale = 1.0f;  // what relative levels are fractions of
@@ -162,12 +169,16 @@ LoadedScene load_scene(const SceneDescription& d, const Progress& progress) {
     for (const auto& s : d.dose->surfaces) rs.dose_surfaces.push_back(s.style);
   } else if (d.dose && (d.dose->source == DoseDescription::Source::engine ||
                         d.dose->source == DoseDescription::Source::link)) {
-    std::string summary;
-    out.dose = streamed_dose(*d.dose, out.anatomy.get(), d.anatomy ? d.anatomy->hu_offset : 0.0,
-                             beams, say, &summary);
-    say(summary);
-    out.dose_link_summary = summary;
-    for (const auto& s : d.dose->surfaces) rs.dose_surfaces.push_back(s.style);
+    if (!fetch_streamed_dose) {
+      for (const auto& s : d.dose->surfaces) rs.dose_surfaces.push_back(s.style);
+    } else {
+      std::string summary;
+      out.dose = streamed_dose(*d.dose, out.anatomy.get(), d.anatomy ? d.anatomy->hu_offset : 0.0,
+                               beams, say, &summary);
+      say(summary);
+      out.dose_link_summary = summary;
+      for (const auto& s : d.dose->surfaces) rs.dose_surfaces.push_back(s.style);
+    }
   } else if (d.dose) {
     if (!out.anatomy) throw InputError(d.dose->where, "analytic dose needs an [anatomy] grid");
     say("dose: computing the analytic dose of " + std::to_string(beams.size()) + " beams at " +
@@ -276,7 +287,9 @@ const RgbImage& render_image(LoadedScene& scene, FrameRenderer& renderer, const 
   RgbImage& img = frame.display;
   if (scene.description.legend) {
     const std::string unit = scene.dose_unit.empty() ? "Gy" : scene.dose_unit;
-    draw_legend(img, legend_entries(scene.render, unit), camera.height >= 400 ? 2 : 1);
+    Legend legend;
+    legend_entries(scene.render, unit, &legend);
+    draw_legend(img, legend, camera.height >= 400 ? 2 : 1);
   }
   return img;
 }

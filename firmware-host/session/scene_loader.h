@@ -37,7 +37,13 @@ SceneDescription load_scene_description(const std::string& name_or_path);
 
 // Loads everything the description names. Throws InputError naming the file, line and field
 // of whatever is wrong; nothing is returned from a half-loaded scene.
-LoadedScene load_scene(const SceneDescription& description, const Progress& progress = {});
+// With fetch_streamed_dose false, an engine or link dose is left for the caller to stream
+// (an interactive session keeps the link open): the scene then has no dose yet, and its dose
+// surfaces and contour levels keep the file's values (fractions when relative).
+LoadedScene load_scene(const SceneDescription& description, const Progress& progress = {},
+                       bool fetch_streamed_dose = true);
+// The beams a scene shows: its [[beam]]s, then its DICOM plan's.
+std::vector<BeamDescription> scene_beams(const LoadedScene& scene, const Progress& progress = {});
 
 // The scene's camera (or its left and right eyes) for an image of width x height pixels,
 // with camera-frame lights resolved into patient space.

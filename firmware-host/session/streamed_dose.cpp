@@ -12,6 +12,37 @@
 
 namespace vista {
 
+std::unique_ptr<DoseServer> start_dose_engine(const DoseDescription& d, const RenderVolume* anatomy,
+                                              double hu_offset, const std::vector<Beam>& beams,
+                                              const std::function<void(const std::string&)>& say) {
+  try {
+    if (!anatomy) throw InputError(d.where, "the dose engine needs an [anatomy] CT");
+    if (beams.empty()) throw InputError(d.where, "the dose engine needs beams");
+    ScalarVolume ct;
+    ct.geometry = anatomy->geometry();
+    std::vector<float> hu(anatomy->data(), anatomy->data() + ct.geometry.voxel_count());
+    for (float& v : hu) v -= float(hu_offset);
+    ct.voxels = std::move(hu);
+    DoseEngineSettings es;
+    es.effects = {d.heterogeneity, d.scatter, d.inverse_square};
+    const GridGeometry grid = dose_grid_over(ct.geometry, d.spacing_mm);
+    say("dose: starting the dose engine on loopback (" + std::to_string(beams.size()) +
+        " beams, grid " + std::to_string(grid.dims.x) + " x " + std::to_string(grid.dims.y) +
+        " x " + std::to_string(grid.dims.z) + ")");
+    DoseServerSettings ss;
+    ss.listen = {"127.0.0.1", 0};
+    ss.log = [say](const std::string& m) { say("dose engine: " + m); };
+    auto server = std::make_unique<DoseServer>(
+        std::make_unique<DoseEngine>(
+            read_beam_model(d.machine.empty() ? default_machine_path() : d.machine), ct, grid, es),
+        beams, ss);
+    server->start();
+    return server;
+  } catch (const InputError& e) {
+    throw InputError(d.where, e.message());
+  }
+}
+
 std::unique_ptr<RenderVolume> streamed_dose(const DoseDescription& d, const RenderVolume* anatomy,
                                             double hu_offset, const std::vector<Beam>& beams,
                                             const std::function<void(const std::string&)>& say,
@@ -21,36 +52,15 @@ std::unique_ptr<RenderVolume> streamed_dose(const DoseDescription& d, const Rend
   DoseLinkSettings link;
   link.voxel = *igtl::parse_voxel(d.voxel);
   link.log = [&](const std::string& m) { say("dose link: " + m); };
-  try {
-    if (d.source == DoseDescription::Source::engine) {
-      if (!anatomy) throw InputError(d.where, "the dose engine needs an [anatomy] CT");
-      if (beams.empty()) throw InputError(d.where, "the dose engine needs beams");
-      ScalarVolume ct;
-      ct.geometry = anatomy->geometry();
-      std::vector<float> hu(anatomy->data(), anatomy->data() + ct.geometry.voxel_count());
-      for (float& v : hu) v -= float(hu_offset);
-      ct.voxels = std::move(hu);
-      DoseEngineSettings es;
-      es.effects = {d.heterogeneity, d.scatter, d.inverse_square};
-      const GridGeometry grid = dose_grid_over(ct.geometry, d.spacing_mm);
-      say("dose: starting the dose engine on loopback (" + std::to_string(beams.size()) +
-          " beams, grid " + std::to_string(grid.dims.x) + " x " + std::to_string(grid.dims.y) +
-          " x " + std::to_string(grid.dims.z) + ")");
-      DoseServerSettings ss;
-      ss.listen = {"127.0.0.1", 0};
-      ss.log = [&](const std::string& m) { say("dose engine: " + m); };
-      server = std::make_unique<DoseServer>(
-          std::make_unique<DoseEngine>(
-              read_beam_model(d.machine.empty() ? default_machine_path() : d.machine), ct, grid,
-              es),
-          beams, ss);
-      server->start();
-      link.engine = {"127.0.0.1", server->port()};
-    } else {
+  if (d.source == DoseDescription::Source::engine) {
+    server = start_dose_engine(d, anatomy, hu_offset, beams, say);
+    link.engine = {"127.0.0.1", server->port()};
+  } else {
+    try {
       link.engine = net::parse_endpoint(d.address, d.where + ": address");
+    } catch (const InputError& e) {
+      throw InputError(d.where, e.message());
     }
-  } catch (const InputError& e) {
-    throw InputError(d.where, e.message());
   }
   DoseLinkClient client(link);
   client.start();

@@ -14,6 +14,14 @@
 
 namespace vista {
 
+class DoseServer;
+
+// The commissioned dose engine serving `beams` on `anatomy` (values minus `hu_offset` are HU)
+// on a loopback port of its own, started. Throws InputError naming the scene's [dose] table.
+std::unique_ptr<DoseServer> start_dose_engine(const DoseDescription& d, const RenderVolume* anatomy,
+                                              double hu_offset, const std::vector<Beam>& beams,
+                                              const std::function<void(const std::string&)>& say);
+
 // `anatomy` (values minus `hu_offset` are HU) is the CT for source = "engine". Throws
 // InputError naming the scene's [dose] table when the engine cannot start or no complete
 // revision arrives within its wait. `summary` gets one line on what crossed the link.

@@ -1,0 +1,712 @@
+// The session's threads and the display loop. Everything the render and control threads use
+// is allocated in the constructor; their loops only copy into preallocated storage.
+#include "firmware-host/session/interactive_session.h"
+
+#include <algorithm>
+#include <array>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <glm/gtc/quaternion.hpp>
+#include <thread>
+
+#include "core/error.h"
+#include "core/monotonic_clock.h"
+#include "drivers/display/window.h"
+#include "firmware-host/devices/hid_reader.h"
+#include "firmware-host/devices/hid_sinks.h"
+#include "firmware-host/dose_link/dose_link_client.h"
+#include "firmware-host/rt/pose_history.h"
+#include "firmware-host/rt/spsc_ring.h"
+#include "firmware-host/rt/triple_buffer.h"
+#include "firmware-host/session/window_controls.h"
+#include "render/beam_outline.h"
+#include "render/bitmap_font.h"
+#include "render/head_tracked_view.h"
+#include "render/legend.h"
+#include "render/stereo_layout.h"
+
+namespace vista {
+namespace {
+
+constexpr int kSlots = 4;         // output frames in flight between render and display
+constexpr int kWarmupFrames = 3;  // render frames before the steady state is declared
+constexpr int kWarmupTicks = 10;  // control ticks likewise
+constexpr int64_t kControlPeriodNs = 4'000'000;  // 250 Hz
+constexpr size_t kEditLog = 256;                 // edit send times kept, by edit id
+constexpr int64_t kMaxPredictionNs = 50'000'000;
+
+void sleep_ns(int64_t ns) {
+  std::this_thread::sleep_for(std::chrono::nanoseconds(ns));
+}
+
+StereoLayout layout_of(SessionDescription::Stereo s) {
+  return StereoLayout(int(s));  // same order
+}
+
+// Tracker space to patient space for head-tracked views: the nominal eye onto the orbit
+// camera's eye, the screen's axes onto the camera's, the screen (scaled) onto the target
+// plane. An HMD keeps life size.
+struct TrackerToPatient {
+  glm::dmat3 rotation{1.0};
+  double scale = 1.0;
+  glm::dvec3 eye_patient{0.0}, nominal_eye{0.0};
+  glm::dvec3 point(const glm::dvec3& p) const {
+    return eye_patient + scale * (rotation * (p - nominal_eye));
+  }
+};
+
+TrackerToPatient tracker_to_patient(const SessionDescription& v, const Camera& c, double distance) {
+  const glm::dvec3 rs = glm::normalize(v.screen_lower_right - v.screen_lower_left);
+  const glm::dvec3 us = glm::normalize(v.screen_upper_left - v.screen_lower_left);
+  const glm::dvec3 ns = glm::cross(rs, us);
+  const glm::dmat3 screen(rs, us, ns), camera(c.right, c.up, -c.forward);
+  TrackerToPatient t;
+  t.rotation = camera * glm::transpose(screen);
+  t.eye_patient = c.eye;
+  t.nominal_eye = v.nominal_eye;
+  if (v.view == SessionDescription::View::screen) {
+    const glm::dvec3 centre =
+        0.5 * (v.screen_lower_right + v.screen_upper_left);  // diagonal midpoint
+    t.scale = distance / glm::dot(v.nominal_eye - centre, ns);
+  }
+  return t;
+}
+
+}  // namespace
+
+Percentiles percentiles(std::vector<double> v) {
+  Percentiles p;
+  p.count = v.size();
+  if (v.empty()) return p;
+  std::sort(v.begin(), v.end());
+  auto at = [&](double q) {
+    return v[std::min(v.size() - 1, size_t(q * double(v.size() - 1) + 0.5))];
+  };
+  p.p50 = at(0.5);
+  p.p90 = at(0.9);
+  p.p99 = at(0.99);
+  p.max = v.back();
+  return p;
+}
+
+std::string SessionSummary::text() const {
+  char buf[2048];
+  auto line = [](const char* name, const Percentiles& p) {
+    char b[192];
+    if (p.count == 0)
+      std::snprintf(b, sizeof b, "  %-22s none measured\n", name);
+    else
+      std::snprintf(b, sizeof b, "  %-22s p50 %6.1f  p90 %6.1f  p99 %6.1f  max %6.1f ms  (%zu)\n",
+                    name, p.p50, p.p90, p.p99, p.max, p.count);
+    return std::string(b);
+  };
+  std::snprintf(buf, sizeof buf,
+                "session: %llu frames in %.1f s (%.1f a second), %llu renders waited for the "
+                "display\n",
+                static_cast<unsigned long long>(frames), seconds,
+                seconds > 0 ? double(frames) / seconds : 0.0,
+                static_cast<unsigned long long>(renders_dropped));
+  std::string out = buf;
+  out += line("frame time", frame_ms);
+  out += line("head motion-to-photon", head_to_photon_ms);
+  out += line("joystick-to-photon", input_to_photon_ms);
+  out += line("beam edit-to-dose shown", dose_latency_ms);
+  std::snprintf(
+      buf, sizeof buf,
+      "  dose: %llu revisions shown, %llu beam edits sent (%llu refused by a full "
+      "queue), link connected %llu times, dropped %llu\n",
+      static_cast<unsigned long long>(dose_revisions_shown),
+      static_cast<unsigned long long>(edits_sent), static_cast<unsigned long long>(edits_dropped),
+      static_cast<unsigned long long>(link_connects), static_cast<unsigned long long>(link_drops));
+  out += buf;
+  out += devices;
+  return out;
+}
+
+struct InteractiveSession::Impl {
+  LoadedScene& scene;
+  SessionOptions o;
+  SessionDevices devices;
+  StereoLayout layout;
+  glm::ivec2 eye_size;
+  SteeringLimits limits;
+  SteeringState initial;
+
+  // Devices.
+  rt::PoseHistory head_history{2048, {100'000'000, kMaxPredictionNs}};
+  devices::JoystickSink joystick_sink, six_dof_sink;
+  devices::HeadTrackerSink head_sink{head_history};
+  std::vector<std::unique_ptr<devices::HidReader>> readers;
+  devices::HidReader* joystick_reader = nullptr;
+  devices::HidReader* six_dof_reader = nullptr;
+  devices::HidReader* head_reader = nullptr;
+  std::unique_ptr<DoseLinkClient> link;
+
+  // Control -> render.
+  rt::TripleBuffer<SteeringState> steering;
+  rt::SpscRing<ControlCommand, 64> commands;  // display -> control
+  std::array<std::atomic<int64_t>, kEditLog> edit_sent_ns{};
+  std::atomic<uint64_t> edits_sent{0}, edits_dropped{0};
+
+  // Render -> display.
+  struct Slot {
+    RgbImage image;
+    SessionFrame info;
+  };
+  std::array<Slot, kSlots> slots;
+  rt::SpscRing<uint8_t, 8> free_slots, ready_slots;
+  std::atomic<uint64_t> renders_waited{0};
+  std::atomic<int64_t> present_delay_ns{15'000'000};  // render start to present, smoothed
+
+  // Render thread state.
+  RenderScene rs;
+  std::vector<LineSegment> lines;  // fixed part then beam outlines
+  size_t fixed_lines = 0;
+  std::array<Beam, kMaxSessionBeams> drawn_beams{};
+  std::vector<float> base_iso, base_contours;
+  Plane base_plane{};
+  int cut_polygon = -1;
+  FrameRenderer renderer;
+  std::array<Frame, 2> frames;
+  std::array<RgbImage, 2> eye_images;  // HMD: pre-distorted copies
+  Legend legend;
+  uint64_t last_version = ~0ull;
+  int outlined_selection = 0;
+  uint32_t last_revision = ~0u;
+  bool last_was_still = false;
+
+  std::atomic<bool> running{false}, stop_requested{false};
+  std::thread control_thread, render_thread;
+
+  Impl(LoadedScene& s, SessionOptions opt, SessionDevices d)
+      : scene(s),
+        o(std::move(opt)),
+        devices(std::move(d)),
+        layout(layout_of(o.view.stereo)),
+        joystick_sink(o.controls.dead_zone),
+        six_dof_sink(o.controls.dead_zone),
+        renderer(o.threads) {
+    eye_size = eye_image_size(layout, o.view.width, o.view.height);
+    const std::vector<BeamDescription> beams = scene_beams(scene);
+    std::vector<Beam> b;
+    for (const auto& bd : beams) b.push_back(bd.beam);
+    if (b.size() > size_t(kMaxSessionBeams))
+      throw InputError(scene.description.file.string(),
+                       "a session steers at most " + std::to_string(kMaxSessionBeams) + " beams");
+    initial = initial_steering(scene.description, b);
+    for (int k = 0; k < 3; ++k) steering.slot(k) = initial;
+    if (scene.anatomy) {
+      const GridGeometry& g = scene.anatomy->geometry();
+      limits.max_cut_offset_mm =
+          0.5 * glm::length(g.patient_from_index(g.dims - 1) - g.patient_from_index(glm::ivec3(0)));
+    }
+    drawn_beams = initial.beams;
+    // The render scene and everything its loop resizes, at their largest.
+    rs = scene.render;
+    for (const auto& sfc : rs.dose_surfaces) base_iso.push_back(sfc.value);
+    base_contours = rs.cut_plane.contour_levels;
+    cut_polygon = rs.cut_plane.polygon_index;
+    if (cut_polygon >= 0) {
+      rs.polygons[size_t(cut_polygon)].vertices.reserve(kMaxBoxSection);
+      base_plane = scene.description.cut_plane->plane;
+    }
+    lines = scene.description.lines;
+    fixed_lines = lines.size();
+    lines.reserve(fixed_lines + size_t(kMaxSessionBeams) * kBeamOutlineSegments);
+    rebuild_outlines(initial);
+    rs.lighting.lights.reserve(scene.description.lights.size());
+    for (Slot& sl : slots) sl.image = RgbImage(o.view.width, o.view.height);
+    for (uint8_t k = 0; k < kSlots; ++k) free_slots.push(k);
+    for (RgbImage& e : eye_images) e = RgbImage(eye_size.x, eye_size.y);
+    auto add_reader = [&](const char* name, const SessionDevices::Opener& open,
+                          devices::HidReportSink& sink) -> devices::HidReader* {
+      if (!open) return nullptr;
+      devices::HidReaderOptions ro;
+      ro.name = name;
+      ro.open = open;
+      ro.quiet = o.quiet;
+      readers.push_back(std::make_unique<devices::HidReader>(ro, sink));
+      return readers.back().get();
+    };
+    joystick_reader = add_reader("joystick", devices.joystick, joystick_sink);
+    six_dof_reader = add_reader("6-DoF controller", devices.six_dof, six_dof_sink);
+    head_reader = add_reader("head tracker", devices.head_tracker, head_sink);
+    if (o.dose_engine) {
+      DoseLinkSettings ls;
+      ls.engine = *o.dose_engine;
+      ls.voxel = o.dose_voxel;
+      if (!o.quiet) ls.log = stderr_log("dose link");
+      link = std::make_unique<DoseLinkClient>(ls);
+    }
+  }
+
+  void rebuild_outlines(const SteeringState& s) {
+    lines.resize(fixed_lines + size_t(s.beam_count) * kBeamOutlineSegments);
+    const std::vector<BeamDescription>& described = scene.description.beams;
+    for (int b = 0; b < s.beam_count; ++b) {
+      const Beam& beam = s.beams[size_t(b)];
+      glm::vec3 color =
+          b < int(described.size()) ? described[size_t(b)].color : glm::vec3(1, 1, 0.3f);
+      float width = b == s.selected_beam ? 2.5f : 1.5f;
+      beam_outline(
+          beam, beam.sad_mm + 150.0, color, width,
+          std::span<LineSegment, kBeamOutlineSegments>(
+              lines.data() + fixed_lines + size_t(b) * kBeamOutlineSegments, kBeamOutlineSegments));
+      drawn_beams[size_t(b)] = beam;
+    }
+  }
+
+  // ---- control thread -------------------------------------------------------------------
+
+  void control_loop() {
+    SteeringState state = initial;
+    std::array<Beam, kMaxSessionBeams> sent = initial.beams;
+    EditPacer pacer(o.controls.edit_rate_hz, o.controls.edits_in_flight);
+    igtl::BeamEdit edit;
+    edit.beam = initial.beams[0];
+    edit.beam.name.reserve(64);
+    uint32_t edit_id = 0;
+    uint64_t seen_connects = 0;
+    hid::AxisState js, sd;
+    bool have_js = false, have_sd = false;
+    uint64_t js_buttons = 0;
+    int64_t last = monotonic_ns();
+    int ticks = 0;
+    bool steady = false;
+    while (running.load(std::memory_order_acquire)) {
+      if (++ticks == kWarmupTicks && o.realtime_hook) {
+        o.realtime_hook("control", true);
+        steady = true;
+      }
+      const int64_t now = monotonic_ns();
+      const double dt = double(std::min<int64_t>(now - last, 50'000'000)) * 1e-9;
+      last = now;
+      bool changed = false;
+      if (joystick_sink.latest(&js)) have_js = true;
+      if (have_js && joystick_reader->state() == devices::DeviceState::running) {
+        changed = apply_joystick(o.controls, js, js_buttons, dt, state, initial, limits);
+        js_buttons = js.buttons;
+      } else {
+        js_buttons = 0;  // a lost stick steers nothing; its buttons press afresh on return
+      }
+      if (six_dof_sink.latest(&sd)) have_sd = true;
+      if (have_sd && six_dof_reader->state() == devices::DeviceState::running &&
+          apply_six_dof(o.controls, hid::six_dof_motion(sd), dt, state, limits)) {
+        state.input_t_ns = sd.t_ns;
+        changed = true;
+      }
+      ControlCommand c;
+      while (commands.pop(&c)) changed = apply_command(c, state) || changed;
+      if (changed) {
+        steering.back() = state;
+        steering.publish();
+      }
+      if (link) {
+        const DoseLinkStats& st = link->stats();
+        const uint64_t connects = st.connects.load(std::memory_order_relaxed);
+        if (connects != seen_connects) {
+          // A (re)started engine computes the scene's beams: send whatever differs.
+          seen_connects = connects;
+          sent = initial.beams;
+        }
+        if (st.connected.load(std::memory_order_relaxed))
+          for (int b = 0; b < state.beam_count; ++b) {
+            if (!beam_differs(state.beams[size_t(b)], sent[size_t(b)])) continue;
+            if (!pacer.may_send(now, edit_id, st.edits_included.load(std::memory_order_relaxed)))
+              break;
+            edit.edit_id = edit_id + 1;
+            edit.beam_index = uint16_t(b);
+            edit.beam = state.beams[size_t(b)];
+            if (link->send_edit(edit)) {
+              ++edit_id;
+              edit_sent_ns[edit_id % kEditLog].store(now, std::memory_order_relaxed);
+              edits_sent.fetch_add(1, std::memory_order_relaxed);
+              sent[size_t(b)] = state.beams[size_t(b)];
+              pacer.sent(now);
+            } else {
+              edits_dropped.fetch_add(1, std::memory_order_relaxed);
+            }
+            break;  // one edit per tick
+          }
+      }
+      const int64_t next = now + kControlPeriodNs - monotonic_ns();
+      if (next > 0) sleep_ns(next);
+    }
+    if (steady && o.realtime_hook) o.realtime_hook("control", false);
+  }
+
+  bool apply_command(const ControlCommand& c, SteeringState& s) {
+    switch (c.kind) {
+      case ControlCommand::Kind::steer:
+        return steer(c.target, c.value, s, limits);
+      case ControlCommand::Kind::set:
+        return set_value(c.target, c.value, s, limits);
+      case ControlCommand::Kind::action:
+        return apply_action(c.action, s, initial);
+      case ControlCommand::Kind::select_beam: {
+        const int b = int(c.value);
+        if (b < 0 || b >= s.beam_count || b == s.selected_beam) return false;
+        s.selected_beam = b;
+        ++s.version;
+        return true;
+      }
+    }
+    return false;
+  }
+
+  // ---- render thread --------------------------------------------------------------------
+
+  // The scene as the steering state and the newest dose say, updated in place.
+  void update_scene(const SteeringState& s, const DoseRevision* dose) {
+    rs.mode = s.mode;
+    float dose_scale = 1.0f;
+    if (dose) {
+      rs.dose = dose->volume.get();
+      if (o.dose_relative) dose_scale = std::max(dose->volume->max_value(), 1e-6f);
+    }
+    for (size_t i = 0; i < base_iso.size(); ++i)
+      rs.dose_surfaces[i].value = base_iso[i] * dose_scale * float(s.iso_scale);
+    for (size_t i = 0; i < base_contours.size(); ++i)
+      rs.cut_plane.contour_levels[i] = base_contours[i] * dose_scale * float(s.contour_scale);
+    if (s.version == last_version) return;
+    if (cut_polygon >= 0) {
+      Polygon& p = rs.polygons[size_t(cut_polygon)];
+      rs.cut_plane.polygon_index = -1;
+      p.hide();
+      if (s.cut_plane_visible) {
+        const glm::dvec3 n = glm::normalize(s.cut_tilt * base_plane.normal);
+        const Plane plane{base_plane.point + base_plane.normal * s.cut_offset_mm, n};
+        const RenderVolume* grid = scene.anatomy ? scene.anatomy.get() : rs.dose;
+        std::array<glm::dvec3, kMaxBoxSection> v;
+        const int count = grid ? clip_plane_to_box(plane, grid->geometry().T_patient_index(),
+                                                   grid->geometry().dims, v)
+                               : 0;
+        p.vertices.assign(v.begin(), v.begin() + count);
+        if (count >= 3 && p.try_finalize()) rs.cut_plane.polygon_index = cut_polygon;
+      }
+    }
+    bool outlines = false;
+    for (int b = 0; b < s.beam_count; ++b)
+      outlines = outlines || beam_differs(s.beams[size_t(b)], drawn_beams[size_t(b)]);
+    if (outlines || s.selected_beam != outlined_selection) rebuild_outlines(s);
+    outlined_selection = s.selected_beam;
+  }
+
+  // The camera of `eye` (-1: the centre) for this instant; head-tracked views sample the pose
+  // predicted to when the frame will be on the display.
+  Camera eye_camera(const SteeringState& s, int eye, int64_t* head_sample_ns) {
+    const Camera centre = orbit_camera(s.orbit, eye_size.x, eye_size.y);
+    const double ipd = scene.description.camera.ipd_mm.value_or(o.view.ipd_mm);
+    if (o.view.view == SessionDescription::View::orbit) {
+      if (eye < 0) return centre;
+      const double conv = scene.description.camera.convergence_mm.value_or(s.orbit.distance_mm);
+      return stereo_pair(centre, ipd, conv)[size_t(eye)];
+    }
+    rt::PoseSample newest;
+    if (!head_history.latest(&newest)) return centre;  // no tracker yet: the orbit view
+    const int64_t ahead = o.view.prediction_ms >= 0
+                              ? int64_t(o.view.prediction_ms * 1e6)
+                              : present_delay_ns.load(std::memory_order_relaxed);
+    Pose head;
+    if (head_history.at(monotonic_ns() + std::min(ahead, kMaxPredictionNs), &head) !=
+        rt::PoseLookup::ok)
+      head = newest.pose;
+    *head_sample_ns = std::max(*head_sample_ns, newest.t_ns);
+    const TrackerToPatient T = tracker_to_patient(o.view, centre, s.orbit.distance_mm);
+    const glm::dvec3 p = T.point(head.position);
+    const glm::dquat q = glm::quat_cast(T.rotation) * head.orientation;
+    if (o.view.view == SessionDescription::View::hmd) {
+      HmdOptics optics;
+      optics.ipd_mm = ipd;
+      for (auto& f : optics.fov)
+        f = {glm::radians(o.view.hmd_fov_deg[0]), glm::radians(o.view.hmd_fov_deg[1]),
+             glm::radians(o.view.hmd_fov_deg[2]), glm::radians(o.view.hmd_fov_deg[3])};
+      return hmd_eye_cameras(p, q, optics, eye_size.x, eye_size.y)[size_t(std::max(eye, 0))];
+    }
+    const ScreenCorners screen{T.point(o.view.screen_lower_left),
+                               T.point(o.view.screen_lower_right),
+                               T.point(o.view.screen_upper_left)};
+    Camera cam = centre;
+    if (eye < 0) {
+      screen_camera(p, screen, eye_size.x, eye_size.y, &cam);
+      return cam;
+    }
+    std::array<Camera, 2> cams;
+    if (screen_stereo_cameras(p, q, ipd * T.scale, screen, eye_size.x, eye_size.y, &cams))
+      return cams[size_t(eye)];
+    return cam;
+  }
+
+  void draw_status(RgbImage& img, const SessionFrame& f, double fps) {
+    const DoseLinkStats* st = link ? &link->stats() : nullptr;
+    char dose[64] = "no dose link";
+    if (st) {
+      if (f.dose_revision == 0)
+        std::snprintf(dose, sizeof dose, "dose waiting, link %s",
+                      st->connected.load() ? "up" : "LOST");
+      else
+        std::snprintf(dose, sizeof dose, "dose r%u %.1f s old, link %s", f.dose_revision,
+                      double(f.render_end_ns - shown_dose_ns) * 1e-9,
+                      st->connected.load() ? "up" : "LOST");
+    }
+    auto state = [](const devices::HidReader* r) {
+      return r ? devices::device_state_name(r->state()) : "-";
+    };
+    char text[192];
+    std::snprintf(text, sizeof text,
+                  "%.1f fps  spacing %d  %s  joystick %s  head %s  beam %d %.0f deg", fps,
+                  f.spacing, dose, state(joystick_reader), state(head_reader), f.selected_beam + 1,
+                  f.gantry_deg);
+    const int scale = img.height >= 700 ? 2 : 1;
+    const int y = img.height - (kGlyphHeight + 4) * scale;
+    for (int yy = y - 2 * scale; yy < img.height; ++yy)
+      for (int x = 0; x < img.width; ++x) img.blend(x, yy, glm::vec3(0.0f), 0.55f);
+    draw_text(img, 4 * scale, y, text, glm::vec3(0.85f), scale);
+  }
+  int64_t shown_dose_ns = 0;
+
+  // One eye into `target` (its image, or the pre-distortion buffer for an HMD).
+  void render_eye(int eye, const SteeringState& s, bool moving, SessionFrame& info, RgbImage& out) {
+    Frame& frame = frames[size_t(std::max(eye, 0))];
+    const Camera cam = eye_camera(s, eye, &info.head_sample_ns);
+    if (eye <= 0) {
+      rs.lighting.lights.clear();  // as resolve_lights, into the session's own scene
+      for (const auto& l : scene.description.lights) {
+        const glm::dvec3 d = l.camera_frame ? cam.right * l.direction.x + cam.up * l.direction.y +
+                                                  cam.forward * l.direction.z
+                                            : l.direction;
+        rs.lighting.lights.push_back({glm::normalize(d), l.intensity});
+      }
+    }
+    if (moving)
+      renderer.render(rs, cam, o.moving, frame);
+    else
+      renderer.refine(rs, cam, o.still, frame);
+    info.spacing = (moving ? o.moving : o.still).sampling.final_spacing;
+    draw_lines(lines, cam, frame.lattice, frame.spacing, frame.image, frame.line_depth);
+    renderer.resolve(frame, rs.background, frame.display);
+    if (o.view.view == SessionDescription::View::hmd) {
+      LensDistortion d;
+      d.k = o.view.hmd_k;
+      d.scale = o.view.hmd_scale;
+      predistort(frame.display, d, &eye_images[size_t(std::max(eye, 0))]);
+      compose_eye(layout, std::max(eye, 0), eye_images[size_t(std::max(eye, 0))], out);
+    } else {
+      compose_eye(layout, std::max(eye, 0), frame.display, out);
+    }
+  }
+
+  void render_loop() {
+    uint64_t index = 0;
+    int64_t fps_t0 = monotonic_ns();
+    double fps = 0;
+    bool steady = false;
+    const bool tracked = o.view.view != SessionDescription::View::orbit;
+    const int64_t period = o.max_fps > 0 ? int64_t(1e9 / o.max_fps) : 0;
+    int64_t next_due = monotonic_ns();
+    while (running.load(std::memory_order_acquire)) {
+      if (index == kWarmupFrames && o.realtime_hook && !steady) {
+        o.realtime_hook("render", true);
+        steady = true;
+      }
+      steering.acquire();
+      const SteeringState& s = steering.front();
+      const DoseRevision* dose = link ? link->latest() : nullptr;
+      const uint32_t revision = dose ? dose->info.revision : 0;
+      // Something moved: a coarse frame now. Nothing did: refine the last one once, then rest.
+      const bool changed = s.version != last_version || revision != last_revision || tracked ||
+                           layout == StereoLayout::frame_sequential;
+      if (!changed && last_was_still) {
+        sleep_ns(2'000'000);  // nothing new to show: the last frame stands
+        continue;
+      }
+      uint8_t k;
+      if (!free_slots.pop(&k)) {
+        renders_waited.fetch_add(1, std::memory_order_relaxed);
+        sleep_ns(1'000'000);  // the display is behind: wait for a slot, never block on it
+        continue;
+      }
+      Slot& slot = slots[k];
+      SessionFrame& info = slot.info;
+      info = {};
+      info.index = index;
+      info.render_start_ns = monotonic_ns();
+      if (dose && revision != last_revision) shown_dose_ns = dose->received_ns;
+      update_scene(s, dose);
+      const bool render_moving = changed;
+      if (layout == StereoLayout::frame_sequential) {
+        info.eye = int(index % 2);
+        render_eye(info.eye, s, true, info, slot.image);
+      } else if (eyes_per_frame(layout) == 1) {
+        render_eye(-1, s, render_moving, info, slot.image);
+      } else {
+        render_eye(0, s, render_moving, info, slot.image);
+        render_eye(1, s, render_moving, info, slot.image);
+      }
+      last_was_still = !render_moving;
+      last_version = s.version;
+      last_revision = revision;
+      info.steering_version = s.version;
+      info.input_ns = s.input_t_ns;
+      info.dose_revision = revision;
+      info.dose_edits = dose ? dose->info.edits : 0;
+      info.selected_beam = s.selected_beam;
+      info.gantry_deg = s.beam_count ? s.beams[size_t(s.selected_beam)].gantry_deg : 0.0;
+      if (scene.description.legend) {
+        const std::string_view unit =
+            scene.dose_unit.empty() ? std::string_view("Gy") : std::string_view(scene.dose_unit);
+        legend_entries(rs, unit, &legend);
+        draw_legend(slot.image, legend, o.view.height >= 700 ? 2 : 1);
+      }
+      info.render_end_ns = monotonic_ns();
+      const double dt = double(info.render_end_ns - fps_t0) * 1e-9;
+      fps_t0 = info.render_end_ns;
+      fps = fps == 0 ? 1.0 / std::max(dt, 1e-6) : 0.9 * fps + 0.1 / std::max(dt, 1e-6);
+      draw_status(slot.image, info, fps);
+      ready_slots.push(k);  // cannot fail: a slot taken from free goes back once
+      ++index;
+      if (period > 0) {
+        next_due += period;
+        const int64_t wait = next_due - monotonic_ns();
+        if (wait > 0)
+          sleep_ns(wait);
+        else
+          next_due = monotonic_ns();
+      }
+    }
+    if (steady && o.realtime_hook) o.realtime_hook("render", false);
+  }
+};
+
+InteractiveSession::InteractiveSession(LoadedScene& scene, SessionOptions options,
+                                       SessionDevices devices)
+    : impl_(std::make_unique<Impl>(scene, std::move(options), std::move(devices))) {}
+
+InteractiveSession::~InteractiveSession() {
+  stop();
+  Impl& m = *impl_;
+  m.running = false;
+  if (m.render_thread.joinable()) m.render_thread.join();
+  if (m.control_thread.joinable()) m.control_thread.join();
+  for (auto& r : m.readers) r->stop();
+  if (m.link) m.link->stop();
+}
+
+void InteractiveSession::stop() {
+  impl_->stop_requested = true;
+}
+
+bool InteractiveSession::command(const ControlCommand& c) {
+  return impl_->commands.push(c);
+}
+
+SessionSummary InteractiveSession::run() {
+  Impl& m = *impl_;
+  const SessionOptions& o = m.o;
+  for (auto& r : m.readers) r->start();
+  if (m.link) m.link->start();
+  m.running = true;
+  m.control_thread = std::thread([&m] { m.control_loop(); });
+  m.render_thread = std::thread([&m] { m.render_loop(); });
+
+  std::vector<double> frame_ms, head_ms, input_ms, dose_ms;
+  frame_ms.reserve(1 << 16);
+  SessionSummary sum;
+  const int64_t t0 = monotonic_ns();
+  uint64_t presented = 0, last_version = m.initial.version;
+  uint32_t last_revision = 0, last_edits = 0;
+  int64_t inputs_done_at = 0;
+  std::string failure;
+  auto all_inputs_ended = [&] {
+    bool any = false;
+    for (auto& r : m.readers) {
+      any = true;
+      if (r->state() != devices::DeviceState::ended) return false;
+    }
+    return any;
+  };
+  while (!m.stop_requested) {
+    const int64_t now = monotonic_ns();
+    if (o.seconds > 0 && now - t0 >= int64_t(o.seconds * 1e9)) break;
+    if (o.max_frames > 0 && presented >= o.max_frames) break;
+    if (o.stop_when_inputs_end && all_inputs_ended()) {
+      const bool dose_caught_up =
+          !m.link || m.link->stats().edits_included.load() >= uint32_t(m.edits_sent.load());
+      if (dose_caught_up && inputs_done_at == 0) inputs_done_at = now;
+      if (inputs_done_at && now - inputs_done_at >= int64_t(o.settle_s * 1e9)) break;
+    }
+    if (o.window) {
+      const WindowInput in = o.window->poll();
+      if (in.quit) break;
+      std::array<ControlCommand, 4> cmds;
+      const int n = window_commands(in, cmds);
+      for (int c = 0; c < n; ++c) m.commands.push(cmds[size_t(c)]);
+    }
+    uint8_t k;
+    if (!m.ready_slots.pop(&k)) {
+      sleep_ns(1'000'000);
+      continue;
+    }
+    Impl::Slot& slot = m.slots[k];
+    try {
+      if (o.window) o.window->present(slot.image);
+      for (FrameSink* s : o.sinks) s->present(slot.image, presented);
+    } catch (const InputError& e) {
+      failure = e.what();
+      m.free_slots.push(k);
+      break;
+    }
+    SessionFrame& f = slot.info;
+    f.present_ns = monotonic_ns();
+    const int64_t delay = f.present_ns - f.render_start_ns;
+    m.present_delay_ns.store((m.present_delay_ns.load() * 7 + delay) / 8);
+    frame_ms.push_back(double(f.render_end_ns - f.render_start_ns) * 1e-6);
+    if (f.head_sample_ns > 0) head_ms.push_back(double(f.present_ns - f.head_sample_ns) * 1e-6);
+    if (f.steering_version != last_version && f.input_ns > 0)
+      input_ms.push_back(double(f.present_ns - f.input_ns) * 1e-6);
+    last_version = f.steering_version;
+    if (f.dose_revision != last_revision) ++sum.dose_revisions_shown;
+    last_revision = f.dose_revision;
+    if (f.dose_edits > last_edits) {
+      const int64_t sent = m.edit_sent_ns[f.dose_edits % kEditLog].load();
+      if (sent > 0) dose_ms.push_back(double(f.present_ns - sent) * 1e-6);
+      last_edits = f.dose_edits;
+    }
+    if (o.on_frame) o.on_frame(f, slot.image);
+    m.free_slots.push(k);
+    ++presented;
+  }
+  m.running = false;
+  m.render_thread.join();
+  m.control_thread.join();
+  for (auto& r : m.readers) r->stop();
+  if (m.link) m.link->stop();
+
+  sum.frames = presented;
+  sum.seconds = double(monotonic_ns() - t0) * 1e-9;
+  sum.renders_dropped = m.renders_waited.load();
+  sum.frame_ms = percentiles(std::move(frame_ms));
+  sum.head_to_photon_ms = percentiles(std::move(head_ms));
+  sum.input_to_photon_ms = percentiles(std::move(input_ms));
+  sum.dose_latency_ms = percentiles(std::move(dose_ms));
+  sum.edits_sent = m.edits_sent.load();
+  sum.edits_dropped = m.edits_dropped.load();
+  if (m.link) {
+    sum.link_connects = m.link->stats().connects.load();
+    sum.link_drops = m.link->stats().dropped_connections.load();
+  }
+  for (auto& r : m.readers) {
+    char line[160];
+    std::snprintf(line, sizeof line, "  %-16s %s, %llu reports, lost %llu times\n",
+                  r->name().c_str(), devices::device_state_name(r->state()),
+                  static_cast<unsigned long long>(r->counters().reports.load()),
+                  static_cast<unsigned long long>(r->counters().losses.load()));
+    sum.devices += line;
+  }
+  if (!failure.empty()) throw InputError("session", failure);
+  return sum;
+}
+
+}  // namespace vista

@@ -1,0 +1,73 @@
+// One opener per device source.
+#include "firmware-host/session/session_devices.h"
+
+#include <memory>
+
+#include "core/error.h"
+#include "drivers/hid/hid_devices.h"
+#include "io/hid_recording.h"
+#include "mocks/hid_replay_transport.h"
+#include "mocks/simulated_devices.h"
+
+namespace vista {
+namespace {
+
+SessionDevices::Opener opener(const InputDeviceDescription& d, int64_t start_ns, bool head) {
+  using S = InputDeviceDescription::Source;
+  try {
+    switch (d.source) {
+      case S::none:
+        return {};
+      case S::script: {
+        if (head) throw InputError(d.where, "a joystick script cannot drive a head tracker");
+        auto script = std::make_shared<mocks::JoystickScript>(
+            d.script.empty() ? mocks::read_joystick_script(d.path)
+                             : mocks::parse_joystick_script(d.script, d.where + ": script"));
+        return [script, start_ns]() -> std::unique_ptr<hid::HidTransport> {
+          return std::make_unique<mocks::ScriptedJoystick>(*script, mocks::Pacing::recorded,
+                                                           start_ns);
+        };
+      }
+      case S::replay: {
+        auto rec = std::make_shared<HidRecording>(read_hid_recording(d.path));
+        if (d.device >= int(rec->devices.size()))
+          throw InputError(d.where, d.path + " holds " + std::to_string(rec->devices.size()) +
+                                        " devices; there is no device " + std::to_string(d.device));
+        const int device = d.device;
+        return [rec, device, start_ns]() -> std::unique_ptr<hid::HidTransport> {
+          return std::make_unique<mocks::HidReplayTransport>(*rec, device, mocks::Pacing::recorded,
+                                                             start_ns);
+        };
+      }
+      case S::simulated:
+        if (!head)
+          throw InputError(d.where, "only the head tracker is simulated; joysticks play scripts");
+        return [start_ns]() -> std::unique_ptr<hid::HidTransport> {
+          return std::make_unique<mocks::SimulatedHeadTracker>(mocks::HeadMotion{},
+                                                               mocks::Pacing::recorded, start_ns);
+        };
+      case S::hidraw:
+      case S::libusb: {
+        const hid::HidBackend backend =
+            d.source == S::hidraw ? hid::HidBackend::hidraw : hid::HidBackend::libusb;
+        const std::string path = d.path;
+        return [backend, path]() { return hid::open_hid(backend, path); };
+      }
+    }
+  } catch (const InputError& e) {
+    throw InputError(d.where, e.what());
+  }
+  return {};
+}
+
+}  // namespace
+
+SessionDevices session_devices(const SessionDescription& s, int64_t start_ns) {
+  SessionDevices d;
+  d.joystick = opener(s.joystick, start_ns, false);
+  d.six_dof = opener(s.six_dof, start_ns, false);
+  d.head_tracker = opener(s.head_tracker, start_ns, true);
+  return d;
+}
+
+}  // namespace vista
