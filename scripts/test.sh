@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Sets up, builds and runs the whole test suite through ctest. With CI=true (or
 # --sanitize) it also builds and runs everything under AddressSanitizer and
-# UndefinedBehaviorSanitizer, runs the threaded link tests under ThreadSanitizer, and fuzzes
+# UndefinedBehaviorSanitizer, runs the threaded link, device and session tests under
+# ThreadSanitizer, and fuzzes
 # the parsers of outside bytes for a bounded time (scripts/fuzz.sh).
 # Warnings are errors in every build made here.
 set -euo pipefail
@@ -26,11 +27,12 @@ if [ $sanitize -eq 1 ]; then
   echo "== AddressSanitizer + UndefinedBehaviorSanitizer build =="
   ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
     run_suite build-asan -DCMAKE_BUILD_TYPE=Debug -DVISTA_SANITIZE=ON -DVISTA_KERNEL_TIER=OFF
-  echo "== ThreadSanitizer: the dose link, the device threads and the real-time primitives =="
+  echo "== ThreadSanitizer: the dose link, device threads, real-time primitives, the session =="
   cmake -S . -B build-tsan -G Ninja -DVISTA_WERROR=ON -DVISTA_BUILD_TESTS=ON -DVISTA_BUILD_BENCH=OFF \
     -DCMAKE_BUILD_TYPE=RelWithDebInfo -DVISTA_TSAN=ON
-  cmake --build build-tsan -j "$jobs" --target link_tests
+  cmake --build build-tsan -j "$jobs" --target link_tests session_tests
   TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1 build-tsan/tests/link_tests
+  TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1 build-tsan/tests/session_tests
   echo "== fuzzing the parsers of outside bytes (libFuzzer, bounded time) =="
   bash scripts/fuzz.sh
 fi

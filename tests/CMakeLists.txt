@@ -12,18 +12,19 @@ function(vista_test name)
 endfunction()
 
 vista_test(core_tests unit/core/grid_geometry_test.cpp unit/core/beam_geometry_test.cpp)
+vista_test(session_unit_tests unit/firmware-host/steering_test.cpp)
 vista_test(render_tests
   unit/render/trilinear_test.cpp unit/render/ray_caster_test.cpp unit/render/cut_plane_test.cpp
   unit/render/lines_test.cpp unit/render/camera_test.cpp unit/render/frame_renderer_test.cpp
   unit/render/adaptive_sampling_test.cpp unit/render/resampling_test.cpp
   unit/render/progressive_refinement_test.cpp unit/render/test_modes_test.cpp unit/render/simd_minmax_test.cpp
   unit/render/geometry_primitives_test.cpp unit/render/brick_skipping_test.cpp
-  unit/render/contour_raster_test.cpp unit/render/head_tracked_view_test.cpp)
+  unit/render/contour_raster_test.cpp unit/render/head_tracked_view_test.cpp unit/render/stereo_layout_test.cpp)
 vista_test(io_tests unit/io/scene_file_test.cpp unit/io/raw_slices_test.cpp
   unit/io/dicom_rt_plan_test.cpp unit/io/dicom_rt_structure_set_test.cpp
   unit/io/dicom_study_test.cpp unit/io/dicom_image_series_test.cpp unit/io/dicom_rt_dose_test.cpp
   unit/io/metaimage_test.cpp unit/io/igtl_codec_test.cpp unit/io/nrrd_test.cpp
-  unit/io/igtl_messages_test.cpp unit/io/hid_recording_test.cpp unit/io/plus_sequence_test.cpp)
+  unit/io/igtl_messages_test.cpp unit/io/hid_recording_test.cpp unit/io/plus_sequence_test.cpp unit/io/y4m_video_test.cpp)
 vista_test(sim_tests unit/sim/analytic_dose_test.cpp unit/sim/photon_beam_model_test.cpp
   unit/sim/dose_engine_test.cpp unit/sim/radiological_path_test.cpp)
 vista_test(golden_tests integration/golden_image_test.cpp)
@@ -33,7 +34,7 @@ vista_test(driver_tests unit/drivers/report_descriptor_test.cpp unit/drivers/axi
   integration/recorder_test.cpp)
 
 foreach(case demo probe pick bad_scene cthead stereo adaptive progressive view bench info dicom volume_file commission dose
-             engine_scene dose_link devices)
+             engine_scene dose_link devices run)
   add_test(NAME cli.${case}
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/cli_test.sh $<TARGET_FILE:vista>
                    ${PROJECT_SOURCE_DIR} ${case})
@@ -52,6 +53,7 @@ endif()
 
 # Its own binary: it replaces the global operator new.
 vista_test(realtime_tests unit/render/no_allocation_test.cpp unit/drivers/device_realtime_test.cpp
+  integration/session_realtime_test.cpp
   support/allocation_trap.cpp)
 target_link_libraries(realtime_tests PRIVATE ${CMAKE_DL_LIBS})
 # GCC sees the replaced new/delete pair as mismatched; they are malloc/free on both sides.
@@ -85,3 +87,10 @@ if(VISTA_KERNEL_TIER)
                                     $<TARGET_FILE:kernel_tests>)
   set_tests_properties(kernel.tier PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
 endif()
+
+# The interactive session end to end on mocks (also run under ThreadSanitizer in CI).
+vista_test(session_tests integration/interactive_session_test.cpp)
+# A real SDL window under Xvfb, read back from the X server.
+find_package(X11 REQUIRED)
+vista_test(window_tests integration/window_screenshot_test.cpp support/x11_display.cpp)
+target_link_libraries(window_tests PRIVATE X11::X11)

@@ -36,6 +36,7 @@ constexpr int kWarmupTicks = 10;  // control ticks likewise
 constexpr int64_t kControlPeriodNs = 4'000'000;  // 250 Hz
 constexpr size_t kEditLog = 256;                 // edit send times kept, by edit id
 constexpr int64_t kMaxPredictionNs = 50'000'000;
+constexpr int64_t kIdleRefreshNs = 100'000'000;  // a still picture's status line, 10 Hz
 
 void sleep_ns(int64_t ns) {
   std::this_thread::sleep_for(std::chrono::nanoseconds(ns));
@@ -176,6 +177,10 @@ struct InteractiveSession::Impl {
   int outlined_selection = 0;
   uint32_t last_revision = ~0u;
   bool last_was_still = false;
+  bool last_link_up = false;
+  int64_t last_frame_ns = 0;
+  SessionFrame last_info;
+  RgbImage composed;  // the last rendered picture without its status line
 
   std::atomic<bool> running{false}, stop_requested{false};
   std::thread control_thread, render_thread;
@@ -218,6 +223,7 @@ struct InteractiveSession::Impl {
     rebuild_outlines(initial);
     rs.lighting.lights.reserve(scene.description.lights.size());
     for (Slot& sl : slots) sl.image = RgbImage(o.view.width, o.view.height);
+    composed = RgbImage(o.view.width, o.view.height);
     for (uint8_t k = 0; k < kSlots; ++k) free_slots.push(k);
     for (RgbImage& e : eye_images) e = RgbImage(eye_size.x, eye_size.y);
     auto add_reader = [&](const char* name, const SessionDevices::Opener& open,
@@ -281,7 +287,9 @@ struct InteractiveSession::Impl {
         steady = true;
       }
       const int64_t now = monotonic_ns();
-      const double dt = double(std::min<int64_t>(now - last, 50'000'000)) * 1e-9;
+      // Rate control integrates over real time; a stall longer than this (a suspended process)
+      // must not turn into one huge jump.
+      const double dt = double(std::min<int64_t>(now - last, 200'000'000)) * 1e-9;
       last = now;
       bool changed = false;
       if (joystick_sink.latest(&js)) have_js = true;
@@ -518,7 +526,9 @@ struct InteractiveSession::Impl {
       // Something moved: a coarse frame now. Nothing did: refine the last one once, then rest.
       const bool changed = s.version != last_version || revision != last_revision || tracked ||
                            layout == StereoLayout::frame_sequential;
-      if (!changed && last_was_still) {
+      const bool link_up = link && link->stats().connected.load(std::memory_order_relaxed);
+      const bool idle = !changed && last_was_still && link_up == last_link_up;
+      if (idle && monotonic_ns() - last_frame_ns < kIdleRefreshNs) {
         sleep_ns(2'000'000);  // nothing new to show: the last frame stands
         continue;
       }
@@ -530,6 +540,19 @@ struct InteractiveSession::Impl {
       }
       Slot& slot = slots[k];
       SessionFrame& info = slot.info;
+      if (idle || (!changed && last_was_still)) {
+        // The picture stands; only the status line (dose age, link and device states) moves.
+        info = last_info;
+        info.index = index++;
+        info.repeated = true;
+        info.link_up = link_up;
+        info.render_start_ns = info.render_end_ns = last_frame_ns = monotonic_ns();
+        std::copy(composed.rgb.begin(), composed.rgb.end(), slot.image.rgb.begin());
+        draw_status(slot.image, info, fps);
+        last_link_up = link_up;
+        ready_slots.push(k);
+        continue;
+      }
       info = {};
       info.index = index;
       info.render_start_ns = monotonic_ns();
@@ -560,7 +583,11 @@ struct InteractiveSession::Impl {
         legend_entries(rs, unit, &legend);
         draw_legend(slot.image, legend, o.view.height >= 700 ? 2 : 1);
       }
-      info.render_end_ns = monotonic_ns();
+      info.render_end_ns = last_frame_ns = monotonic_ns();
+      info.link_up = link_up;
+      last_link_up = link_up;
+      last_info = info;
+      std::copy(slot.image.rgb.begin(), slot.image.rgb.end(), composed.rgb.begin());
       const double dt = double(info.render_end_ns - fps_t0) * 1e-9;
       fps_t0 = info.render_end_ns;
       fps = fps == 0 ? 1.0 / std::max(dt, 1e-6) : 0.9 * fps + 0.1 / std::max(dt, 1e-6);
@@ -662,8 +689,8 @@ SessionSummary InteractiveSession::run() {
     f.present_ns = monotonic_ns();
     const int64_t delay = f.present_ns - f.render_start_ns;
     m.present_delay_ns.store((m.present_delay_ns.load() * 7 + delay) / 8);
-    frame_ms.push_back(double(f.render_end_ns - f.render_start_ns) * 1e-6);
-    if (f.head_sample_ns > 0) head_ms.push_back(double(f.present_ns - f.head_sample_ns) * 1e-6);
+    if (!f.repeated) frame_ms.push_back(double(f.render_end_ns - f.render_start_ns) * 1e-6);
+    if (f.head_sample_ns > 0 && !f.repeated) head_ms.push_back(double(f.present_ns - f.head_sample_ns) * 1e-6);
     if (f.steering_version != last_version && f.input_ns > 0)
       input_ms.push_back(double(f.present_ns - f.input_ns) * 1e-6);
     last_version = f.steering_version;

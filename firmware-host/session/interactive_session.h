@@ -71,6 +71,8 @@ struct SessionFrame {
   int64_t input_ns = 0;        // newest control input the steering state holds (0: none)
   uint64_t steering_version = 0;
   uint32_t dose_revision = 0, dose_edits = 0;  // shown; newest edit id it includes
+  bool link_up = false;                        // the dose link, when the frame was rendered
+  bool repeated = false;  // the last picture again with a fresh status line (nothing moved)
   int spacing = 1;                             // final ray spacing (refinement level)
   double gantry_deg = 0;                       // the selected beam's, as drawn
   int selected_beam = 0;

@@ -57,7 +57,7 @@ glm::dvec3 OrbitView::eye() const {
   right0 = glm::normalize(right0);
   const double el = elevation_deg(*this);
   const double pitch = std::clamp(pitch_deg, -kMaxElevationDeg - el, kMaxElevationDeg - el);
-  glm::dvec3 d = glm::rotate(from_target, glm::radians(pitch), -right0);
+  glm::dvec3 d = glm::rotate(from_target, glm::radians(pitch), right0);  // + raises the eye
   d = glm::rotate(d, glm::radians(yaw_deg), up);
   return target + distance_mm * d;
 }

@@ -14,7 +14,8 @@ namespace vista {
 
 std::unique_ptr<DoseServer> start_dose_engine(const DoseDescription& d, const RenderVolume* anatomy,
                                               double hu_offset, const std::vector<Beam>& beams,
-                                              const std::function<void(const std::string&)>& say) {
+                                              const std::function<void(const std::string&)>& say,
+                                              uint16_t port) {
   try {
     if (!anatomy) throw InputError(d.where, "the dose engine needs an [anatomy] CT");
     if (beams.empty()) throw InputError(d.where, "the dose engine needs beams");
@@ -30,7 +31,7 @@ std::unique_ptr<DoseServer> start_dose_engine(const DoseDescription& d, const Re
         " beams, grid " + std::to_string(grid.dims.x) + " x " + std::to_string(grid.dims.y) +
         " x " + std::to_string(grid.dims.z) + ")");
     DoseServerSettings ss;
-    ss.listen = {"127.0.0.1", 0};
+    ss.listen = {"127.0.0.1", port};
     ss.log = [say](const std::string& m) { say("dose engine: " + m); };
     auto server = std::make_unique<DoseServer>(
         std::make_unique<DoseEngine>(

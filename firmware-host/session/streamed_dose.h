@@ -17,10 +17,11 @@ namespace vista {
 class DoseServer;
 
 // The commissioned dose engine serving `beams` on `anatomy` (values minus `hu_offset` are HU)
-// on a loopback port of its own, started. Throws InputError naming the scene's [dose] table.
+// on a loopback port (0: one of its own), started. Throws InputError naming the scene's [dose] table.
 std::unique_ptr<DoseServer> start_dose_engine(const DoseDescription& d, const RenderVolume* anatomy,
                                               double hu_offset, const std::vector<Beam>& beams,
-                                              const std::function<void(const std::string&)>& say);
+                                              const std::function<void(const std::string&)>& say,
+                                              uint16_t port = 0);
 
 // `anatomy` (values minus `hu_offset` are HU) is the CT for source = "engine". Throws
 // InputError naming the scene's [dose] table when the engine cannot start or no complete

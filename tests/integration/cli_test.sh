@@ -288,6 +288,28 @@ case "$case_name" in
     grep -q "/dev/video-none: cannot open" "$tmp/err" || fail "the error does not name the video node: $(cat "$tmp/err")"
     [ ! -e "$tmp/rec" ] || fail "files were written without a recording"
     ;;
+  run)
+    # The default session with no hardware, headless: frames to a folder and a video, then the
+    # summary with latency percentiles.
+    (cd "$tmp" && DISPLAY= WAYLAND_DISPLAY= "$vista" run --headless --seconds 6 --width 320 --height 160 \
+        --video "$tmp/s.y4m" --frames-dir "$tmp/frames" --quiet > "$tmp/out" 2>"$tmp/err") \
+        || fail "vista run failed: $(cat "$tmp/err")"
+    cat "$tmp/out"
+    frames=$(ls "$tmp/frames" | grep -c '^frame_[0-9]*\.png$')
+    [ "$frames" -ge 10 ] || fail "only $frames frames written"
+    grep -q "^session: $frames frames" "$tmp/out" || fail "the summary does not count the $frames frames"
+    head -c 10 "$tmp/s.y4m" | grep -q "YUV4MPEG2" || fail "no Y4M video"
+    grep -q "head motion-to-photon  *p50" "$tmp/out" || fail "no head motion-to-photon percentiles"
+    grep -q "joystick-to-photon  *p50" "$tmp/out" || fail "no joystick-to-photon percentiles"
+    grep -Eq "dose: [1-9][0-9]* revisions shown, [1-9][0-9]* beam edits sent" "$tmp/out" || fail "the joystick did not steer the dose"
+    # A scene without devices cannot end headless on its own; a bad stereo mode is named.
+    "$vista" run demo --headless --frames-dir "$tmp/x" 2>"$tmp/err"
+    [ $? -eq 2 ] || fail "an endless headless session was accepted"
+    grep -q "needs --seconds or --frames" "$tmp/err" || fail "unclear error: $(cat "$tmp/err")"
+    "$vista" run --headless --stereo wobble --seconds 1 2>"$tmp/err"
+    [ $? -eq 2 ] || fail "a bad --stereo was accepted"
+    grep -q "\-\-stereo" "$tmp/err" || fail "the error does not name --stereo: $(cat "$tmp/err")"
+    ;;
   *) fail "unknown case $case_name" ;;
 esac
 echo "PASS: $case_name"

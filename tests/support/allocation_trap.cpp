@@ -13,7 +13,27 @@ std::atomic<long> allocation_count{0};
 namespace {
 thread_local bool mutex_trap_armed = false;
 thread_local long thread_mutex_locks = 0;
+thread_local bool thread_alloc_armed = false;
+thread_local long thread_allocations = 0;
 }  // namespace
+
+void count_allocation() {
+  if (allocation_trap_armed.load(std::memory_order_relaxed)) allocation_count.fetch_add(1);
+  if (thread_alloc_armed) ++thread_allocations;
+}
+
+void arm_this_thread() {
+  thread_allocations = 0;
+  thread_alloc_armed = true;
+  mutex_trap_armed = true;
+  thread_mutex_locks = 0;
+}
+
+ThreadTrapCounts disarm_this_thread() {
+  thread_alloc_armed = false;
+  mutex_trap_armed = false;
+  return {thread_allocations, thread_mutex_locks};
+}
 
 long mutex_locks_on_this_thread() {
   return thread_mutex_locks;
@@ -38,8 +58,7 @@ long RealtimeTraps::mutex_locks() const {
 }  // namespace vista::test
 
 void* operator new(std::size_t n) {
-  if (vista::test::allocation_trap_armed.load(std::memory_order_relaxed))
-    vista::test::allocation_count.fetch_add(1);
+  vista::test::count_allocation();
   if (void* p = std::malloc(n ? n : 1)) return p;
   throw std::bad_alloc();
 }

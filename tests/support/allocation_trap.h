@@ -10,6 +10,7 @@ namespace vista::test {
 extern std::atomic<bool> allocation_trap_armed;
 extern std::atomic<long> allocation_count;
 long mutex_locks_on_this_thread();
+void count_allocation();  // operator new's hook
 
 // Arms both traps for its lifetime on the calling thread.
 class RealtimeTraps {
@@ -22,5 +23,13 @@ class RealtimeTraps {
  private:
   long locks_at_start_;
 };
+
+// Per-thread traps for threads the test does not run itself (a session's render and control
+// threads, armed from its real-time hook): only allocations and locks on the armed thread count.
+void arm_this_thread();
+struct ThreadTrapCounts {
+  long allocations = 0, mutex_locks = 0;
+};
+ThreadTrapCounts disarm_this_thread();
 
 }  // namespace vista::test

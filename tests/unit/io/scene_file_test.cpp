@@ -152,3 +152,76 @@ TEST(SceneFile, MutatedScenesFailCleanly) {
 
 }  // namespace
 }  // namespace vista
+
+namespace vista {
+namespace {
+
+TEST(SceneFile, BuiltinSessionParsesWithItsDevicesAndControls) {
+  const SceneDescription d = parse_scene(builtin_scene("session"), "session.toml");
+  ASSERT_TRUE(d.session);
+  EXPECT_EQ(d.session->view, SessionDescription::View::screen);
+  EXPECT_EQ(d.session->stereo, SessionDescription::Stereo::side_by_side);
+  EXPECT_EQ(d.session->head_tracker.source, InputDeviceDescription::Source::simulated);
+  EXPECT_EQ(d.session->joystick.source, InputDeviceDescription::Source::script);
+  EXPECT_NE(d.session->joystick.script.find("button1=1"), std::string::npos);
+  // The screen's 2:1 matches the output's, so pixels stay square.
+  const glm::dvec3 w = d.session->screen_lower_right - d.session->screen_lower_left;
+  const glm::dvec3 h = d.session->screen_upper_left - d.session->screen_lower_left;
+  EXPECT_DOUBLE_EQ(glm::length(w) / glm::length(h), double(d.session->width) / d.session->height);
+  // Restated bindings replace the defaults for their axis; the others stay.
+  int gantry = 0;
+  for (const AxisBinding& b : d.controls.axes)
+    if (b.axis == 0) {
+      ++gantry;
+      EXPECT_EQ(b.target, SteerTarget::beam_gantry);
+      EXPECT_DOUBLE_EQ(b.rate, 40.0);
+    }
+  EXPECT_EQ(gantry, 1);
+  EXPECT_EQ(d.controls.axes.size(), default_controls().axes.size());
+}
+
+TEST(SceneFile, ControlsWithoutDefaultsHoldOnlyWhatIsWritten) {
+  const SceneDescription d = parse_scene(R"(
+[controls]
+defaults = false
+six_dof = "cut_plane"
+[[controls.axis]]
+axis = "hat_y"
+target = "camera.zoom"
+rate = -0.5
+[[controls.button]]
+button = 7
+action = "toggle_cut_plane"
+)",
+                                         "c.toml");
+  ASSERT_EQ(d.controls.axes.size(), 1u);
+  EXPECT_EQ(d.controls.axes[0].axis, 10);
+  EXPECT_EQ(d.controls.axes[0].target, SteerTarget::camera_zoom);
+  EXPECT_DOUBLE_EQ(d.controls.axes[0].rate, -0.5);
+  ASSERT_EQ(d.controls.buttons.size(), 1u);
+  EXPECT_EQ(d.controls.buttons[0].button, 7);
+  EXPECT_EQ(d.controls.buttons[0].action, SteerAction::toggle_cut_plane);
+  EXPECT_EQ(d.controls.six_dof, ControlsDescription::SixDof::cut_plane);
+  EXPECT_FALSE(d.session);
+}
+
+TEST(SceneFile, SessionErrorsNameLineAndField) {
+  expect_error("[session]\nstereo = \"wobble\"\n", 2, "session.stereo");
+  expect_error("[session]\nview = \"hmd\"\nstereo = \"anaglyph\"\n", 3, "side by side");
+  expect_error("[session]\n[session.joystick]\nsource = \"hidraw\"\n", 2, "path");
+  expect_error("[session]\n[session.joystick]\nsource = \"script\"\n", 2, "script");
+  expect_error(
+      "[session]\n[session.screen]\nlower_left = [0, 0, 0]\nlower_right = [100, 0, 0]\n"
+      "upper_left = [50, 100, 0]\n",
+      2, "rectangle");
+  expect_error("[session]\n[session.screen]\nnominal_eye = [0, 0, -600]\n", 2, "in front");
+  expect_error("[session]\n[session.hmd]\nfov_deg = [45, 45, 45, 95]\n", 3, "half-angle");
+  expect_error("[controls]\n[[controls.axis]]\naxis = \"q\"\n", 3, "expected one of");
+  expect_error("[controls]\n[[controls.axis]]\ntarget = \"beam.gantry\"\n", 2, "axis");
+  expect_error("[controls]\n[[controls.button]]\nbutton = 65\n", 3, "[1, 64]");
+  expect_error("[controls]\nedits_in_flight = 0\n", 2, "[1, 32]");
+  expect_error("[controls]\nedit_rate_hz = 0\n", 2, "> 0");
+}
+
+}  // namespace
+}  // namespace vista

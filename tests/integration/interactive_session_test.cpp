@@ -1,0 +1,246 @@
+// The interactive session end to end on mocks: a scripted joystick turns a beam, the engine
+// recomputes, and the rendered dose isosurface turns with it; the engine killed and restarted,
+// a joystick unplugged and replugged, and the headless sinks.
+#include "firmware-host/session/interactive_session.h"
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <filesystem>
+#include <mutex>
+#include <thread>
+
+#include "core/error.h"
+#include "core/monotonic_clock.h"
+#include "firmware-host/session/frame_sinks.h"
+#include "io/png_file.h"
+#include "mocks/simulated_devices.h"
+#include "tests/support/session_fixture.h"
+
+namespace vista {
+namespace {
+
+using test::axis_difference;
+using test::green_blob;
+
+SessionDevices scripted_joystick(const char* script) {
+  SessionDevices d;
+  auto parsed =
+      std::make_shared<mocks::JoystickScript>(mocks::parse_joystick_script(script, "test script"));
+  const int64_t start = monotonic_ns();
+  d.joystick = [parsed, start]() -> std::unique_ptr<hid::HidTransport> {
+    return std::make_unique<mocks::ScriptedJoystick>(*parsed, mocks::Pacing::recorded, start);
+  };
+  return d;
+}
+
+class InteractiveSessionTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() { scene_ = test::load_session_scene().release(); }
+  static void TearDownTestSuite() {
+    delete scene_;
+    scene_ = nullptr;
+  }
+  static test::SessionScene* scene_;
+};
+test::SessionScene* InteractiveSessionTest::scene_ = nullptr;
+
+TEST_F(InteractiveSessionTest, JoystickTurnsTheBeamAndTheRenderedDoseFollows) {
+  auto engine = test::start_engine(*scene_);
+  SessionOptions o = test::small_session(*engine);
+  o.stop_when_inputs_end = true;
+  o.settle_s = 0.5;
+  RgbImage before, after;
+  SessionFrame first_dose, last;
+  uint64_t final_gantry_frame = 0, final_dose_frame = 0;
+  double final_gantry = -1;
+  o.on_frame = [&](const SessionFrame& f, const RgbImage& img) {
+    if (f.dose_revision > 0 && before.rgb.empty()) {
+      before = img;
+      first_dose = f;
+    }
+    if (f.gantry_deg != final_gantry) {
+      final_gantry = f.gantry_deg;
+      final_gantry_frame = f.index;
+      final_dose_frame = 0;
+    }
+    if (f.dose_edits != last.dose_edits && final_dose_frame == 0) final_dose_frame = f.index;
+    last = f;
+    after = img;
+  };
+  InteractiveSession session(scene_->scene, o, scripted_joystick(test::kTurnGantryScript));
+  const SessionSummary sum = session.run();
+
+  ASSERT_FALSE(before.rgb.empty()) << "no frame ever showed a dose";
+  EXPECT_EQ(first_dose.dose_edits, 0u);
+  // The script asks for about 60 degrees from 270; a starved control thread (sanitizers, a
+  // busy machine) integrates less of it, but the beam must have turned well past noise.
+  EXPECT_GT(last.gantry_deg, 270.0 + 25.0);
+  EXPECT_LT(last.gantry_deg, 270.0 + 70.0);
+  EXPECT_GT(sum.edits_sent, 3u);
+  EXPECT_EQ(last.dose_edits, sum.edits_sent) << "the last frame shows the dose of the last edit";
+  EXPECT_GE(sum.dose_revisions_shown, 2u);
+  // The dose caught up within a bounded number of frames of the stick stopping.
+  ASSERT_GT(final_dose_frame, 0u);
+  EXPECT_LE(final_dose_frame - final_gantry_frame, 400u);
+  // The isosurface seen from above turned with the gantry.
+  const auto b0 = green_blob(before), b1 = green_blob(after);
+  ASSERT_GT(b0.pixels, 100) << "the 50 % isosurface is not in view";
+  ASSERT_GT(b1.pixels, 100);
+  EXPECT_NEAR(axis_difference(b0.angle_deg, b1.angle_deg), last.gantry_deg - 270.0, 12.0)
+      << "before " << b0.angle_deg << " after " << b1.angle_deg;
+  EXPECT_GT(sum.input_to_photon_ms.count, 0u);
+  EXPECT_GT(sum.dose_latency_ms.count, 0u);
+}
+
+TEST_F(InteractiveSessionTest, EngineKilledAndRestartedTheSessionGoesOnAndCatchesUp) {
+  auto engine = test::start_engine(*scene_);
+  const uint16_t port = engine->port();
+  SessionOptions o = test::small_session(*engine);
+  o.max_fps = 60;  // leave the cores to the engine's restart
+  std::atomic<int> phase{0};
+  std::atomic<uint64_t> frames{0}, frames_while_down{0};
+  std::atomic<uint32_t> revision_before_kill{0}, revision_while_down{0}, edits_shown{0};
+  std::atomic<bool> lost_seen{false}, up_again{false};
+  InteractiveSession* self = nullptr;
+  o.on_frame = [&](const SessionFrame& f, const RgbImage&) {
+    ++frames;
+    if (phase == 0 && f.dose_revision > 0) {
+      revision_before_kill = f.dose_revision;
+      phase = 1;  // the test thread kills the engine
+    }
+    if (phase == 2) {
+      if (!f.link_up) {
+        lost_seen = true;
+        ++frames_while_down;
+        revision_while_down = f.dose_revision;
+        if (frames_while_down == 3)  // steer while the engine is away
+          self->command({ControlCommand::Kind::steer, SteerTarget::beam_gantry, {}, 30.0});
+      }
+    }
+    if (phase == 3 && f.link_up) up_again = true;
+    edits_shown = f.dose_edits;
+    if (phase == 3 && up_again && f.dose_edits >= 1) self->stop();
+  };
+  InteractiveSession session(scene_->scene, o, SessionDevices{});
+  self = &session;
+  std::thread director([&] {
+    auto wait_for = [&](auto cond) {
+      const int64_t end = monotonic_ns() + 60'000'000'000;
+      while (!cond() && monotonic_ns() < end)
+        std::this_thread::sleep_for(std::chrono::milliseconds(5));
+      return cond();
+    };
+    if (!wait_for([&] { return phase == 1; })) return session.stop();
+    engine.reset();  // killed: its socket closes under the link
+    phase = 2;
+    if (!wait_for([&] { return frames_while_down >= 10; })) return session.stop();
+    engine = test::start_engine(*scene_, port);
+    phase = 3;
+    if (!wait_for([&] { return edits_shown >= 1; })) session.stop();
+  });
+  const SessionSummary sum = session.run();
+  director.join();
+  EXPECT_TRUE(lost_seen) << "frames never showed the link as lost";
+  EXPECT_GE(frames_while_down, 10u) << "rendering stalled while the engine was away";
+  EXPECT_EQ(revision_while_down, revision_before_kill) << "the last good dose stays shown";
+  EXPECT_TRUE(up_again);
+  EXPECT_GE(sum.link_connects, 2u);
+  // The edit made while the engine was away reached the new engine and its dose is shown.
+  EXPECT_GE(edits_shown, 1u);
+  EXPECT_GE(sum.edits_sent, 1u);
+}
+
+// A joystick that vanishes after some reports, once; it is absent for the first reopen.
+class UnpluggedOnce final : public hid::HidTransport {
+ public:
+  UnpluggedOnce(std::unique_ptr<hid::HidTransport> inner, int reports)
+      : inner_(std::move(inner)), left_(reports) {}
+  const hid::HidDeviceInfo& info() const override { return inner_->info(); }
+  std::span<const uint8_t> report_descriptor() const override {
+    return inner_->report_descriptor();
+  }
+  hid::HidRead read(std::span<uint8_t> buffer, int timeout_ms) override {
+    if (left_ <= 0) return {hid::HidIo::lost, 0, 0};
+    const hid::HidRead r = inner_->read(buffer, timeout_ms);
+    if (r.status == hid::HidIo::ok) --left_;
+    return r;
+  }
+  int write(std::span<const uint8_t> r) override { return inner_->write(r); }
+  int send_feature(std::span<const uint8_t> r) override { return inner_->send_feature(r); }
+  int get_feature(std::span<uint8_t> r) override { return inner_->get_feature(r); }
+  std::string last_error() const override { return "unplugged"; }
+
+ private:
+  std::unique_ptr<hid::HidTransport> inner_;
+  int left_;
+};
+
+TEST_F(InteractiveSessionTest, JoystickUnpluggedAndReplugged) {
+  auto engine = test::start_engine(*scene_);
+  SessionOptions o = test::small_session(*engine);
+  o.stop_when_inputs_end = true;
+  o.settle_s = 0.3;
+  auto script = std::make_shared<mocks::JoystickScript>(
+      mocks::parse_joystick_script("0 x=1\n3.0 x=1\n", "held right"));
+  const int64_t start = monotonic_ns();
+  auto opens = std::make_shared<std::atomic<int>>(0);
+  SessionDevices d;
+  d.joystick = [script, start, opens]() -> std::unique_ptr<hid::HidTransport> {
+    const int n = ++*opens;
+    auto stick = std::make_unique<mocks::ScriptedJoystick>(*script, mocks::Pacing::recorded, start);
+    if (n == 1) return std::make_unique<UnpluggedOnce>(std::move(stick), 60);  // ~0.5 s
+    if (n == 2) throw InputError("/dev/hidraw-test", "no such device");
+    return stick;
+  };
+  uint64_t frames_after_loss = 0;
+  double gantry_at_loss = -1, gantry_end = 0;
+  bool lost = false;
+  o.on_frame = [&](const SessionFrame& f, const RgbImage&) {
+    if (!lost && opens->load() >= 2) {
+      lost = true;
+      gantry_at_loss = f.gantry_deg;
+    }
+    if (lost) ++frames_after_loss;
+    gantry_end = f.gantry_deg;
+  };
+  InteractiveSession session(scene_->scene, o, d);
+  const SessionSummary sum = session.run();
+  EXPECT_GE(opens->load(), 3);
+  EXPECT_NE(sum.devices.find("lost 1 times"), std::string::npos) << sum.devices;
+  EXPECT_GT(frames_after_loss, 10u) << "the session stopped with the joystick";
+  // Steering went on after the replug: the held stick kept turning the gantry.
+  EXPECT_GT(std::fmod(gantry_end - gantry_at_loss + 360.0, 360.0), 20.0);
+}
+
+TEST_F(InteractiveSessionTest, HeadlessSinksHoldEveryFramePresented) {
+  auto engine = test::start_engine(*scene_);
+  SessionOptions o = test::small_session(*engine, 96, 64);
+  o.view.stereo = SessionDescription::Stereo::anaglyph;
+  o.max_frames = 5;
+  const auto dir = std::filesystem::temp_directory_path() / "vista_session_sinks";
+  std::filesystem::remove_all(dir);
+  PngSequenceSink png(dir);
+  Y4mSink y4m(dir / "session.y4m", 96, 64, 10);
+  o.sinks = {&png, &y4m};
+  std::vector<RgbImage> seen;
+  o.on_frame = [&](const SessionFrame&, const RgbImage& img) { seen.push_back(img); };
+  InteractiveSession session(scene_->scene, o, SessionDevices{});
+  const SessionSummary sum = session.run();
+  ASSERT_EQ(sum.frames, 5u);
+  ASSERT_EQ(seen.size(), 5u);
+  const Y4mVideo video = read_y4m(dir / "session.y4m");
+  ASSERT_EQ(video.frames.size(), 5u);
+  for (uint64_t k = 0; k < 5; ++k) {
+    const RgbImage p = read_png(png.path_of(k));
+    EXPECT_EQ(p.rgb, seen[k].rgb) << "frame " << k;
+    int worst = 0;
+    for (size_t i = 0; i < p.rgb.size(); ++i)
+      worst = std::max(worst, std::abs(int(p.rgb[i]) - int(video.frames[k].rgb[i])));
+    EXPECT_LE(worst, 8) << "frame " << k;
+  }
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace vista

@@ -1,0 +1,74 @@
+// A whole session replayed with allocation and mutex traps armed on its render and control
+// threads once start-up is over: head-tracked stereo, a scripted joystick steering a beam, the
+// dose engine recomputing, a cut plane and beam outlines redrawn. They must take none.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <mutex>
+
+#include "core/monotonic_clock.h"
+#include "mocks/simulated_devices.h"
+#include "tests/support/allocation_trap.h"
+#include "tests/support/session_fixture.h"
+
+namespace vista {
+namespace {
+
+TEST(SessionRealtime, RenderAndControlThreadsNeitherAllocateNorLock) {
+  auto scene = test::load_session_scene();
+  auto engine = test::start_engine(*scene);
+  SessionOptions o = test::small_session(*engine, 192, 96);
+  o.view.view = SessionDescription::View::screen;
+  o.view.stereo = SessionDescription::Stereo::side_by_side;
+  o.view.screen_lower_left = {-260, -130, 0};
+  o.view.screen_lower_right = {260, -130, 0};
+  o.view.screen_upper_left = {-260, 130, 0};
+  o.stop_when_inputs_end = true;
+  o.settle_s = 0.3;
+  struct Result {
+    std::atomic<bool> armed{false}, disarmed{false};
+    std::atomic<long> allocations{-1}, locks{-1};
+  } render, control;
+  o.realtime_hook = [&](const char* thread, bool steady) {
+    Result& r = std::string_view(thread) == "render" ? render : control;
+    if (steady) {
+      r.armed = true;
+      test::arm_this_thread();
+    } else {
+      const test::ThreadTrapCounts c = test::disarm_this_thread();
+      r.allocations = c.allocations;
+      r.locks = c.mutex_locks;
+      r.disarmed = true;
+    }
+  };
+  uint64_t frames_with_dose_edits = 0;
+  o.on_frame = [&](const SessionFrame& f, const RgbImage&) {
+    if (f.dose_edits > 0) ++frames_with_dose_edits;
+  };
+  SessionDevices d;
+  auto script = std::make_shared<mocks::JoystickScript>(
+      mocks::parse_joystick_script(test::kTurnGantryScript, "turn"));
+  const int64_t start = monotonic_ns();
+  d.joystick = [script, start]() -> std::unique_ptr<hid::HidTransport> {
+    return std::make_unique<mocks::ScriptedJoystick>(*script, mocks::Pacing::recorded, start);
+  };
+  d.head_tracker = [start]() -> std::unique_ptr<hid::HidTransport> {
+    return std::make_unique<mocks::SimulatedHeadTracker>(mocks::HeadMotion{},
+                                                         mocks::Pacing::recorded, start, 3.0);
+  };
+  InteractiveSession session(scene->scene, o, d);
+  const SessionSummary sum = session.run();
+  ASSERT_TRUE(render.armed && render.disarmed);
+  ASSERT_TRUE(control.armed && control.disarmed);
+  EXPECT_GT(sum.frames, 20u);
+  EXPECT_GT(sum.edits_sent, 3u) << "the joystick did not steer";
+  EXPECT_GT(frames_with_dose_edits, 0u) << "no steered dose was ever shown";
+  EXPECT_GT(sum.head_to_photon_ms.count, 0u) << "the head tracker was not used";
+  EXPECT_EQ(render.allocations, 0);
+  EXPECT_EQ(render.locks, 0);
+  EXPECT_EQ(control.allocations, 0);
+  EXPECT_EQ(control.locks, 0);
+}
+
+}  // namespace
+}  // namespace vista
