@@ -49,6 +49,8 @@ find_package(SDL2 REQUIRED)
 find_package(DCMTK REQUIRED CONFIG)
 find_package(ZLIB REQUIRED)
 pkg_check_modules(SPNG REQUIRED IMPORTED_TARGET spng)
+# Dear ImGui from Debian's libimgui-dev: the core and the SDL2 platform backend in libimgui.a.
+pkg_check_modules(IMGUI REQUIRED IMPORTED_TARGET GLOBAL imgui)
 
 add_subdirectory(core)
 add_subdirectory(render)

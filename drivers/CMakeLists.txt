@@ -1,6 +1,6 @@
 # drivers: real hardware and displays.
-add_library(vista_display display/window.cpp display/image_window.cpp)
-target_link_libraries(vista_display PUBLIC vista_render PRIVATE SDL2::SDL2 vista_warnings)
+add_library(vista_display display/window.cpp display/image_window.cpp display/imgui_sdl_renderer.cpp)
+target_link_libraries(vista_display PUBLIC vista_render PRIVATE SDL2::SDL2 PkgConfig::IMGUI vista_warnings)
 
 # HID: descriptor parsing and device classes are pure; hidraw devices through hidapi, USB HID
 # interfaces through our own libusb transport; kernel uevents for hotplug.

@@ -1,7 +1,11 @@
 // SDL2 window, renderer and streaming texture; events folded into one WindowInput per poll.
 #include "drivers/display/window.h"
 
+#include "drivers/display/imgui_sdl_renderer.h"
+
 #include <SDL.h>
+#include <backends/imgui_impl_sdl.h>
+#include <imgui.h>
 
 #include <stdexcept>
 
@@ -12,7 +16,14 @@ struct Window::Sdl {
   SDL_Renderer* renderer = nullptr;
   SDL_Texture* texture = nullptr;
   bool dragging = false;
+  ImGuiContext* ui = nullptr;
+  SDL_Texture* font = nullptr;
   ~Sdl() {
+    if (ui) {
+      ImGui_ImplSDL2_Shutdown();
+      ImGui::DestroyContext(ui);
+    }
+    if (font) SDL_DestroyTexture(font);
     if (texture) SDL_DestroyTexture(texture);
     if (renderer) SDL_DestroyRenderer(renderer);
     if (window) SDL_DestroyWindow(window);
@@ -39,11 +50,30 @@ Window::Window(const std::string& title, int width, int height) : width_(width),
 Window::~Window() = default;
 
 void Window::present(const RgbImage& image) {
+  present(image, {});
+}
+
+void Window::present(const RgbImage& image, const std::function<void()>& panel) {
   if (image.width != width_ || image.height != height_)
     throw std::runtime_error("window: image size differs from the window's");
   SDL_UpdateTexture(sdl_->texture, nullptr, image.rgb.data(), image.width * 3);
   SDL_RenderClear(sdl_->renderer);
   SDL_RenderCopy(sdl_->renderer, sdl_->texture, nullptr, nullptr);
+  if (panel) {
+    if (!sdl_->ui) {
+      IMGUI_CHECKVERSION();
+      sdl_->ui = ImGui::CreateContext();
+      ImGui::GetIO().IniFilename = nullptr;  // no imgui.ini left in the user's folder
+      ImGui::StyleColorsDark();
+      ImGui_ImplSDL2_InitForSDLRenderer(sdl_->window);
+      sdl_->font = create_imgui_font_texture(sdl_->renderer);
+    }
+    ImGui_ImplSDL2_NewFrame();
+    ImGui::NewFrame();
+    panel();
+    ImGui::Render();
+    render_imgui(sdl_->renderer, ImGui::GetDrawData());
+  }
   SDL_RenderPresent(sdl_->renderer);
 }
 
@@ -51,6 +81,15 @@ WindowInput Window::poll() {
   WindowInput in;
   SDL_Event e;
   while (SDL_PollEvent(&e)) {
+    if (sdl_->ui) {
+      ImGui_ImplSDL2_ProcessEvent(&e);
+      const ImGuiIO& io = ImGui::GetIO();
+      const bool mouse = e.type == SDL_MOUSEBUTTONDOWN || e.type == SDL_MOUSEBUTTONUP ||
+                         e.type == SDL_MOUSEMOTION || e.type == SDL_MOUSEWHEEL;
+      const bool key = e.type == SDL_KEYDOWN || e.type == SDL_KEYUP || e.type == SDL_TEXTINPUT;
+      if ((mouse && io.WantCaptureMouse && !sdl_->dragging) || (key && io.WantCaptureKeyboard))
+        continue;
+    }
     switch (e.type) {
       case SDL_QUIT:
         in.quit = true;

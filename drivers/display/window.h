@@ -1,6 +1,7 @@
 // An SDL2 window that shows RGB frames and reports the mouse and keys since the last poll.
 #pragma once
 
+#include <functional>
 #include <memory>
 #include <string>
 
@@ -26,6 +27,10 @@ class Window {
   Window& operator=(const Window&) = delete;
 
   void present(const RgbImage& image);  // the image must have the window's size
+  // With an on-screen panel: `panel` issues Dear ImGui calls between NewFrame and Render,
+  // drawn over the image. The first call sets ImGui up for this window.
+  void present(const RgbImage& image, const std::function<void()>& panel);
+  // Mouse and keys the panel takes (ImGui wants them) are not reported here.
   WindowInput poll();
 
  private:

@@ -20,6 +20,7 @@
 #include "firmware-host/rt/pose_history.h"
 #include "firmware-host/rt/spsc_ring.h"
 #include "firmware-host/rt/triple_buffer.h"
+#include "firmware-host/session/control_panel.h"
 #include "firmware-host/session/window_controls.h"
 #include "render/beam_outline.h"
 #include "render/bitmap_font.h"
@@ -146,7 +147,10 @@ struct InteractiveSession::Impl {
   std::unique_ptr<DoseLinkClient> link;
 
   // Control -> render.
-  rt::TripleBuffer<SteeringState> steering;
+  rt::TripleBuffer<SteeringState> steering, panel_steering;  // to render; to the panel
+  std::atomic<int> moving_spacing{2};                        // the panel's trade-off
+  std::vector<std::string> beam_names;
+  std::vector<BeamDescription> described_beams;  // colours and outline flags, by beam
   rt::SpscRing<ControlCommand, 64> commands;  // display -> control
   std::array<std::atomic<int64_t>, kEditLog> edit_sent_ns{};
   std::atomic<uint64_t> edits_sent{0}, edits_dropped{0};
@@ -194,14 +198,16 @@ struct InteractiveSession::Impl {
         six_dof_sink(o.controls.dead_zone),
         renderer(o.threads) {
     eye_size = eye_image_size(layout, o.view.width, o.view.height);
-    const std::vector<BeamDescription> beams = scene_beams(scene);
+    described_beams = scene_beams(scene);
     std::vector<Beam> b;
-    for (const auto& bd : beams) b.push_back(bd.beam);
+    for (const auto& bd : described_beams) b.push_back(bd.beam);
     if (b.size() > size_t(kMaxSessionBeams))
       throw InputError(scene.description.file.string(),
                        "a session steers at most " + std::to_string(kMaxSessionBeams) + " beams");
     initial = initial_steering(scene.description, b);
-    for (int k = 0; k < 3; ++k) steering.slot(k) = initial;
+    for (int k = 0; k < 3; ++k) steering.slot(k) = panel_steering.slot(k) = initial;
+    for (const Beam& beam : b) beam_names.push_back(beam.name);
+    moving_spacing = std::max(o.moving.sampling.final_spacing, 1);
     if (scene.anatomy) {
       const GridGeometry& g = scene.anatomy->geometry();
       limits.max_cut_offset_mm =
@@ -249,19 +255,20 @@ struct InteractiveSession::Impl {
   }
 
   void rebuild_outlines(const SteeringState& s) {
-    lines.resize(fixed_lines + size_t(s.beam_count) * kBeamOutlineSegments);
-    const std::vector<BeamDescription>& described = scene.description.beams;
+    size_t n = fixed_lines;
+    lines.resize(fixed_lines + size_t(s.beam_count) * kBeamOutlineSegments);  // within capacity
     for (int b = 0; b < s.beam_count; ++b) {
       const Beam& beam = s.beams[size_t(b)];
-      glm::vec3 color =
-          b < int(described.size()) ? described[size_t(b)].color : glm::vec3(1, 1, 0.3f);
-      float width = b == s.selected_beam ? 2.5f : 1.5f;
-      beam_outline(
-          beam, beam.sad_mm + 150.0, color, width,
-          std::span<LineSegment, kBeamOutlineSegments>(
-              lines.data() + fixed_lines + size_t(b) * kBeamOutlineSegments, kBeamOutlineSegments));
       drawn_beams[size_t(b)] = beam;
+      const BeamDescription& d = described_beams[size_t(b)];
+      if (!d.outline) continue;
+      const float width = b == s.selected_beam ? 2.5f : 1.5f;  // the steered beam stands out
+      beam_outline(beam, beam.sad_mm + 150.0, d.color, width,
+                   std::span<LineSegment, kBeamOutlineSegments>(lines.data() + n,
+                                                                kBeamOutlineSegments));
+      n += kBeamOutlineSegments;
     }
+    lines.resize(n);
   }
 
   // ---- control thread -------------------------------------------------------------------
@@ -310,6 +317,8 @@ struct InteractiveSession::Impl {
       if (changed) {
         steering.back() = state;
         steering.publish();
+        panel_steering.back() = state;
+        panel_steering.publish();
       }
       if (link) {
         const DoseLinkStats& st = link->stats();
@@ -488,11 +497,15 @@ struct InteractiveSession::Impl {
         rs.lighting.lights.push_back({glm::normalize(d), l.intensity});
       }
     }
+    FrameSettings fast = o.moving;
+    fast.sampling.final_spacing = moving_spacing.load(std::memory_order_relaxed);
+    fast.sampling.start_spacing =
+        std::max(fast.sampling.start_spacing, fast.sampling.final_spacing);
     if (moving)
-      renderer.render(rs, cam, o.moving, frame);
+      renderer.render(rs, cam, fast, frame);
     else
       renderer.refine(rs, cam, o.still, frame);
-    info.spacing = (moving ? o.moving : o.still).sampling.final_spacing;
+    info.spacing = (moving ? fast : o.still).sampling.final_spacing;
     draw_lines(lines, cam, frame.lattice, frame.spacing, frame.image, frame.line_depth);
     renderer.resolve(frame, rs.background, frame.display);
     if (o.view.view == SessionDescription::View::hmd) {
@@ -644,7 +657,8 @@ SessionSummary InteractiveSession::run() {
   const int64_t t0 = monotonic_ns();
   uint64_t presented = 0, last_version = m.initial.version;
   uint32_t last_revision = 0, last_edits = 0;
-  int64_t inputs_done_at = 0;
+  int64_t inputs_done_at = 0, last_present = 0;
+  double shown_fps = 0;
   std::string failure;
   auto all_inputs_ended = [&] {
     bool any = false;
@@ -678,7 +692,28 @@ SessionSummary InteractiveSession::run() {
     }
     Impl::Slot& slot = m.slots[k];
     try {
-      if (o.window) o.window->present(slot.image);
+      if (o.window && o.panel) {
+        m.panel_steering.acquire();
+        PanelView v;
+        v.steering = &m.panel_steering.front();
+        v.beam_names = &m.beam_names;
+        v.frame = &slot.info;
+        v.fps = shown_fps;
+        v.moving_spacing = m.moving_spacing.load();
+        v.link = !m.link ? "no dose link"
+                 : slot.info.link_up
+                     ? "dose link up, revision " + std::to_string(slot.info.dose_revision)
+                     : "dose link LOST (last good dose shown)";
+        for (auto& r : m.readers)
+          v.devices += r->name() + ": " + devices::device_state_name(r->state()) + "  ";
+        o.window->present(slot.image, [&] {
+          draw_control_panel(
+              v, [&](const ControlCommand& c) { m.commands.push(c); },
+              [&](int sp) { m.moving_spacing = sp; });
+        });
+      } else if (o.window) {
+        o.window->present(slot.image);
+      }
       for (FrameSink* s : o.sinks) s->present(slot.image, presented);
     } catch (const InputError& e) {
       failure = e.what();
@@ -687,10 +722,15 @@ SessionSummary InteractiveSession::run() {
     }
     SessionFrame& f = slot.info;
     f.present_ns = monotonic_ns();
+    if (presented > 0 && !f.repeated)
+      shown_fps =
+          0.9 * shown_fps + 0.1 * 1e9 / double(std::max<int64_t>(f.present_ns - last_present, 1));
+    if (!f.repeated) last_present = f.present_ns;
     const int64_t delay = f.present_ns - f.render_start_ns;
     m.present_delay_ns.store((m.present_delay_ns.load() * 7 + delay) / 8);
     if (!f.repeated) frame_ms.push_back(double(f.render_end_ns - f.render_start_ns) * 1e-6);
-    if (f.head_sample_ns > 0 && !f.repeated) head_ms.push_back(double(f.present_ns - f.head_sample_ns) * 1e-6);
+    if (f.head_sample_ns > 0 && !f.repeated)
+      head_ms.push_back(double(f.present_ns - f.head_sample_ns) * 1e-6);
     if (f.steering_version != last_version && f.input_ns > 0)
       input_ms.push_back(double(f.present_ns - f.input_ns) * 1e-6);
     last_version = f.steering_version;

@@ -45,6 +45,7 @@ struct SessionOptions {
   bool dose_relative = false;  // streamed dose: surface values and contours are fractions of max
   std::vector<FrameSink*> sinks;
   Window* window = nullptr;  // input and a sink (the display thread owns it)
+  bool panel = true;         // the on-screen control panel over the window's frames
   double seconds = 0;        // stop after this long (0: no limit)
   uint64_t max_frames = 0;   // stop after this many frames presented (0: no limit)
   // Stop once every input device has ended (a script or recording played out) and the dose
@@ -73,8 +74,8 @@ struct SessionFrame {
   uint32_t dose_revision = 0, dose_edits = 0;  // shown; newest edit id it includes
   bool link_up = false;                        // the dose link, when the frame was rendered
   bool repeated = false;  // the last picture again with a fresh status line (nothing moved)
-  int spacing = 1;                             // final ray spacing (refinement level)
-  double gantry_deg = 0;                       // the selected beam's, as drawn
+  int spacing = 1;        // final ray spacing (refinement level)
+  double gantry_deg = 0;  // the selected beam's, as drawn
   int selected_beam = 0;
 };
 

@@ -17,7 +17,8 @@ namespace vista {
 class DoseServer;
 
 // The commissioned dose engine serving `beams` on `anatomy` (values minus `hu_offset` are HU)
-// on a loopback port (0: one of its own), started. Throws InputError naming the scene's [dose] table.
+// on a loopback port (0: one of its own), started. Throws InputError naming the scene's [dose]
+// table.
 std::unique_ptr<DoseServer> start_dose_engine(const DoseDescription& d, const RenderVolume* anatomy,
                                               double hu_offset, const std::vector<Beam>& beams,
                                               const std::function<void(const std::string&)>& say,
