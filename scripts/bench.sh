@@ -6,7 +6,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh --bench
 cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo
-cmake --build build --target vista render_bench accuracy_knobs vtk_comparison dose_bench dose_knobs link_bench device_bench
+cmake --build build --target vista render_bench accuracy_knobs vtk_comparison dose_bench dose_knobs link_bench device_bench session_bench
 out=docs/benchmarks
 mkdir -p "$out"
 
@@ -26,6 +26,9 @@ echo "== dose engine and the NIU dose link"
 
 echo "== device threads: per-report decoding, fusion, pose history, V4L2 frames"
 ./build/bench/device_bench | tee "$out/device_bench.txt"
+
+echo "== the interactive session: frame rate, motion-to-photon, joystick and dose latency"
+./build/bench/session_bench | tee "$out/session_bench.md"
 
 echo "== accuracy against time"
 ./build/bench/accuracy_knobs "$out"
