@@ -29,6 +29,13 @@ inline Pose pose_from_matrix(const glm::dmat4& m) {
   return {glm::dvec3(m[3]), glm::normalize(glm::quat_cast(glm::dmat3(m)))};
 }
 
+// The homogeneous transform of a pose (T_A_B for the pose of B in A).
+inline glm::dmat4 matrix_from_pose(const Pose& p) {
+  glm::dmat4 m(glm::mat3_cast(p.orientation));
+  m[3] = glm::dvec4(p.position, 1.0);
+  return m;
+}
+
 // Spherical linear interpolation on the shorter arc; falls back to normalised linear
 // interpolation when the quaternions are nearly parallel, where slerp's 1/sin(theta) is
 // ill-conditioned. Inputs need only be near unit length; the result is unit length.

@@ -171,8 +171,23 @@ ControlsDescription default_controls();
 struct SessionDescription {
   InputDeviceDescription joystick, six_dof, head_tracker;
   // orbit: the scene's camera steered by the controls; screen: head-tracked perspective for a
-  // fixed screen; hmd: head-tracked per-eye frusta with lens pre-distortion.
-  enum class View { orbit, screen, hmd } view = View::orbit;
+  // fixed screen; hmd: head-tracked per-eye frusta with lens pre-distortion; video: video
+  // see-through, the rendering registered over a tracked, calibrated camera's frames.
+  enum class View { orbit, screen, hmd, video } view = View::orbit;
+  // Video see-through (view = "video"): a PLUS sequence played as a V4L2 device with its own
+  // tracked poses (source = "sequence"), or a V4L2 node whose pose comes from the camera
+  // tracker's sensor (source = "v4l2").
+  struct Video {
+    enum class Source { none, sequence, v4l2 } source = Source::none;
+    std::string path;                   // .igs.mha, or /dev/videoN
+    std::string tool = "ProbeToTracker";  // sequence: the transform that tracks the camera
+    int sensor = 0;                     // v4l2: the camera tracker's sensor
+    std::array<double, 4> intrinsics{};  // fx, fy, cx, cy in the video's pixels
+    glm::dmat4 T_sensor_camera{1.0};    // camera frame (OpenCV axes) in the tracked sensor's
+    glm::dmat4 T_patient_tracker{1.0};  // tracker frame in patient space (registration)
+    std::string where;
+  } video;
+  InputDeviceDescription camera_tracker;  // video from v4l2: the pose tracker on the camera
   enum class Stereo {
     mono,
     side_by_side,

@@ -482,7 +482,7 @@ SessionDescription read_session(Reader& r, const toml::table& t) {
   const std::string c = "session";
   r.only(t, c,
          {"joystick", "six_dof", "head_tracker", "view", "stereo", "width", "height", "seconds",
-          "ipd_mm", "prediction_ms", "screen", "hmd"});
+          "ipd_mm", "prediction_ms", "screen", "hmd", "video", "camera_tracker"});
   SessionDescription s;
   s.where = r.where(t);
   if (const toml::table* j = r.table(t, c, "joystick"))
@@ -491,7 +491,9 @@ SessionDescription read_session(Reader& r, const toml::table& t) {
     s.six_dof = read_input_device(r, *j, c + ".six_dof");
   if (const toml::table* j = r.table(t, c, "head_tracker"))
     s.head_tracker = read_input_device(r, *j, c + ".head_tracker");
-  static const char* const kViews[] = {"orbit", "screen", "hmd"};
+  if (const toml::table* j = r.table(t, c, "camera_tracker"))
+    s.camera_tracker = read_input_device(r, *j, c + ".camera_tracker");
+  static const char* const kViews[] = {"orbit", "screen", "hmd", "video"};
   static const char* const kStereo[] = {"mono", "side_by_side", "top_bottom", "frame_sequential",
                                         "anaglyph"};
   s.view = SessionDescription::View(one_of(r, t, c, "view", kViews, "orbit"));
@@ -513,6 +515,55 @@ SessionDescription read_session(Reader& r, const toml::table& t) {
       s.stereo != SessionDescription::Stereo::side_by_side)
     r.fail(*t.get("stereo"), c + ".stereo", "an HMD shows its eyes side by side");
   if (s.view == SessionDescription::View::hmd) s.stereo = SessionDescription::Stereo::side_by_side;
+  if (const toml::table* v = r.table(t, c, "video")) {
+    const std::string cv = c + ".video";
+    r.only(*v, cv,
+           {"source", "path", "tool", "sensor", "intrinsics", "T_sensor_camera", "T_patient_tracker"});
+    auto& vd = s.video;
+    vd.where = r.where(*v);
+    static const char* const kVideo[] = {"none", "sequence", "v4l2"};
+    vd.source = SessionDescription::Video::Source(one_of(r, *v, cv, "source", kVideo, "none"));
+    if (!v->get("path")) r.missing(*v, cv, "path");
+    const std::string p = r.string(*v, cv, "path", "");
+    vd.path = vd.source == SessionDescription::Video::Source::sequence
+                  ? r.path(*v->get("path"), cv + ".path", p).string()
+                  : p;
+    vd.tool = r.string(*v, cv, "tool", vd.tool);
+    vd.sensor = r.integer(*v, cv, "sensor", 0);
+    if (vd.sensor < 0 || vd.sensor > 7) r.fail(*v->get("sensor"), cv + ".sensor", "must lie in [0, 7]");
+    const toml::node* in = v->get("intrinsics");
+    if (!in) r.missing(*v, cv, "intrinsics");
+    const auto k = r.numbers(*in, cv + ".intrinsics", 4);
+    if (!(k[0] > 0 && k[1] > 0)) r.fail(*in, cv + ".intrinsics", "fx and fy must be > 0");
+    for (int i = 0; i < 4; ++i) vd.intrinsics[size_t(i)] = k[size_t(i)];
+    for (const char* key : {"T_sensor_camera", "T_patient_tracker"}) {
+      const toml::node* n = v->get(key);
+      if (!n) continue;
+      const auto m = r.numbers(*n, cv + "." + key, 16);  // row-major, as printed
+      glm::dmat4 T(1.0);
+      for (int row = 0; row < 4; ++row)
+        for (int col = 0; col < 4; ++col) T[col][row] = m[size_t(row * 4 + col)];
+      if (T[0][3] != 0 || T[1][3] != 0 || T[2][3] != 0 || T[3][3] != 1)
+        r.fail(*n, cv + "." + key, "the last row must be 0 0 0 1");
+      const glm::dmat3 R(T), RtR = glm::transpose(R) * R;
+      double off = std::abs(glm::determinant(R) - 1.0);
+      for (int a = 0; a < 3; ++a)
+        for (int b = 0; b < 3; ++b) off = std::max(off, std::abs(RtR[a][b] - (a == b ? 1.0 : 0.0)));
+      if (!(off < 1e-3))
+        r.fail(*n, cv + "." + key, "the rotation part must be orthonormal (a rigid transform)");
+      (std::string(key) == "T_sensor_camera" ? vd.T_sensor_camera : vd.T_patient_tracker) = T;
+    }
+  }
+  if (s.view == SessionDescription::View::video) {
+    if (s.video.source == SessionDescription::Video::Source::none)
+      r.fail(*t.get("view"), c + ".view", "video see-through needs a [session.video] source");
+    if (s.stereo != SessionDescription::Stereo::mono)
+      r.fail(*t.get("view"), c + ".view", "video see-through shows one camera: stereo = \"mono\"");
+    if (s.video.source == SessionDescription::Video::Source::v4l2 &&
+        s.camera_tracker.source == InputDeviceDescription::Source::none)
+      r.fail(*t.get("view"), c + ".view",
+             "a V4L2 camera needs a [session.camera_tracker] for its pose");
+  }
   if (const toml::table* sc = r.table(t, c, "screen")) {
     const std::string cs = c + ".screen";
     r.only(*sc, cs, {"lower_left", "lower_right", "upper_left", "nominal_eye"});

@@ -66,6 +66,27 @@ Camera perspective_camera(const glm::dvec3& eye, const glm::dvec3& target, const
   return c;
 }
 
+Camera intrinsic_camera(const glm::dmat4& T_patient_camera, double fx, double fy, double cx,
+                        double cy, int width, int height) {
+  if (!(fx > 0.0 && fy > 0.0) || !std::isfinite(cx) || !std::isfinite(cy))
+    throw InputError("camera", "intrinsics need fx, fy > 0 and finite cx, cy");
+  Camera c;
+  c.projection = Camera::Projection::perspective;
+  c.eye = glm::dvec3(T_patient_camera[3]);
+  c.right = glm::normalize(glm::dvec3(T_patient_camera[0]));
+  c.up = -glm::normalize(glm::dvec3(T_patient_camera[1]));  // image y grows downwards
+  c.forward = glm::normalize(glm::dvec3(T_patient_camera[2]));
+  c.width = width;
+  c.height = height;
+  c.focal = 1.0;
+  // Pixel i spans [i, i + 1) here and is centred on i in OpenCV: shift by half a pixel.
+  c.left = -(cx + 0.5) / fx;
+  c.right_edge = (width - cx - 0.5) / fx;
+  c.top = (cy + 0.5) / fy;
+  c.bottom = (cy + 0.5 - height) / fy;
+  return c;
+}
+
 Camera orthographic_camera(const glm::dvec3& eye, const glm::dvec3& target, const glm::dvec3& up,
                            double height_mm, int width, int height) {
   if (!(height_mm > 0.0)) throw InputError("camera", "orthographic height must be > 0");

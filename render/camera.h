@@ -38,6 +38,13 @@ Camera perspective_camera(const glm::dvec3& eye, const glm::dvec3& target, const
 Camera orthographic_camera(const glm::dvec3& eye, const glm::dvec3& target, const glm::dvec3& up,
                            double height_mm, int width, int height);
 
+// A calibrated video camera (pinhole intrinsics in pixels, OpenCV's convention: x right, y down,
+// z forward, pixel centres at integers) at T_patient_camera, for an image of width x height
+// pixels (the intrinsics already scaled to it). What it projects lands on the pixel the real
+// camera imaged, so renderings register with the video.
+Camera intrinsic_camera(const glm::dmat4& T_patient_camera, double fx, double fy, double cx,
+                        double cy, int width, int height);
+
 // The point on the camera's forward axis nearest p: what a view of p rocks and turns about.
 inline glm::dvec3 point_on_view_axis(const Camera& c, const glm::dvec3& p) {
   return c.eye + c.forward * glm::dot(p - c.eye, c.forward);

@@ -100,15 +100,27 @@ void FrameRenderer::render_frame(const RenderScene& scene, const Camera& camera,
   }
 }
 
-void FrameRenderer::resolve(const Frame& frame, const glm::vec3& background, RgbImage& out) {
+namespace {
+template <class Background>
+void resolve_shared(WorkerPool& pool, const Frame& frame, const Background& background,
+                    RgbImage& out) {
   const ColorImage& img = frame.image;
   if (out.width != img.width || out.height != img.height) out = RgbImage(img.width, img.height);
-  const int parts = pool_.threads();
+  const int parts = pool.threads();
   auto job = [&](int worker) {
     resolve_rows(img, background, int(int64_t(img.height) * worker / parts),
                  int(int64_t(img.height) * (worker + 1) / parts), out);
   };
-  pool_.run(job);
+  pool.run(job);
+}
+}  // namespace
+
+void FrameRenderer::resolve(const Frame& frame, const glm::vec3& background, RgbImage& out) {
+  resolve_shared(pool_, frame, background, out);
+}
+
+void FrameRenderer::resolve(const Frame& frame, const RgbImage& background, RgbImage& out) {
+  resolve_shared(pool_, frame, background, out);
 }
 
 void FrameRenderer::render_regions(Frame& frame, const AdaptiveSettings& sampling,

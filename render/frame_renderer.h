@@ -80,6 +80,8 @@ class FrameRenderer {
   // The frame's image over the background as 8-bit RGB, shared among the workers. `out` is
   // resized only when the size changes.
   void resolve(const Frame& frame, const glm::vec3& background, RgbImage& out);
+  // Over a background image of the frame's size (video see-through).
+  void resolve(const Frame& frame, const RgbImage& background, RgbImage& out);
 
   int threads() const { return pool_.threads(); }
   int region_size() const { return region_size_; }

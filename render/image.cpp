@@ -39,4 +39,18 @@ void resolve_rows(const ColorImage& frame, const glm::vec3& background, int y0, 
   }
 }
 
+void resolve_rows(const ColorImage& frame, const RgbImage& background, int y0, int y1,
+                  RgbImage& out) {
+  for (int y = y0; y < y1; ++y) {
+    const glm::vec4* row = &frame.at(0, y);
+    const uint8_t* b = background.at(0, y);
+    uint8_t* o = out.at(0, y);
+    for (int x = 0; x < frame.width; ++x, o += 3, b += 3) {
+      const glm::vec4& p = row[x];
+      const float keep = (1.0f - std::clamp(p.a, 0.0f, 1.0f)) / 255.0f;
+      for (int i = 0; i < 3; ++i) o[i] = quantise(p[i] + float(b[i]) * keep);
+    }
+  }
+}
+
 }  // namespace vista

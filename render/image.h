@@ -35,5 +35,8 @@ RgbImage resolve(const ColorImage& frame, const glm::vec3& background);
 // The same for rows [y0, y1) into an image of the frame's size, for workers sharing a frame.
 void resolve_rows(const ColorImage& frame, const glm::vec3& background, int y0, int y1,
                   RgbImage& out);
+// Over an image of the frame's size instead of a colour (video see-through).
+void resolve_rows(const ColorImage& frame, const RgbImage& background, int y0, int y1,
+                  RgbImage& out);
 
 }  // namespace vista

@@ -12,7 +12,7 @@ function(vista_test name)
 endfunction()
 
 vista_test(core_tests unit/core/grid_geometry_test.cpp unit/core/beam_geometry_test.cpp)
-vista_test(session_unit_tests unit/firmware-host/steering_test.cpp)
+vista_test(session_unit_tests unit/firmware-host/steering_test.cpp unit/firmware-host/video_background_test.cpp)
 vista_test(render_tests
   unit/render/trilinear_test.cpp unit/render/ray_caster_test.cpp unit/render/cut_plane_test.cpp
   unit/render/lines_test.cpp unit/render/camera_test.cpp unit/render/frame_renderer_test.cpp
@@ -89,7 +89,7 @@ if(VISTA_KERNEL_TIER)
 endif()
 
 # The interactive session end to end on mocks (also run under ThreadSanitizer in CI).
-vista_test(session_tests integration/interactive_session_test.cpp)
+vista_test(session_tests integration/interactive_session_test.cpp integration/video_see_through_test.cpp)
 # A real SDL window under Xvfb, read back from the X server.
 find_package(X11 REQUIRED)
 vista_test(window_tests integration/window_screenshot_test.cpp support/x11_display.cpp)

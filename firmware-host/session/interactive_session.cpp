@@ -16,6 +16,10 @@
 #include "drivers/display/window.h"
 #include "firmware-host/devices/hid_reader.h"
 #include "firmware-host/devices/hid_sinks.h"
+#include "firmware-host/devices/video_reader.h"
+#include "firmware-host/session/video_background.h"
+
+#include <linux/videodev2.h>
 #include "firmware-host/dose_link/dose_link_client.h"
 #include "firmware-host/rt/pose_history.h"
 #include "firmware-host/rt/spsc_ring.h"
@@ -146,12 +150,22 @@ struct InteractiveSession::Impl {
   devices::HidReader* head_reader = nullptr;
   std::unique_ptr<DoseLinkClient> link;
 
+  // Video see-through: the camera, its pose history, and what feeds it.
+  rt::PoseHistory camera_history{1024, {200'000'000, 0}};
+  std::unique_ptr<devices::VideoReader> video;
+  std::unique_ptr<devices::PoseTrackerSink> camera_sink;
+  std::thread camera_thread;
+  v4l2::CapturedFrame held_video;
+  bool holding_video = false, have_background = false;
+  int64_t video_t_ns = 0;
+  RgbImage background;  // the held frame at the eye's size
+
   // Control -> render.
   rt::TripleBuffer<SteeringState> steering, panel_steering;  // to render; to the panel
   std::atomic<int> moving_spacing{2};                        // the panel's trade-off
   std::vector<std::string> beam_names;
   std::vector<BeamDescription> described_beams;  // colours and outline flags, by beam
-  rt::SpscRing<ControlCommand, 64> commands;  // display -> control
+  rt::SpscRing<ControlCommand, 64> commands;     // display -> control
   std::array<std::atomic<int64_t>, kEditLog> edit_sent_ns{};
   std::atomic<uint64_t> edits_sent{0}, edits_dropped{0};
 
@@ -245,6 +259,22 @@ struct InteractiveSession::Impl {
     joystick_reader = add_reader("joystick", devices.joystick, joystick_sink);
     six_dof_reader = add_reader("6-DoF controller", devices.six_dof, six_dof_sink);
     head_reader = add_reader("head tracker", devices.head_tracker, head_sink);
+    if (o.view.view == SessionDescription::View::video) {
+      if (!devices.video_system)
+        throw InputError(o.view.video.where, "video see-through needs a camera");
+      v4l2::CaptureSettings cs;
+      // Grey first (ultrasound grabbers), then colour without and with chroma subsampling.
+      cs.formats = {V4L2_PIX_FMT_GREY, V4L2_PIX_FMT_RGB24, V4L2_PIX_FMT_YUYV};
+      video = std::make_unique<devices::VideoReader>(*devices.video_system, devices.video_path, cs,
+                                                     o.quiet);
+      background = RgbImage(eye_size.x, eye_size.y);
+      if (devices.camera_tracker) {
+        std::array<rt::PoseHistory*, devices::PoseTrackerSink::kMaxSensors> h{};
+        h[size_t(std::clamp(devices.camera_sensor, 0, 7))] = &camera_history;
+        camera_sink = std::make_unique<devices::PoseTrackerSink>(h);
+        add_reader("camera tracker", devices.camera_tracker, *camera_sink);
+      }
+    }
     if (o.dose_engine) {
       DoseLinkSettings ls;
       ls.engine = *o.dose_engine;
@@ -263,9 +293,9 @@ struct InteractiveSession::Impl {
       const BeamDescription& d = described_beams[size_t(b)];
       if (!d.outline) continue;
       const float width = b == s.selected_beam ? 2.5f : 1.5f;  // the steered beam stands out
-      beam_outline(beam, beam.sad_mm + 150.0, d.color, width,
-                   std::span<LineSegment, kBeamOutlineSegments>(lines.data() + n,
-                                                                kBeamOutlineSegments));
+      beam_outline(
+          beam, beam.sad_mm + 150.0, d.color, width,
+          std::span<LineSegment, kBeamOutlineSegments>(lines.data() + n, kBeamOutlineSegments));
       n += kBeamOutlineSegments;
     }
     lines.resize(n);
@@ -411,6 +441,43 @@ struct InteractiveSession::Impl {
     outlined_selection = s.selected_beam;
   }
 
+  // Takes the newest captured frame (giving back the one held before) as the background; true
+  // when there was a new one.
+  bool poll_video() {
+    if (!video) return false;
+    v4l2::CapturedFrame f;
+    bool got = false;
+    while (video->next(&f)) {
+      if (holding_video) video->release(held_video);
+      held_video = f;
+      holding_video = got = true;
+    }
+    if (got) {
+      have_background = video_to_rgb(video->format(), video->pixels(held_video), background);
+      video_t_ns = held_video.t_ns;
+    }
+    return got;
+  }
+
+  // The tracked video camera at the held frame's capture time, so the rendering registers with
+  // what the camera saw; the orbit camera until a frame with a known pose arrives.
+  Camera video_camera(const SteeringState& s, SessionFrame& info) {
+    const SessionDescription::Video& v = o.view.video;
+    Pose sensor;
+    info.video_frame_ns = video_t_ns;
+    const v4l2::CaptureFormat f = holding_video ? video->format() : v4l2::CaptureFormat{};
+    if (!holding_video || f.width <= 0 ||
+        camera_history.at(video_t_ns, &sensor) != rt::PoseLookup::ok)
+      return orbit_camera(s.orbit, eye_size.x, eye_size.y);
+    info.camera_tracked = true;
+    const glm::dmat4 T_patient_camera =
+        v.T_patient_tracker * matrix_from_pose(sensor) * v.T_sensor_camera;
+    const double sx = double(eye_size.x) / f.width, sy = double(eye_size.y) / f.height;
+    return intrinsic_camera(T_patient_camera, v.intrinsics[0] * sx, v.intrinsics[1] * sy,
+                            (v.intrinsics[2] + 0.5) * sx - 0.5, (v.intrinsics[3] + 0.5) * sy - 0.5,
+                            eye_size.x, eye_size.y);
+  }
+
   // The camera of `eye` (-1: the centre) for this instant; head-tracked views sample the pose
   // predicted to when the frame will be on the display.
   Camera eye_camera(const SteeringState& s, int eye, int64_t* head_sample_ns) {
@@ -487,7 +554,9 @@ struct InteractiveSession::Impl {
   // One eye into `target` (its image, or the pre-distortion buffer for an HMD).
   void render_eye(int eye, const SteeringState& s, bool moving, SessionFrame& info, RgbImage& out) {
     Frame& frame = frames[size_t(std::max(eye, 0))];
-    const Camera cam = eye_camera(s, eye, &info.head_sample_ns);
+    const bool see_through = video != nullptr;
+    const Camera cam =
+        see_through ? video_camera(s, info) : eye_camera(s, eye, &info.head_sample_ns);
     if (eye <= 0) {
       rs.lighting.lights.clear();  // as resolve_lights, into the session's own scene
       for (const auto& l : scene.description.lights) {
@@ -507,7 +576,10 @@ struct InteractiveSession::Impl {
       renderer.refine(rs, cam, o.still, frame);
     info.spacing = (moving ? fast : o.still).sampling.final_spacing;
     draw_lines(lines, cam, frame.lattice, frame.spacing, frame.image, frame.line_depth);
-    renderer.resolve(frame, rs.background, frame.display);
+    if (see_through && have_background)
+      renderer.resolve(frame, background, frame.display);
+    else
+      renderer.resolve(frame, rs.background, frame.display);
     if (o.view.view == SessionDescription::View::hmd) {
       LensDistortion d;
       d.k = o.view.hmd_k;
@@ -536,9 +608,10 @@ struct InteractiveSession::Impl {
       const SteeringState& s = steering.front();
       const DoseRevision* dose = link ? link->latest() : nullptr;
       const uint32_t revision = dose ? dose->info.revision : 0;
+      const bool new_video = poll_video();
       // Something moved: a coarse frame now. Nothing did: refine the last one once, then rest.
       const bool changed = s.version != last_version || revision != last_revision || tracked ||
-                           layout == StereoLayout::frame_sequential;
+                           layout == StereoLayout::frame_sequential || new_video;
       const bool link_up = link && link->stats().connected.load(std::memory_order_relaxed);
       const bool idle = !changed && last_was_still && link_up == last_link_up;
       if (idle && monotonic_ns() - last_frame_ns < kIdleRefreshNs) {
@@ -617,6 +690,17 @@ struct InteractiveSession::Impl {
       }
     }
     if (steady && o.realtime_hook) o.realtime_hook("render", false);
+    if (holding_video) video->release(held_video);
+    holding_video = false;
+  }
+
+  // Polls a recorded camera's poses into the camera history (a device thread).
+  void camera_loop() {
+    TimedPose p;
+    while (running.load(std::memory_order_acquire)) {
+      while (devices.camera_poses(monotonic_ns(), &p)) camera_history.push(p);
+      sleep_ns(1'000'000);
+    }
   }
 };
 
@@ -630,6 +714,8 @@ InteractiveSession::~InteractiveSession() {
   m.running = false;
   if (m.render_thread.joinable()) m.render_thread.join();
   if (m.control_thread.joinable()) m.control_thread.join();
+  if (m.camera_thread.joinable()) m.camera_thread.join();
+  if (m.video) m.video->stop();
   for (auto& r : m.readers) r->stop();
   if (m.link) m.link->stop();
 }
@@ -647,7 +733,9 @@ SessionSummary InteractiveSession::run() {
   const SessionOptions& o = m.o;
   for (auto& r : m.readers) r->start();
   if (m.link) m.link->start();
+  if (m.video) m.video->start();
   m.running = true;
+  if (m.video && m.devices.camera_poses) m.camera_thread = std::thread([&m] { m.camera_loop(); });
   m.control_thread = std::thread([&m] { m.control_loop(); });
   m.render_thread = std::thread([&m] { m.render_loop(); });
 
@@ -748,6 +836,8 @@ SessionSummary InteractiveSession::run() {
   m.running = false;
   m.render_thread.join();
   m.control_thread.join();
+  if (m.camera_thread.joinable()) m.camera_thread.join();
+  if (m.video) m.video->stop();
   for (auto& r : m.readers) r->stop();
   if (m.link) m.link->stop();
 

@@ -13,8 +13,10 @@
 #include <string>
 #include <vector>
 
+#include "core/pose.h"
 #include "drivers/display/frame_sink.h"
 #include "drivers/hid/hid_transport.h"
+#include "drivers/v4l2/v4l2_system.h"
 #include "firmware-host/session/scene_loader.h"
 #include "firmware-host/session/steering.h"
 #include "io/niu/dose_slab.h"
@@ -35,6 +37,15 @@ struct ControlCommand {
 struct SessionDevices {
   using Opener = std::function<std::unique_ptr<hid::HidTransport>()>;
   Opener joystick, six_dof, head_tracker;  // empty: not used
+  // Video see-through: the camera's V4L2 node behind its system-call seam, and its pose from a
+  // pose tracker's sensor, or polled from a source (a recorded sequence's own poses: the next
+  // pose due at now_ns, false when none is).
+  v4l2::V4l2System* video_system = nullptr;
+  std::string video_path;
+  Opener camera_tracker;
+  int camera_sensor = 0;
+  std::function<bool(int64_t now_ns, TimedPose* out)> camera_poses;
+  std::shared_ptr<void> keep_alive;  // what the openers and the seam borrow
 };
 
 struct SessionOptions {
@@ -68,8 +79,10 @@ struct SessionFrame {
   uint64_t index = 0;
   int eye = -1;  // frame-sequential: 0 left, 1 right; else -1 (all eyes in the image)
   int64_t render_start_ns = 0, render_end_ns = 0, present_ns = 0;
-  int64_t head_sample_ns = 0;  // newest head-pose sample the cameras used (0: none)
-  int64_t input_ns = 0;        // newest control input the steering state holds (0: none)
+  int64_t head_sample_ns = 0;   // newest head-pose sample the cameras used (0: none)
+  int64_t video_frame_ns = 0;   // video see-through: the capture time of the background frame
+  bool camera_tracked = false;  // ... and whether the camera's pose at that time was known
+  int64_t input_ns = 0;         // newest control input the steering state holds (0: none)
   uint64_t steering_version = 0;
   uint32_t dose_revision = 0, dose_edits = 0;  // shown; newest edit id it includes
   bool link_up = false;                        // the dose link, when the frame was rendered

@@ -186,8 +186,7 @@ RecordSummary record_session(const RecordOptions& o) {
         PlusTransform tr;
         tr.valid = probe_history.at(t, &p) == rt::PoseLookup::ok;
         if (tr.valid) {
-          tr.matrix = glm::dmat4(glm::mat3_cast(p.orientation));
-          tr.matrix[3] = glm::dvec4(p.position, 1.0);
+          tr.matrix = matrix_from_pose(p);
         } else {
           ++summary.frames_without_pose;
         }

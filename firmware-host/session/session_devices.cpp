@@ -6,7 +6,10 @@
 #include "core/error.h"
 #include "drivers/hid/hid_devices.h"
 #include "io/hid_recording.h"
+#include "io/plus_sequence.h"
+#include "mocks/fake_v4l2_device.h"
 #include "mocks/hid_replay_transport.h"
+#include "mocks/sequence_tracker.h"
 #include "mocks/simulated_devices.h"
 
 namespace vista {
@@ -67,6 +70,34 @@ SessionDevices session_devices(const SessionDescription& s, int64_t start_ns) {
   d.joystick = opener(s.joystick, start_ns, false);
   d.six_dof = opener(s.six_dof, start_ns, false);
   d.head_tracker = opener(s.head_tracker, start_ns, true);
+  using V = SessionDescription::Video::Source;
+  if (s.video.source == V::sequence) {
+    // The sequence's frames through the fake V4L2 device and its own poses on the same clock.
+    struct Recorded {
+      PlusSequence sequence;
+      std::unique_ptr<mocks::FakeV4l2Device> camera;
+      std::unique_ptr<mocks::SequenceTracker> poses;
+    };
+    auto r = std::make_shared<Recorded>();
+    try {
+      r->sequence = read_plus_sequence(s.video.path);
+      r->camera = std::make_unique<mocks::FakeV4l2Device>(r->sequence, "/dev/video-sequence",
+                                                          mocks::Pacing::recorded, start_ns);
+      r->poses = std::make_unique<mocks::SequenceTracker>(r->sequence, s.video.tool, start_ns);
+    } catch (const InputError& e) {
+      throw InputError(s.video.where, e.what());
+    }
+    d.video_system = r->camera.get();
+    d.video_path = "/dev/video-sequence";
+    mocks::SequenceTracker* poses = r->poses.get();
+    d.camera_poses = [poses](int64_t now, TimedPose* out) { return poses->next(now, out); };
+    d.keep_alive = r;
+  } else if (s.video.source == V::v4l2) {
+    d.video_system = &v4l2::kernel_v4l2();
+    d.video_path = s.video.path;
+    d.camera_tracker = opener(s.camera_tracker, start_ns, true);
+    d.camera_sensor = s.video.sensor;
+  }
   return d;
 }
 

@@ -221,6 +221,19 @@ TEST(SceneFile, SessionErrorsNameLineAndField) {
   expect_error("[controls]\n[[controls.button]]\nbutton = 65\n", 3, "[1, 64]");
   expect_error("[controls]\nedits_in_flight = 0\n", 2, "[1, 32]");
   expect_error("[controls]\nedit_rate_hz = 0\n", 2, "> 0");
+  expect_error("[session]\nview = \"video\"\n", 2, "[session.video]");
+  expect_error("[session]\n[session.video]\nsource = \"v4l2\"\npath = \"/dev/video0\"\n", 2,
+               "intrinsics");
+  expect_error("[session]\n[session.video]\nsource = \"v4l2\"\npath = \"/dev/video0\"\n"
+               "intrinsics = [500, 500, 320, 240]\n"
+               "T_patient_tracker = [2,0,0,0, 0,1,0,0, 0,0,1,0, 0,0,0,1]\n",
+               6, "rigid");
+  expect_error("[session]\nview = \"video\"\n[session.video]\nsource = \"v4l2\"\n"
+               "path = \"/dev/video0\"\nintrinsics = [500, 500, 320, 240]\n",
+               2, "camera_tracker");
+  expect_error("[session]\nview = \"video\"\nstereo = \"anaglyph\"\n[session.video]\n"
+               "source = \"v4l2\"\npath = \"/dev/video0\"\nintrinsics = [500, 500, 320, 240]\n",
+               2, "mono");
 }
 
 }  // namespace

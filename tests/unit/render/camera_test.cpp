@@ -3,6 +3,10 @@
 
 #include <gtest/gtest.h>
 
+#include <glm/gtc/matrix_transform.hpp>
+
+#include "core/error.h"
+
 namespace vista {
 namespace {
 
@@ -90,6 +94,35 @@ TEST(Camera, RejectsDegenerateSetups) {
   EXPECT_ANY_THROW(perspective_camera({0, 0, 0}, {0, 0, 1}, {0, 1, 0}, 180, 10, 10));
   const Camera c = perspective_camera({0, 0, 0}, {0, 0, 1}, {0, 1, 0}, 30, 10, 10);
   EXPECT_ANY_THROW(stereo_pair(c, 64, 0));
+}
+
+}  // namespace
+}  // namespace vista
+
+namespace vista {
+namespace {
+
+TEST(IntrinsicCamera, ProjectsLikeThePinholeModel) {
+  // A camera 200 mm from the origin, turned a little, with an off-centre principal point.
+  glm::dmat4 T = glm::rotate(glm::dmat4(1.0), 0.3, glm::normalize(glm::dvec3(1, 2, 0.5)));
+  T[3] = glm::dvec4(5, -3, -200, 1);
+  const double fx = 500, fy = 480, cx = 301.2, cy = 243.7;
+  const Camera c = intrinsic_camera(T, fx, fy, cx, cy, 640, 480);
+  for (const glm::dvec3 p :
+       {glm::dvec3(0, 0, 0), glm::dvec3(30, -20, 10), glm::dvec3(-50, 40, 60)}) {
+    const glm::dvec3 q = glm::dvec3(glm::inverse(T) * glm::dvec4(p, 1));
+    const glm::dvec2 opencv(fx * q.x / q.z + cx, fy * q.y / q.z + cy);
+    glm::dvec2 px;
+    ASSERT_TRUE(c.project(p, &px));
+    // Vista's pixel i spans [i, i+1); OpenCV's is centred on i.
+    EXPECT_NEAR(px.x - 0.5, opencv.x, 1e-9);
+    EXPECT_NEAR(px.y - 0.5, opencv.y, 1e-9);
+    // And the ray through that pixel passes through the point.
+    const Ray r = c.ray(px.x, px.y);
+    const glm::dvec3 d = p - r.origin;
+    EXPECT_NEAR(glm::length(glm::cross(d, r.direction)) / glm::length(d), 0.0, 1e-9);
+  }
+  EXPECT_THROW(intrinsic_camera(T, 0, fy, cx, cy, 640, 480), InputError);
 }
 
 }  // namespace
