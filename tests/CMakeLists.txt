@@ -43,7 +43,7 @@ endforeach()
 
 # Coverage-guided fuzzing of the parsers of outside bytes (clang with libFuzzer).
 if(VISTA_FUZZ)
-  foreach(fuzzer scene_file metaimage nrrd igtl hid)
+  foreach(fuzzer scene_file metaimage nrrd igtl hid y4m)
     add_executable(${fuzzer}_fuzzer fuzz/${fuzzer}_fuzzer.cpp)
     target_compile_options(${fuzzer}_fuzzer PRIVATE -fsanitize=fuzzer,address,undefined)
     target_link_options(${fuzzer}_fuzzer PRIVATE -fsanitize=fuzzer,address,undefined)
