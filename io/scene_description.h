@@ -199,6 +199,7 @@ struct SessionDescription {
   double seconds = 0.0;           // 0: until the window is closed (or the input ends headless)
   double ipd_mm = 64.0;
   double prediction_ms = -1.0;  // head pose predicted this far ahead; < 0: measured
+  bool partial_dose = false;    // show dose revisions slice by slice as they arrive
   // screen view: the screen in the tracker's frame (mm) and where the viewer's eyes are in
   // the scene's camera pose (the tracker point that maps onto the scene camera's eye).
   glm::dvec3 screen_lower_left{-260, -160, 0}, screen_lower_right{260, -160, 0},

@@ -482,7 +482,7 @@ SessionDescription read_session(Reader& r, const toml::table& t) {
   const std::string c = "session";
   r.only(t, c,
          {"joystick", "six_dof", "head_tracker", "view", "stereo", "width", "height", "seconds",
-          "ipd_mm", "prediction_ms", "screen", "hmd", "video", "camera_tracker"});
+          "ipd_mm", "prediction_ms", "partial_dose", "screen", "hmd", "video", "camera_tracker"});
   SessionDescription s;
   s.where = r.where(t);
   if (const toml::table* j = r.table(t, c, "joystick"))
@@ -511,14 +511,16 @@ SessionDescription read_session(Reader& r, const toml::table& t) {
   if (s.ipd_mm < 0.0 || s.ipd_mm > 100.0)
     r.fail(*t.get("ipd_mm"), c + ".ipd_mm", "must lie in [0, 100]");
   s.prediction_ms = r.number(t, c, "prediction_ms", s.prediction_ms);
+  s.partial_dose = r.boolean(t, c, "partial_dose", false);
   if (s.view == SessionDescription::View::hmd && s.stereo != SessionDescription::Stereo::mono &&
       s.stereo != SessionDescription::Stereo::side_by_side)
     r.fail(*t.get("stereo"), c + ".stereo", "an HMD shows its eyes side by side");
   if (s.view == SessionDescription::View::hmd) s.stereo = SessionDescription::Stereo::side_by_side;
   if (const toml::table* v = r.table(t, c, "video")) {
     const std::string cv = c + ".video";
-    r.only(*v, cv,
-           {"source", "path", "tool", "sensor", "intrinsics", "T_sensor_camera", "T_patient_tracker"});
+    r.only(
+        *v, cv,
+        {"source", "path", "tool", "sensor", "intrinsics", "T_sensor_camera", "T_patient_tracker"});
     auto& vd = s.video;
     vd.where = r.where(*v);
     static const char* const kVideo[] = {"none", "sequence", "v4l2"};
@@ -530,7 +532,8 @@ SessionDescription read_session(Reader& r, const toml::table& t) {
                   : p;
     vd.tool = r.string(*v, cv, "tool", vd.tool);
     vd.sensor = r.integer(*v, cv, "sensor", 0);
-    if (vd.sensor < 0 || vd.sensor > 7) r.fail(*v->get("sensor"), cv + ".sensor", "must lie in [0, 7]");
+    if (vd.sensor < 0 || vd.sensor > 7)
+      r.fail(*v->get("sensor"), cv + ".sensor", "must lie in [0, 7]");
     const toml::node* in = v->get("intrinsics");
     if (!in) r.missing(*v, cv, "intrinsics");
     const auto k = r.numbers(*in, cv + ".intrinsics", 4);

@@ -203,6 +203,16 @@ bool DoseLinkClient::handle(const igtl::Message& m) {
   return true;
 }
 
+void DoseLinkClient::carry_forward(const DoseRevision& shown) {
+  // Only reads `shown`, which the render thread may be reading too; writes only the back slot.
+  DoseRevision& next = buffers_.back();
+  const GridGeometry& g = shown.volume->geometry();
+  if (!next.volume || !same_grid(next.volume->geometry(), g))
+    next.volume = std::make_unique<RenderVolume>(*shown.volume);
+  else
+    next.volume->write_slices(0, g.dims.z, shown.volume->data());
+}
+
 bool DoseLinkClient::on_slab(const igtl::Message& m) {
   igtl::DoseSlab slab;
   const igtl::Status st = igtl::decode_dose_slab(m.content, &slab);
@@ -259,8 +269,13 @@ bool DoseLinkClient::on_slab(const igtl::Message& m) {
     if (!begun_ && m.header.version < 2) assembling_.revision = stats_.revision.load() + 1;
     back.info = assembling_;
     back.received_ns = monotonic_ns();
+    back.partial = false;
+    back.slices_received = grid.dims.z;
+    back.publication = ++publications_;
     stats_.edits_included.store(std::max(stats_.edits_included.load(), back.info.edits));
+    const DoseRevision& shown = back;
     buffers_.publish();
+    if (settings_.publish_partial) carry_forward(shown);
     {
       std::lock_guard<std::mutex> lock(wait_mutex_);
       stats_.revision = assembling_.revision;
@@ -270,6 +285,18 @@ bool DoseLinkClient::on_slab(const igtl::Message& m) {
     begun_ = false;
     slices_seen_ = 0;
     std::fill(slice_seen_.begin(), slice_seen_.end(), 0);
+  } else if (settings_.publish_partial && monotonic_ns() - last_partial_ns_ >=
+                                              int64_t(settings_.partial_interval_ms) * 1'000'000) {
+    last_partial_ns_ = monotonic_ns();
+    back.info = assembling_;
+    back.received_ns = last_partial_ns_;
+    back.partial = true;
+    back.slices_received = slices_seen_;
+    back.publication = ++publications_;
+    const DoseRevision& shown = back;
+    buffers_.publish();
+    ++stats_.partial_publications;
+    carry_forward(shown);
   }
   return true;
 }

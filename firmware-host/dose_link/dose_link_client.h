@@ -31,6 +31,10 @@ struct DoseLinkSettings {
   size_t receive_capacity = size_t(64) << 20;    // largest message accepted
   int connect_timeout_ms = 1000;
   int reconnect_ms = 250;
+  // Publish revisions while their slices arrive too (at most every partial_interval_ms), each
+  // the previous revision with the slices received so far; off: only complete revisions.
+  bool publish_partial = false;
+  int partial_interval_ms = 25;
   LinkLog log;
 };
 
@@ -39,15 +43,18 @@ struct DoseRevision {
   std::unique_ptr<RenderVolume> volume;  // reallocated only when the grid changes
   igtl::RevisionInfo info;               // from DOSE_BEGIN (revision, voxel type, scale)
   int64_t received_ns = 0;               // steady clock when its last slab arrived
+  bool partial = false;                  // slices still to come (publish_partial)
+  int slices_received = 0;               // of info.slices
+  uint64_t publication = 0;              // counts every publication, partial ones included
 };
 
 struct DoseLinkStats {
   std::atomic<bool> connected{false};
-  std::atomic<uint32_t> revision{0};  // newest published
+  std::atomic<uint32_t> revision{0};        // newest published
   std::atomic<uint32_t> edits_included{0};  // the newest edit id in a published revision
   std::atomic<uint64_t> connects{0}, revisions{0}, slabs{0}, bytes{0}, dropped_connections{0},
       bad_messages{0}, ignored_messages{0}, stale_slabs{0}, incomplete_revisions{0},
-      nonfinite_voxels{0}, edits_sent{0}, edits_refused_by_engine{0};
+      nonfinite_voxels{0}, edits_sent{0}, edits_refused_by_engine{0}, partial_publications{0};
   std::atomic<double> last_compute_ms{0.0};
 };
 
@@ -77,6 +84,9 @@ class DoseLinkClient {
   void session(net::Socket& socket);
   bool handle(const igtl::Message& m);
   bool on_slab(const igtl::Message& m);
+  // After a publication: the new back slot made equal to the one just published, so the
+  // revision goes on from what is shown (partial publication only).
+  void carry_forward(const DoseRevision& shown);
   void log(const std::string& m) const;
 
   DoseLinkSettings settings_;
@@ -106,6 +116,8 @@ class DoseLinkClient {
   int slices_seen_ = 0;
   std::vector<uint8_t> out_;
   std::vector<float> staging_;  // one slab's voxels on their way into the back buffer
+  uint64_t publications_ = 0;
+  int64_t last_partial_ns_ = 0;
 };
 
 }  // namespace vista

@@ -194,6 +194,7 @@ struct InteractiveSession::Impl {
   uint64_t last_version = ~0ull;
   int outlined_selection = 0;
   uint32_t last_revision = ~0u;
+  uint64_t last_publication = ~0ull;
   bool last_was_still = false;
   bool last_link_up = false;
   int64_t last_frame_ns = 0;
@@ -279,6 +280,7 @@ struct InteractiveSession::Impl {
       DoseLinkSettings ls;
       ls.engine = *o.dose_engine;
       ls.voxel = o.dose_voxel;
+      ls.publish_partial = o.view.partial_dose;
       if (!o.quiet) ls.log = stderr_log("dose link");
       link = std::make_unique<DoseLinkClient>(ls);
     }
@@ -530,6 +532,9 @@ struct InteractiveSession::Impl {
       if (f.dose_revision == 0)
         std::snprintf(dose, sizeof dose, "dose waiting, link %s",
                       st->connected.load() ? "up" : "LOST");
+      else if (f.dose_partial)
+        std::snprintf(dose, sizeof dose, "dose r%u arriving %d/%d, link %s", f.dose_revision,
+                      f.dose_slices_received, f.dose_slices, st->connected.load() ? "up" : "LOST");
       else
         std::snprintf(dose, sizeof dose, "dose r%u %.1f s old, link %s", f.dose_revision,
                       double(f.render_end_ns - shown_dose_ns) * 1e-9,
@@ -608,10 +613,11 @@ struct InteractiveSession::Impl {
       const SteeringState& s = steering.front();
       const DoseRevision* dose = link ? link->latest() : nullptr;
       const uint32_t revision = dose ? dose->info.revision : 0;
+      const uint64_t publication = dose ? dose->publication : 0;
       const bool new_video = poll_video();
       // Something moved: a coarse frame now. Nothing did: refine the last one once, then rest.
-      const bool changed = s.version != last_version || revision != last_revision || tracked ||
-                           layout == StereoLayout::frame_sequential || new_video;
+      const bool changed = s.version != last_version || publication != last_publication ||
+                           tracked || layout == StereoLayout::frame_sequential || new_video;
       const bool link_up = link && link->stats().connected.load(std::memory_order_relaxed);
       const bool idle = !changed && last_was_still && link_up == last_link_up;
       if (idle && monotonic_ns() - last_frame_ns < kIdleRefreshNs) {
@@ -642,7 +648,7 @@ struct InteractiveSession::Impl {
       info = {};
       info.index = index;
       info.render_start_ns = monotonic_ns();
-      if (dose && revision != last_revision) shown_dose_ns = dose->received_ns;
+      if (dose && publication != last_publication) shown_dose_ns = dose->received_ns;
       update_scene(s, dose);
       const bool render_moving = changed;
       if (layout == StereoLayout::frame_sequential) {
@@ -657,10 +663,14 @@ struct InteractiveSession::Impl {
       last_was_still = !render_moving;
       last_version = s.version;
       last_revision = revision;
+      last_publication = publication;
       info.steering_version = s.version;
       info.input_ns = s.input_t_ns;
       info.dose_revision = revision;
-      info.dose_edits = dose ? dose->info.edits : 0;
+      info.dose_edits = dose && !dose->partial ? dose->info.edits : 0;
+      info.dose_partial = dose && dose->partial;
+      info.dose_slices = dose ? dose->info.slices : 0;
+      info.dose_slices_received = dose ? dose->slices_received : 0;
       info.selected_beam = s.selected_beam;
       info.gantry_deg = s.beam_count ? s.beams[size_t(s.selected_beam)].gantry_deg : 0.0;
       if (scene.description.legend) {

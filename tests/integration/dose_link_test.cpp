@@ -189,6 +189,63 @@ TEST(DoseLink, ABeamEditComesBackAsTheRecomputedDose) {
   EXPECT_EQ(server.stats().revision, 2u);
 }
 
+// Partial publication: each partial revision is the previous revision with this one's slices
+// received so far (the server sends them in order), and the complete one is exact.
+TEST(DoseLink, PartialRevisionsShowSlicesAsTheyArriveOverThePreviousDose) {
+  DoseServerSettings ss = server_settings();
+  ss.slab_slices = 1;
+  DoseServer server(make_engine(), two_beams(), ss);
+  server.start();
+  DoseLinkSettings ls = link_to(server.port());
+  ls.publish_partial = true;
+  ls.partial_interval_ms = 0;  // after every slab
+  DoseLinkClient client(ls);
+  client.start();
+  std::vector<Beam> edited = two_beams();
+  edited[0].gantry_deg = 45.0;
+  const std::vector<float> ref1 = reference_dose(two_beams()), ref2 = reference_dose(edited);
+  const std::vector<float> zero(ref1.size(), 0.0f);
+  const size_t plane = size_t(31) * 31;
+  int partials_checked = 0, wrong = 0;
+  uint64_t last_publication = 0;
+  // Watches publications until `revision` is complete, checking each partial one on the way.
+  auto watch = [&](uint32_t revision, const std::vector<float>& now,
+                   const std::vector<float>& before) {
+    const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+    while (std::chrono::steady_clock::now() < end) {
+      const DoseRevision* r = client.latest();
+      if (!r || r->publication == last_publication) continue;
+      last_publication = r->publication;
+      if (r->info.revision != revision) continue;
+      if (!r->partial) return true;
+      EXPECT_LT(r->slices_received, 31);
+      const float* v = r->volume->data();
+      const size_t split = size_t(r->slices_received) * plane;
+      const float tol = 1e-5f * *std::max_element(now.begin(), now.end());
+      for (size_t i = 0; i < ref1.size(); ++i)
+        wrong += std::abs(v[i] - (i < split ? now[i] : before[i])) > tol;
+      ++partials_checked;
+    }
+    return false;
+  };
+  ASSERT_TRUE(watch(1, ref1, zero));
+  igtl::BeamEdit e;
+  e.edit_id = 1;
+  e.beam_index = 0;
+  e.beam = edited[0];
+  ASSERT_TRUE(client.send_edit(e));
+  ASSERT_TRUE(watch(2, ref2, ref1));
+  const DoseRevision* r = client.latest();
+  EXPECT_FALSE(r->partial);
+  EXPECT_LE(max_difference(*r->volume, ref2), 1e-5f * *std::max_element(ref2.begin(), ref2.end()));
+  EXPECT_GT(partials_checked, 2) << "no partial revisions were seen";
+  EXPECT_GT(client.stats().partial_publications, 10u);
+  EXPECT_EQ(wrong, 0) << "partial revisions mixed in the wrong slices";
+  // The bricks of what is shown were refreshed with the slices: they match a fresh build.
+  const BrickGrid whole = BrickGrid::build(r->volume->data(), r->volume->geometry().dims);
+  EXPECT_EQ(r->volume->bricks().hi, whole.hi);
+}
+
 net::Socket raw_peer(uint16_t port) {
   std::string why;
   net::Socket s = net::connect_tcp({"127.0.0.1", port}, 1000, &why);
