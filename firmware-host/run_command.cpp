@@ -57,7 +57,8 @@ int run_session(const RunOptions& ro) {
   o.threads = ro.threads;
   o.max_fps = ro.fps;
   o.quiet = ro.quiet;
-  o.seconds = ro.seconds >= 0 ? ro.seconds : view.seconds;
+  // A scene's seconds bound a headless run; a window stays until it is closed unless asked.
+  o.seconds = ro.seconds >= 0 ? ro.seconds : 0.0;
   o.max_frames = ro.frames;
   o.moving.sampling.start_spacing = 8;
   o.moving.sampling.final_spacing = 2;
@@ -91,6 +92,7 @@ int run_session(const RunOptions& ro) {
       say(std::string("no window (") + e.what() + "); running headless");
     }
   }
+  if (!window && ro.seconds < 0) o.seconds = view.seconds;
   std::unique_ptr<PngSequenceSink> png;
   std::unique_ptr<Y4mSink> video;
   std::string frames_dir = ro.frames_dir;
@@ -117,7 +119,8 @@ int run_session(const RunOptions& ro) {
        : view.view == SessionDescription::View::screen ? "head-tracked screen view"
                                                        : "HMD view") +
       (o.seconds > 0 ? ", " + std::to_string(int(o.seconds)) + " s" : std::string()) +
-      (window ? " (drag: orbit, wheel: zoom, n/b beam, g/h gantry, w/s field, m mode, q quit; docs/session.md)"
+      (window ? " (drag: orbit, wheel: zoom, n/b beam, g/h gantry, w/s field, m mode, q quit; "
+                "docs/session.md)"
               : ""));
   const SessionSummary sum = session.run();
   std::printf("%s", sum.text().c_str());

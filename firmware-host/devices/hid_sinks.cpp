@@ -130,6 +130,7 @@ void HeadTrackerSink::opened(hid::HidTransport& t) {
   if (!active_)
     throw InputError(t.info().path, std::string("a ") + hid::device_kind_name(k) +
                                         ", not a head tracker (pose tracker or IMU)");
+  positional_ = active_ == &pose_;
   active_->opened(t);
 }
 

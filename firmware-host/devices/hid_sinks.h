@@ -112,11 +112,14 @@ class HeadTrackerSink final : public HidReportSink {
   const char* last_problem() const override {
     return active_ ? active_->last_problem() : "not a head tracker";
   }
+  // False for an IMU: its poses carry orientation only (position zero).
+  bool positional() const { return positional_.load(std::memory_order_relaxed); }
 
  private:
   PoseTrackerSink pose_;
   ImuTrackerSink imu_;
   HidReportSink* active_ = nullptr;
+  std::atomic<bool> positional_{true};
 };
 
 }  // namespace vista::devices

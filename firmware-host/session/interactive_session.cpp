@@ -500,6 +500,8 @@ struct InteractiveSession::Impl {
         rt::PoseLookup::ok)
       head = newest.pose;
     *head_sample_ns = std::max(*head_sample_ns, newest.t_ns);
+    // An IMU knows only where the head points: the eyes stay at the nominal position.
+    if (!head_sink.positional()) head.position = o.view.nominal_eye;
     const TrackerToPatient T = tracker_to_patient(o.view, centre, s.orbit.distance_mm);
     const glm::dvec3 p = T.point(head.position);
     const glm::dquat q = glm::quat_cast(T.rotation) * head.orientation;
@@ -673,6 +675,8 @@ struct InteractiveSession::Impl {
       info.dose_slices_received = dose ? dose->slices_received : 0;
       info.selected_beam = s.selected_beam;
       info.gantry_deg = s.beam_count ? s.beams[size_t(s.selected_beam)].gantry_deg : 0.0;
+      info.camera_yaw_deg = s.orbit.yaw_deg;
+      info.camera_distance_mm = s.orbit.distance_mm;
       if (scene.description.legend) {
         const std::string_view unit =
             scene.dose_unit.empty() ? std::string_view("Gy") : std::string_view(scene.dose_unit);

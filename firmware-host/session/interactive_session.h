@@ -92,6 +92,7 @@ struct SessionFrame {
   int spacing = 1;        // final ray spacing (refinement level)
   double gantry_deg = 0;  // the selected beam's, as drawn
   int selected_beam = 0;
+  double camera_yaw_deg = 0, camera_distance_mm = 0;  // the orbit, as drawn
 };
 
 struct Percentiles {

@@ -253,9 +253,10 @@ bool apply_six_dof(const ControlsDescription& c, const hid::SixDofMotion& m, dou
   const double mm = c.six_dof_mm_per_s * dt_s, deg = c.six_dof_deg_per_s * dt_s;
   bool changed = false;
   if (c.six_dof == ControlsDescription::SixDof::camera) {
-    // Push (translation z) zooms, twist (rotation z) yaws, tilt (rotation x) pitches.
+    // Pushing the cap (+z: a SpaceNavigator reports down as positive) moves the camera in,
+    // twist (rotation z) yaws, tilt (rotation x) pitches.
     changed = steer(SteerTarget::camera_zoom,
-                    mm * m.translation[2] / std::max(s.orbit.distance_mm, 1.0), s, limits);
+                    -mm * m.translation[2] / std::max(s.orbit.distance_mm, 1.0), s, limits);
     changed = steer(SteerTarget::camera_yaw, deg * m.rotation[2], s, limits) || changed;
     changed = steer(SteerTarget::camera_pitch, deg * m.rotation[0], s, limits) || changed;
   } else if (c.six_dof == ControlsDescription::SixDof::cut_plane) {

@@ -14,6 +14,7 @@
 #include "core/monotonic_clock.h"
 #include "firmware-host/session/frame_sinks.h"
 #include "io/png_file.h"
+#include "mocks/reference_descriptors.h"
 #include "mocks/simulated_devices.h"
 #include "tests/support/session_fixture.h"
 
@@ -211,6 +212,59 @@ TEST_F(InteractiveSessionTest, JoystickUnpluggedAndReplugged) {
   EXPECT_GT(frames_after_loss, 10u) << "the session stopped with the joystick";
   // Steering went on after the replug: the held stick kept turning the gantry.
   EXPECT_GT(std::fmod(gantry_end - gantry_at_loss + 360.0, 360.0), 20.0);
+}
+
+// A SpaceNavigator twisted and pushed, at 100 Hz: its translation and rotation reports
+// (IDs 1 and 2) encoded through its own descriptor.
+class TwistedSpaceNavigator final : public hid::HidTransport {
+ public:
+  TwistedSpaceNavigator()
+      : codec_(hid::parse_report_descriptor(mocks::space_navigator_descriptor())) {
+    info_.path = "/dev/hidraw-spacenav";
+    info_.vendor_id = 0x046d;
+    info_.product_id = 0xc626;
+    state_.raw[int(hid::Axis::rz)] = int32_t(codec_.calibration(hid::Axis::rz).max);  // twist
+    state_.raw[int(hid::Axis::z)] = int32_t(codec_.calibration(hid::Axis::z).min);    // pull
+  }
+  const hid::HidDeviceInfo& info() const override { return info_; }
+  std::span<const uint8_t> report_descriptor() const override {
+    return mocks::space_navigator_descriptor();
+  }
+  hid::HidRead read(std::span<uint8_t> buffer, int) override {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    const size_t n = codec_.encode(state_, uint8_t(1 + (reports_++ % 2)), buffer);
+    return {hid::HidIo::ok, n, monotonic_ns()};
+  }
+  int write(std::span<const uint8_t> r) override { return int(r.size()); }
+  int send_feature(std::span<const uint8_t> r) override { return int(r.size()); }
+  int get_feature(std::span<uint8_t>) override { return -1; }
+  std::string last_error() const override { return ""; }
+
+ private:
+  hid::AxisDevice codec_;
+  hid::HidDeviceInfo info_;
+  hid::AxisState state_;
+  uint64_t reports_ = 0;
+};
+
+TEST_F(InteractiveSessionTest, SixDofControllerOrbitsAndZoomsTheCamera) {
+  auto engine = test::start_engine(*scene_);
+  SessionOptions o = test::small_session(*engine);
+  o.seconds = 1.5;
+  double yaw = 0, distance0 = 0, distance = 0;
+  o.on_frame = [&](const SessionFrame& f, const RgbImage&) {
+    if (distance0 == 0) distance0 = f.camera_distance_mm;
+    yaw = f.camera_yaw_deg;
+    distance = f.camera_distance_mm;
+  };
+  SessionDevices d;
+  d.six_dof = [] { return std::make_unique<TwistedSpaceNavigator>(); };
+  InteractiveSession session(scene_->scene, o, d);
+  session.run();
+  // Full twist at 45 deg/s for most of 1.5 s turns the orbit; pulling backs the camera off.
+  EXPECT_GT(yaw, 20.0);
+  EXPECT_LT(yaw, 80.0);
+  EXPECT_GT(distance, distance0 * 1.05) << "pulling the cap did not zoom out";
 }
 
 TEST_F(InteractiveSessionTest, HeadlessSinksHoldEveryFramePresented) {
