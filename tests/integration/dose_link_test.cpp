@@ -189,63 +189,6 @@ TEST(DoseLink, ABeamEditComesBackAsTheRecomputedDose) {
   EXPECT_EQ(server.stats().revision, 2u);
 }
 
-// Partial publication: each partial revision is the previous revision with this one's slices
-// received so far (the server sends them in order), and the complete one is exact.
-TEST(DoseLink, PartialRevisionsShowSlicesAsTheyArriveOverThePreviousDose) {
-  DoseServerSettings ss = server_settings();
-  ss.slab_slices = 1;
-  DoseServer server(make_engine(), two_beams(), ss);
-  server.start();
-  DoseLinkSettings ls = link_to(server.port());
-  ls.publish_partial = true;
-  ls.partial_interval_ms = 0;  // after every slab
-  DoseLinkClient client(ls);
-  client.start();
-  std::vector<Beam> edited = two_beams();
-  edited[0].gantry_deg = 45.0;
-  const std::vector<float> ref1 = reference_dose(two_beams()), ref2 = reference_dose(edited);
-  const std::vector<float> zero(ref1.size(), 0.0f);
-  const size_t plane = size_t(31) * 31;
-  int partials_checked = 0, wrong = 0;
-  uint64_t last_publication = 0;
-  // Watches publications until `revision` is complete, checking each partial one on the way.
-  auto watch = [&](uint32_t revision, const std::vector<float>& now,
-                   const std::vector<float>& before) {
-    const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(20);
-    while (std::chrono::steady_clock::now() < end) {
-      const DoseRevision* r = client.latest();
-      if (!r || r->publication == last_publication) continue;
-      last_publication = r->publication;
-      if (r->info.revision != revision) continue;
-      if (!r->partial) return true;
-      EXPECT_LT(r->slices_received, 31);
-      const float* v = r->volume->data();
-      const size_t split = size_t(r->slices_received) * plane;
-      const float tol = 1e-5f * *std::max_element(now.begin(), now.end());
-      for (size_t i = 0; i < ref1.size(); ++i)
-        wrong += std::abs(v[i] - (i < split ? now[i] : before[i])) > tol;
-      ++partials_checked;
-    }
-    return false;
-  };
-  ASSERT_TRUE(watch(1, ref1, zero));
-  igtl::BeamEdit e;
-  e.edit_id = 1;
-  e.beam_index = 0;
-  e.beam = edited[0];
-  ASSERT_TRUE(client.send_edit(e));
-  ASSERT_TRUE(watch(2, ref2, ref1));
-  const DoseRevision* r = client.latest();
-  EXPECT_FALSE(r->partial);
-  EXPECT_LE(max_difference(*r->volume, ref2), 1e-5f * *std::max_element(ref2.begin(), ref2.end()));
-  EXPECT_GT(partials_checked, 2) << "no partial revisions were seen";
-  EXPECT_GT(client.stats().partial_publications, 10u);
-  EXPECT_EQ(wrong, 0) << "partial revisions mixed in the wrong slices";
-  // The bricks of what is shown were refreshed with the slices: they match a fresh build.
-  const BrickGrid whole = BrickGrid::build(r->volume->data(), r->volume->geometry().dims);
-  EXPECT_EQ(r->volume->bricks().hi, whole.hi);
-}
-
 net::Socket raw_peer(uint16_t port) {
   std::string why;
   net::Socket s = net::connect_tcp({"127.0.0.1", port}, 1000, &why);
@@ -285,6 +228,78 @@ bool peer_closed(const net::Socket& s, int timeout_ms) {
     }
   }
   return false;
+}
+
+// Partial publication: the test is the engine, sending one slice at a time and waiting for the
+// client to publish each; every partial revision must be the previous revision with this one's
+// slices so far, and the complete one this revision exactly.
+TEST(DoseLink, PartialRevisionsShowSlicesAsTheyArriveOverThePreviousDose) {
+  net::Socket listener = net::listen_tcp({"127.0.0.1", 0});
+  const uint16_t port = net::local_port(listener);
+  DoseLinkSettings ls = link_to(port);
+  ls.publish_partial = true;
+  ls.partial_interval_ms = 0;  // after every slab
+  DoseLinkClient client(ls);
+  client.start();
+  net::Socket peer;
+  ASSERT_TRUE(eventually([&] {
+    std::string who;
+    peer = net::accept_tcp(listener, &who);
+    return peer.valid();
+  }));
+  const GridGeometry g = dose_grid();
+  const size_t plane = size_t(g.dims.x) * size_t(g.dims.y), n = plane * size_t(g.dims.z);
+  std::vector<float> first(n), second(n);
+  for (size_t i = 0; i < n; ++i) first[i] = float(i % 97), second[i] = float(1000 + i % 89);
+  uint64_t seen = 0;
+  int partials = 0, wrong = 0;
+  auto send = [&](std::string_view type, uint32_t id, size_t content, auto fill) {
+    std::vector<uint8_t> m(igtl::message_size(2, content));
+    fill(std::span<uint8_t>(m).subspan(igtl::content_offset(2)));
+    igtl::seal_message(m, 2, type, "test-engine", 0, id);
+    send_all(peer, m);
+  };
+  auto revision = [&](uint32_t id, const std::vector<float>& dose,
+                      const std::vector<float>& before) {
+    igtl::RevisionInfo info;
+    info.revision = id;
+    info.slices = g.dims.z;
+    const std::string text = igtl::format_revision(info);
+    send("STATUS", id, igtl::status_content_size(text), [&](std::span<uint8_t> c) {
+      igtl::encode_status(igtl::kStatusOk, id, "DOSE_BEGIN", text, c);
+    });
+    for (int k = 0; k < g.dims.z; ++k) {
+      send("IMAGE", id, igtl::dose_slab_content_size(g, 1, igtl::DoseVoxel::f32),
+           [&](std::span<uint8_t> c) {
+             igtl::encode_dose_slab(g, dose.data(), k, 1, igtl::DoseVoxel::f32, 1.0f, c);
+           });
+      const DoseRevision* r = nullptr;
+      ASSERT_TRUE(eventually([&] {
+        r = client.latest();
+        return r && r->publication > seen;
+      })) << "slice "
+          << k << " of revision " << id << " was not published";
+      seen = r->publication;
+      EXPECT_EQ(r->info.revision, id);
+      EXPECT_EQ(r->slices_received, k + 1);
+      EXPECT_EQ(r->partial, k + 1 < g.dims.z);
+      const float* v = r->volume->data();
+      const size_t split = size_t(k + 1) * plane;
+      for (size_t i = 0; i < n; ++i) wrong += v[i] != (i < split ? dose[i] : before[i]);
+      partials += r->partial;
+    }
+  };
+  revision(1, first, std::vector<float>(n, 0.0f));
+  revision(2, second, first);
+  EXPECT_EQ(partials, 2 * (g.dims.z - 1));
+  EXPECT_EQ(wrong, 0) << "partial revisions mixed in the wrong slices";
+  EXPECT_EQ(client.stats().revisions, 2u);
+  const DoseRevision* r = client.latest();
+  ASSERT_NE(r, nullptr);
+  // The bricks of what is shown were refreshed with the slices: they match a fresh build.
+  const BrickGrid whole = BrickGrid::build(second.data(), g.dims);
+  EXPECT_EQ(r->volume->bricks().hi, whole.hi);
+  EXPECT_EQ(r->volume->max_value(), 1088.0f);
 }
 
 TEST(DoseLink, CoarseFirstPublishesAQuickLookThenTheFullDose) {
