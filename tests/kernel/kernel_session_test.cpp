@@ -1,11 +1,14 @@
 // Kernel tier, the interactive session: a joystick made through uhid steers a beam through
 // hidraw; it is unplugged (the uhid device destroyed) and plugged in again mid-session, and the
-// session goes on rendering throughout and is steered by it again once it is back.
+// session goes on rendering throughout and is steered by it again once it is back. And video
+// see-through with vivid as the camera and a uhid pose tracker on it.
 #include <gtest/gtest.h>
+#include <linux/videodev2.h>
 #include <unistd.h>
 
 #include <atomic>
 #include <chrono>
+#include <glm/gtc/quaternion.hpp>
 #include <mutex>
 #include <thread>
 
@@ -13,10 +16,14 @@
 #include "core/monotonic_clock.h"
 #include "drivers/hid/axis_device.h"
 #include "drivers/hid/hid_devices.h"
+#include "drivers/hid/pose_tracker_report.h"
+#include "drivers/v4l2/v4l2_system.h"
 #include "firmware-host/session/interactive_session.h"
 #include "io/scene_file.h"
 #include "mocks/reference_descriptors.h"
+#include "tests/kernel/kernel_tier.h"
 #include "tests/kernel/uhid_device.h"
+#include "tests/kernel/vivid_loop.h"
 
 namespace vista::kernel_tier {
 namespace {
@@ -122,6 +129,85 @@ TEST(KernelSession, JoystickUnpluggedAndPluggedBackMidSession) {
   EXPECT_GT(frames_unplugged, 3u) << "the session stopped rendering while the stick was away";
   EXPECT_NE(sum.devices.find("lost 1 times"), std::string::npos) << sum.devices;
   EXPECT_GT(moved_after_replug, 5.0) << "the replugged stick does not steer";
+}
+
+// Video see-through on real kernel devices: vivid's loop video is the camera (our GREY pattern
+// written into its output node comes back on its capture node), a uhid pose tracker reports the
+// camera's pose. Every tracked frame's background is the pattern, pixel for pixel.
+TEST(KernelSession, VideoSeeThroughFromVividWithAUhidPoseTracker) {
+  if (access("/dev/uhid", R_OK | W_OK) != 0)
+    GTEST_SKIP() << "no /dev/uhid: run through run_kernel_tier.sh";
+  const std::string cap_node = vivid_node(V4L2_CAP_VIDEO_CAPTURE),
+                    out_node = vivid_node(V4L2_CAP_VIDEO_OUTPUT);
+  VISTA_REQUIRE_KERNEL_DEVICE(!cap_node.empty() && !out_node.empty(),
+                              "vivid capture and output nodes");
+  ASSERT_TRUE(prepare_capture(cap_node));
+  const std::vector<uint8_t> want = pattern(V4L2_PIX_FMT_GREY);
+  LoopWriter writer(out_node, V4L2_PIX_FMT_GREY, want);
+  constexpr const char* kTracker = "vista-camera-tracker";
+  UhidDevice tracker(kTracker, 0x1209, 0x5650, hid::pose_tracker_report_descriptor());
+  ASSERT_FALSE(tracker.wait_for_hidraw(5000).empty());
+  // The camera far behind the beam, looking away from it: nothing rendered covers the video.
+  const hid::PoseTrackerDecoder codec(
+      hid::parse_report_descriptor(hid::pose_tracker_report_descriptor()));
+  hid::PoseReport pose;
+  pose.pose.position = {0.0, 0.0, -5000.0};
+  pose.pose.orientation = glm::angleAxis(M_PI, glm::dvec3(0, 1, 0));  // camera z -> patient -z
+  std::array<uint8_t, 64> report{};
+  const size_t size = codec.encode(pose, true, report);
+  ASSERT_GT(size, 0u);
+  std::atomic<bool> feeding{true};
+  std::thread feeder([&] {
+    while (feeding) {
+      tracker.send_input(std::span(report.data(), size));
+      std::this_thread::sleep_for(std::chrono::milliseconds(4));
+    }
+  });
+
+  SceneDescription desc = parse_scene(kScene, "kernel_see_through.toml");
+  LoadedScene scene = load_scene(desc);
+  SessionOptions o;
+  o.view.view = SessionDescription::View::video;
+  o.view.width = 160;
+  o.view.height = 120;
+  o.view.video.source = SessionDescription::Video::Source::v4l2;
+  o.view.video.intrinsics = {500.0, 500.0, 319.5, 239.5};
+  o.controls = default_controls();
+  o.quiet = true;
+  o.seconds = 60;
+  o.still.sampling.start_spacing = o.still.sampling.final_spacing = 1;
+  o.moving = o.still;
+  SessionDevices devices;
+  devices.video_system = &v4l2::kernel_v4l2();
+  devices.video_path = cap_node;
+  devices.camera_tracker = [kTracker]() -> std::unique_ptr<hid::HidTransport> {
+    const std::string node = find_hidraw_by_name(kTracker);
+    if (node.empty()) throw InputError(kTracker, "not plugged in");
+    return hid::open_hid(hid::HidBackend::hidraw, node);
+  };
+  int tracked = 0, matching = 0;
+  InteractiveSession* self = nullptr;
+  o.on_frame = [&](const SessionFrame& f, const RgbImage& img) {
+    if (!f.camera_tracked || f.repeated) return;
+    ++tracked;
+    // Output pixel (x, y) shows source pixel (4x + 2, 4y + 2); the status line is at the bottom.
+    bool same = true;
+    for (int y = 0; y < 100; y += 7)
+      for (int x = 0; x < 160; x += 5) {
+        const uint8_t g = want[size_t(4 * y + 2) * kWidth + size_t(4 * x + 2)];
+        const uint8_t* p = img.at(x, y);
+        same = same && p[0] == g && p[1] == g && p[2] == g;
+      }
+    matching += same;
+    if (matching >= 5) self->stop();
+  };
+  InteractiveSession session(scene, o, devices);
+  self = &session;
+  session.run();
+  feeding = false;
+  feeder.join();
+  EXPECT_GE(tracked, 5) << "the camera's pose never reached the frames";
+  EXPECT_GE(matching, 5) << "of " << tracked << " tracked frames, the background is not the video";
 }
 
 }  // namespace
