@@ -92,5 +92,10 @@ endif()
 vista_test(session_tests integration/interactive_session_test.cpp integration/video_see_through_test.cpp)
 # A real SDL window under Xvfb, read back from the X server.
 find_package(X11 REQUIRED)
-vista_test(window_tests integration/window_screenshot_test.cpp support/x11_display.cpp)
-target_link_libraries(window_tests PRIVATE X11::X11)
+# SDL 2.26 opens D-Bus with its video subsystem and never calls dbus_shutdown(); libdbus's
+# process-lifetime allocations (unwound without frames, so no suppression can name them) would
+# fail LeakSanitizer, which is off for this binary alone; AddressSanitizer stays on.
+add_executable(window_tests integration/window_screenshot_test.cpp support/x11_display.cpp)
+target_link_libraries(window_tests PRIVATE vista_session GTest::gtest_main X11::X11 vista_warnings)
+gtest_discover_tests(window_tests DISCOVERY_TIMEOUT 60
+  PROPERTIES TIMEOUT 600 ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")

@@ -28,6 +28,8 @@ struct Window::Sdl {
     if (renderer) SDL_DestroyRenderer(renderer);
     if (window) SDL_DestroyWindow(window);
     SDL_QuitSubSystem(SDL_INIT_VIDEO);
+    // The last SDL user out shuts SDL down, its D-Bus connection included (else leaked).
+    if (SDL_WasInit(SDL_INIT_EVERYTHING) == 0) SDL_Quit();
   }
 };
 
