@@ -193,7 +193,6 @@ struct InteractiveSession::Impl {
   Legend legend;
   uint64_t last_version = ~0ull;
   int outlined_selection = 0;
-  uint32_t last_revision = ~0u;
   uint64_t last_publication = ~0ull;
   bool last_was_still = false;
   bool last_link_up = false;
@@ -564,15 +563,7 @@ struct InteractiveSession::Impl {
     const bool see_through = video != nullptr;
     const Camera cam =
         see_through ? video_camera(s, info) : eye_camera(s, eye, &info.head_sample_ns);
-    if (eye <= 0) {
-      rs.lighting.lights.clear();  // as resolve_lights, into the session's own scene
-      for (const auto& l : scene.description.lights) {
-        const glm::dvec3 d = l.camera_frame ? cam.right * l.direction.x + cam.up * l.direction.y +
-                                                  cam.forward * l.direction.z
-                                            : l.direction;
-        rs.lighting.lights.push_back({glm::normalize(d), l.intensity});
-      }
-    }
+    if (eye <= 0) resolve_lights(scene.description.lights, cam, rs.lighting);
     FrameSettings fast = o.moving;
     fast.sampling.final_spacing = moving_spacing.load(std::memory_order_relaxed);
     fast.sampling.start_spacing =
@@ -652,19 +643,17 @@ struct InteractiveSession::Impl {
       info.render_start_ns = monotonic_ns();
       if (dose && publication != last_publication) shown_dose_ns = dose->received_ns;
       update_scene(s, dose);
-      const bool render_moving = changed;
       if (layout == StereoLayout::frame_sequential) {
         info.eye = int(index % 2);
         render_eye(info.eye, s, true, info, slot.image);
       } else if (eyes_per_frame(layout) == 1) {
-        render_eye(-1, s, render_moving, info, slot.image);
+        render_eye(-1, s, changed, info, slot.image);
       } else {
-        render_eye(0, s, render_moving, info, slot.image);
-        render_eye(1, s, render_moving, info, slot.image);
+        render_eye(0, s, changed, info, slot.image);
+        render_eye(1, s, changed, info, slot.image);
       }
-      last_was_still = !render_moving;
+      last_was_still = !changed;
       last_version = s.version;
-      last_revision = revision;
       last_publication = publication;
       info.steering_version = s.version;
       info.input_ns = s.input_t_ns;

@@ -87,7 +87,7 @@ struct SessionFrame {
   uint32_t dose_revision = 0, dose_edits = 0;  // shown; newest edit id it includes
   bool dose_partial = false;  // the revision shown is still arriving (partial_dose)
   int dose_slices = 0, dose_slices_received = 0;
-  bool link_up = false;                        // the dose link, when the frame was rendered
+  bool link_up = false;   // the dose link, when the frame was rendered
   bool repeated = false;  // the last picture again with a fresh status line (nothing moved)
   int spacing = 1;        // final ray spacing (refinement level)
   double gantry_deg = 0;  // the selected beam's, as drawn

@@ -266,14 +266,18 @@ SceneDescription load_scene_description(const std::string& name_or_path) {
   return read_scene_file(name_or_path);
 }
 
-void resolve_lights(LoadedScene& scene, const Camera& cam) {
-  scene.render.lighting.lights.clear();
-  for (const auto& l : scene.description.lights) {
+void resolve_lights(const std::vector<LightDescription>& lights, const Camera& cam, Lighting& out) {
+  out.lights.clear();
+  for (const auto& l : lights) {
     const glm::dvec3 d = l.camera_frame ? cam.right * l.direction.x + cam.up * l.direction.y +
                                               cam.forward * l.direction.z
                                         : l.direction;
-    scene.render.lighting.lights.push_back({glm::normalize(d), l.intensity});
+    out.lights.push_back({glm::normalize(d), l.intensity});
   }
+}
+
+void resolve_lights(LoadedScene& scene, const Camera& cam) {
+  resolve_lights(scene.description.lights, cam, scene.render.lighting);
 }
 
 const RgbImage& render_image(LoadedScene& scene, FrameRenderer& renderer, const Camera& camera,

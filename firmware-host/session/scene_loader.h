@@ -49,6 +49,10 @@ std::vector<BeamDescription> scene_beams(const LoadedScene& scene, const Progres
 // with camera-frame lights resolved into patient space.
 std::vector<Camera> scene_cameras(const LoadedScene& scene, int width, int height);
 void resolve_lights(LoadedScene& scene, const Camera& camera);
+// The same into any lighting (an interactive session's own scene); allocates nothing once
+// `out` holds as many lights.
+void resolve_lights(const std::vector<LightDescription>& lights, const Camera& camera,
+                    Lighting& out);
 
 // Ray casting (or refining the previous frame of the same view), resampling, then lines at
 // full resolution, then the legend: one finished image per camera.
