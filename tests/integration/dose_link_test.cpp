@@ -293,6 +293,8 @@ TEST(DoseLink, PartialRevisionsShowSlicesAsTheyArriveOverThePreviousDose) {
   revision(2, second, first);
   EXPECT_EQ(partials, 2 * (g.dims.z - 1));
   EXPECT_EQ(wrong, 0) << "partial revisions mixed in the wrong slices";
+  // The count follows the publication (the back slot is carried forward in between), so wait.
+  EXPECT_TRUE(client.wait_for_revisions(2, 5000));
   EXPECT_EQ(client.stats().revisions, 2u);
   const DoseRevision* r = client.latest();
   ASSERT_NE(r, nullptr);
