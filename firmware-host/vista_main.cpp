@@ -15,6 +15,7 @@
 #include "firmware-host/info_command.h"
 #include "firmware-host/interactive_viewer.h"
 #include "firmware-host/progressive_command.h"
+#include "firmware-host/recon_command.h"
 #include "firmware-host/run_command.h"
 #include "firmware-host/session/builtin_scenes.h"
 #include "firmware-host/session/scene_loader.h"
@@ -262,6 +263,30 @@ int main(int argc, char** argv) {
   dose->add_flag("--first-control-point", first_cp,
                  "each beam at its first control point only (fast look; not the delivered dose)");
 
+  auto* recon = app.add_subcommand(
+      "recon", "reconstruct a recorded tracked-ultrasound sweep (PLUS sequence) to a MetaImage");
+  ReconCommand rc;
+  double recon_spacing = 0.0;
+  recon->add_option("sequence", rc.sequence, "PLUS sequence file (.igs.mha)")->required();
+  recon
+      ->add_option("--config", rc.config,
+                   "PLUS device-set configuration: calibration and VolumeReconstruction")
+      ->required();
+  recon->add_option("--spacing", recon_spacing, "isotropic output spacing, mm (default: config)")
+      ->check(CLI::Range(0.05, 20.0));
+  recon->add_option("--method", rc.interpolation, "nearest or linear (default: config)")
+      ->check(CLI::IsMember({"nearest", "linear"}));
+  recon->add_option("--compounding", rc.compounding, "mean, maximum or latest (default: config)")
+      ->check(CLI::IsMember({"mean", "maximum", "latest"}));
+  recon->add_option("--temporal-offset", rc.temporal_offset_ms,
+                    "tracker time minus video time, ms: poses are interpolated at frame time "
+                    "plus this");
+  recon->add_option("--threads", rc.threads, "pasting threads")->check(CLI::Range(1, 64));
+  recon->add_flag("--float", rc.float_output, "write float voxels (default: 8-bit as PLUS)");
+  recon->add_flag("--weights", rc.weights, "also write the weight volume (NAME_weights.mha)");
+  recon->add_flag("--quiet", rc.quiet, "no progress line");
+  recon->add_option("-o,--output", rc.output, "output MetaImage (.mha)");
+
   auto* devices = app.add_subcommand(
       "devices", "the HID devices, USB HID interfaces and V4L2 capture nodes attached");
 
@@ -311,6 +336,10 @@ int main(int argc, char** argv) {
   try {
     if (*run) return run_session(run_o);
     if (*devices) return run_devices(stdout);
+    if (*recon) {
+      if (recon_spacing > 0) rc.spacing_mm = recon_spacing;
+      return run_recon(rc);
+    }
     if (*record) {
       ro.backend = record_libusb ? hid::HidBackend::libusb : hid::HidBackend::hidraw;
       return run_record(ro);

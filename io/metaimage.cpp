@@ -15,16 +15,6 @@
 namespace vista {
 namespace {
 
-std::vector<double> numbers(const std::string& v, const std::string& where) {
-  std::vector<double> out;
-  std::istringstream in(v);
-  std::string tok;
-  while (in >> tok) {
-    out.push_back(parse_number(tok, where));
-  }
-  return out;
-}
-
 bool truth(const std::string& v) {
   return v == "True" || v == "true" || v == "1" || v == "TRUE";
 }
@@ -75,8 +65,8 @@ std::vector<std::string> data_files(const MetaImageHeader& h, std::span<const ui
   } else if (h.data_file.find('%') != std::string::npos) {
     if (w.size() < 3 || w.size() > 4)
       throw InputError(where, "ElementDataFile pattern needs 'pattern first last [step]'");
-    const auto first = numbers(w[1], where), last = numbers(w[2], where);
-    const auto step = w.size() == 4 ? numbers(w[3], where) : std::vector<double>{1.0};
+    const auto first = parse_numbers(w[1], where), last = parse_numbers(w[2], where);
+    const auto step = w.size() == 4 ? parse_numbers(w[3], where) : std::vector<double>{1.0};
     if (!(step[0] != 0.0) || std::abs((last[0] - first[0]) / step[0]) > 1e6)
       throw InputError(where, "ElementDataFile pattern range is not sensible");
     for (double n = first[0]; step[0] > 0 ? n <= last[0] : n >= last[0]; n += step[0])
@@ -119,28 +109,28 @@ MetaImageHeader parse_metaimage_header(std::span<const uint8_t> bytes, const std
         throw InputError(at, "'" + key + "' is not a MetaImage key");
     h.fields.emplace_back(key, value);
     if (key == "NDims") {
-      const auto v = numbers(value, at);
+      const auto v = parse_numbers(value, at);
       if (v.size() != 1 || v[0] < 1 || v[0] > 4 || v[0] != std::floor(v[0]))
         throw InputError(at, "NDims must be 1 to 4");
       h.ndims = int(v[0]);
     } else if (key == "DimSize") {
-      for (double d : numbers(value, at)) {
+      for (double d : parse_numbers(value, at)) {
         if (!(d >= 1 && d <= 1e9) || d != std::floor(d))
           throw InputError(at, "DimSize values must be whole numbers from 1");
         h.dims.push_back(int64_t(d));
       }
     } else if (key == "ElementSpacing") {
-      h.spacing = numbers(value, at);
+      h.spacing = parse_numbers(value, at);
       for (double s : h.spacing)
         if (!(s > 0.0)) throw InputError(at, "ElementSpacing must be > 0");
     } else if (key == "Offset" || key == "Origin" || key == "Position") {
-      h.offset = numbers(value, at);
+      h.offset = parse_numbers(value, at);
     } else if (key == "TransformMatrix" || key == "Rotation" || key == "Orientation") {
-      h.transform = numbers(value, at);
+      h.transform = parse_numbers(value, at);
     } else if (key == "ElementType") {
       h.type = element_type(value, at);
     } else if (key == "ElementNumberOfChannels") {
-      const auto v = numbers(value, at);
+      const auto v = parse_numbers(value, at);
       if (v.size() != 1 || v[0] < 1 || v[0] > 64) throw InputError(at, "bad channel count");
       h.channels = int(v[0]);
     } else if (key == "BinaryDataByteOrderMSB" || key == "ElementByteOrderMSB") {
@@ -148,7 +138,7 @@ MetaImageHeader parse_metaimage_header(std::span<const uint8_t> bytes, const std
     } else if (key == "CompressedData") {
       h.compressed = truth(value);
     } else if (key == "CompressedDataSize") {
-      const auto v = numbers(value, at);
+      const auto v = parse_numbers(value, at);
       if (v.size() != 1 || v[0] < 0) throw InputError(at, "bad CompressedDataSize");
       h.compressed_size = uint64_t(v[0]);
     } else if (key == "ElementDataFile") {
@@ -284,7 +274,7 @@ void write_metaimage(const std::filesystem::path& path, const ScalarVolume& v, b
 }
 
 glm::dmat4 parse_transform_field(const std::string& value, const std::string& where) {
-  const std::vector<double> v = numbers(value, where);
+  const std::vector<double> v = parse_numbers(value, where);
   if (v.size() != 16) throw InputError(where, "a transform needs 16 numbers");
   glm::dmat4 m(1.0);
   for (int r = 0; r < 4; ++r)

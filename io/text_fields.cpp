@@ -1,6 +1,7 @@
 // Trimming and strict number parsing (std::from_chars: no locale, the whole token or nothing).
 #include "io/text_fields.h"
 
+#include <cctype>
 #include <charconv>
 #include <cmath>
 
@@ -22,6 +23,19 @@ double parse_number(std::string_view token, const std::string& where, bool finit
     throw InputError(
         where, "'" + std::string(token) + "' is not a " + (finite ? "finite number" : "number"));
   return x;
+}
+
+std::vector<double> parse_numbers(std::string_view text, const std::string& where) {
+  std::vector<double> out;
+  size_t i = 0;
+  while (i < text.size()) {
+    while (i < text.size() && std::isspace(static_cast<unsigned char>(text[i]))) ++i;
+    size_t j = i;
+    while (j < text.size() && !std::isspace(static_cast<unsigned char>(text[j]))) ++j;
+    if (j > i) out.push_back(parse_number(text.substr(i, j - i), where));
+    i = j;
+  }
+  return out;
 }
 
 }  // namespace vista

@@ -7,9 +7,9 @@ cd "$(dirname "$0")/.."
 seconds=${FUZZ_SECONDS:-45}
 cmake -S . -B build-fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++ \
   -DVISTA_FUZZ=ON -DVISTA_BUILD_BENCH=OFF -DVISTA_BUILD_TESTS=ON > /dev/null
-cmake --build build-fuzz -j "$(nproc)" --target metaimage_fuzzer nrrd_fuzzer scene_file_fuzzer igtl_fuzzer hid_fuzzer y4m_fuzzer
+cmake --build build-fuzz -j "$(nproc)" --target metaimage_fuzzer nrrd_fuzzer scene_file_fuzzer igtl_fuzzer hid_fuzzer y4m_fuzzer plus_config_fuzzer
 mkdir -p build-fuzz/findings
-for f in metaimage nrrd scene_file igtl hid y4m; do
+for f in metaimage nrrd scene_file igtl hid y4m plus_config; do
   corpus=$(mktemp -d)
   [ -d "tests/fuzz/corpus/$f" ] && cp "tests/fuzz/corpus/$f"/* "$corpus"/
   echo "== fuzzing $f for ${seconds} s =="

@@ -7,7 +7,7 @@ packages=(
   build-essential cmake ninja-build pkg-config
   libgtest-dev libgmock-dev libbenchmark-dev
   libglm-dev libeigen3-dev libtomlplusplus-dev libcli11-dev
-  libspng-dev zlib1g-dev libsdl2-dev libimgui-dev libhwy-dev libdcmtk-dev
+  libspng-dev libtinyxml2-dev zlib1g-dev libsdl2-dev libimgui-dev libhwy-dev libdcmtk-dev
   dcmtk plastimatch clang libclang-rt-14-dev libopenigtlink-dev
   xvfb xauth
   libhidapi-dev libusb-1.0-0-dev libv4l-dev

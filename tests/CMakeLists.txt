@@ -24,7 +24,9 @@ vista_test(io_tests unit/io/scene_file_test.cpp unit/io/raw_slices_test.cpp
   unit/io/dicom_rt_plan_test.cpp unit/io/dicom_rt_structure_set_test.cpp
   unit/io/dicom_study_test.cpp unit/io/dicom_image_series_test.cpp unit/io/dicom_rt_dose_test.cpp
   unit/io/metaimage_test.cpp unit/io/igtl_codec_test.cpp unit/io/nrrd_test.cpp
-  unit/io/igtl_messages_test.cpp unit/io/hid_recording_test.cpp unit/io/plus_sequence_test.cpp unit/io/y4m_video_test.cpp)
+  unit/io/igtl_messages_test.cpp unit/io/hid_recording_test.cpp unit/io/plus_sequence_test.cpp unit/io/y4m_video_test.cpp unit/io/plus_config_test.cpp)
+vista_test(recon_tests unit/recon/calibration_chain_test.cpp unit/recon/slice_paster_test.cpp
+  integration/sequence_reconstruction_test.cpp)
 vista_test(sim_tests unit/sim/analytic_dose_test.cpp unit/sim/photon_beam_model_test.cpp
   unit/sim/dose_engine_test.cpp unit/sim/radiological_path_test.cpp)
 vista_test(golden_tests integration/golden_image_test.cpp)
@@ -34,7 +36,7 @@ vista_test(driver_tests unit/drivers/report_descriptor_test.cpp unit/drivers/axi
   integration/recorder_test.cpp)
 
 foreach(case demo probe pick bad_scene cthead stereo adaptive progressive view bench info dicom volume_file commission dose
-             engine_scene dose_link devices run)
+             engine_scene dose_link devices run recon)
   add_test(NAME cli.${case}
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/cli_test.sh $<TARGET_FILE:vista>
                    ${PROJECT_SOURCE_DIR} ${case})
@@ -43,7 +45,7 @@ endforeach()
 
 # Coverage-guided fuzzing of the parsers of outside bytes (clang with libFuzzer).
 if(VISTA_FUZZ)
-  foreach(fuzzer scene_file metaimage nrrd igtl hid y4m)
+  foreach(fuzzer scene_file metaimage nrrd igtl hid y4m plus_config)
     add_executable(${fuzzer}_fuzzer fuzz/${fuzzer}_fuzzer.cpp)
     target_compile_options(${fuzzer}_fuzzer PRIVATE -fsanitize=fuzzer,address,undefined)
     target_link_options(${fuzzer}_fuzzer PRIVATE -fsanitize=fuzzer,address,undefined)

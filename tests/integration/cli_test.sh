@@ -310,6 +310,30 @@ case "$case_name" in
     [ $? -eq 2 ] || fail "a bad --stereo was accepted"
     grep -q "\-\-stereo" "$tmp/err" || fail "the error does not name --stereo: $(cat "$tmp/err")"
     ;;
+  recon)
+    # The PLUS sample sweep with its PLUS configuration: the grid is reported, the volume is
+    # written and read back by vista info with the same size; a configuration without a
+    # VolumeReconstruction element is refused by name.
+    data=${VISTA_DATA_DIR:-$src/../shared/data}
+    [ -f "$data/us/SpinePhantomFreehand.igs.mha" ] || { echo "SKIP: shared data not found"; exit 77; }
+    "$vista" recon "$data/us/SpinePhantomFreehand.igs.mha" \
+      --config "$data/us/PlusDeviceSet_SpinePhantomFreehandReconstructionOnly.xml" \
+      --method nearest --threads 2 -o "$tmp/spine.mha" > "$tmp/out" 2>"$tmp/err" \
+      || fail "vista recon failed: $(cat "$tmp/err")"
+    cat "$tmp/out"
+    grep -q "nearest interpolation, mean compounding" "$tmp/out" || fail "options not reported"
+    grep -q "frames pasted 21, skipped: invalid 0" "$tmp/out" || fail "not every frame pasted"
+    dims=$(sed -n 's/^grid: .* \([0-9]*\) x \([0-9]*\) x \([0-9]*\) voxels.*/\1 x \2 x \3/p' "$tmp/out")
+    [ -n "$dims" ] || fail "no grid line"
+    "$vista" info "$tmp/spine.mha" > "$tmp/info" || fail "vista info cannot read the volume"
+    grep -q "$dims voxels, spacing 0.5 x 0.5 x 0.5 mm" "$tmp/info" || fail "read back: $(cat "$tmp/info")"
+    grep -q "frame 21 of 21" "$tmp/err" || fail "no progress shown"
+    printf '<PlusConfiguration>\n<CoordinateDefinitions/>\n</PlusConfiguration>\n' > "$tmp/empty.xml"
+    "$vista" recon "$data/us/SpinePhantomFreehand.igs.mha" --config "$tmp/empty.xml" \
+      -o "$tmp/x.mha" 2>"$tmp/err" > /dev/null
+    [ $? -eq 2 ] || fail "a configuration without VolumeReconstruction was accepted"
+    grep -q "no VolumeReconstruction" "$tmp/err" || fail "unclear error: $(cat "$tmp/err")"
+    ;;
   *) fail "unknown case $case_name" ;;
 esac
 echo "PASS: $case_name"

@@ -10,6 +10,12 @@
 
 namespace vista::test {
 
+// A file in the shared data's us/ folder; empty when the shared data is absent.
+inline std::filesystem::path shared_us_file(const char* name) {
+  const auto data = find_data_directory(VISTA_SOURCE_DIR);
+  return data ? *data / "us" / name : std::filesystem::path();
+}
+
 inline const PlusSequence* spine_phantom() {
   static std::optional<PlusSequence> s;
   static bool tried = false;

@@ -9,21 +9,17 @@
 
 #include "io/data_directory.h"
 #include "io/plus_sequence.h"
+#include "tests/support/shared_sequences.h"
 
 namespace vista {
 namespace {
-
-std::filesystem::path us_file(const char* name) {
-  const auto data = find_data_directory(VISTA_SOURCE_DIR);
-  return data ? *data / "us" / name : std::filesystem::path();
-}
 
 #define REQUIRE_FILE(p)                         \
   if (p.empty() || !std::filesystem::exists(p)) \
   GTEST_SKIP() << "shared data not found (../shared/data or $VISTA_DATA_DIR)"
 
 TEST(PlusSequence, SpinePhantomFreehand) {
-  const auto path = us_file("SpinePhantomFreehand.igs.mha");
+  const auto path = test::shared_us_file("SpinePhantomFreehand.igs.mha");
   REQUIRE_FILE(path);
   const PlusSequence s = read_plus_sequence(path);
   EXPECT_EQ(s.width, 820);
@@ -45,7 +41,7 @@ TEST(PlusSequence, SpinePhantomFreehand) {
 }
 
 TEST(PlusSequence, InvalidTransformsAreKeptAndFlagged) {
-  const auto path = us_file("TransformInterpolationTest.igs.mha");
+  const auto path = test::shared_us_file("TransformInterpolationTest.igs.mha");
   REQUIRE_FILE(path);
   const PlusSequence s = read_plus_sequence(path);
   ASSERT_EQ(s.frames.size(), 500u);

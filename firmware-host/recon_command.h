@@ -1,0 +1,23 @@
+// `vista recon`: reconstructs a recorded PLUS sweep offline with a PLUS device-set
+// configuration's calibration and VolumeReconstruction settings, to a MetaImage.
+#pragma once
+
+#include <optional>
+#include <string>
+
+namespace vista {
+
+struct ReconCommand {
+  std::string sequence, config, output = "reconstruction.mha";
+  std::optional<double> spacing_mm;        // isotropic; overrides OutputSpacing
+  std::string interpolation, compounding;  // empty: the configuration's
+  double temporal_offset_ms = 0.0;
+  int threads = 1;
+  bool float_output = false;
+  bool weights = false;  // also write the weight volume beside the output
+  bool quiet = false;
+};
+
+int run_recon(const ReconCommand& c);
+
+}  // namespace vista
