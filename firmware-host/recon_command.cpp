@@ -18,6 +18,16 @@ int run_recon(const ReconCommand& c) {
   if (!c.interpolation.empty()) o.interpolation = parse_interpolation(c.interpolation, "--method");
   if (!c.compounding.empty()) o.compounding = parse_compounding(c.compounding, "--compounding");
   o.temporal_offset_s = c.temporal_offset_ms / 1000.0;
+  if (c.fill == "none") {
+    o.hole_filling.emplace();
+  } else if (!c.fill.empty() && c.fill != "config") {
+    recon::HoleFillingStep step;
+    step.kernel = parse_hole_kernel(c.fill, "--fill");
+    step.size = c.fill_size;
+    step.stdev = c.fill_size / 3.0;
+    step.stick_length = c.fill_size;
+    o.hole_filling = std::vector<recon::HoleFillingStep>{step};
+  }
   o.threads = c.threads;
   if (!c.quiet)
     o.progress = [](size_t done, size_t total) {
@@ -25,9 +35,6 @@ int run_recon(const ReconCommand& c) {
       if (done == total) std::fprintf(stderr, "\n");
     };
   const SequenceReconstruction r = reconstruct_sequence(s, config, o);
-  if (config.reconstruction->fill_holes)
-    std::printf("note: FillHoles is ON in %s; hole filling is not applied by vista recon yet\n",
-                c.config.c_str());
   const GridGeometry& g = r.grid;
   std::printf("%s: %zu frames of %d x %d, %s interpolation, %s compounding\n", c.sequence.c_str(),
               s.frames.size(), s.width, s.height, recon::interpolation_name(r.interpolation),
@@ -50,6 +57,12 @@ int run_recon(const ReconCommand& c) {
               double(r.frames_pasted) / std::max(r.seconds, 1e-9),
               1000.0 * r.seconds / double(std::max<size_t>(1, r.frames_pasted)), c.threads,
               c.threads == 1 ? "" : "s");
+  if (r.holes.examined > 0)
+    std::printf("hole filling: %llu of %llu holes filled in %.3f s\n",
+                static_cast<unsigned long long>(r.holes.filled),
+                static_cast<unsigned long long>(r.holes.examined), r.fill_seconds);
+  else
+    std::printf("hole filling: off\n");
   write_metaimage(c.output, c.float_output ? r.volume_f32() : r.volume_u8());
   std::printf("wrote %s\n", c.output.c_str());
   if (c.weights) {

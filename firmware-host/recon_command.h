@@ -12,6 +12,8 @@ struct ReconCommand {
   std::optional<double> spacing_mm;        // isotropic; overrides OutputSpacing
   std::string interpolation, compounding;  // empty: the configuration's
   double temporal_offset_ms = 0.0;
+  std::string fill;   // "" or "config": the configuration's; "none"; or one kernel by name
+  int fill_size = 3;  // that kernel's cube edge (stick: its length limit)
   int threads = 1;
   bool float_output = false;
   bool weights = false;  // also write the weight volume beside the output

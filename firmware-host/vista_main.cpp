@@ -282,6 +282,16 @@ int main(int argc, char** argv) {
                     "tracker time minus video time, ms: poses are interpolated at frame time "
                     "plus this");
   recon->add_option("--threads", rc.threads, "pasting threads")->check(CLI::Range(1, 64));
+  recon
+      ->add_option("--fill", rc.fill,
+                   "hole filling: config (default), none, nearest, gaussian, "
+                   "gaussian_accumulation, inverse_distance or stick")
+      ->check(CLI::IsMember({"config", "none", "nearest", "gaussian", "gaussian_accumulation",
+                             "inverse_distance", "stick"}));
+  recon
+      ->add_option("--fill-size", rc.fill_size,
+                   "that kernel's cube edge in voxels (odd; stick: its length limit)")
+      ->check(CLI::Range(1, 15));
   recon->add_flag("--float", rc.float_output, "write float voxels (default: 8-bit as PLUS)");
   recon->add_flag("--weights", rc.weights, "also write the weight volume (NAME_weights.mha)");
   recon->add_flag("--quiet", rc.quiet, "no progress line");

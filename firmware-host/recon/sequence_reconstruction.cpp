@@ -50,6 +50,36 @@ recon::Interpolation parse_interpolation(std::string_view s, const std::string& 
   throw InputError(where, "'" + std::string(s) + "' is not nearest or linear");
 }
 
+recon::HoleKernel parse_hole_kernel(std::string_view s, const std::string& where) {
+  using K = recon::HoleKernel;
+  for (K k : {K::nearest, K::gaussian, K::gaussian_accumulation, K::inverse_distance, K::stick})
+    if (s == recon::hole_kernel_name(k)) return k;
+  if (s == "NEAREST_NEIGHBOR") return K::nearest;
+  if (s == "GAUSSIAN") return K::gaussian;
+  if (s == "GAUSSIAN_ACCUMULATION") return K::gaussian_accumulation;
+  if (s == "DISTANCE_WEIGHT_INVERSE") return K::inverse_distance;
+  if (s == "STICK") return K::stick;
+  throw InputError(where, "'" + std::string(s) +
+                              "' is not nearest, gaussian, gaussian_accumulation, "
+                              "inverse_distance or stick");
+}
+
+std::vector<recon::HoleFillingStep> hole_filling_steps(const PlusVolumeReconstruction& v) {
+  std::vector<recon::HoleFillingStep> steps;
+  if (!v.fill_holes) return steps;
+  for (const PlusHoleFillingElement& e : v.hole_filling) {
+    recon::HoleFillingStep s;
+    s.kernel = parse_hole_kernel(e.type, "HoleFillingElement Type");
+    s.size = e.size;
+    s.stdev = e.stdev;
+    s.min_known_ratio = e.minimum_known_ratio;
+    s.stick_length = e.stick_length_limit;
+    s.sticks = e.sticks_to_use;
+    steps.push_back(s);
+  }
+  return steps;
+}
+
 recon::Compounding parse_compounding(std::string_view s, const std::string& where) {
   if (s == "MEAN" || s == "mean") return recon::Compounding::mean;
   if (s == "MAXIMUM" || s == "maximum") return recon::Compounding::maximum;
@@ -217,6 +247,14 @@ SequenceReconstruction reconstruct_sequence(const PlusSequence& s, const PlusCon
   }
   if (o.progress) o.progress(total, total);
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const std::vector<recon::HoleFillingStep> steps =
+      o.hole_filling ? *o.hole_filling : hole_filling_steps(v);
+  if (!steps.empty()) {
+    const auto t1 = std::chrono::steady_clock::now();
+    recon::HoleFiller filler(r.grid, steps);
+    r.holes = filler.fill_all(volume);
+    r.fill_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
+  }
   r.values.assign(volume.values(), volume.values() + r.grid.voxel_count());
   r.weights.assign(volume.weights(), volume.weights() + r.grid.voxel_count());
   return r;

@@ -10,6 +10,7 @@
 #include "io/plus_config.h"
 #include "io/plus_sequence.h"
 #include "recon/frame_mask.h"
+#include "recon/hole_filler.h"
 #include "recon/slice_paster.h"
 #include "render/volume.h"
 
@@ -25,6 +26,9 @@ struct SequenceReconstructionOptions {
   double max_gap_s = 0.1;  // never interpolate across a longer tracker gap
   int threads = 1;
   size_t leave_out_every = 0;  // k > 0: frames k-1, 2k-1, ... are left out (accuracy tests)
+  // Hole filling: unset follows the configuration (FillHoles and its elements); an empty list
+  // fills nothing.
+  std::optional<std::vector<recon::HoleFillingStep>> hole_filling;
   std::function<void(size_t done, size_t total)> progress;
 };
 
@@ -44,6 +48,8 @@ struct SequenceReconstruction {
   size_t frames_pasted = 0, frames_invalid = 0, frames_in_gap = 0, frames_left_out = 0;
   recon::PasteCounts pixels;
   double seconds = 0.0;  // pasting only
+  double fill_seconds = 0.0;
+  recon::HoleCounts holes;
   recon::Interpolation interpolation{};
   recon::Compounding compounding{};
 
@@ -68,6 +74,10 @@ SequenceReconstruction reconstruct_sequence(const PlusSequence& s, const PlusCon
 recon::PasteCounts paste_frame(recon::ReconstructionVolume& volume, const uint8_t* pixels,
                                size_t row_stride, const recon::FrameMask& mask,
                                const glm::dmat4& T_reference_pixel, int threads);
+
+// The configuration's HoleFillingElement list as steps (empty when FillHoles is OFF).
+std::vector<recon::HoleFillingStep> hole_filling_steps(const PlusVolumeReconstruction& v);
+recon::HoleKernel parse_hole_kernel(std::string_view plus_or_ours, const std::string& where);
 
 recon::Interpolation parse_interpolation(std::string_view plus_or_ours, const std::string& where);
 recon::Compounding parse_compounding(std::string_view plus_or_ours, const std::string& where);
