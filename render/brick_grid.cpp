@@ -72,6 +72,13 @@ void BrickGrid::update_slices(const float* v, const glm::ivec3& dims, int k_lo, 
       }
 }
 
+void BrickGrid::update_brick(const float* v, const glm::ivec3& dims, size_t b) {
+  const int bx = int(b % size_t(bricks.x)), by = int(b / size_t(bricks.x) % size_t(bricks.y)),
+            bz = int(b / (size_t(bricks.x) * size_t(bricks.y)));
+  const glm::ivec3 blo = glm::ivec3(bx, by, bz) * kBrickCells;
+  brick_range(v, dims, blo, glm::min(blo + kBrickCells, dims - 1), &lo[b], &hi[b]);
+}
+
 LabelBricks LabelBricks::build(const uint32_t* bits, const glm::ivec3& dims) {
   LabelBricks g;
   g.bricks = brick_count(dims);

@@ -21,6 +21,8 @@ struct BrickGrid {
   // Recomputes only the bricks that read slices [k_lo, k_hi] (z index, inclusive): what a
   // dose arriving slice by slice costs. Allocates nothing.
   void update_slices(const float* voxels, const glm::ivec3& dims, int k_lo, int k_hi);
+  // Recomputes brick b (an index as index() gives) alone. Allocates nothing.
+  void update_brick(const float* voxels, const glm::ivec3& dims, size_t b);
   size_t index(const glm::ivec3& cell) const {
     return size_t(cell.x / kBrickCells) +
            size_t(bricks.x) *

@@ -1,5 +1,5 @@
-// The per-ray integrator: walks anatomy and dose grids in step, finds every surface crossing
-// in each cell exactly, and composites crossings, DVR pieces and polygons in depth order.
+// The per-ray integrator: walks the anatomy, dose and ultrasound grids in step, finds every surface
+// crossing in each cell exactly, and composites crossings, DVR pieces and polygons in depth order.
 #include "render/ray_caster.h"
 
 #include <algorithm>
@@ -12,7 +12,8 @@
 namespace vista {
 namespace {
 
-enum class EventKind : uint8_t { anatomy, structure, dose, polygon };
+// Ultrasound last: a pixel's surface codes (kind << 8 | index) keep their values.
+enum class EventKind : uint8_t { anatomy, structure, dose, polygon, ultrasound };
 
 struct Event {
   double t;
@@ -22,8 +23,24 @@ struct Event {
 };
 
 // Upper bound on crossings in one segment: three per surface plus every polygon.
-inline constexpr int kMaxEvents =
-    kMaxCubicCrossings * (kMaxAnatomySurfaces + kMaxStructures + kMaxDoseSurfaces) + kMaxPolygons;
+inline constexpr int kMaxEvents = kMaxCubicCrossings * (kMaxAnatomySurfaces + kMaxStructures +
+                                                        kMaxDoseSurfaces + kMaxUltrasoundSurfaces) +
+                                  kMaxPolygons;
+
+// A grid whose isosurfaces are shaded from gradients computed on the fly (dose, ultrasound):
+// volumes that change while the session runs, so nothing is precomputed for them.
+struct DynamicGrid {
+  const RenderVolume* volume = nullptr;
+  const std::vector<IsoSurface>* surfaces = nullptr;
+  EventKind kind = EventKind::dose;
+  GridWalker walker;
+  glm::dmat3 to_patient{1.0};
+  int8_t side[kMaxDoseSurfaces > kMaxUltrasoundSurfaces ? kMaxDoseSurfaces
+                                                        : kMaxUltrasoundSurfaces] = {};
+  size_t brick = SIZE_MAX;  // the brick last found to matter
+  float corners[8] = {};    // of the current cell, for the gradients at its crossings
+  bool active() const { return walker.entered && !walker.done; }
+};
 
 // Which side of a surface a cell lies on when its corners all lie on one side (+1: all >=
 // iso, -1: all < iso), or 0 when the cell must be solved. Keeps `side` current in skipped
@@ -204,19 +221,26 @@ PixelResult RayCaster::cast(const Ray& ray) const {
 
   const bool mip = s.mode == RenderMode::mip;
   const bool dvr = s.mode == RenderMode::dvr || s.mode == RenderMode::dvr_shaded;
-  GridWalker anat, dose;
-  glm::dmat3 anat_to_patient(1.0), dose_to_patient(1.0);
+  GridWalker anat;
+  glm::dmat3 anat_to_patient(1.0);
   if (s.anatomy) {
     const glm::dmat4& T = s.anatomy->T_index_patient();
     anat.start(glm::dvec3(T * glm::dvec4(ray.origin, 1.0)), glm::dmat3(T) * dir,
                s.anatomy->geometry().dims, t_min, t_max);
     anat_to_patient = glm::transpose(glm::dmat3(T));
   }
-  if (s.dose && !s.dose_surfaces.empty() && !mip) {
-    const glm::dmat4& T = s.dose->T_index_patient();
-    dose.start(glm::dvec3(T * glm::dvec4(ray.origin, 1.0)), glm::dmat3(T) * dir,
-               s.dose->geometry().dims, t_min, t_max);
-    dose_to_patient = glm::transpose(glm::dmat3(T));
+  DynamicGrid dyn[2];
+  dyn[0].volume = s.dose;
+  dyn[0].surfaces = &s.dose_surfaces;
+  dyn[1].volume = s.ultrasound;
+  dyn[1].surfaces = &s.ultrasound_surfaces;
+  dyn[1].kind = EventKind::ultrasound;
+  for (DynamicGrid& g : dyn) {
+    if (!g.volume || g.surfaces->empty() || mip) continue;
+    const glm::dmat4& T = g.volume->T_index_patient();
+    g.walker.start(glm::dvec3(T * glm::dvec4(ray.origin, 1.0)), glm::dmat3(T) * dir,
+                   g.volume->geometry().dims, t_min, t_max);
+    g.to_patient = glm::transpose(glm::dmat3(T));
   }
 
   // Polygon hits, found once at ray set-up and sorted by depth.
@@ -245,16 +269,15 @@ PixelResult RayCaster::cast(const Ray& ray) const {
   const double h = s.dvr_step_mm;
   double t = 0.0;
   // Side of each surface at the end of the last segment (0: not yet known on this ray).
-  int8_t anat_side[kMaxAnatomySurfaces] = {}, dose_side[kMaxDoseSurfaces] = {};
+  int8_t anat_side[kMaxAnatomySurfaces] = {};
   uint32_t struct_inside = 0, struct_known = 0;
 
   const bool skip = s.empty_space_skipping;
   // Bricks already found to matter, so each is tested once per visit rather than per cell.
-  size_t anat_brick = SIZE_MAX, dose_brick = SIZE_MAX;
+  size_t anat_brick = SIZE_MAX;
   double anat_cell_entry = anat.t_in;  // where the anatomy walker entered its current cell
   while (acc.alpha < s.opacity_cutoff) {
     const bool anat_active = anat.entered && !anat.done;
-    const bool dose_active = dose.entered && !dose.done;
     // The anatomy brick of the current cell, for skipping and the brick-level tests below
     // (skip_brick keeps the cell, so it stays valid for this segment).
     const size_t anat_b = anat_active ? s.anatomy->bricks().index(anat.cell) : 0;
@@ -264,21 +287,22 @@ PixelResult RayCaster::cast(const Ray& ray) const {
       else
         anat_brick = anat_b;
     }
-    if (skip && dose_active && !dose.skipping) {
-      const size_t b = s.dose->bricks().index(dose.cell);
-      if (b != dose_brick) {
-        bool empty = true;
-        for (const IsoSurface& iso : s.dose_surfaces)
-          empty = empty && side_without_solving(s.dose->bricks().lo[b], s.dose->bricks().hi[b],
-                                                iso.value) != 0;
-        if (empty)
-          dose.skip_brick();
-        else
-          dose_brick = b;
-      }
+    for (DynamicGrid& g : dyn) {
+      if (!skip || !g.active() || g.walker.skipping) continue;
+      const size_t b = g.volume->bricks().index(g.walker.cell);
+      if (b == g.brick) continue;
+      bool empty = true;
+      for (const IsoSurface& iso : *g.surfaces)
+        empty = empty && side_without_solving(g.volume->bricks().lo[b], g.volume->bricks().hi[b],
+                                              iso.value) != 0;
+      if (empty)
+        g.walker.skip_brick();
+      else
+        g.brick = b;
     }
-    double t_end = std::max(t, std::min(anat.next_boundary(), dose.next_boundary()));
-    const bool grids_left = !anat.done || !dose.done;
+    double t_end = std::max(t, std::min({anat.next_boundary(), dyn[0].walker.next_boundary(),
+                                         dyn[1].walker.next_boundary()}));
+    const bool grids_left = !anat.done || !dyn[0].walker.done || !dyn[1].walker.done;
     if (!grids_left) {
       if (next_poly >= n_poly) break;
       t_end = INFINITY;
@@ -372,36 +396,38 @@ PixelResult RayCaster::cast(const Ray& ray) const {
       }
     }
 
-    // Dose isosurfaces, with gradients computed on the fly at each crossing.
-    float dc[8];
-    glm::dvec3 d_p0(0.0);
-    if (dose_active && len > 0.0 && dose.skipping) {
-      const size_t b = s.dose->bricks().index(dose.cell);
-      for (size_t i = 0; i < s.dose_surfaces.size(); ++i) {
-        const int8_t known = side_without_solving(s.dose->bricks().lo[b], s.dose->bricks().hi[b],
-                                                  s.dose_surfaces[i].value);
-        carry_known_side(&dose_side[i], known, t, EventKind::dose, i, events, &n);
+    // Dose and ultrasound isosurfaces, with gradients computed on the fly at each crossing.
+    for (DynamicGrid& g : dyn) {
+      if (!g.active() || !(len > 0.0)) continue;
+      const std::vector<IsoSurface>& surfaces = *g.surfaces;
+      if (g.walker.skipping) {
+        const size_t b = g.volume->bricks().index(g.walker.cell);
+        for (size_t i = 0; i < surfaces.size(); ++i) {
+          const int8_t known = side_without_solving(g.volume->bricks().lo[b],
+                                                    g.volume->bricks().hi[b], surfaces[i].value);
+          carry_known_side(&g.side[i], known, t, g.kind, i, events, &n);
+        }
+        continue;
       }
-    } else if (dose_active && len > 0.0) {
-      s.dose->cell_corners(dose.cell.x, dose.cell.y, dose.cell.z, dc);
+      g.volume->cell_corners(g.walker.cell.x, g.walker.cell.y, g.walker.cell.z, g.corners);
       float lo, hi;
-      corner_range_scalar(dc, &lo, &hi);
-      d_p0 = dose.local(t);
+      corner_range_scalar(g.corners, &lo, &hi);
+      const glm::dvec3 p0 = g.walker.local(t);
       bool have = false;
       RayCubic f;
-      for (size_t i = 0; i < s.dose_surfaces.size(); ++i) {
-        const float iso = s.dose_surfaces[i].value;
+      for (size_t i = 0; i < surfaces.size(); ++i) {
+        const float iso = surfaces[i].value;
         if (const int8_t known = side_without_solving(lo, hi, iso)) {
-          carry_known_side(&dose_side[i], known, t, EventKind::dose, i, events, &n);
+          carry_known_side(&g.side[i], known, t, g.kind, i, events, &n);
           continue;
         }
-        if (!have) f = trilinear_along_ray(dc, d_p0, dose.d);
+        if (!have) f = trilinear_along_ray(g.corners, p0, g.walker.d);
         have = true;
         double r[kMaxCubicCrossings];
-        const int m = ray_cubic_crossings(f, iso, len, &dose_side[i], r,
+        const int m = ray_cubic_crossings(f, iso, len, &g.side[i], r,
                                           crossing_tolerance(std::max(-lo, hi), iso));
         for (int q = 0; q < m; ++q)
-          events[n++] = {t + r[q], EventKind::dose, uint8_t(i), f.derivative(r[q]) > 0};
+          events[n++] = {t + r[q], g.kind, uint8_t(i), f.derivative(r[q]) > 0};
       }
     }
 
@@ -469,11 +495,13 @@ PixelResult RayCaster::cast(const Ray& ray) const {
           alpha = st.opacity;
           break;
         }
-        case EventKind::dose: {
-          const IsoSurface& surf = s.dose_surfaces[ev.index];
-          const glm::dvec3 u = glm::clamp(dose.local(ev.t), 0.0, 1.0);
-          color = lit(surf.color, shade_gradient(s.lighting, dose_to_patient,
-                                                 trilinear_gradient(dc, u), ev.rising, dir));
+        case EventKind::dose:
+        case EventKind::ultrasound: {
+          const DynamicGrid& g = dyn[ev.kind == EventKind::dose ? 0 : 1];
+          const IsoSurface& surf = (*g.surfaces)[ev.index];
+          const glm::dvec3 u = glm::clamp(g.walker.local(ev.t), 0.0, 1.0);
+          color = lit(surf.color, shade_gradient(s.lighting, g.to_patient,
+                                                 trilinear_gradient(g.corners, u), ev.rising, dir));
           alpha = surf.opacity;
           break;
         }
@@ -492,6 +520,14 @@ PixelResult RayCaster::cast(const Ray& ray) const {
               // Below the window (air) the plane fades out, so it does not hide the scene
               // behind it with a black sheet.
               alpha *= std::min(1.0f, grey * 8.0f);
+            }
+            if (s.ultrasound && s.cut_plane.show_ultrasound && s.ultrasound->sample(p, &v) &&
+                v > 0.0f) {
+              // The reconstructed echoes over the anatomy, in their own grey window.
+              const float lo = s.cut_plane.ultrasound_level - 0.5f * s.cut_plane.ultrasound_window;
+              const float grey = std::clamp((v - lo) / s.cut_plane.ultrasound_window, 0.0f, 1.0f);
+              color = glm::mix(color, glm::vec3(grey), s.cut_plane.ultrasound_opacity);
+              alpha = std::max(alpha, s.cut_plane.ultrasound_opacity);
             }
             glm::dvec3 g;
             if (s.dose && !s.cut_plane.contour_levels.empty() &&
@@ -531,7 +567,8 @@ PixelResult RayCaster::cast(const Ray& ray) const {
       anat.advance();
       anat_cell_entry = tb;
     }
-    if (dose.next_boundary() <= tb) dose.advance();
+    for (DynamicGrid& g : dyn)
+      if (g.walker.next_boundary() <= tb) g.walker.advance();
     t = tb;
   }
 

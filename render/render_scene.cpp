@@ -13,6 +13,8 @@ void validate_render_scene(const RenderScene& s) {
                                   " anatomy isosurfaces are supported");
   if (s.dose_surfaces.size() > size_t(kMaxDoseSurfaces))
     throw InputError("scene", "at most 3 dose isosurfaces are supported");
+  if (s.ultrasound_surfaces.size() > size_t(kMaxUltrasoundSurfaces))
+    throw InputError("scene", "at most 2 ultrasound isosurfaces are supported");
   if (s.structures.size() > size_t(kMaxStructures))
     throw InputError("scene", "at most 32 structures are supported");
   if (s.polygons.size() > size_t(kMaxPolygons))

@@ -31,6 +31,7 @@ struct StructureStyle {
 
 inline constexpr int kMaxAnatomySurfaces = 8;
 inline constexpr int kMaxDoseSurfaces = 3;
+inline constexpr int kMaxUltrasoundSurfaces = 2;
 inline constexpr int kMaxContourLevels = 7;
 inline constexpr int kMaxPolygons = 16;
 
@@ -41,6 +42,9 @@ struct CutPlaneStyle {
   float contour_width_px = 1.5f;
   bool cut_away_viewer_side = false;
   int polygon_index = -1;  // which polygon in RenderScene::polygons is the cut plane
+  // Reconstructed ultrasound on the plane, in its own grey window over the anatomy.
+  bool show_ultrasound = true;
+  float ultrasound_window = 255.0f, ultrasound_level = 127.5f, ultrasound_opacity = 0.85f;
 };
 
 struct RenderScene {
@@ -58,6 +62,9 @@ struct RenderScene {
   // Dose: dynamic, gradients computed on the fly.
   const RenderVolume* dose = nullptr;
   std::vector<IsoSurface> dose_surfaces;
+  // Freehand ultrasound, reconstructed while the session runs: dynamic like the dose.
+  const RenderVolume* ultrasound = nullptr;
+  std::vector<IsoSurface> ultrasound_surfaces;
 
   std::vector<Polygon> polygons;
   CutPlaneStyle cut_plane;

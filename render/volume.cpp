@@ -107,6 +107,33 @@ void RenderVolume::write_slices(int k0, int count, const float* slices) {
   max_ = *std::max_element(bricks_.hi.begin(), bricks_.hi.end());
 }
 
+void RenderVolume::write_bricks(std::span<const uint32_t> bricks, const float* source) {
+  if (voxels_.empty()) return;
+  const glm::ivec3 d = geometry_.dims, nb = bricks_.bricks;
+  for (const uint32_t b : bricks) {
+    if (size_t(b) >= bricks_.lo.size()) continue;
+    const glm::ivec3 bc(int(b % uint32_t(nb.x)), int(b / uint32_t(nb.x) % uint32_t(nb.y)),
+                        int(b / uint32_t(nb.x * nb.y)));
+    const glm::ivec3 lo = bc * kBrickCells, hi = glm::min(lo + kBrickCells, d - 1);
+    for (int k = lo.z; k <= hi.z; ++k)
+      for (int j = lo.y; j <= hi.y; ++j) {
+        const int64_t o = offset(lo.x, j, k);
+        std::copy(source + o, source + o + (hi.x - lo.x + 1), voxels_.begin() + o);
+      }
+    bricks_.update_brick(voxels_.data(), d, b);
+    // The brick's apron block, as fill_bricked_plane lays it out.
+    float* out = bricked_.data() + brick_base(bc.x, bc.y, bc.z);
+    for (int c = 0; c < kApron; ++c)
+      for (int bb = 0; bb < kApron; ++bb)
+        for (int a = 0; a < kApron; ++a)
+          out[size_t(c) * kApron2 + size_t(bb) * kApron + size_t(a)] =
+              at(std::min(lo.x + a, d.x - 1), std::min(lo.y + bb, d.y - 1),
+                 std::min(lo.z + c, d.z - 1));
+  }
+  min_ = *std::min_element(bricks_.lo.begin(), bricks_.lo.end());
+  max_ = *std::max_element(bricks_.hi.begin(), bricks_.hi.end());
+}
+
 namespace {
 // Splits a continuous index into a cell and local coordinates; false outside the box.
 bool locate(const glm::ivec3& dims, const glm::dvec3& ijk, glm::ivec3* cell, glm::dvec3* local) {

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <cstdint>
+#include <span>
 #include <string>
 #include <variant>
 #include <vector>
@@ -65,6 +66,11 @@ class RenderVolume {
   // (value ranges of the touched bricks, the bricked copy, min and max) without allocating:
   // a dose arriving slice by slice over the link.
   void write_slices(int k0, int count, const float* slices);
+  // Overwrites every voxel the listed bricks read (BrickGrid indices; brick b reads voxels
+  // [b*B, b*B + B] per axis) from the x-fastest grid `source` of the same dims, and refreshes
+  // those bricks' value ranges and bricked copies, and min and max, without allocating. The
+  // caller lists every brick that reads a changed voxel (a freehand reconstruction's bricks).
+  void write_bricks(std::span<const uint32_t> bricks, const float* source);
 
   // Trilinear value at a patient-space point; false outside the voxel-centre box.
   bool sample(const glm::dvec3& p_patient, float* value) const;

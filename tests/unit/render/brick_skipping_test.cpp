@@ -149,6 +149,26 @@ TEST(BrickSkipping, MipUnchanged) {
 namespace vista {
 namespace {
 
+// Voxels, brick value ranges, min and max, and the bricked copy every cell's corners come from.
+void expect_same_volume(const RenderVolume& v, const RenderVolume& reference) {
+  const glm::ivec3 d = v.geometry().dims;
+  ASSERT_EQ(d, reference.geometry().dims);
+  for (int64_t n = 0; n < v.geometry().voxel_count(); ++n)
+    ASSERT_EQ(v.data()[n], reference.data()[n]);
+  EXPECT_EQ(v.bricks().lo, reference.bricks().lo);
+  EXPECT_EQ(v.bricks().hi, reference.bricks().hi);
+  EXPECT_EQ(v.min_value(), reference.min_value());
+  EXPECT_EQ(v.max_value(), reference.max_value());
+  float a[8], b[8];
+  for (int k = 0; k + 1 < d.z; ++k)
+    for (int j = 0; j + 1 < d.y; ++j)
+      for (int i = 0; i + 1 < d.x; ++i) {
+        v.cell_corners(i, j, k, a);
+        reference.cell_corners(i, j, k, b);
+        for (int c = 0; c < 8; ++c) ASSERT_EQ(a[c], b[c]) << i << " " << j << " " << k;
+      }
+}
+
 // A volume filled slab by slab (as the dose link does) is the same, brick for brick and cell
 // for cell, as one built from the whole grid.
 TEST(RenderVolumeSlices, WritingSlabsEqualsBuildingWhole) {
@@ -164,19 +184,38 @@ TEST(RenderVolumeSlices, WritingSlabsEqualsBuildingWhole) {
     v.write_slices(k0, n, whole.data() + plane * size_t(k0));
   }
   v.write_slices(16, 1, whole.data() + plane * 16);
-  for (size_t n = 0; n < whole.size(); ++n) ASSERT_EQ(v.data()[n], whole[n]);
-  EXPECT_EQ(v.bricks().lo, reference.bricks().lo);
-  EXPECT_EQ(v.bricks().hi, reference.bricks().hi);
-  EXPECT_EQ(v.min_value(), reference.min_value());
-  EXPECT_EQ(v.max_value(), reference.max_value());
-  float a[8], b[8];
-  for (int k = 0; k < 20; ++k)
-    for (int j = 0; j < 10; ++j)
-      for (int i = 0; i < 12; ++i) {
-        v.cell_corners(i, j, k, a);
-        reference.cell_corners(i, j, k, b);
-        for (int c = 0; c < 8; ++c) ASSERT_EQ(a[c], b[c]) << i << " " << j << " " << k;
-      }
+  expect_same_volume(v, reference);
+}
+
+// Writing the bricks around changed voxels leaves the volume exactly as a fresh build from the
+// changed voxels: value ranges, the bricked copy every cell reads, min and max.
+TEST(RenderVolumeBricks, WritingTheTouchedBricksEqualsARebuild) {
+  GridGeometry g;
+  g.dims = {21, 18, 25};  // partial bricks on every axis
+  std::vector<float> v(size_t(g.voxel_count()));
+  for (size_t i = 0; i < v.size(); ++i) v[i] = float(i % 17);
+  RenderVolume live(g, v);
+  // Change voxels on brick faces and corners, and one far inside; list every brick reading
+  // a changed voxel.
+  const glm::ivec3 changed[] = {{8, 8, 8}, {0, 0, 0}, {20, 17, 24}, {3, 16, 9}, {16, 5, 23}};
+  std::vector<uint32_t> bricks;
+  const BrickGrid& bg = live.bricks();
+  for (const glm::ivec3& c : changed) {
+    v[size_t(c.x + g.dims.x * (c.y + g.dims.y * c.z))] = 100.0f + float(c.x);
+    for (int dz = -1; dz <= 0; ++dz)
+      for (int dy = -1; dy <= 0; ++dy)
+        for (int dx = -1; dx <= 0; ++dx) {
+          const glm::ivec3 cell = c + glm::ivec3(dx, dy, dz);
+          if (glm::any(glm::lessThan(cell, glm::ivec3(0))) ||
+              glm::any(glm::greaterThanEqual(cell, g.dims - 1)))
+            continue;
+          bricks.push_back(uint32_t(bg.index(cell)));
+        }
+  }
+  live.write_bricks(bricks, v.data());
+  const RenderVolume fresh(g, v);
+  EXPECT_EQ(live.max_value(), 120.0f);
+  expect_same_volume(live, fresh);
 }
 
 }  // namespace

@@ -153,6 +153,51 @@ TEST(RayCasterCompositing, SurfacesInOneCellCompositeInDepthOrder) {
   EXPECT_NEAR(back.color.g, 0.125f, 1e-5);
 }
 
+// The ultrasound grid is walked alongside the anatomy and dose grids: a sphere on its own
+// oblique grid (as a probe sweep lies) is hit within 0.05 voxels, and a dose surface in
+// front of it composites first.
+TEST(RayCasterCompositing, UltrasoundOnItsOwnGridBesideTheDose) {
+  const double a = 0.4;
+  const glm::dmat3 rot(std::cos(a), std::sin(a), 0, -std::sin(a), std::cos(a), 0, 0, 0, 1);
+  const SphereCase us = sphere_case(0.5, rot);
+  const RenderVolume us_volume =
+      sampled_volume(us.grid, [&](const glm::dvec3& p) { return glm::length(p - us.centre); });
+  // Dose: a plane x = xd in front of the sphere along +x, on a coarse axis-aligned grid.
+  const double xd = us.centre.x - us.radius - 2.0;
+  const GridGeometry dg = cube_grid(20, 3.0, us.centre - glm::dvec3(30.0));
+  const RenderVolume dose = sampled_volume(dg, [&](const glm::dvec3& p) { return p.x - xd; });
+  RenderScene scene;
+  scene.ultrasound = &us_volume;
+  scene.ultrasound_surfaces = {{float(us.radius), {1, 0, 0}, 1.0f}};
+  RayCaster caster;
+  const Camera cam = any_camera();
+  caster.begin_frame(scene, cam);
+  double worst = 0;
+  for (int k = 0; k < 200; ++k) {
+    const double y = us.centre.y + (k / 200.0 - 0.5) * 1.8 * us.radius;
+    const Ray r{{us.centre.x - 3 * us.radius, y, us.centre.z}, {1, 0, 0}};
+    const PixelResult px = caster.cast(r);
+    ASSERT_TRUE(std::isfinite(px.depth)) << k;
+    const glm::dvec3 hit = r.origin + r.direction * double(px.depth);
+    worst = std::max(worst, std::abs(glm::length(hit - us.centre) - us.radius) / 0.5);
+    EXPECT_EQ(px.color.b, 0.0f);
+  }
+  EXPECT_LT(worst, 0.05);
+  const Ray centre_ray{{us.centre.x - 3 * us.radius, us.centre.y, us.centre.z}, {1, 0, 0}};
+  const PixelResult alone = caster.cast(centre_ray);
+  EXPECT_GT(alone.color.r, 0.1f);
+  scene.dose = &dose;
+  scene.dose_surfaces = {{0.0f, {0, 0, 1}, 0.5f}};
+  scene.opacity_cutoff = 1.0f;
+  caster.begin_frame(scene, cam);
+  const PixelResult px = caster.cast(centre_ray);
+  // The dose plane first (half its lit blue), then the sphere through what it lets pass.
+  EXPECT_GT(px.color.b, 0.05f);
+  EXPECT_NEAR(px.color.r, 0.5f * alone.color.r, 1e-5);
+  EXPECT_NEAR(px.alpha, 1.0f, 1e-5);
+  EXPECT_NEAR(px.depth, float(2.0 * us.radius - 2.0), 1e-3);  // the dose plane: alpha 1/2
+}
+
 TEST(RayCasterCompositing, OneSurfaceCrossedThreeTimesInOneCell) {
   // Corner values chosen so the interpolant along the diagonal ray oscillates.
   GridGeometry g = cube_grid(2);
