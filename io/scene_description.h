@@ -179,12 +179,12 @@ struct SessionDescription {
   // tracker's sensor (source = "v4l2").
   struct Video {
     enum class Source { none, sequence, v4l2 } source = Source::none;
-    std::string path;                   // .igs.mha, or /dev/videoN
+    std::string path;                     // .igs.mha, or /dev/videoN
     std::string tool = "ProbeToTracker";  // sequence: the transform that tracks the camera
-    int sensor = 0;                     // v4l2: the camera tracker's sensor
-    std::array<double, 4> intrinsics{};  // fx, fy, cx, cy in the video's pixels
-    glm::dmat4 T_sensor_camera{1.0};    // camera frame (OpenCV axes) in the tracked sensor's
-    glm::dmat4 T_patient_tracker{1.0};  // tracker frame in patient space (registration)
+    int sensor = 0;                       // v4l2: the camera tracker's sensor
+    std::array<double, 4> intrinsics{};   // fx, fy, cx, cy in the video's pixels
+    glm::dmat4 T_sensor_camera{1.0};      // camera frame (OpenCV axes) in the tracked sensor's
+    glm::dmat4 T_patient_tracker{1.0};    // tracker frame in patient space (registration)
     std::string where;
   } video;
   InputDeviceDescription camera_tracker;  // video from v4l2: the pose tracker on the camera
@@ -212,6 +212,30 @@ struct SessionDescription {
   std::string where;
 };
 
+// Freehand 3D ultrasound reconstructed while the session runs (VISTAnet's tracked probe):
+// frames and probe poses from a PLUS recording played as a V4L2 device and a tracker on one
+// clock, or a live V4L2 grabber with a HID pose tracker. The PLUS configuration gives the
+// ImageToProbe calibration and the VolumeReconstruction settings.
+struct UltrasoundDescription {
+  enum class Source { sequence, v4l2 } source = Source::sequence;
+  std::string path;    // .igs.mha, or /dev/videoN
+  std::string config;  // PLUS device-set configuration (.xml), required
+  std::string probe_tool = "ProbeToTracker", reference_tool = "ReferenceToTracker";  // sequence
+  InputDeviceDescription tracker;               // v4l2: the pose tracker
+  int probe_sensor = 0, reference_sensor = -1;  // its sensors (-1: the tracker is the reference)
+  // The grid in the reference frame: required for v4l2, else the recording's sweep gives it.
+  std::optional<glm::dvec3> origin, size_mm;
+  std::optional<double> spacing_mm;              // overrides OutputSpacing
+  std::string interpolation, compounding, fill;  // empty: the configuration's
+  double temporal_offset_ms = 0.0;           // tracker time minus video time for the same instant
+  glm::dmat4 T_patient_reference{1.0};       // the reference frame in patient space (rigid)
+  double publish_hz = 20.0;                  // new volume generations per second, at most
+  std::vector<SurfaceDescription> surfaces;  // isosurfaces of the echo intensity (0..255)
+  bool on_cut_plane = true;                  // the echoes drawn on the cut plane
+  bool outlines = true;                      // the probe's image and the grid's box as lines
+  std::string where;
+};
+
 struct SceneDescription {
   std::filesystem::path file;
   std::string title;
@@ -222,6 +246,7 @@ struct SceneDescription {
   std::optional<AnatomyDescription> anatomy;
   std::vector<StructureDescription> structures;
   std::optional<DoseDescription> dose;
+  std::optional<UltrasoundDescription> ultrasound;
   std::vector<BeamDescription> beams;
   std::optional<CutPlaneDescription> cut_plane;
   std::vector<TransferPoint> transfer_points;

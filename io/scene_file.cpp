@@ -119,6 +119,21 @@ class Reader {
       if (c < 0.0 || c > 1.0) fail(*n, join(ctx, key), "colour components must lie in [0, 1]");
     return {float(v[0]), float(v[1]), float(v[2])};
   }
+  // A rigid 4x4 transform written row-major as printed (16 numbers).
+  glm::dmat4 rigid_transform(const toml::node& n, const std::string& f) const {
+    const auto m = numbers(n, f, 16);
+    glm::dmat4 T(1.0);
+    for (int row = 0; row < 4; ++row)
+      for (int col = 0; col < 4; ++col) T[col][row] = m[size_t(row * 4 + col)];
+    if (T[0][3] != 0 || T[1][3] != 0 || T[2][3] != 0 || T[3][3] != 1)
+      fail(n, f, "the last row must be 0 0 0 1");
+    const glm::dmat3 R(T), RtR = glm::transpose(R) * R;
+    double off = std::abs(glm::determinant(R) - 1.0);
+    for (int a = 0; a < 3; ++a)
+      for (int b = 0; b < 3; ++b) off = std::max(off, std::abs(RtR[a][b] - (a == b ? 1.0 : 0.0)));
+    if (!(off < 1e-3)) fail(n, f, "the rotation part must be orthonormal (a rigid transform)");
+    return T;
+  }
   [[noreturn]] void missing(const toml::table& t, const std::string& ctx, const char* key) const {
     fail(t, join(ctx, key), "is required");
   }
@@ -478,6 +493,92 @@ InputDeviceDescription read_input_device(Reader& r, const toml::table& t, const 
   return d;
 }
 
+UltrasoundDescription read_ultrasound(Reader& r, const toml::table& t) {
+  const std::string c = "ultrasound";
+  r.only(t, c,
+         {"source",
+          "path",
+          "config",
+          "probe_tool",
+          "reference_tool",
+          "tracker",
+          "probe_sensor",
+          "reference_sensor",
+          "origin",
+          "size_mm",
+          "spacing_mm",
+          "interpolation",
+          "compounding",
+          "fill",
+          "temporal_offset_ms",
+          "T_patient_reference",
+          "publish_hz",
+          "surface",
+          "on_cut_plane",
+          "outlines"});
+  UltrasoundDescription u;
+  u.where = r.where(t);
+  static const char* const kSources[] = {"sequence", "v4l2"};
+  u.source = UltrasoundDescription::Source(one_of(r, t, c, "source", kSources, "sequence"));
+  const bool sequence = u.source == UltrasoundDescription::Source::sequence;
+  if (!t.get("path")) r.missing(t, c, "path");
+  const std::string p = r.string(t, c, "path", "");
+  u.path = sequence ? r.path(*t.get("path"), c + ".path", p).string() : p;
+  if (!t.get("config")) r.missing(t, c, "config");
+  u.config = r.path(*t.get("config"), c + ".config", r.string(t, c, "config", "")).string();
+  u.probe_tool = r.string(t, c, "probe_tool", u.probe_tool);
+  u.reference_tool = r.string(t, c, "reference_tool", u.reference_tool);
+  if (const toml::table* j = r.table(t, c, "tracker"))
+    u.tracker = read_input_device(r, *j, c + ".tracker");
+  u.probe_sensor = r.integer(t, c, "probe_sensor", 0);
+  u.reference_sensor = r.integer(t, c, "reference_sensor", -1);
+  if (u.probe_sensor < 0 || u.probe_sensor > 7)
+    r.fail(*t.get("probe_sensor"), c + ".probe_sensor", "must lie in [0, 7]");
+  if (u.reference_sensor < -1 || u.reference_sensor > 7 || u.reference_sensor == u.probe_sensor)
+    r.fail(*t.get("reference_sensor"), c + ".reference_sensor",
+           "must lie in [0, 7] and differ from probe_sensor, or be -1");
+  if (t.get("origin")) u.origin = r.vec3(t, c, "origin", {});
+  if (t.get("size_mm")) {
+    u.size_mm = r.vec3(t, c, "size_mm", {});
+    for (int a = 0; a < 3; ++a)
+      if (!((*u.size_mm)[a] > 0)) r.fail(*t.get("size_mm"), c + ".size_mm", "must be > 0");
+  }
+  if (u.origin.has_value() != u.size_mm.has_value()) r.fail(t, c, "origin and size_mm go together");
+  if (!sequence && !u.origin)
+    r.fail(t, c, "a live (v4l2) source needs the grid: origin and size_mm");
+  if (!sequence && u.tracker.source == InputDeviceDescription::Source::none)
+    r.fail(t, c, "a live (v4l2) source needs a [ultrasound.tracker] for the probe's pose");
+  if (t.get("spacing_mm")) u.spacing_mm = r.positive(t, c, "spacing_mm", 0.5);
+  if (u.spacing_mm && (*u.spacing_mm < 0.05 || *u.spacing_mm > 20.0))
+    r.fail(*t.get("spacing_mm"), c + ".spacing_mm", "must lie in [0.05, 20]");
+  // Unset: the configuration says.
+  static const char* const kInterp[] = {"nearest", "linear"};
+  if (t.get("interpolation"))
+    u.interpolation = kInterp[one_of(r, t, c, "interpolation", kInterp, "")];
+  static const char* const kComp[] = {"mean", "maximum", "latest"};
+  if (t.get("compounding")) u.compounding = kComp[one_of(r, t, c, "compounding", kComp, "")];
+  static const char* const kFill[] = {
+      "config",           "none", "nearest", "gaussian", "gaussian_accumulation",
+      "inverse_distance", "stick"};
+  if (t.get("fill")) u.fill = kFill[one_of(r, t, c, "fill", kFill, "")];
+  u.temporal_offset_ms = r.number(t, c, "temporal_offset_ms", 0.0);
+  if (std::abs(u.temporal_offset_ms) > 1000.0)
+    r.fail(*t.get("temporal_offset_ms"), c + ".temporal_offset_ms", "must lie in [-1000, 1000]");
+  if (const toml::node* n = t.get("T_patient_reference"))
+    u.T_patient_reference = r.rigid_transform(*n, c + ".T_patient_reference");
+  u.publish_hz = r.positive(t, c, "publish_hz", u.publish_hz);
+  if (u.publish_hz > 120.0) r.fail(*t.get("publish_hz"), c + ".publish_hz", "must be <= 120");
+  r.tables(t, c, "surface", [&](const toml::table& st, const std::string& sc) {
+    u.surfaces.push_back(read_surface(r, st, sc));
+  });
+  if (u.surfaces.size() > size_t(kMaxUltrasoundSurfaces))
+    r.fail(*t.get("surface"), c + ".surface",
+           "at most " + std::to_string(kMaxUltrasoundSurfaces) + " ultrasound isosurfaces");
+  u.on_cut_plane = r.boolean(t, c, "on_cut_plane", true);
+  u.outlines = r.boolean(t, c, "outlines", true);
+  return u;
+}
+
 SessionDescription read_session(Reader& r, const toml::table& t) {
   const std::string c = "session";
   r.only(t, c,
@@ -542,19 +643,8 @@ SessionDescription read_session(Reader& r, const toml::table& t) {
     for (const char* key : {"T_sensor_camera", "T_patient_tracker"}) {
       const toml::node* n = v->get(key);
       if (!n) continue;
-      const auto m = r.numbers(*n, cv + "." + key, 16);  // row-major, as printed
-      glm::dmat4 T(1.0);
-      for (int row = 0; row < 4; ++row)
-        for (int col = 0; col < 4; ++col) T[col][row] = m[size_t(row * 4 + col)];
-      if (T[0][3] != 0 || T[1][3] != 0 || T[2][3] != 0 || T[3][3] != 1)
-        r.fail(*n, cv + "." + key, "the last row must be 0 0 0 1");
-      const glm::dmat3 R(T), RtR = glm::transpose(R) * R;
-      double off = std::abs(glm::determinant(R) - 1.0);
-      for (int a = 0; a < 3; ++a)
-        for (int b = 0; b < 3; ++b) off = std::max(off, std::abs(RtR[a][b] - (a == b ? 1.0 : 0.0)));
-      if (!(off < 1e-3))
-        r.fail(*n, cv + "." + key, "the rotation part must be orthonormal (a rigid transform)");
-      (std::string(key) == "T_sensor_camera" ? vd.T_sensor_camera : vd.T_patient_tracker) = T;
+      (std::string(key) == "T_sensor_camera" ? vd.T_sensor_camera : vd.T_patient_tracker) =
+          r.rigid_transform(*n, cv + "." + key);
     }
   }
   if (s.view == SessionDescription::View::video) {
@@ -657,10 +747,11 @@ SceneDescription parse_scene(std::string_view text, const std::filesystem::path&
                      std::string(e.description()));
   }
   Reader r(path);
-  r.only(root, "",
-         {"title", "mode", "background", "opacity_cutoff", "legend", "anatomy", "structure", "dose",
-          "beam", "cut_plane", "transfer_function", "mip", "camera", "light", "lighting", "polygon",
-          "line", "session", "controls"});
+  r.only(root, "", {"title",  "mode",      "background",        "opacity_cutoff",
+                    "legend", "anatomy",   "structure",         "dose",
+                    "beam",   "cut_plane", "transfer_function", "mip",
+                    "camera", "light",     "lighting",          "polygon",
+                    "line",   "session",   "controls",          "ultrasound"});
   SceneDescription s;
   s.file = path;
   s.title = r.string(root, "", "title", path.stem().string());
@@ -689,6 +780,7 @@ SceneDescription parse_scene(std::string_view text, const std::filesystem::path&
     s.structures.push_back(read_structure(r, t, c));
   });
   if (const toml::table* d = r.table(root, "", "dose")) s.dose = read_dose(r, *d);
+  if (const toml::table* u = r.table(root, "", "ultrasound")) s.ultrasound = read_ultrasound(r, *u);
   r.tables(root, "", "beam", [&](const toml::table& t, const std::string& c) {
     s.beams.push_back(read_beam(r, t, c));
   });

@@ -92,4 +92,32 @@ void draw_lines(const std::vector<LineSegment>& lines, const Camera& camera,
   }
 }
 
+void grid_box_outline(const GridGeometry& g, glm::vec3 color, float width_px,
+                      std::span<LineSegment, 12> out) {
+  const glm::dvec3 hi = glm::dvec3(g.dims - 1);
+  size_t n = 0;
+  // Each edge runs along one axis from a corner whose coordinate on that axis is 0.
+  for (int axis = 0; axis < 3; ++axis)
+    for (int c = 0; c < 4; ++c) {
+      glm::dvec3 a(0.0);
+      const int u = (axis + 1) % 3, v = (axis + 2) % 3;
+      a[u] = (c & 1) ? hi[u] : 0.0;
+      a[v] = (c & 2) ? hi[v] : 0.0;
+      glm::dvec3 b = a;
+      b[axis] = hi[axis];
+      out[n++] = {g.patient_from_index(a), g.patient_from_index(b), color, width_px, 1.0f};
+    }
+}
+
+void image_outline(const glm::dmat4& T_patient_pixel, glm::ivec2 size, glm::vec3 color,
+                   float width_px, std::span<LineSegment, 4> out) {
+  const double w = size.x - 1.0, h = size.y - 1.0;
+  const glm::dvec2 corners[4] = {{0, 0}, {w, 0}, {w, h}, {0, h}};
+  for (size_t k = 0; k < 4; ++k) {
+    const glm::dvec2 a = corners[k], b = corners[(k + 1) % 4];
+    out[k] = {glm::dvec3(T_patient_pixel * glm::dvec4(a, 0.0, 1.0)),
+              glm::dvec3(T_patient_pixel * glm::dvec4(b, 0.0, 1.0)), color, width_px, 1.0f};
+  }
+}
+
 }  // namespace vista

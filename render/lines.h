@@ -3,8 +3,10 @@
 #pragma once
 
 #include <glm/glm.hpp>
+#include <span>
 #include <vector>
 
+#include "core/grid_geometry.h"
 #include "render/camera.h"
 #include "render/image.h"
 #include "render/sample_lattice.h"
@@ -22,6 +24,14 @@ struct LineSegment {
 // depth t is seen through whatever the nearest ray sample (lattice at `spacing`) had
 // composited in front of t, and a nearer line hides a farther one. line_depth is scratch of
 // the image's size (reused to avoid allocating per frame).
+// The 12 edges of a grid's voxel-centre box in patient space (a volume's bounds).
+void grid_box_outline(const GridGeometry& g, glm::vec3 color, float width_px,
+                      std::span<LineSegment, 12> out);
+// The 4 edges of a w x h image whose pixel (x, y) lies at T_patient_pixel (x, y, 0), through
+// its corner pixels' centres (a tracked ultrasound frame).
+void image_outline(const glm::dmat4& T_patient_pixel, glm::ivec2 size, glm::vec3 color,
+                   float width_px, std::span<LineSegment, 4> out);
+
 void draw_lines(const std::vector<LineSegment>& lines, const Camera& camera,
                 const SampleLattice& visibility, int spacing, ColorImage& image,
                 std::vector<float>& line_depth);

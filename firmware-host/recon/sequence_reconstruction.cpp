@@ -223,7 +223,9 @@ SequenceReconstruction reconstruct_sequence(const PlusSequence& s, const PlusCon
     r.frames_left_out += std::string_view(f.why_not) == "left out";
   }
   const glm::dvec3 spacing = o.spacing ? *o.spacing : v.output_spacing;
-  if (v.output_extent && v.output_origin && !o.spacing) {
+  if (o.grid) {
+    r.grid = *o.grid;
+  } else if (v.output_extent && v.output_origin && !o.spacing) {
     r.grid.origin = *v.output_origin;
     r.grid.spacing = spacing;
     const auto& e = *v.output_extent;

@@ -29,6 +29,7 @@ struct SequenceReconstructionOptions {
   // Hole filling: unset follows the configuration (FillHoles and its elements); an empty list
   // fills nothing.
   std::optional<std::vector<recon::HoleFillingStep>> hole_filling;
+  std::optional<GridGeometry> grid;  // the output grid (reference frame) instead of the extent
   std::function<void(size_t done, size_t total)> progress;
 };
 

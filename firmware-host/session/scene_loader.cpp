@@ -49,7 +49,7 @@ std::vector<BeamDescription> scene_beams(const LoadedScene& scene, const Progres
 }
 
 LoadedScene load_scene(const SceneDescription& d, const Progress& progress,
-                       bool fetch_streamed_dose) {
+                       bool fetch_streamed_dose, bool reconstruct) {
   auto say = [&](const std::string& m) {
     if (progress) progress(m);
   };
@@ -211,20 +211,44 @@ LoadedScene load_scene(const SceneDescription& d, const Progress& progress,
     rs.label_bricks = out.label_bricks.get();
   }
   rs.dose = out.dose.get();
+  if (d.ultrasound) {
+    const UltrasoundDescription& u = *d.ultrasound;
+    say("ultrasound: " + u.path + " with " + u.config);
+    out.ultrasound = std::make_shared<const UltrasoundSetup>(prepare_ultrasound(u));
+    const GridGeometry& g = out.ultrasound->grid;
+    say("ultrasound: grid " + std::to_string(g.dims.x) + " x " + std::to_string(g.dims.y) +
+        " x " + std::to_string(g.dims.z) + " at " + std::to_string(g.spacing.x) + " mm");
+    if (reconstruct && out.ultrasound->sequence) {
+      say("ultrasound: reconstructing " + std::to_string(out.ultrasound->sequence->frames.size()) +
+          " frames");
+      out.ultrasound_volume = reconstruct_ultrasound(*out.ultrasound);
+      rs.ultrasound = out.ultrasound_volume.get();
+    }
+    for (const auto& s : u.surfaces) rs.ultrasound_surfaces.push_back(s.style);
+    rs.cut_plane.show_ultrasound = u.on_cut_plane;
+  }
 
   rs.polygons = d.polygons;
   if (d.cut_plane) {
-    const RenderVolume* grid = out.anatomy ? out.anatomy.get() : out.dose.get();
-    if (!grid) throw InputError(d.file.string(), "a cut plane needs an anatomy or dose grid");
+    GridGeometry grid;
+    if (out.anatomy)
+      grid = out.anatomy->geometry();
+    else if (out.dose)
+      grid = out.dose->geometry();
+    else if (out.ultrasound)
+      grid = out.ultrasound->patient_grid();
+    else
+      throw InputError(d.file.string(), "a cut plane needs an anatomy, dose or ultrasound grid");
     Polygon p;
-    p.vertices = clip_plane_to_box(d.cut_plane->plane, grid->geometry().T_patient_index(),
-                                   grid->geometry().dims);
+    p.vertices = clip_plane_to_box(d.cut_plane->plane, grid.T_patient_index(), grid.dims);
     if (!p.vertices.empty()) {
       p.is_cut_plane = true;
       p.opacity = d.cut_plane->opacity;
       p.color = glm::vec3(0.5f);
       p.finalize("cut_plane");
+      const bool show_us = rs.cut_plane.show_ultrasound;
       rs.cut_plane = d.cut_plane->style;
+      rs.cut_plane.show_ultrasound = show_us;
       for (float& level : rs.cut_plane.contour_levels) level *= dose_scale;
       rs.cut_plane.polygon_index = int(rs.polygons.size());
       rs.polygons.push_back(std::move(p));
@@ -238,6 +262,11 @@ LoadedScene load_scene(const SceneDescription& d, const Progress& progress,
       out.lines.insert(out.lines.end(), seg.begin(), seg.end());
     }
   out.lines.insert(out.lines.end(), d.lines.begin(), d.lines.end());
+  if (out.ultrasound && d.ultrasound->outlines) {
+    std::array<LineSegment, 12> box;
+    grid_box_outline(out.ultrasound->patient_grid(), kUltrasoundBoxColor, 1.0f, box);
+    out.lines.insert(out.lines.end(), box.begin(), box.end());
+  }
   validate_render_scene(rs);
   return out;
 }

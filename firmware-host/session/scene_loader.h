@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "firmware-host/recon/ultrasound_setup.h"
 #include "io/dicom/dicom_study.h"
 #include "io/scene_description.h"
 #include "render/camera.h"
@@ -26,11 +27,19 @@ struct LoadedScene {
   std::string dose_unit;              // as the dose states it ("Gy", "(relative)")
   std::string dose_link_summary;      // what crossed the NIU link, for an engine or link dose
   std::unique_ptr<DicomStudy> study;  // when the anatomy comes from DICOM
+  // [ultrasound]: its recording, calibration and grid; the whole sweep reconstructed when the
+  // scene was loaded for a still picture (a session reconstructs it live instead).
+  std::shared_ptr<const UltrasoundSetup> ultrasound;
+  std::unique_ptr<RenderVolume> ultrasound_volume;
   RenderScene render;
   std::vector<LineSegment> lines;  // beam outlines and annotations
 };
 
 using Progress = std::function<void(const std::string&)>;
+
+// The ultrasound grid's box and the probe's image outline, as drawn.
+inline constexpr glm::vec3 kUltrasoundBoxColor{0.45f, 0.8f, 1.0f};
+inline constexpr glm::vec3 kUltrasoundProbeColor{1.0f, 0.55f, 0.2f};
 
 // A built-in scene by name ("demo") or a scene file by path; InputError on bad text.
 SceneDescription load_scene_description(const std::string& name_or_path);
@@ -40,8 +49,10 @@ SceneDescription load_scene_description(const std::string& name_or_path);
 // With fetch_streamed_dose false, an engine or link dose is left for the caller to stream
 // (an interactive session keeps the link open): the scene then has no dose yet, and its dose
 // surfaces and contour levels keep the file's values (fractions when relative).
+// With reconstruct_ultrasound false, a recorded sweep is prepared (grid, calibration) but not
+// reconstructed: an interactive session pastes it live.
 LoadedScene load_scene(const SceneDescription& description, const Progress& progress = {},
-                       bool fetch_streamed_dose = true);
+                       bool fetch_streamed_dose = true, bool reconstruct_ultrasound = true);
 // The beams a scene shows: its [[beam]]s, then its DICOM plan's.
 std::vector<BeamDescription> scene_beams(const LoadedScene& scene, const Progress& progress = {});
 

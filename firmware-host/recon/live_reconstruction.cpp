@@ -1,0 +1,183 @@
+// A frame waits (held, not copied) until the tracker has reported past its time, so the pose
+// is interpolated, never extrapolated; a frame whose pose cannot come is released and counted.
+#include "firmware-host/recon/live_reconstruction.h"
+
+#include <chrono>
+#include <cstdio>
+#include <linux/videodev2.h>
+
+#include "core/monotonic_clock.h"
+#include "recon/calibration_chain.h"
+
+namespace vista {
+namespace {
+constexpr int kBrick = 8;
+constexpr int64_t kPoseWaitNs = 300'000'000;  // longer than any tracker's report interval
+}  // namespace
+
+LiveReconstruction::LiveReconstruction(const UltrasoundSetup& setup, devices::VideoReader& video,
+                                       const rt::PoseHistory& probe,
+                                       const rt::PoseHistory* reference,
+                                       std::function<void(const char*, bool)> hook, bool quiet)
+    : setup_(setup),
+      video_(video),
+      probe_(probe),
+      reference_(reference),
+      hook_(std::move(hook)),
+      quiet_(quiet),
+      patient_grid_(setup.patient_grid()),
+      volume_(setup.grid, setup.interpolation, setup.compounding) {
+  if (!setup.hole_filling.empty()) filler_.emplace(setup.grid, setup.hole_filling);
+  const std::vector<float> zeros(size_t(setup.grid.voxel_count()), 0.0f);
+  for (int k = 0; k < 3; ++k) buffers_.slot(k).volume = RenderVolume(patient_grid_, zeros);
+  const glm::ivec3 nb = volume_.bricks();
+  changed_at_.assign(size_t(nb.x) * size_t(nb.y) * size_t(nb.z), 0);
+  copy_.reserve(changed_at_.size());
+  if (setup.sequence) {
+    mask_ = recon::FrameMask(setup.sequence->width, setup.sequence->height, setup.clip, setup.fan);
+    flip_ = recon::mf_from_stored(setup.sequence->image_orientation, setup.sequence->width,
+                                  setup.sequence->height);
+  }
+}
+
+LiveReconstruction::~LiveReconstruction() { stop(); }
+
+void LiveReconstruction::start() {
+  if (running_.exchange(true)) return;
+  thread_ = std::thread([this] { run(); });
+}
+
+void LiveReconstruction::stop() {
+  running_ = false;
+  if (thread_.joinable()) thread_.join();
+}
+
+const UltrasoundGeneration* LiveReconstruction::latest() {
+  if (buffers_.acquire()) have_front_ = true;
+  return have_front_ ? &buffers_.front() : nullptr;
+}
+
+bool LiveReconstruction::paste(const v4l2::CapturedFrame& f) {
+  const v4l2::CaptureFormat fmt = video_.format();
+  if (fmt.fourcc != V4L2_PIX_FMT_GREY || fmt.width <= 0 || fmt.height <= 0 ||
+      (mask_.width() && (mask_.width() != fmt.width || mask_.height() != fmt.height))) {
+    stats_.wrong_format.fetch_add(1, std::memory_order_relaxed);
+    return false;
+  }
+  const int64_t t = f.t_ns + int64_t(setup_.description.temporal_offset_ms * 1e6);
+  Pose probe, reference;
+  const rt::PoseLookup pr = probe_.at(t, &probe);
+  const rt::PoseLookup rr = reference_ ? reference_->at(t, &reference) : rt::PoseLookup::ok;
+  for (const rt::PoseLookup r : {pr, rr}) {
+    if (r == rt::PoseLookup::ok) continue;
+    auto& counter = r == rt::PoseLookup::gap       ? stats_.pose_gap
+                    : r == rt::PoseLookup::invalid ? stats_.pose_invalid
+                                                   : stats_.no_pose;
+    counter.fetch_add(1, std::memory_order_relaxed);
+    return false;
+  }
+  const glm::dmat4 T_reference_tracker =
+      reference_ ? glm::inverse(matrix_from_pose(reference)) : glm::dmat4(1.0);
+  const glm::dmat4 T_reference_pixel =
+      T_reference_tracker * matrix_from_pose(probe) * setup_.image_to_probe * flip_;
+  volume_.paste(video_.pixels(f).data(), size_t(fmt.bytes_per_line), mask_, T_reference_pixel);
+  volume_.end_frame();
+  stats_.pasted.fetch_add(1, std::memory_order_relaxed);
+  newest_T_ = setup_.description.T_patient_reference * T_reference_pixel;
+  newest_size_ = {fmt.width, fmt.height};
+  newest_ns_ = f.t_ns;
+  if (oldest_unpublished_ns_ == 0) oldest_unpublished_ns_ = f.t_ns;
+  return true;
+}
+
+void LiveReconstruction::publish(int64_t now_ns) {
+  ++publication_;
+  const glm::ivec3 nb = volume_.bricks();
+  const std::vector<uint64_t>& stamps = volume_.brick_stamps();
+  // Bricks holding a pasted voxel, and their neighbours (a trilinear splat reaches one voxel
+  // into the next brick, and a brick reads its neighbour's first voxel layer).
+  for (int bz = 0; bz < nb.z; ++bz)
+    for (int by = 0; by < nb.y; ++by)
+      for (int bx = 0; bx < nb.x; ++bx) {
+        if (stamps[size_t(bx + nb.x * (by + nb.y * bz))] <= published_generation_) continue;
+        for (int z = std::max(0, bz - 1); z <= std::min(nb.z - 1, bz + 1); ++z)
+          for (int y = std::max(0, by - 1); y <= std::min(nb.y - 1, by + 1); ++y)
+            for (int x = std::max(0, bx - 1); x <= std::min(nb.x - 1, bx + 1); ++x)
+              changed_at_[size_t(x + nb.x * (y + nb.y * z))] = publication_;
+      }
+  if (filler_) {
+    filler_->fill_changed(volume_, filled_generation_);
+    filled_generation_ = volume_.generation();
+    for (const uint32_t b : filler_->refilled_bricks()) changed_at_[b] = publication_;
+  }
+  published_generation_ = volume_.generation();
+  UltrasoundGeneration& back = buffers_.back();
+  copy_.clear();
+  for (size_t b = 0; b < changed_at_.size(); ++b)
+    if (changed_at_[b] > back.publication) copy_.push_back(uint32_t(b));
+  back.volume.write_bricks(copy_, volume_.values());
+  back.publication = publication_;
+  back.frames = stats_.pasted.load(std::memory_order_relaxed);
+  back.T_patient_pixel = newest_T_;
+  back.frame_size = newest_size_;
+  back.frame_ns = newest_ns_;
+  buffers_.publish();
+  stats_.publications.fetch_add(1, std::memory_order_relaxed);
+  stats_.bricks_copied.fetch_add(copy_.size(), std::memory_order_relaxed);
+  stats_.last_frame_to_publication_ns.store(now_ns - oldest_unpublished_ns_,
+                                            std::memory_order_relaxed);
+  oldest_unpublished_ns_ = 0;
+}
+
+void LiveReconstruction::run() {
+  const int64_t period = int64_t(1e9 / setup_.description.publish_hz);
+  int64_t last_publish = 0;
+  bool holding = false, steady = false;
+  v4l2::CapturedFrame f;
+  while (running_.load(std::memory_order_acquire)) {
+    bool worked = false;
+    if (!holding && video_.next(&f)) {
+      holding = true;
+      stats_.frames.fetch_add(1, std::memory_order_relaxed);
+      if (!mask_.width()) {
+        // A live grabber's frame size is known only now: the one allocation after start-up,
+        // before the thread declares itself steady.
+        const v4l2::CaptureFormat fmt = video_.format();
+        if (fmt.width > 0 && fmt.height > 0)
+          mask_ = recon::FrameMask(fmt.width, fmt.height, setup_.clip, setup_.fan);
+      }
+    }
+    if (holding) {
+      const int64_t t = f.t_ns + int64_t(setup_.description.temporal_offset_ms * 1e6);
+      rt::PoseSample newest;
+      const bool pose_due = probe_.latest(&newest) && newest.t_ns >= t &&
+                            (!reference_ || (reference_->latest(&newest) && newest.t_ns >= t));
+      // The tracker has not reported past the frame yet: hold it a little, then give up.
+      if (pose_due || monotonic_ns() - f.t_ns > kPoseWaitNs) {
+        if (pose_due) {
+          paste(f);
+        } else {
+          stats_.no_pose.fetch_add(1, std::memory_order_relaxed);
+        }
+        video_.release(f);
+        holding = false;
+        worked = true;
+      }
+    }
+    const int64_t now = monotonic_ns();
+    if (volume_.generation() > published_generation_ && now - last_publish >= period) {
+      publish(now);
+      last_publish = now;
+      worked = true;
+      if (!steady && hook_) {
+        hook_("reconstruction", true);
+        steady = true;
+      }
+    }
+    if (!worked) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  if (holding) video_.release(f);
+  if (steady && hook_) hook_("reconstruction", false);
+}
+
+}  // namespace vista
