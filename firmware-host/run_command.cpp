@@ -49,7 +49,7 @@ int run_session(const RunOptions& ro) {
     view.stereo = SessionDescription::Stereo::side_by_side;
   if (ro.width > 0) view.width = ro.width;
   if (ro.height > 0) view.height = ro.height;
-  LoadedScene scene = load_scene(desc, say, false);
+  LoadedScene scene = load_scene(desc, say, false, false);
 
   SessionOptions o;
   o.view = view;
@@ -108,11 +108,14 @@ int run_session(const RunOptions& ro) {
   }
   if (!window && o.seconds <= 0 && o.max_frames == 0) o.stop_when_inputs_end = true;
   using Source = InputDeviceDescription::Source;
+  const bool recorded_sweep = scene.ultrasound && scene.ultrasound->sequence;
   if (o.stop_when_inputs_end && view.joystick.source == Source::none &&
-      view.six_dof.source == Source::none && view.head_tracker.source == Source::none)
+      view.six_dof.source == Source::none && view.head_tracker.source == Source::none &&
+      !recorded_sweep)
     throw InputError(desc.file.string(),
                      "a headless session with no input devices needs --seconds or --frames");
-  InteractiveSession session(scene, o, session_devices(view, monotonic_ns()));
+  InteractiveSession session(scene, o,
+                             session_devices(view, monotonic_ns(), scene.ultrasound.get()));
   say(std::string("session: ") + (window ? "window" : "headless") + ", " +
       stereo_layout_name(StereoLayout(int(view.stereo))) + ", " +
       (view.view == SessionDescription::View::orbit    ? "orbit view"

@@ -8,7 +8,10 @@
 namespace vista::mocks {
 
 int64_t recorded_time_ns(const PlusSequence& s, size_t k, int64_t start_ns) {
-  return start_ns + std::llround((s.frames[k].timestamp_s - s.frames[0].timestamp_s) * 1e6) * 1000;
+  // The start too in whole microseconds: a V4L2 timeval cannot carry the nanoseconds, and a
+  // frame stamped before its own pose would find no pose to interpolate.
+  return start_ns / 1000 * 1000 +
+         std::llround((s.frames[k].timestamp_s - s.frames[0].timestamp_s) * 1e6) * 1000;
 }
 
 SequenceTracker::SequenceTracker(const PlusSequence& sequence, std::string tool, int64_t start_ns)

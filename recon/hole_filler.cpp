@@ -69,6 +69,7 @@ HoleFiller::HoleFiller(const GridGeometry& grid, std::vector<HoleFillingStep> st
   bricks_ = (grid.dims - 1 + kBrick - 1) / kBrick;
   const size_t n = size_t(bricks_.x) * size_t(bricks_.y) * size_t(bricks_.z);
   mark_.assign(n, 0);
+  queue_.assign(n, 0);
   refilled_.reserve(n);
 }
 
@@ -188,14 +189,11 @@ HoleCounts HoleFiller::fill_all(ReconstructionVolume& v) {
   return c;
 }
 
-HoleCounts HoleFiller::fill_changed(ReconstructionVolume& v, uint64_t since) {
-  HoleCounts c;
-  refilled_.clear();
+void HoleFiller::queue_changed(const ReconstructionVolume& v, uint64_t since) {
   const std::vector<uint64_t>& stamps = v.brick_stamps();
-  // A brick's holes read up to `reach` voxels away: bricks within that of a changed one, plus
-  // one for the trilinear splat's reach into the next brick.
-  const int r = (reach_ + kBrick - 1) / kBrick + 1;
-  std::fill(mark_.begin(), mark_.end(), 0);
+  // A hole reads up to `reach` voxels away, and a trilinear splat writes one voxel past the
+  // brick it stamps: bricks within reach + 1 voxels of a stamped one may fill differently.
+  const int r = (reach_ + 1 + kBrick - 1) / kBrick;
   const glm::ivec3 nb = bricks_;
   for (int bz = 0; bz < nb.z; ++bz)
     for (int by = 0; by < nb.y; ++by)
@@ -203,20 +201,37 @@ HoleCounts HoleFiller::fill_changed(ReconstructionVolume& v, uint64_t since) {
         if (stamps[size_t(bx + nb.x * (by + nb.y * bz))] <= since) continue;
         for (int z = std::max(0, bz - r); z <= std::min(nb.z - 1, bz + r); ++z)
           for (int y = std::max(0, by - r); y <= std::min(nb.y - 1, by + r); ++y)
-            for (int x = std::max(0, bx - r); x <= std::min(nb.x - 1, bx + r); ++x)
-              mark_[size_t(x + nb.x * (y + nb.y * z))] = 1;
+            for (int x = std::max(0, bx - r); x <= std::min(nb.x - 1, bx + r); ++x) {
+              const size_t b = size_t(x + nb.x * (y + nb.y * z));
+              if (mark_[b]) continue;
+              mark_[b] = 1;
+              queue_[(queue_head_ + queue_count_++) % queue_.size()] = uint32_t(b);
+            }
       }
-  for (int bz = 0; bz < nb.z; ++bz)
-    for (int by = 0; by < nb.y; ++by)
-      for (int bx = 0; bx < nb.x; ++bx) {
-        const size_t b = size_t(bx + nb.x * (by + nb.y * bz));
-        if (!mark_[b]) continue;
-        const HoleCounts h = fill_brick(v, bx, by, bz);
-        c.examined += h.examined;
-        c.filled += h.filled;
-        refilled_.push_back(uint32_t(b));
-      }
+}
+
+HoleCounts HoleFiller::fill_queued(ReconstructionVolume& v, size_t max_bricks) {
+  HoleCounts c;
+  refilled_.clear();
+  const glm::ivec3 nb = bricks_;
+  while (queue_count_ > 0 && refilled_.size() < max_bricks) {
+    const uint32_t b = queue_[queue_head_];
+    queue_head_ = (queue_head_ + 1) % queue_.size();
+    --queue_count_;
+    mark_[b] = 0;
+    const HoleCounts h =
+        fill_brick(v, int(b % uint32_t(nb.x)), int(b / uint32_t(nb.x) % uint32_t(nb.y)),
+                   int(b / uint32_t(nb.x * nb.y)));
+    c.examined += h.examined;
+    c.filled += h.filled;
+    refilled_.push_back(b);
+  }
   return c;
+}
+
+HoleCounts HoleFiller::fill_changed(ReconstructionVolume& v, uint64_t since) {
+  queue_changed(v, since);
+  return fill_queued(v, queue_.size());
 }
 
 }  // namespace vista::recon

@@ -48,8 +48,14 @@ class HoleFiller {
   // Fills the holes in the bricks within reach of a brick stamped after `since` (a generation
   // from ReconstructionVolume::generation()). Allocates nothing.
   HoleCounts fill_changed(ReconstructionVolume& v, uint64_t since);
-  // The bricks the last fill_changed refilled (render BrickGrid indices): what changed for the
-  // renderer besides the pasted bricks.
+  // The same in pieces, for a thread that must keep up with frames: queue the bricks within
+  // reach of those stamped after `since`, then fill at most `max_bricks` of the queue at a
+  // time. Once the queue is empty the volume is as fill_all would leave it. Allocation-free.
+  void queue_changed(const ReconstructionVolume& v, uint64_t since);
+  HoleCounts fill_queued(ReconstructionVolume& v, size_t max_bricks);
+  size_t queued() const { return queue_count_; }
+  // The bricks the last fill_changed or fill_queued refilled (render BrickGrid indices): what
+  // changed for the renderer besides the pasted bricks.
   std::span<const uint32_t> refilled_bricks() const { return refilled_; }
 
  private:
@@ -66,7 +72,9 @@ class HoleFiller {
   std::vector<std::vector<Tap>> taps_;  // per step (empty for stick)
   int reach_ = 0;
   glm::ivec3 bricks_{0};
-  std::vector<uint8_t> mark_;       // per brick: refill in this pass
+  std::vector<uint8_t> mark_;    // per brick: queued for a refill
+  std::vector<uint32_t> queue_;  // FIFO ring of queued bricks, one slot per brick
+  size_t queue_head_ = 0, queue_count_ = 0;
   std::vector<uint32_t> refilled_;  // reserved for every brick
 };
 

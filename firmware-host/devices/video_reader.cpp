@@ -1,6 +1,8 @@
 // The V4L2 capture thread.
 #include "firmware-host/devices/video_reader.h"
 
+#include <algorithm>
+
 #include <chrono>
 #include <cstdio>
 #include <cstring>
@@ -10,8 +12,12 @@
 namespace vista::devices {
 
 VideoReader::VideoReader(v4l2::V4l2System& system, std::string path, v4l2::CaptureSettings settings,
-                         bool quiet)
-    : sys_(system), path_(std::move(path)), settings_(std::move(settings)), quiet_(quiet) {}
+                         bool quiet, size_t max_waiting)
+    : sys_(system),
+      path_(std::move(path)),
+      settings_(std::move(settings)),
+      quiet_(quiet),
+      max_waiting_(std::min<size_t>(max_waiting, 7)) {}
 
 VideoReader::~VideoReader() {
   stop();
@@ -87,7 +93,7 @@ void VideoReader::run() {
         driver_dropped_.fetch_add(f.dropped, std::memory_order_relaxed);
         // At most two frames wait for the consumer; beyond that it is behind, and the frame goes
         // straight back so the driver always has buffers to keep streaming into.
-        if (ready_.size() >= kMaxWaiting || !ready_.push(f)) {
+        if (ready_.size() >= max_waiting_ || !ready_.push(f)) {
           dropped_here_.fetch_add(1, std::memory_order_relaxed);
           capture_->release(f);
         }

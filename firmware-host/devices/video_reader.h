@@ -17,8 +17,10 @@ namespace vista::devices {
 
 class VideoReader {
  public:
+  // `max_waiting`: frames held for a slow consumer before new ones are dropped (a display
+  // wants the newest, a reconstruction would rather catch up on a short burst).
   VideoReader(v4l2::V4l2System& system, std::string path, v4l2::CaptureSettings settings,
-              bool quiet = false);
+              bool quiet = false, size_t max_waiting = 2);
   ~VideoReader();
   void start();
   void stop();
@@ -52,7 +54,7 @@ class VideoReader {
   std::atomic<int> outstanding_{0};
   std::atomic<DeviceState> state_{DeviceState::absent};
   std::atomic<bool> stop_{false};
-  static constexpr size_t kMaxWaiting = 2;
+  size_t max_waiting_;
   std::atomic<uint64_t> frames_{0}, driver_dropped_{0}, dropped_here_{0}, errors_{0}, losses_{0};
   std::thread thread_;
 };

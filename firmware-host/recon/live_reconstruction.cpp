@@ -2,9 +2,9 @@
 // is interpolated, never extrapolated; a frame whose pose cannot come is released and counted.
 #include "firmware-host/recon/live_reconstruction.h"
 
+#include <linux/videodev2.h>
 #include <chrono>
 #include <cstdio>
-#include <linux/videodev2.h>
 
 #include "core/monotonic_clock.h"
 #include "recon/calibration_chain.h"
@@ -13,6 +13,7 @@ namespace vista {
 namespace {
 constexpr int kBrick = 8;
 constexpr int64_t kPoseWaitNs = 300'000'000;  // longer than any tracker's report interval
+constexpr size_t kFillBricksPerStep = 16;     // about a millisecond of stick filling
 }  // namespace
 
 LiveReconstruction::LiveReconstruction(const UltrasoundSetup& setup, devices::VideoReader& video,
@@ -40,7 +41,9 @@ LiveReconstruction::LiveReconstruction(const UltrasoundSetup& setup, devices::Vi
   }
 }
 
-LiveReconstruction::~LiveReconstruction() { stop(); }
+LiveReconstruction::~LiveReconstruction() {
+  stop();
+}
 
 void LiveReconstruction::start() {
   if (running_.exchange(true)) return;
@@ -80,8 +83,10 @@ bool LiveReconstruction::paste(const v4l2::CapturedFrame& f) {
       reference_ ? glm::inverse(matrix_from_pose(reference)) : glm::dmat4(1.0);
   const glm::dmat4 T_reference_pixel =
       T_reference_tracker * matrix_from_pose(probe) * setup_.image_to_probe * flip_;
+  const uint64_t before = volume_.generation();
   volume_.paste(video_.pixels(f).data(), size_t(fmt.bytes_per_line), mask_, T_reference_pixel);
   volume_.end_frame();
+  if (filler_) filler_->queue_changed(volume_, before);
   stats_.pasted.fetch_add(1, std::memory_order_relaxed);
   newest_T_ = setup_.description.T_patient_reference * T_reference_pixel;
   newest_size_ = {fmt.width, fmt.height};
@@ -105,12 +110,8 @@ void LiveReconstruction::publish(int64_t now_ns) {
             for (int x = std::max(0, bx - 1); x <= std::min(nb.x - 1, bx + 1); ++x)
               changed_at_[size_t(x + nb.x * (y + nb.y * z))] = publication_;
       }
-  if (filler_) {
-    filler_->fill_changed(volume_, filled_generation_);
-    filled_generation_ = volume_.generation();
-    for (const uint32_t b : filler_->refilled_bricks()) changed_at_[b] = publication_;
-  }
   published_generation_ = volume_.generation();
+  filled_since_publish_ = false;
   UltrasoundGeneration& back = buffers_.back();
   copy_.clear();
   for (size_t b = 0; b < changed_at_.size(); ++b)
@@ -124,8 +125,9 @@ void LiveReconstruction::publish(int64_t now_ns) {
   buffers_.publish();
   stats_.publications.fetch_add(1, std::memory_order_relaxed);
   stats_.bricks_copied.fetch_add(copy_.size(), std::memory_order_relaxed);
-  stats_.last_frame_to_publication_ns.store(now_ns - oldest_unpublished_ns_,
-                                            std::memory_order_relaxed);
+  if (oldest_unpublished_ns_ > 0)
+    stats_.last_frame_to_publication_ns.store(now_ns - oldest_unpublished_ns_,
+                                              std::memory_order_relaxed);
   oldest_unpublished_ns_ = 0;
 }
 
@@ -164,8 +166,17 @@ void LiveReconstruction::run() {
         worked = true;
       }
     }
+    if (!worked && filler_ && filler_->queued()) {
+      // Holes around what changed, a few bricks at a time so the next frame is not kept
+      // waiting; they reach the renderer with the next generation.
+      filler_->fill_queued(volume_, kFillBricksPerStep);
+      for (const uint32_t b : filler_->refilled_bricks()) changed_at_[b] = publication_ + 1;
+      filled_since_publish_ = true;
+      worked = true;
+    }
     const int64_t now = monotonic_ns();
-    if (volume_.generation() > published_generation_ && now - last_publish >= period) {
+    if ((volume_.generation() > published_generation_ || filled_since_publish_) &&
+        now - last_publish >= period) {
       publish(now);
       last_publish = now;
       worked = true;
@@ -174,6 +185,9 @@ void LiveReconstruction::run() {
         steady = true;
       }
     }
+    idle_.store(!holding && !worked && !(filler_ && filler_->queued()) &&
+                    volume_.generation() == published_generation_ && !filled_since_publish_,
+                std::memory_order_release);
     if (!worked) std::this_thread::sleep_for(std::chrono::milliseconds(1));
   }
   if (holding) video_.release(f);

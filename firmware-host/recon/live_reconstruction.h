@@ -25,8 +25,8 @@ namespace vista {
 // What the renderer takes: the volume (patient space) and where the newest frame was.
 struct UltrasoundGeneration {
   RenderVolume volume;
-  uint64_t publication = 0;  // 0: nothing published into this buffer yet
-  uint64_t frames = 0;       // frames pasted into it
+  uint64_t publication = 0;         // 0: nothing published into this buffer yet
+  uint64_t frames = 0;              // frames pasted into it
   glm::dmat4 T_patient_pixel{1.0};  // the newest frame's pixels in patient space
   glm::ivec2 frame_size{0};         // its width and height (0: no frame yet)
   int64_t frame_ns = 0;             // its capture time
@@ -53,6 +53,8 @@ class LiveReconstruction {
   // Render thread: the newest generation, or null before the first. Allocation-free.
   const UltrasoundGeneration* latest();
   const LiveReconstructionStats& stats() const { return stats_; }
+  // Nothing held, queued or unpublished: every frame taken so far is in the latest generation.
+  bool idle() const { return idle_.load(std::memory_order_acquire); }
   const GridGeometry& patient_grid() const { return patient_grid_; }
 
  private:
@@ -75,12 +77,13 @@ class LiveReconstruction {
   bool have_front_ = false;
   std::vector<uint64_t> changed_at_;  // per brick: the publication that last changed it
   std::vector<uint32_t> copy_;        // scratch: the bricks one publication copies
-  uint64_t published_generation_ = 0, filled_generation_ = 0, publication_ = 0;
+  uint64_t published_generation_ = 0, publication_ = 0;
+  bool filled_since_publish_ = false;
   glm::dmat4 newest_T_{1.0};
   glm::ivec2 newest_size_{0};
   int64_t newest_ns_ = 0, oldest_unpublished_ns_ = 0;
   LiveReconstructionStats stats_;
-  std::atomic<bool> running_{false};
+  std::atomic<bool> running_{false}, idle_{false};
   std::thread thread_;
 };
 

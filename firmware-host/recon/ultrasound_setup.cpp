@@ -8,7 +8,9 @@
 
 namespace vista {
 
-std::string tool_frame(const std::string& tool) { return tool.substr(0, tool.find("To")); }
+std::string tool_frame(const std::string& tool) {
+  return tool.substr(0, tool.find("To"));
+}
 
 GridGeometry UltrasoundSetup::patient_grid() const {
   GridGeometry g = grid;
@@ -23,8 +25,7 @@ UltrasoundSetup prepare_ultrasound(const UltrasoundDescription& d) {
   s.description = d;
   try {
     s.config = read_plus_config(d.config);
-    if (!s.config.reconstruction)
-      throw InputError(d.config, "has no VolumeReconstruction element");
+    if (!s.config.reconstruction) throw InputError(d.config, "has no VolumeReconstruction element");
     const PlusVolumeReconstruction& v = *s.config.reconstruction;
     const std::string probe = tool_frame(d.probe_tool);
     const glm::dmat4* cal = s.config.transform(v.image_frame, probe);
@@ -38,10 +39,10 @@ UltrasoundSetup prepare_ultrasound(const UltrasoundDescription& d) {
     s.fan.origin_px = v.fan_origin_px;
     s.fan.radius_start_px = v.fan_radius_start_px;
     s.fan.radius_stop_px = v.fan_radius_stop_px;
-    s.interpolation = parse_interpolation(d.interpolation.empty() ? v.interpolation : d.interpolation,
-                                          "interpolation");
-    s.compounding = parse_compounding(d.compounding.empty() ? v.compounding : d.compounding,
-                                      "compounding");
+    s.interpolation = parse_interpolation(
+        d.interpolation.empty() ? v.interpolation : d.interpolation, "interpolation");
+    s.compounding =
+        parse_compounding(d.compounding.empty() ? v.compounding : d.compounding, "compounding");
     if (d.fill.empty() || d.fill == "config") {
       s.hole_filling = hole_filling_steps(v);
     } else if (d.fill != "none") {

@@ -21,6 +21,7 @@
 
 #include <linux/videodev2.h>
 #include "firmware-host/dose_link/dose_link_client.h"
+#include "firmware-host/recon/live_reconstruction.h"
 #include "firmware-host/rt/pose_history.h"
 #include "firmware-host/rt/spsc_ring.h"
 #include "firmware-host/rt/triple_buffer.h"
@@ -128,6 +129,7 @@ std::string SessionSummary::text() const {
       static_cast<unsigned long long>(link_connects), static_cast<unsigned long long>(link_drops));
   out += buf;
   out += devices;
+  out += ultrasound;
   return out;
 }
 
@@ -159,6 +161,16 @@ struct InteractiveSession::Impl {
   bool holding_video = false, have_background = false;
   int64_t video_t_ns = 0;
   RgbImage background;  // the held frame at the eye's size
+
+  // Freehand ultrasound: the grabber, the probe's and reference's poses, the reconstruction.
+  rt::PoseHistory probe_history{4096, {200'000'000, 0}}, reference_history{4096, {200'000'000, 0}};
+  bool has_reference = false;
+  std::unique_ptr<devices::VideoReader> us_video;
+  std::unique_ptr<devices::PoseTrackerSink> us_sink;
+  std::unique_ptr<LiveReconstruction> recon;
+  std::thread us_pose_thread;
+  size_t us_outline_first = 0;  // the probe image's 4 segments in `lines`
+  uint64_t last_us_publication = 0;
 
   // Control -> render.
   rt::TripleBuffer<SteeringState> steering, panel_steering;  // to render; to the panel
@@ -200,6 +212,7 @@ struct InteractiveSession::Impl {
   SessionFrame last_info;
   RgbImage composed;  // the last rendered picture without its status line
 
+  uint64_t last_shown_us_frames = 0;  // display thread
   std::atomic<bool> running{false}, stop_requested{false};
   std::thread control_thread, render_thread;
 
@@ -238,6 +251,14 @@ struct InteractiveSession::Impl {
       base_plane = scene.description.cut_plane->plane;
     }
     lines = scene.description.lines;
+    if (scene.ultrasound && scene.description.ultrasound->outlines) {
+      // The grid's box, and four segments for the newest frame's outline (hidden until one).
+      std::array<LineSegment, 12> box;
+      grid_box_outline(scene.ultrasound->patient_grid(), kUltrasoundBoxColor, 1.0f, box);
+      lines.insert(lines.end(), box.begin(), box.end());
+      us_outline_first = lines.size();
+      lines.resize(lines.size() + 4, LineSegment{{}, {}, kUltrasoundProbeColor, 2.0f, 0.0f});
+    }
     fixed_lines = lines.size();
     lines.reserve(fixed_lines + size_t(kMaxSessionBeams) * kBeamOutlineSegments);
     rebuild_outlines(initial);
@@ -274,6 +295,27 @@ struct InteractiveSession::Impl {
         camera_sink = std::make_unique<devices::PoseTrackerSink>(h);
         add_reader("camera tracker", devices.camera_tracker, *camera_sink);
       }
+    }
+    if (scene.ultrasound && devices.ultrasound_system) {
+      v4l2::CaptureSettings cs;
+      cs.formats = {V4L2_PIX_FMT_GREY};  // B-mode grabbers deliver grey
+      // Every frame counts for a reconstruction: hold up to six while it catches up on a
+      // burst, with two more buffers for the driver to stream into.
+      cs.buffers = 8;
+      us_video = std::make_unique<devices::VideoReader>(*devices.ultrasound_system,
+                                                        devices.ultrasound_path, cs, o.quiet, 6);
+      has_reference = devices.reference_poses || devices.reference_sensor >= 0;
+      if (devices.ultrasound_tracker) {
+        std::array<rt::PoseHistory*, devices::PoseTrackerSink::kMaxSensors> h{};
+        h[size_t(std::clamp(devices.probe_sensor, 0, 7))] = &probe_history;
+        if (devices.reference_sensor >= 0)
+          h[size_t(std::min(devices.reference_sensor, 7))] = &reference_history;
+        us_sink = std::make_unique<devices::PoseTrackerSink>(h);
+        add_reader("ultrasound tracker", devices.ultrasound_tracker, *us_sink);
+      }
+      recon = std::make_unique<LiveReconstruction>(*scene.ultrasound, *us_video, probe_history,
+                                                   has_reference ? &reference_history : nullptr,
+                                                   o.realtime_hook, o.quiet);
     }
     if (o.dose_engine) {
       DoseLinkSettings ls;
@@ -407,8 +449,15 @@ struct InteractiveSession::Impl {
   // ---- render thread --------------------------------------------------------------------
 
   // The scene as the steering state and the newest dose say, updated in place.
-  void update_scene(const SteeringState& s, const DoseRevision* dose) {
+  void update_scene(const SteeringState& s, const DoseRevision* dose,
+                    const UltrasoundGeneration* us) {
     rs.mode = s.mode;
+    if (us) {
+      rs.ultrasound = &us->volume;
+      if (us->frame_size.x > 0 && us_outline_first > 0)
+        image_outline(us->T_patient_pixel, us->frame_size, kUltrasoundProbeColor, 2.0f,
+                      std::span<LineSegment, 4>(lines.data() + us_outline_first, 4));
+    }
     float dose_scale = 1.0f;
     if (dose) {
       rs.dose = dose->volume.get();
@@ -426,11 +475,13 @@ struct InteractiveSession::Impl {
       if (s.cut_plane_visible) {
         const glm::dvec3 n = glm::normalize(s.cut_tilt * base_plane.normal);
         const Plane plane{base_plane.point + base_plane.normal * s.cut_offset_mm, n};
-        const RenderVolume* grid = scene.anatomy ? scene.anatomy.get() : rs.dose;
+        const GridGeometry* grid = scene.anatomy ? &scene.anatomy->geometry()
+                                   : rs.dose     ? &rs.dose->geometry()
+                                   : recon       ? &recon->patient_grid()
+                                                 : nullptr;
         std::array<glm::dvec3, kMaxBoxSection> v;
-        const int count = grid ? clip_plane_to_box(plane, grid->geometry().T_patient_index(),
-                                                   grid->geometry().dims, v)
-                               : 0;
+        const int count =
+            grid ? clip_plane_to_box(plane, grid->T_patient_index(), grid->dims, v) : 0;
         p.vertices.assign(v.begin(), v.begin() + count);
         if (count >= 3 && p.try_finalize()) rs.cut_plane.polygon_index = cut_polygon;
       }
@@ -545,10 +596,15 @@ struct InteractiveSession::Impl {
       return r ? devices::device_state_name(r->state()) : "-";
     };
     char text[192];
-    std::snprintf(text, sizeof text,
-                  "%.1f fps  spacing %d  %s  joystick %s  head %s  beam %d %.0f deg", fps,
-                  f.spacing, dose, state(joystick_reader), state(head_reader), f.selected_beam + 1,
-                  f.gantry_deg);
+    if (recon)
+      std::snprintf(text, sizeof text, "%.1f fps  spacing %d  %s  ultrasound %llu frames, g%llu",
+                    fps, f.spacing, dose, static_cast<unsigned long long>(f.ultrasound_frames),
+                    static_cast<unsigned long long>(f.ultrasound_publication));
+    else
+      std::snprintf(text, sizeof text,
+                    "%.1f fps  spacing %d  %s  joystick %s  head %s  beam %d %.0f deg", fps,
+                    f.spacing, dose, state(joystick_reader), state(head_reader),
+                    f.selected_beam + 1, f.gantry_deg);
     const int scale = img.height >= 700 ? 2 : 1;
     const int y = img.height - (kGlyphHeight + 4) * scale;
     for (int yy = y - 2 * scale; yy < img.height; ++yy)
@@ -608,9 +664,12 @@ struct InteractiveSession::Impl {
       const uint32_t revision = dose ? dose->info.revision : 0;
       const uint64_t publication = dose ? dose->publication : 0;
       const bool new_video = poll_video();
+      const UltrasoundGeneration* us = recon ? recon->latest() : nullptr;
+      const uint64_t us_publication = us ? us->publication : 0;
       // Something moved: a coarse frame now. Nothing did: refine the last one once, then rest.
       const bool changed = s.version != last_version || publication != last_publication ||
-                           tracked || layout == StereoLayout::frame_sequential || new_video;
+                           tracked || layout == StereoLayout::frame_sequential || new_video ||
+                           us_publication != last_us_publication;
       const bool link_up = link && link->stats().connected.load(std::memory_order_relaxed);
       const bool idle = !changed && last_was_still && link_up == last_link_up;
       if (idle && monotonic_ns() - last_frame_ns < kIdleRefreshNs) {
@@ -642,7 +701,7 @@ struct InteractiveSession::Impl {
       info.index = index;
       info.render_start_ns = monotonic_ns();
       if (dose && publication != last_publication) shown_dose_ns = dose->received_ns;
-      update_scene(s, dose);
+      update_scene(s, dose, us);
       if (layout == StereoLayout::frame_sequential) {
         info.eye = int(index % 2);
         render_eye(info.eye, s, true, info, slot.image);
@@ -655,6 +714,9 @@ struct InteractiveSession::Impl {
       last_was_still = !changed;
       last_version = s.version;
       last_publication = publication;
+      last_us_publication = us_publication;
+      info.ultrasound_publication = us_publication;
+      info.ultrasound_frames = us ? us->frames : 0;
       info.steering_version = s.version;
       info.input_ns = s.input_t_ns;
       info.dose_revision = revision;
@@ -697,6 +759,18 @@ struct InteractiveSession::Impl {
     holding_video = false;
   }
 
+  // Polls a recorded probe's (and reference's) poses into their histories (a device thread).
+  void ultrasound_pose_loop() {
+    TimedPose p;
+    while (running.load(std::memory_order_acquire)) {
+      const int64_t now = monotonic_ns();
+      while (devices.probe_poses(now, &p)) probe_history.push(p);
+      if (devices.reference_poses)
+        while (devices.reference_poses(now, &p)) reference_history.push(p);
+      sleep_ns(1'000'000);
+    }
+  }
+
   // Polls a recorded camera's poses into the camera history (a device thread).
   void camera_loop() {
     TimedPose p;
@@ -718,6 +792,9 @@ InteractiveSession::~InteractiveSession() {
   if (m.render_thread.joinable()) m.render_thread.join();
   if (m.control_thread.joinable()) m.control_thread.join();
   if (m.camera_thread.joinable()) m.camera_thread.join();
+  if (m.us_pose_thread.joinable()) m.us_pose_thread.join();
+  if (m.recon) m.recon->stop();
+  if (m.us_video) m.us_video->stop();
   if (m.video) m.video->stop();
   for (auto& r : m.readers) r->stop();
   if (m.link) m.link->stop();
@@ -737,8 +814,12 @@ SessionSummary InteractiveSession::run() {
   for (auto& r : m.readers) r->start();
   if (m.link) m.link->start();
   if (m.video) m.video->start();
+  if (m.us_video) m.us_video->start();
   m.running = true;
   if (m.video && m.devices.camera_poses) m.camera_thread = std::thread([&m] { m.camera_loop(); });
+  if (m.recon && m.devices.probe_poses)
+    m.us_pose_thread = std::thread([&m] { m.ultrasound_pose_loop(); });
+  if (m.recon) m.recon->start();
   m.control_thread = std::thread([&m] { m.control_loop(); });
   m.render_thread = std::thread([&m] { m.render_loop(); });
 
@@ -756,6 +837,15 @@ SessionSummary InteractiveSession::run() {
     for (auto& r : m.readers) {
       any = true;
       if (r->state() != devices::DeviceState::ended) return false;
+    }
+    if (m.recon && m.devices.ultrasound_ended) {
+      // A recorded sweep has ended once every frame played has been taken and published.
+      any = true;
+      const LiveReconstructionStats& st = m.recon->stats();
+      if (!m.devices.ultrasound_ended() ||
+          st.frames.load() < m.us_video->frames() - m.us_video->dropped_here() ||
+          !m.recon->idle() || m.last_shown_us_frames < st.pasted.load())
+        return false;
     }
     return any;
   };
@@ -832,6 +922,7 @@ SessionSummary InteractiveSession::run() {
       if (sent > 0) dose_ms.push_back(double(f.present_ns - sent) * 1e-6);
       last_edits = f.dose_edits;
     }
+    m.last_shown_us_frames = std::max(m.last_shown_us_frames, f.ultrasound_frames);
     if (o.on_frame) o.on_frame(f, slot.image);
     m.free_slots.push(k);
     ++presented;
@@ -840,6 +931,9 @@ SessionSummary InteractiveSession::run() {
   m.render_thread.join();
   m.control_thread.join();
   if (m.camera_thread.joinable()) m.camera_thread.join();
+  if (m.us_pose_thread.joinable()) m.us_pose_thread.join();
+  if (m.recon) m.recon->stop();
+  if (m.us_video) m.us_video->stop();
   if (m.video) m.video->stop();
   for (auto& r : m.readers) r->stop();
   if (m.link) m.link->stop();
@@ -864,6 +958,26 @@ SessionSummary InteractiveSession::run() {
                   static_cast<unsigned long long>(r->counters().reports.load()),
                   static_cast<unsigned long long>(r->counters().losses.load()));
     sum.devices += line;
+  }
+  if (m.recon) {
+    const LiveReconstructionStats& st = m.recon->stats();
+    char line[320];
+    std::snprintf(line, sizeof line,
+                  "  ultrasound: %llu frames captured (%llu dropped waiting), %llu pasted, skipped "
+                  "%llu without a pose, "
+                  "%llu in a tracker gap, %llu next to an invalid pose, %llu of another format; "
+                  "%llu volume generations (%llu bricks copied), last frame-to-volume %.1f ms\n",
+                  static_cast<unsigned long long>(m.us_video->frames()),
+                  static_cast<unsigned long long>(m.us_video->dropped_here()),
+                  static_cast<unsigned long long>(st.pasted.load()),
+                  static_cast<unsigned long long>(st.no_pose.load()),
+                  static_cast<unsigned long long>(st.pose_gap.load()),
+                  static_cast<unsigned long long>(st.pose_invalid.load()),
+                  static_cast<unsigned long long>(st.wrong_format.load()),
+                  static_cast<unsigned long long>(st.publications.load()),
+                  static_cast<unsigned long long>(st.bricks_copied.load()),
+                  double(st.last_frame_to_publication_ns.load()) * 1e-6);
+    sum.ultrasound = line;
   }
   if (!failure.empty()) throw InputError("session", failure);
   return sum;

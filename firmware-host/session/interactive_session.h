@@ -45,7 +45,16 @@ struct SessionDevices {
   Opener camera_tracker;
   int camera_sensor = 0;
   std::function<bool(int64_t now_ns, TimedPose* out)> camera_poses;
-  std::shared_ptr<void> keep_alive;  // what the openers and the seam borrow
+  // Freehand ultrasound ([ultrasound]): the grabber's V4L2 node, and the probe's and the
+  // reference's poses from a pose tracker's sensors or polled from a recording.
+  v4l2::V4l2System* ultrasound_system = nullptr;
+  std::string ultrasound_path;
+  Opener ultrasound_tracker;
+  int probe_sensor = 0, reference_sensor = -1;  // -1: the tracker is the reference frame
+  std::function<bool(int64_t now_ns, TimedPose*out)> probe_poses, reference_poses;
+  std::function<bool()> ultrasound_ended;  // a recording has played every frame
+  std::shared_ptr<void> keep_alive;        // what the openers and the seam borrow
+  std::shared_ptr<void> keep_alive_ultrasound;
 };
 
 struct SessionOptions {
@@ -86,6 +95,7 @@ struct SessionFrame {
   uint64_t steering_version = 0;
   uint32_t dose_revision = 0, dose_edits = 0;  // shown; newest edit id it includes
   bool dose_partial = false;  // the revision shown is still arriving (partial_dose)
+  uint64_t ultrasound_publication = 0, ultrasound_frames = 0;  // the generation shown
   int dose_slices = 0, dose_slices_received = 0;
   bool link_up = false;   // the dose link, when the frame was rendered
   bool repeated = false;  // the last picture again with a fresh status line (nothing moved)
@@ -110,7 +120,8 @@ struct SessionSummary {
   Percentiles dose_latency_ms;     // beam edit sent to the first frame showing its dose
   uint64_t dose_revisions_shown = 0, edits_sent = 0, edits_dropped = 0, link_connects = 0,
            link_drops = 0;
-  std::string devices;  // one line per device: name, state, reports, losses
+  std::string devices;     // one line per device: name, state, reports, losses
+  std::string ultrasound;  // frames pasted and skipped, generations published, latency
   std::string text() const;
 };
 

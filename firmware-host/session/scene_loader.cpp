@@ -216,8 +216,8 @@ LoadedScene load_scene(const SceneDescription& d, const Progress& progress,
     say("ultrasound: " + u.path + " with " + u.config);
     out.ultrasound = std::make_shared<const UltrasoundSetup>(prepare_ultrasound(u));
     const GridGeometry& g = out.ultrasound->grid;
-    say("ultrasound: grid " + std::to_string(g.dims.x) + " x " + std::to_string(g.dims.y) +
-        " x " + std::to_string(g.dims.z) + " at " + std::to_string(g.spacing.x) + " mm");
+    say("ultrasound: grid " + std::to_string(g.dims.x) + " x " + std::to_string(g.dims.y) + " x " +
+        std::to_string(g.dims.z) + " at " + std::to_string(g.spacing.x) + " mm");
     if (reconstruct && out.ultrasound->sequence) {
       say("ultrasound: reconstructing " + std::to_string(out.ultrasound->sequence->frames.size()) +
           " frames");

@@ -65,7 +65,8 @@ SessionDevices::Opener opener(const InputDeviceDescription& d, int64_t start_ns,
 
 }  // namespace
 
-SessionDevices session_devices(const SessionDescription& s, int64_t start_ns) {
+SessionDevices session_devices(const SessionDescription& s, int64_t start_ns,
+                               const UltrasoundSetup* us) {
   SessionDevices d;
   d.joystick = opener(s.joystick, start_ns, false);
   d.six_dof = opener(s.six_dof, start_ns, false);
@@ -97,6 +98,46 @@ SessionDevices session_devices(const SessionDescription& s, int64_t start_ns) {
     d.video_path = s.video.path;
     d.camera_tracker = opener(s.camera_tracker, start_ns, true);
     d.camera_sensor = s.video.sensor;
+  }
+  if (us && us->sequence) {
+    // The sweep's frames and its probe and reference poses, all on one clock.
+    struct Recorded {
+      std::shared_ptr<const PlusSequence> sequence;
+      std::unique_ptr<mocks::FakeV4l2Device> grabber;
+      std::unique_ptr<mocks::SequenceTracker> probe, reference;
+    };
+    auto r = std::make_shared<Recorded>();
+    const UltrasoundDescription& u = us->description;
+    try {
+      r->sequence = us->sequence;
+      r->grabber = std::make_unique<mocks::FakeV4l2Device>(*r->sequence, "/dev/video-ultrasound",
+                                                           mocks::Pacing::recorded, start_ns);
+      r->probe = std::make_unique<mocks::SequenceTracker>(*r->sequence, u.probe_tool, start_ns);
+      bool has_reference = false;
+      for (const PlusFrame& f : r->sequence->frames)
+        has_reference = has_reference || f.transforms.count(u.reference_tool) > 0;
+      if (!u.reference_tool.empty() && has_reference)
+        r->reference =
+            std::make_unique<mocks::SequenceTracker>(*r->sequence, u.reference_tool, start_ns);
+    } catch (const InputError& e) {
+      throw InputError(u.where, e.what());
+    }
+    d.ultrasound_system = r->grabber.get();
+    d.ultrasound_path = "/dev/video-ultrasound";
+    mocks::SequenceTracker* probe = r->probe.get();
+    d.probe_poses = [probe](int64_t now, TimedPose* out) { return probe->next(now, out); };
+    if (mocks::SequenceTracker* ref = r->reference.get())
+      d.reference_poses = [ref](int64_t now, TimedPose* out) { return ref->next(now, out); };
+    mocks::FakeV4l2Device* grabber = r->grabber.get();
+    const size_t frames = r->sequence->frames.size();
+    d.ultrasound_ended = [grabber, frames] { return grabber->frames_played() >= frames; };
+    d.keep_alive_ultrasound = r;
+  } else if (us) {
+    d.ultrasound_system = &v4l2::kernel_v4l2();
+    d.ultrasound_path = us->description.path;
+    d.ultrasound_tracker = opener(us->description.tracker, start_ns, true);
+    d.probe_sensor = us->description.probe_sensor;
+    d.reference_sensor = us->description.reference_sensor;
   }
   return d;
 }

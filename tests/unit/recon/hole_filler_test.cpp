@@ -117,8 +117,10 @@ TEST(HoleFiller, FillingAsFramesArriveEqualsOnePassAtTheEnd) {
   stick.kernel = HoleKernel::stick;
   stick.stick_length = 9;
   for (Interpolation in : {Interpolation::nearest, Interpolation::linear}) {
-    ReconstructionVolume live(g, in, Compounding::mean), batch(g, in, Compounding::mean);
-    HoleFiller live_fill(g, {gauss, stick}), batch_fill(g, {gauss, stick});
+    ReconstructionVolume live(g, in, Compounding::mean), batch(g, in, Compounding::mean),
+        pieces(g, in, Compounding::mean);
+    HoleFiller live_fill(g, {gauss, stick}), batch_fill(g, {gauss, stick}),
+        piece_fill(g, {gauss, stick});
     uint64_t refilled = 0;
     for (int f = 0; f < 8; ++f) {
       const glm::dmat4 T = glm::translate(glm::dmat4(1.0), {2.0, 2.0, 4.0 + 4.3 * f}) *
@@ -131,12 +133,21 @@ TEST(HoleFiller, FillingAsFramesArriveEqualsOnePassAtTheEnd) {
       refilled += live_fill.refilled_bricks().size();
       batch.paste(px.data(), 60, mask, T);
       batch.end_frame();
+      // A few bricks between frames, as the live stage does when frames come quickly.
+      pieces.paste(px.data(), 60, mask, T);
+      pieces.end_frame();
+      piece_fill.queue_changed(pieces, since);
+      piece_fill.fill_queued(pieces, 7);
     }
+    EXPECT_GT(piece_fill.queued(), 0u);
+    while (piece_fill.queued()) piece_fill.fill_queued(pieces, 7);
     const HoleCounts c = batch_fill.fill_all(batch);
     EXPECT_GT(c.filled, 1000u);
     EXPECT_LT(refilled, 8u * 125u);  // not every brick every frame
-    for (int64_t i = 0; i < g.voxel_count(); ++i)
+    for (int64_t i = 0; i < g.voxel_count(); ++i) {
       ASSERT_EQ(live.values()[i], batch.values()[i]) << interpolation_name(in) << " voxel " << i;
+      ASSERT_EQ(pieces.values()[i], batch.values()[i]) << interpolation_name(in) << " voxel " << i;
+    }
   }
 }
 
