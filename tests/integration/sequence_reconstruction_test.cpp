@@ -12,6 +12,7 @@
 #include "io/data_directory.h"
 #include "recon/calibration_chain.h"
 #include "tests/support/shared_sequences.h"
+#include "tests/support/synthetic_sweep.h"
 
 namespace vista {
 namespace {
@@ -51,70 +52,6 @@ TEST(SequenceReconstruction, SpinePhantomGridIsTheOneItsCalibrationChainImplies)
   EXPECT_GT(*std::max_element(r.values.begin(), r.values.end()), 200.0f);
 }
 
-// A smooth phantom (grey levels in the reference frame) and a sweep across it.
-double phantom(const glm::dvec3& p) {
-  return 120.0 + 60.0 * std::sin(p.x / 6.0) * std::cos(p.y / 9.0) + 1.5 * p.z;
-}
-
-struct Sweep {
-  PlusSequence sequence;
-  PlusConfig config;
-};
-
-// The image plane (x, y) moves 20 mm along its normal z in 81 frames with a slight rocking tilt.
-// Pixels are 0.2 mm; ImageToProbe carries that scale and a small shear. Frame images are taken at
-// the true pose at video time + lag_s; the recorded transforms are the poses at the frame
-// timestamps.
-Sweep make_sweep(double lag_s, bool damage) {
-  Sweep w;
-  PlusSequence& s = w.sequence;
-  s.width = 120;
-  s.height = 100;
-  s.image_orientation = "MF";
-  glm::dmat4 image_to_probe(1.0);
-  image_to_probe[0][0] = 0.2;
-  image_to_probe[1][1] = 0.2;
-  image_to_probe[1][0] = 0.004;  // shear: never orthonormalised
-  w.config.transforms.push_back({"Image", "Probe", image_to_probe});
-  PlusVolumeReconstruction v;
-  v.output_spacing = glm::dvec3(0.5);
-  v.interpolation = "LINEAR";
-  w.config.reconstruction = v;
-  const glm::dmat4 reference_to_tracker = glm::translate(glm::dmat4(1.0), {-10, 20, 300});
-  auto probe_to_reference = [](double t) {
-    // 20 mm/s along z, rocking +-3 degrees about x at 1 Hz.
-    return glm::translate(glm::dmat4(1.0), {5.0, -3.0, 20.0 * t}) *
-           glm::rotate(glm::dmat4(1.0), glm::radians(3.0 * std::sin(2 * M_PI * t)),
-                       glm::dvec3(1, 0, 0));
-  };
-  const int n = 81;
-  s.pixels.resize(size_t(n) * 120 * 100);
-  for (int k = 0; k < n; ++k) {
-    const double t = k * 0.0125;
-    PlusFrame f;
-    f.timestamp_s = 1000.0 + t;
-    if (damage && k == 41) f.timestamp_s = s.frames.back().timestamp_s;  // duplicate timestamp
-    const glm::dmat4 image_pose = probe_to_reference(t + lag_s) * image_to_probe;
-    for (int y = 0; y < s.height; ++y)
-      for (int x = 0; x < s.width; ++x) {
-        const double g = phantom(glm::dvec3(image_pose * glm::dvec4(x, y, 0, 1)));
-        s.pixels[(size_t(k) * 100 + size_t(y)) * 120 + size_t(x)] =
-            uint8_t(std::clamp(std::lround(g), 0l, 255l));
-      }
-    glm::dmat4 probe_to_tracker = reference_to_tracker * probe_to_reference(t);
-    if (damage) {
-      // Round-off as exported files have it: 1e-4 off orthonormal.
-      probe_to_tracker[0][1] += 1e-4;
-      probe_to_tracker[2][0] -= 1e-4;
-    }
-    f.transforms["ProbeToTracker"] = {probe_to_tracker, true};
-    f.transforms["ReferenceToTracker"] = {reference_to_tracker, true};
-    if (damage && k == 20) f.transforms["ProbeToTracker"] = {glm::dmat4(1.0), false};
-    s.frames.push_back(f);
-  }
-  return w;
-}
-
 // Mean and largest |reconstructed - phantom| over the voxels that received weight, away from
 // the sweep's borders (where a voxel sees one side only).
 std::pair<double, double> error_against_phantom(const SequenceReconstruction& r) {
@@ -126,7 +63,8 @@ std::pair<double, double> error_against_phantom(const SequenceReconstruction& r)
       for (int i = 4; i < d.x - 4; ++i) {
         const size_t o = size_t(i) + size_t(d.x) * (size_t(j) + size_t(d.y) * size_t(k));
         if (r.weights[o] < 0.5f) continue;
-        const double e = std::abs(r.values[o] - phantom(r.grid.patient_from_index({i, j, k})));
+        const double e =
+            std::abs(r.values[o] - test::phantom(r.grid.patient_from_index({i, j, k})));
         sum += e;
         worst = std::max(worst, e);
         ++n;
@@ -138,7 +76,7 @@ std::pair<double, double> error_against_phantom(const SequenceReconstruction& r)
 }
 
 TEST(SequenceReconstruction, SyntheticSweepReconstructsTheKnownPhantom) {
-  const Sweep w = make_sweep(0.0, false);
+  const test::Sweep w = test::make_sweep(0.0, false);
   for (auto in : {recon::Interpolation::nearest, recon::Interpolation::linear}) {
     SequenceReconstructionOptions o;
     o.interpolation = in;
@@ -154,7 +92,7 @@ TEST(SequenceReconstruction, SyntheticSweepReconstructsTheKnownPhantom) {
 }
 
 TEST(SequenceReconstruction, InvalidTransformsAreSkippedAndRoundOffDoesNotMatter) {
-  const Sweep clean = make_sweep(0.0, false), damaged = make_sweep(0.0, true);
+  const test::Sweep clean = test::make_sweep(0.0, false), damaged = test::make_sweep(0.0, true);
   const SequenceReconstruction a = reconstruct_sequence(clean.sequence, clean.config);
   const SequenceReconstruction b = reconstruct_sequence(damaged.sequence, damaged.config);
   EXPECT_EQ(b.frames_invalid, 1u);  // frame 20's INVALID identity is never pasted
@@ -168,7 +106,7 @@ TEST(SequenceReconstruction, InvalidTransformsAreSkippedAndRoundOffDoesNotMatter
 
 TEST(SequenceReconstruction, TemporalOffsetUndoesAVideoLag) {
   // Images lag the tracker by 40 ms: at 20 mm/s each frame is pasted 0.8 mm off.
-  const Sweep w = make_sweep(0.040, true);
+  const test::Sweep w = test::make_sweep(0.040, true);
   SequenceReconstructionOptions o;
   const auto off = error_against_phantom(reconstruct_sequence(w.sequence, w.config, o));
   o.temporal_offset_s = 0.040;

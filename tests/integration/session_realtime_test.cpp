@@ -25,22 +25,11 @@ TEST(SessionRealtime, RenderAndControlThreadsNeitherAllocateNorLock) {
   o.view.screen_upper_left = {-260, 130, 0};
   o.stop_when_inputs_end = true;
   o.settle_s = 0.3;
-  struct Result {
-    std::atomic<bool> armed{false}, disarmed{false};
-    std::atomic<long> allocations{-1}, locks{-1};
-  } render, control;
+  test::ThreadTrapRecord render, control;
   o.realtime_hook = [&](const char* thread, bool steady) {
-    Result& r = std::string_view(thread) == "render" ? render : control;
-    if (steady) {
-      r.armed = true;
-      test::arm_this_thread();
-    } else {
-      const test::ThreadTrapCounts c = test::disarm_this_thread();
-      r.allocations = c.allocations;
-      r.locks = c.mutex_locks;
-      r.disarmed = true;
-    }
+    (std::string_view(thread) == "render" ? render : control).hook(steady);
   };
+
   uint64_t frames_with_dose_edits = 0;
   o.on_frame = [&](const SessionFrame& f, const RgbImage&) {
     if (f.dose_edits > 0) ++frames_with_dose_edits;

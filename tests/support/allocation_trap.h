@@ -32,4 +32,22 @@ struct ThreadTrapCounts {
 };
 ThreadTrapCounts disarm_this_thread();
 
+// One thread's traps as a session's realtime_hook reports them: armed when the thread says it
+// is steady, read back as it stops.
+struct ThreadTrapRecord {
+  std::atomic<bool> armed{false}, disarmed{false};
+  std::atomic<long> allocations{-1}, locks{-1};
+  void hook(bool steady) {
+    if (steady) {
+      armed = true;
+      arm_this_thread();
+    } else {
+      const ThreadTrapCounts c = disarm_this_thread();
+      allocations = c.allocations;
+      locks = c.mutex_locks;
+      disarmed = true;
+    }
+  }
+};
+
 }  // namespace vista::test
