@@ -169,8 +169,10 @@ HoleCounts HoleFiller::fill_brick(ReconstructionVolume& v, int bx, int by, int b
         if (weights[o] > 0.0f) continue;
         ++c.examined;
         float f = 0.0f;
-        if (fill_voxel(v, i, j, k, &f)) ++c.filled;
+        const bool filled = fill_voxel(v, i, j, k, &f);
+        c.filled += filled;
         values[o] = f;  // 0 again where nothing is in reach any more
+        if (filled_out_) filled_out_[o] = filled;
       }
   return c;
 }

@@ -42,6 +42,9 @@ class HoleFiller {
   HoleFiller(const GridGeometry& grid, std::vector<HoleFillingStep> steps);
   // How far (voxels, Chebyshev) a fill reads: the bricks within it of a changed brick refill.
   int reach() const { return reach_; }
+  // When set, every hole examined records there whether it was filled (1) or not (0): which
+  // voxels hold a value at all, for measuring accuracy (a filled value may be 0).
+  void record_filled(uint8_t* per_voxel) { filled_out_ = per_voxel; }
 
   // Fills every hole of the volume.
   HoleCounts fill_all(ReconstructionVolume& v);
@@ -76,6 +79,7 @@ class HoleFiller {
   std::vector<uint32_t> queue_;  // FIFO ring of queued bricks, one slot per brick
   size_t queue_head_ = 0, queue_count_ = 0;
   std::vector<uint32_t> refilled_;  // reserved for every brick
+  uint8_t* filled_out_ = nullptr;
 };
 
 }  // namespace vista::recon

@@ -6,7 +6,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh --bench
 cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo
-cmake --build build --target vista render_bench accuracy_knobs vtk_comparison dose_bench dose_knobs link_bench device_bench session_bench recon_bench
+cmake --build build --target vista render_bench accuracy_knobs vtk_comparison dose_bench dose_knobs link_bench device_bench session_bench recon_bench recon_accuracy
 out=docs/benchmarks
 mkdir -p "$out"
 
@@ -32,6 +32,7 @@ echo "== the interactive session: frame rate, motion-to-photon, joystick and dos
 
 echo "== freehand ultrasound reconstruction: frames per second, 820 x 616 into 0.5 mm"
 ./build/bench/recon_bench | tee "$out/recon_bench.txt"
+./build/bench/recon_accuracy | tee "$out/recon_accuracy.md"
 
 echo "== accuracy against time"
 ./build/bench/accuracy_knobs "$out"

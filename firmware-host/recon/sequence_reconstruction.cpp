@@ -254,6 +254,8 @@ SequenceReconstruction reconstruct_sequence(const PlusSequence& s, const PlusCon
   if (!steps.empty()) {
     const auto t1 = std::chrono::steady_clock::now();
     recon::HoleFiller filler(r.grid, steps);
+    r.filled.assign(size_t(r.grid.voxel_count()), 0);
+    filler.record_filled(r.filled.data());
     r.holes = filler.fill_all(volume);
     r.fill_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
   }

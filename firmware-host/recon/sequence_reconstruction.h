@@ -45,6 +45,7 @@ struct PlacedFrame {
 struct SequenceReconstruction {
   GridGeometry grid;
   std::vector<float> values, weights;
+  std::vector<uint8_t> filled;  // with hole filling: 1 where a hole was given a value
   std::vector<PlacedFrame> frames;
   size_t frames_pasted = 0, frames_invalid = 0, frames_in_gap = 0, frames_left_out = 0;
   recon::PasteCounts pixels;

@@ -27,7 +27,7 @@ struct Sweep {
 // Pixels are 0.2 mm; ImageToProbe carries that scale and a small shear. Frame images are taken at
 // the true pose at video time + lag_s; the recorded transforms are the poses at the frame
 // timestamps.
-inline Sweep make_sweep(double lag_s, bool damage, int frames = 81) {
+inline Sweep make_sweep(double lag_s, bool damage, int frames = 81, double step_s = 0.0125) {
   Sweep w;
   PlusSequence& s = w.sequence;
   s.width = 120;
@@ -52,7 +52,7 @@ inline Sweep make_sweep(double lag_s, bool damage, int frames = 81) {
   const int n = frames;
   s.pixels.resize(size_t(n) * 120 * 100);
   for (int k = 0; k < n; ++k) {
-    const double t = k * 0.0125;
+    const double t = k * step_s;
     PlusFrame f;
     f.timestamp_s = 1000.0 + t;
     if (damage && k == 41) f.timestamp_s = s.frames.back().timestamp_s;  // duplicate timestamp

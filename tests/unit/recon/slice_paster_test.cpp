@@ -10,6 +10,7 @@
 #include "recon/frame_mask.h"
 #include "recon/output_extent.h"
 #include "recon/slice_paster.h"
+#include "recon/voxel_nearest.h"
 
 namespace vista::recon {
 namespace {
@@ -216,6 +217,32 @@ TEST(OutputExtent, BoxOfTheClipCornersRoundedUpToWholeVoxels) {
   EXPECT_EQ(g.dims, glm::ivec3(3, 5, 8));
   EXPECT_THROW(output_extent({}, mask, glm::dvec3(0.5)), InputError);
   EXPECT_THROW(output_extent(frames, mask, glm::dvec3(1e-4)), InputError);  // too many voxels
+}
+
+TEST(VoxelNearest, VoxelsTakeTheBilinearValueOfTheNearestFrameWithinReach) {
+  // Frame A at z = 2 and frame B at z = 5, 0.5 mm pixels of a ramp 10 + 4x + 2y (in pixels).
+  std::vector<uint8_t> a(20 * 20), b(20 * 20, 200);
+  for (int y = 0; y < 20; ++y)
+    for (int x = 0; x < 20; ++x) a[size_t(y * 20 + x)] = uint8_t(10 + 4 * x + 2 * y);
+  const FrameImage frames[2] = {{a.data(), 20, plane(0.5, {0.0, 0.0, 2.0})},
+                                {b.data(), 20, plane(0.5, {0.0, 0.0, 5.0})}};
+  std::vector<float> v, w;
+  const GridGeometry g = grid({8, 8, 8});
+  voxel_nearest(g, frames, FrameMask(20, 20), 0.6, &v, &w);
+  auto at = [&](const std::vector<float>& f, int i, int j, int k) {
+    return f[size_t(i + 8 * (j + 8 * k))];
+  };
+  // Voxel (3, 4, 2) lies at pixel (6, 8) of A: 10 + 24 + 16.
+  EXPECT_FLOAT_EQ(at(v, 3, 4, 2), 50.0f);
+  EXPECT_EQ(at(w, 3, 4, 2), 1.0f);
+  EXPECT_FLOAT_EQ(at(v, 3, 4, 5), 200.0f);  // B
+  EXPECT_EQ(at(w, 3, 4, 3), 0.0f);          // 1 mm from A, 2 from B: beyond 0.6
+  EXPECT_EQ(at(w, 7, 7, 2), 1.0f);          // pixel (14, 14), inside
+  // Beyond the frame's last pixel centre (x > 19 * 0.5 mm): nothing to interpolate.
+  const GridGeometry wide = grid({12, 4, 4});
+  voxel_nearest(wide, frames, FrameMask(20, 20), 0.6, &v, &w);
+  EXPECT_EQ(w[size_t(10 + 12 * (1 + 4 * 2))], 0.0f);
+  EXPECT_EQ(w[size_t(9 + 12 * (1 + 4 * 2))], 1.0f);
 }
 
 }  // namespace
