@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <filesystem>
 
+#include "core/error.h"
 #include "firmware-host/recon/sequence_reconstruction.h"
 #include "io/metaimage.h"
 
@@ -18,6 +19,15 @@ int run_recon(const ReconCommand& c) {
   if (!c.interpolation.empty()) o.interpolation = parse_interpolation(c.interpolation, "--method");
   if (!c.compounding.empty()) o.compounding = parse_compounding(c.compounding, "--compounding");
   o.temporal_offset_s = c.temporal_offset_ms / 1000.0;
+  if (c.estimate_lag) {
+    const recon::LagEstimate e = estimate_sequence_lag(s, *config.reconstruction);
+    if (!e.ok) throw InputError(c.sequence, "temporal calibration failed: " + e.why);
+    std::printf(
+        "temporal calibration: tracker time - video time = %+.1f ms (correlation %.4f); "
+        "used as the temporal offset\n",
+        e.lag_s * 1e3, e.correlation);
+    o.temporal_offset_s = e.lag_s;
+  }
   if (c.fill == "none") {
     o.hole_filling.emplace();
   } else if (!c.fill.empty() && c.fill != "config") {

@@ -12,6 +12,7 @@ struct ReconCommand {
   std::optional<double> spacing_mm;        // isotropic; overrides OutputSpacing
   std::string interpolation, compounding;  // empty: the configuration's
   double temporal_offset_ms = 0.0;
+  bool estimate_lag = false;  // temporal calibration from the sweep (a flat target) first
   std::string fill;   // "" or "config": the configuration's; "none"; or one kernel by name
   int fill_size = 3;  // that kernel's cube edge (stick: its length limit)
   int threads = 1;

@@ -281,6 +281,9 @@ int main(int argc, char** argv) {
   recon->add_option("--temporal-offset", rc.temporal_offset_ms,
                     "tracker time minus video time, ms: poses are interpolated at frame time "
                     "plus this");
+  recon->add_flag("--estimate-lag", rc.estimate_lag,
+                  "temporal calibration first: the lag between tracker and video from this sweep "
+                  "of a flat target (probe moved up and down), then reconstruct with it");
   recon->add_option("--threads", rc.threads, "pasting threads")->check(CLI::Range(1, 64));
   recon
       ->add_option("--fill", rc.fill,

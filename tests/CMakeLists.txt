@@ -25,7 +25,7 @@ vista_test(io_tests unit/io/scene_file_test.cpp unit/io/raw_slices_test.cpp
   unit/io/dicom_study_test.cpp unit/io/dicom_image_series_test.cpp unit/io/dicom_rt_dose_test.cpp
   unit/io/metaimage_test.cpp unit/io/igtl_codec_test.cpp unit/io/nrrd_test.cpp
   unit/io/igtl_messages_test.cpp unit/io/hid_recording_test.cpp unit/io/plus_sequence_test.cpp unit/io/y4m_video_test.cpp unit/io/plus_config_test.cpp)
-vista_test(recon_tests unit/recon/calibration_chain_test.cpp unit/recon/slice_paster_test.cpp unit/recon/hole_filler_test.cpp
+vista_test(recon_tests unit/recon/calibration_chain_test.cpp unit/recon/slice_paster_test.cpp unit/recon/hole_filler_test.cpp unit/recon/temporal_calibration_test.cpp
   integration/sequence_reconstruction_test.cpp integration/live_reconstruction_test.cpp)
 vista_test(sim_tests unit/sim/analytic_dose_test.cpp unit/sim/photon_beam_model_test.cpp
   unit/sim/dose_engine_test.cpp unit/sim/radiological_path_test.cpp)

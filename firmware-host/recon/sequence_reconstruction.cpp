@@ -168,6 +168,26 @@ ScalarVolume SequenceReconstruction::volume_u8() const {
   return v;
 }
 
+recon::LagEstimate estimate_sequence_lag(const PlusSequence& s, const PlusVolumeReconstruction& v,
+                                         const std::string& tool, double max_lag_s) {
+  const recon::FrameMask mask = frame_mask(s, v);
+  std::vector<recon::TimedValue> video;
+  std::vector<TimedPose> poses;
+  for (size_t k = 0; k < s.frames.size(); ++k) {
+    const PlusFrame& f = s.frames[k];
+    if (f.image_valid)
+      if (const auto d = recon::reflector_depth(s.frame_pixels(k).data(), size_t(s.width), mask))
+        video.push_back({f.timestamp_s, *d});
+    const auto t = f.transforms.find(tool);
+    if (t == f.transforms.end()) continue;
+    TimedPose p;
+    p.t_ns = int64_t(std::llround(f.timestamp_s * 1e9));
+    p.valid = t->second.valid && recon::rigid_pose_from_matrix(t->second.matrix, &p.pose);
+    poses.push_back(p);
+  }
+  return recon::estimate_lag(video, recon::principal_motion(poses), max_lag_s);
+}
+
 recon::PasteCounts paste_frame(recon::ReconstructionVolume& volume, const uint8_t* pixels,
                                size_t row_stride, const recon::FrameMask& mask,
                                const glm::dmat4& T_reference_pixel, int threads) {

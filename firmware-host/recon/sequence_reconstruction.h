@@ -12,6 +12,7 @@
 #include "recon/frame_mask.h"
 #include "recon/hole_filler.h"
 #include "recon/slice_paster.h"
+#include "recon/temporal_calibration.h"
 #include "render/volume.h"
 
 namespace vista {
@@ -80,6 +81,12 @@ recon::PasteCounts paste_frame(recon::ReconstructionVolume& volume, const uint8_
 // The configuration's HoleFillingElement list as steps (empty when FillHoles is OFF).
 std::vector<recon::HoleFillingStep> hole_filling_steps(const PlusVolumeReconstruction& v);
 recon::HoleKernel parse_hole_kernel(std::string_view plus_or_ours, const std::string& where);
+
+// Temporal calibration from a recorded sweep of a flat target: the reflector's depth in each
+// frame against the `tool`'s position along its main motion, both at the frames' timestamps.
+recon::LagEstimate estimate_sequence_lag(const PlusSequence& s, const PlusVolumeReconstruction& v,
+                                         const std::string& tool = "ProbeToTracker",
+                                         double max_lag_s = 0.5);
 
 recon::Interpolation parse_interpolation(std::string_view plus_or_ours, const std::string& where);
 recon::Compounding parse_compounding(std::string_view plus_or_ours, const std::string& where);

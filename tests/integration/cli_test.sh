@@ -333,6 +333,27 @@ case "$case_name" in
       -o "$tmp/x.mha" 2>"$tmp/err" > /dev/null
     [ $? -eq 2 ] || fail "a configuration without VolumeReconstruction was accepted"
     grep -q "no VolumeReconstruction" "$tmp/err" || fail "unclear error: $(cat "$tmp/err")"
+    # The spine sweep is no flat-target recording: temporal calibration refuses it by name.
+    "$vista" recon "$data/us/SpinePhantomFreehand.igs.mha" --estimate-lag --quiet \
+      --config "$data/us/PlusDeviceSet_SpinePhantomFreehandReconstructionOnly.xml" \
+      -o "$tmp/x.mha" 2>"$tmp/err" > /dev/null
+    [ $? -eq 2 ] || fail "temporal calibration accepted a sweep that is no flat target"
+    grep -q "temporal calibration failed: .*correlate only" "$tmp/err" || fail "unclear: $(cat "$tmp/err")"
+    # The scene naming the sweep, as a still (reconstructed at load) and as a live session.
+    (cd "$tmp" && "$vista" render "$src/scenes/spine_ultrasound.toml" -o still.png --width 160 \
+      --height 120 > /dev/null 2>"$tmp/err") || fail "render: $(cat "$tmp/err")"
+    [ -s "$tmp/still.png" ] || fail "no still picture"
+    (cd "$tmp" && DISPLAY= WAYLAND_DISPLAY= "$vista" run "$src/scenes/spine_ultrasound.toml" \
+      --headless --width 160 --height 120 --frames-dir live --quiet > "$tmp/out" 2>"$tmp/err") \
+      || fail "vista run: $(cat "$tmp/err")"
+    cat "$tmp/out"
+    # Every frame is captured; each is pasted unless the machine is too slow to keep up (a
+    # sanitizer build), when it is dropped and counted.
+    line=$(grep "ultrasound: 21 frames captured" "$tmp/out") || fail "not every frame was captured"
+    dropped=$(echo "$line" | sed 's/.*(\([0-9]*\) dropped waiting), \([0-9]*\) pasted.*/\1/')
+    pasted=$(echo "$line" | sed 's/.*(\([0-9]*\) dropped waiting), \([0-9]*\) pasted.*/\2/')
+    [ $((dropped + pasted)) -eq 21 ] && [ "$pasted" -ge 5 ] || fail "frames lost: $line"
+    [ "$(ls "$tmp/live" | grep -c '^frame_')" -ge 5 ] || fail "too few live frames"
     ;;
   *) fail "unknown case $case_name" ;;
 esac

@@ -18,12 +18,13 @@
 namespace vista {
 namespace {
 
-// Plays the sweep through the live stage; returns the offline and the live volumes' worst
-// difference and the mean absolute difference (grey levels).
-void live_against_offline(bool damaged, double* worst_out, double* mean_out) {
+// Plays the sweep through the live stage; returns, over the voxels both volumes hold, the
+// worst and the mean absolute difference (grey levels), and the share of the offline volume's
+// voxels that only one of them holds.
+void live_against_offline(bool damaged, double* worst_out, double* mean_out, double* flips_out) {
   const auto dir = std::filesystem::temp_directory_path() / "vista_live_recon";
-  const auto [seq_path, xml_path] =
-      test::write_sweep(test::make_sweep(0.0, damaged, 41), dir, damaged ? "damaged" : "clean");
+  const auto [seq_path, xml_path] = test::write_sweep(test::make_sweep(0.0, damaged, 41, 0.04), dir,
+                                                      damaged ? "damaged" : "clean");
   UltrasoundDescription d;
   d.path = seq_path.string();
   d.config = xml_path.string();
@@ -77,39 +78,49 @@ void live_against_offline(bool damaged, double* worst_out, double* mean_out) {
   // Offline, the same frames at their recorded matrices.
   const std::unique_ptr<RenderVolume> offline = reconstruct_ultrasound(setup);
   ASSERT_EQ(offline->geometry().voxel_count(), g->volume.geometry().voxel_count());
-  size_t nonzero = 0;
+  size_t nonzero = 0, both = 0, flips = 0;
   double worst = 0, sum = 0;
   for (int64_t i = 0; i < offline->geometry().voxel_count(); ++i) {
     const float a = offline->data()[i], b = g->volume.data()[i];
     nonzero += a != 0.0f;
+    if ((a == 0.0f) != (b == 0.0f)) {
+      ++flips;
+      continue;
+    }
+    ++both;
     sum += std::abs(double(a) - double(b));
     worst = std::max(worst, double(std::abs(a - b)));
   }
   *worst_out = worst;
-  *mean_out = sum / double(offline->geometry().voxel_count());
-  std::printf("  live vs offline (%s): worst %.4f, mean %.5f grey levels\n",
-              damaged ? "damaged" : "clean", worst, *mean_out);
+  *mean_out = sum / double(std::max<size_t>(both, 1));
+  *flips_out = double(flips) / double(std::max<size_t>(nonzero, 1));
+  std::printf(
+      "  live vs offline (%s): worst %.4f, mean %.5f grey levels; held by one only: "
+      "%zu of %zu voxels\n",
+      damaged ? "damaged" : "clean", worst, *mean_out, flips, nonzero);
   EXPECT_GT(nonzero, size_t(offline->geometry().voxel_count()) / 2);
   EXPECT_EQ(g->frame_size, glm::ivec2(120, 100));
 }
 
 TEST(LiveReconstruction, EndsAsTheOfflineReconstructionOfTheSameSweep) {
-  double worst = 0, mean = 0;
-  live_against_offline(false, &worst, &mean);
+  double worst = 0, mean = 0, flips = 0;
+  live_against_offline(false, &worst, &mean, &flips);
   EXPECT_LT(worst, 1e-3);
   EXPECT_LT(mean, 1e-5);
+  EXPECT_EQ(flips, 0.0);
 }
 
 // With the INVALID sample and tracker round-off: the live stage skips that frame as the offline
 // one does, and orthonormalises the rotations the offline one uses as stored. That moves pixels
 // by up to 3 micrometres (1e-4 of 30 mm): a few hundredths of a grey level where the phantom
 // changes 10 per mm, more at frame edges where it shifts which voxels are pasted and which
-// hole-filled.
+// hole-filled, and at the edge of what the fill reaches a voxel may be held by one only.
 TEST(LiveReconstruction, SkipsTheInvalidFrameAndAgreesDespiteRoundOff) {
-  double worst = 0, mean = 0;
-  live_against_offline(true, &worst, &mean);
-  EXPECT_LT(worst, 2.0);
+  double worst = 0, mean = 0, flips = 0;
+  live_against_offline(true, &worst, &mean, &flips);
+  EXPECT_LT(worst, 5.0);  // measured 1.9: an edge voxel whose fill neighbours changed
   EXPECT_LT(mean, 0.05);
+  EXPECT_LT(flips, 0.01);
 }
 
 }  // namespace

@@ -20,7 +20,7 @@ namespace {
 
 TEST(UltrasoundSession, SweepReconstructsLiveWithoutAllocatingOrLocking) {
   const auto dir = std::filesystem::temp_directory_path() / "vista_us_session";
-  const auto [seq, xml] = test::write_sweep(test::make_sweep(0.0, true, 41), dir, "sweep");
+  const auto [seq, xml] = test::write_sweep(test::make_sweep(0.0, true, 41, 0.04), dir, "sweep");
   const std::string text = R"(
 title = "ultrasound session"
 legend = false
