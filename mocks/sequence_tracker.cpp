@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "core/error.h"
+#include "recon/calibration_chain.h"
 
 namespace vista::mocks {
 
@@ -31,8 +32,9 @@ bool SequenceTracker::next(int64_t now_ns, TimedPose* out) {
     const auto it = f.transforms.find(tool_);
     if (it == f.transforms.end()) continue;
     out->t_ns = t;
-    out->pose = pose_from_matrix(it->second.matrix);
-    out->valid = it->second.valid;
+    // The nearest rotation (recorded matrices carry round-off); a matrix that is no rigid
+    // transform at all is reported as a sample the tracker did not see.
+    out->valid = it->second.valid && recon::rigid_pose_from_matrix(it->second.matrix, &out->pose);
     return true;
   }
   return false;

@@ -140,7 +140,9 @@ void LiveReconstruction::run() {
     bool worked = false;
     if (!holding && video_.next(&f)) {
       holding = true;
-      stats_.frames.fetch_add(1, std::memory_order_relaxed);
+      // Not idle from before the frame is counted, so whoever sees the count sees it busy.
+      idle_.store(false, std::memory_order_seq_cst);
+      stats_.frames.fetch_add(1, std::memory_order_seq_cst);
       if (!mask_.width()) {
         // A live grabber's frame size is known only now: the one allocation after start-up,
         // before the thread declares itself steady.
@@ -187,7 +189,7 @@ void LiveReconstruction::run() {
     }
     idle_.store(!holding && !worked && !(filler_ && filler_->queued()) &&
                     volume_.generation() == published_generation_ && !filled_since_publish_,
-                std::memory_order_release);
+                std::memory_order_seq_cst);
     if (!worked) std::this_thread::sleep_for(std::chrono::milliseconds(1));
   }
   if (holding) video_.release(f);

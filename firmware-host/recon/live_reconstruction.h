@@ -54,7 +54,8 @@ class LiveReconstruction {
   const UltrasoundGeneration* latest();
   const LiveReconstructionStats& stats() const { return stats_; }
   // Nothing held, queued or unpublished: every frame taken so far is in the latest generation.
-  bool idle() const { return idle_.load(std::memory_order_acquire); }
+  // Read the frame count first: a frame counted is never missed by a later idle().
+  bool idle() const { return idle_.load(std::memory_order_seq_cst); }
   const GridGeometry& patient_grid() const { return patient_grid_; }
 
  private:

@@ -1,7 +1,7 @@
 // libFuzzer target for the NIU link's OpenIGTLink decoding: any bytes, split into chunks as a
 // socket might deliver them, through the stream reader and every body decoder the link uses
-// (STATUS, VISTA_BEAM, IMAGE dose slabs into a grid, revision text); nothing may crash, hang
-// or read or write out of bounds.
+// (STATUS, VISTA_BEAM, TRANSFORM, IMAGE dose slabs into a grid, revision text); nothing may crash,
+// hang or read or write out of bounds.
 #include <algorithm>
 #include <cstddef>
 #include <cstdint>
@@ -11,6 +11,7 @@
 #include "io/niu/dose_slab.h"
 #include "io/niu/igtl_messages.h"
 #include "io/niu/igtl_stream.h"
+#include "io/niu/igtl_transform.h"
 
 namespace {
 using namespace vista::igtl;
@@ -25,6 +26,9 @@ void decode(const Message& m) {
   } else if (m.is("VISTA_BEAM")) {
     BeamEdit e;
     (void)decode_beam_edit(m.content, &e);
+  } else if (m.is("TRANSFORM")) {
+    glm::dmat4 t;
+    (void)decode_transform(m.content, &t);
   } else if (m.is("IMAGE")) {
     DoseSlab slab;
     vista::GridGeometry g;

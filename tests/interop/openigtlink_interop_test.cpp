@@ -7,6 +7,7 @@
 #include <igtlImageMessage.h>
 #include <igtlServerSocket.h>
 #include <igtlStatusMessage.h>
+#include <igtlTransformMessage.h>
 
 #include <cstring>
 #include <filesystem>
@@ -15,6 +16,7 @@
 #include "firmware-host/dose_link/dose_link_client.h"
 #include "firmware-host/dose_link/dose_server.h"
 #include "io/beam_model_file.h"
+#include "io/niu/igtl_transform.h"
 #include "sim/dose/photon_beam_model.h"
 
 namespace vista {
@@ -199,6 +201,55 @@ TEST(OpenIGTLinkInterop, OurClientAssemblesItsImages) {
   for (int k = 0; k < nz; ++k)
     for (int j = 0; j < ny; ++j)
       for (int i = 0; i < nx; ++i) EXPECT_EQ(r->volume->at(i, j, k), 2 * value(i, j, k));
+}
+
+// PlusServer's tool poses: the library's TRANSFORM messages (its packing, its CRC, its
+// timestamp) decoded by ours, and ours unpacked by it.
+TEST(OpenIGTLinkInterop, TransformsBothWays) {
+  ::igtl::TransformMessage::Pointer t = ::igtl::TransformMessage::New();
+  t->SetDeviceName("ProbeToTracker");
+  ::igtl::Matrix4x4 m = {{0.0f, -1.0f, 0.0f, 10.5f},
+                         {1.0f, 0.0f, 0.0f, -20.25f},
+                         {0.0f, 0.0f, 1.0f, 300.0f},
+                         {0.0f, 0.0f, 0.0f, 1.0f}};  // row-major: a 90 degree turn about z
+  t->SetMatrix(m);
+  ::igtl::TimeStamp::Pointer ts = ::igtl::TimeStamp::New();
+  ts->SetTime(uint32_t(1234), uint32_t(500000000));
+  t->SetTimeStamp(ts);
+  t->Pack();
+  const auto* bytes = static_cast<const uint8_t*>(t->GetPackPointer());
+  igtl::Message msg;
+  ASSERT_EQ(igtl::open_message(std::span(bytes, size_t(t->GetPackSize())), &msg), igtl::Status::ok);
+  EXPECT_TRUE(msg.is("TRANSFORM"));
+  EXPECT_EQ(msg.header.device(), "ProbeToTracker");
+  EXPECT_NEAR(igtl::timestamp_seconds(msg.header.timestamp), 1234.5, 1e-6);
+  glm::dmat4 g;
+  ASSERT_EQ(igtl::decode_transform(msg.content, &g), igtl::Status::ok);
+  for (int r = 0; r < 4; ++r)
+    for (int c = 0; c < 4; ++c) EXPECT_EQ(g[c][r], double(m[r][c])) << r << c;
+
+  // Ours, version 1, through the library's unpacking and CRC check.
+  std::vector<uint8_t> ours(igtl::message_size(1, igtl::kTransformContentSize));
+  glm::dmat4 pose(1.0);
+  pose[3] = glm::dvec4(-5.0, 6.5, 7.25, 1.0);
+  pose[0] = glm::dvec4(0.0, 0.0, -1.0, 0.0);
+  pose[2] = glm::dvec4(1.0, 0.0, 0.0, 0.0);
+  igtl::encode_transform(pose, std::span(ours).subspan(igtl::content_offset(1)).first<48>());
+  igtl::seal_message(ours, 1, "TRANSFORM", "ReferenceToTracker", 0, 0);
+  ::igtl::MessageHeader::Pointer h = ::igtl::MessageHeader::New();
+  h->InitPack();
+  std::copy_n(ours.begin(), h->GetPackSize(), static_cast<uint8_t*>(h->GetPackPointer()));
+  h->Unpack();
+  ::igtl::TransformMessage::Pointer in = ::igtl::TransformMessage::New();
+  in->SetMessageHeader(h);
+  in->AllocatePack();
+  std::copy(ours.begin() + std::ptrdiff_t(h->GetPackSize()), ours.end(),
+            static_cast<uint8_t*>(in->GetPackBodyPointer()));
+  ASSERT_TRUE(in->Unpack(1) & ::igtl::MessageHeader::UNPACK_BODY) << "its CRC check failed";
+  ::igtl::Matrix4x4 back;
+  in->GetMatrix(back);
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 4; ++c) EXPECT_EQ(double(back[r][c]), pose[c][r]) << r << c;
 }
 
 }  // namespace

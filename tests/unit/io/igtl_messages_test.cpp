@@ -10,6 +10,7 @@
 
 #include "io/niu/dose_slab.h"
 #include "io/niu/igtl_stream.h"
+#include "io/niu/igtl_transform.h"
 
 namespace vista::igtl {
 namespace {
@@ -302,6 +303,38 @@ TEST(RevisionText, RoundTripsAndRefusesBadValues) {
   EXPECT_FALSE(parse_revision("revision=three", &p));
   EXPECT_FALSE(parse_revision("voxel=u12", &p));
   EXPECT_FALSE(parse_revision("scale=-1", &p));
+}
+
+TEST(IgtlTransform, LayoutIsColumnMajorBigEndianFloat) {
+  glm::dmat4 m(1.0);
+  m[3] = glm::dvec4(1.0, 2.0, 3.0, 1.0);
+  m[1][0] = -2.0;  // row 0, column 1
+  std::array<uint8_t, kTransformContentSize> b{};
+  encode_transform(m, b);
+  // R11 R21 R31 | R12 R22 R32 | R13 R23 R33 | TX TY TZ, each a big-endian IEEE float.
+  const uint8_t one[4] = {0x3f, 0x80, 0, 0}, minus_two[4] = {0xc0, 0, 0, 0},
+                two[4] = {0x40, 0, 0, 0}, three[4] = {0x40, 0x40, 0, 0};
+  EXPECT_TRUE(std::equal(one, one + 4, b.begin() + 0));
+  EXPECT_TRUE(std::equal(minus_two, minus_two + 4, b.begin() + 12));
+  EXPECT_TRUE(std::equal(one, one + 4, b.begin() + 16));
+  EXPECT_TRUE(std::equal(one, one + 4, b.begin() + 32));
+  EXPECT_TRUE(std::equal(one, one + 4, b.begin() + 36));
+  EXPECT_TRUE(std::equal(two, two + 4, b.begin() + 40));
+  EXPECT_TRUE(std::equal(three, three + 4, b.begin() + 44));
+  glm::dmat4 back;
+  ASSERT_EQ(decode_transform(b, &back), Status::ok);
+  EXPECT_EQ(back, m);
+}
+
+TEST(IgtlTransform, WrongSizesAndNonFiniteNumbersAreRefused) {
+  std::array<uint8_t, kTransformContentSize> b{};
+  encode_transform(glm::dmat4(1.0), b);
+  glm::dmat4 m(2.0);
+  EXPECT_EQ(decode_transform(std::span<const uint8_t>(b).first(47), &m), Status::bad_content);
+  b[20] = 0x7f, b[21] = 0xc0, b[22] = 0, b[23] = 0;  // a NaN in R22's place
+  EXPECT_EQ(decode_transform(b, &m), Status::bad_content);
+  EXPECT_EQ(m, glm::dmat4(2.0));  // untouched
+  EXPECT_DOUBLE_EQ(timestamp_seconds((uint64_t(12) << 32) | 0x80000000u), 12.5);
 }
 
 }  // namespace

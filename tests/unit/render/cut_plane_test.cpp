@@ -91,5 +91,41 @@ TEST(CutPlaneContours, ObliqueGradientLiesOnTheExactLine) {
   EXPECT_LT(worst, 0.3 + 0.2);            // fully covered pixels lie within the half width
 }
 
+// Reconstructed ultrasound on the cut plane: its grey through its own window, blended over the
+// plane by its opacity, only where the reconstruction holds a value (0: nothing pasted there).
+TEST(CutPlaneUltrasound, EchoesShowInTheirWindowWhereTheVolumeHasThem) {
+  GridGeometry g = test::cube_grid(41, 2.0);
+  g.dims.z = 5;
+  // Echo 204 on the half x < 40 mm, nothing (0) beyond.
+  const RenderVolume us =
+      test::sampled_volume(g, [](const glm::dvec3& p) { return p.x < 40.0 ? 204.0 : 0.0; });
+  RenderScene scene;
+  scene.ultrasound = &us;
+  scene.lighting = test::flat_lighting();
+  Polygon p;
+  p.vertices = clip_plane_to_box({{0, 0, 4.0}, {0, 0, 1}}, g.T_patient_index(), g.dims);
+  p.is_cut_plane = true;
+  p.color = glm::vec3(0.5f);
+  p.opacity = 1.0f;
+  p.finalize("test");
+  scene.polygons = {p};
+  scene.cut_plane.polygon_index = 0;
+  scene.cut_plane.ultrasound_window = 255.0f;
+  scene.cut_plane.ultrasound_level = 127.5f;
+  scene.cut_plane.ultrasound_opacity = 0.8f;
+  const Camera cam = orthographic_camera({40, 40, 100}, {40, 40, 4}, {0, 1, 0}, 64.0, 160, 160);
+  FrameRenderer r(2, 16);
+  Frame fb;
+  r.render(scene, cam, FrameSettings::every_pixel(), fb);
+  // x = 20 mm (pixel 30): 0.5 grey blended 80 % towards 204/255 = 0.8 -> 0.74.
+  EXPECT_NEAR(fb.lattice.at(30, 80).color.r, 0.5f + 0.8f * (0.8f - 0.5f), 1e-3);
+  // x = 60 mm (pixel 130): no echoes there, the plane's own grey.
+  EXPECT_NEAR(fb.lattice.at(130, 80).color.r, 0.5f, 1e-3);
+  // Switched off, the echoes are gone.
+  scene.cut_plane.show_ultrasound = false;
+  r.render(scene, cam, FrameSettings::every_pixel(), fb);
+  EXPECT_NEAR(fb.lattice.at(30, 80).color.r, 0.5f, 1e-3);
+}
+
 }  // namespace
 }  // namespace vista

@@ -1,0 +1,26 @@
+// OpenIGTLink TRANSFORM content (a tracked tool's pose as PlusServer sends it, e.g. device
+// "ProbeToTracker"): twelve big-endian float32, the 3x3 block column by column, then the
+// translation. Pure and allocation-free.
+#pragma once
+
+#include <cstdint>
+#include <glm/mat4x4.hpp>
+#include <span>
+
+#include "io/niu/igtl_codec.h"
+
+namespace vista::igtl {
+
+inline constexpr size_t kTransformContentSize = 48;
+
+void encode_transform(const glm::dmat4& m, std::span<uint8_t, kTransformContentSize> out);
+// bad_content unless the content is exactly 48 bytes of finite numbers. The matrix is taken as
+// sent (a tracker's rotation up to round-off; callers orthonormalise where they interpolate).
+Status decode_transform(std::span<const uint8_t> content, glm::dmat4* m);
+
+// An OpenIGTLink timestamp (seconds in the upper 32 bits, 2^-32 s in the lower) in seconds.
+inline double timestamp_seconds(uint64_t t) {
+  return double(t >> 32) + double(t & 0xffffffffu) * (1.0 / 4294967296.0);
+}
+
+}  // namespace vista::igtl
