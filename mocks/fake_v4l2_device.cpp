@@ -146,7 +146,7 @@ int FakeV4l2Device::ioctl(int fd, unsigned long request, void* arg) {
       b->sequence = sequence_++;
       if (next_frame_ == skip_after_) sequence_ += skip_count_;  // the "driver" lost frames
       ++next_frame_;
-      ++played_;
+      played_.fetch_add(1, std::memory_order_release);
       return 0;
     }
     case VIDIOC_STREAMON:

@@ -37,7 +37,8 @@ class FakeV4l2Device final : public v4l2::V4l2System {
   void set_loop(bool loop) { loop_ = loop; }
 
   int64_t frame_time(size_t k) const;
-  size_t frames_played() const { return played_; }
+  // Any thread (a session polls it to know a recording has ended).
+  size_t frames_played() const { return played_.load(std::memory_order_acquire); }
 
  private:
   static constexpr int kFd = 1000;
@@ -53,7 +54,8 @@ class FakeV4l2Device final : public v4l2::V4l2System {
   uint32_t fourcc_;
   std::vector<std::vector<uint8_t>> buffers_;
   std::vector<size_t> queued_;  // buffer indices in queue order (capacity reserved at REQBUFS)
-  size_t next_frame_ = 0, played_ = 0;
+  size_t next_frame_ = 0;
+  std::atomic<size_t> played_{0};
   uint32_t sequence_ = 0;
   uint32_t skip_after_ = UINT32_MAX, skip_count_ = 0;
   std::atomic<int> fail_next_{0};

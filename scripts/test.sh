@@ -27,12 +27,13 @@ if [ $sanitize -eq 1 ]; then
   echo "== AddressSanitizer + UndefinedBehaviorSanitizer build =="
   ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
     run_suite build-asan -DCMAKE_BUILD_TYPE=Debug -DVISTA_SANITIZE=ON -DVISTA_KERNEL_TIER=OFF
-  echo "== ThreadSanitizer: the dose link, device threads, real-time primitives, the session =="
+  echo "== ThreadSanitizer: the dose link, device threads, real-time primitives, the session, the reconstruction thread =="
   cmake -S . -B build-tsan -G Ninja -DVISTA_WERROR=ON -DVISTA_BUILD_TESTS=ON -DVISTA_BUILD_BENCH=OFF \
     -DCMAKE_BUILD_TYPE=RelWithDebInfo -DVISTA_TSAN=ON
-  cmake --build build-tsan -j "$jobs" --target link_tests session_tests
+  cmake --build build-tsan -j "$jobs" --target link_tests session_tests recon_tests
   TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1 build-tsan/tests/link_tests
   TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1 build-tsan/tests/session_tests
+  TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1 build-tsan/tests/recon_tests
   echo "== fuzzing the parsers of outside bytes (libFuzzer, bounded time) =="
   bash scripts/fuzz.sh
 fi
