@@ -87,14 +87,18 @@ recon::Compounding parse_compounding(std::string_view s, const std::string& wher
   throw InputError(where, "'" + std::string(s) + "' is not mean, maximum or latest");
 }
 
-recon::FrameMask frame_mask(const PlusSequence& s, const PlusVolumeReconstruction& v) {
+recon::FanSector fan_sector(const PlusVolumeReconstruction& v) {
   recon::FanSector fan;
   fan.enabled = v.fan;
   fan.angles_deg = v.fan_angles_deg;
   fan.origin_px = v.fan_origin_px;
   fan.radius_start_px = v.fan_radius_start_px;
   fan.radius_stop_px = v.fan_radius_stop_px;
-  return recon::FrameMask(s.width, s.height, {v.clip_origin, v.clip_size}, fan);
+  return fan;
+}
+
+recon::FrameMask frame_mask(const PlusSequence& s, const PlusVolumeReconstruction& v) {
+  return recon::FrameMask(s.width, s.height, {v.clip_origin, v.clip_size}, fan_sector(v));
 }
 
 std::vector<PlacedFrame> place_frames(const PlusSequence& s, const PlusConfig& c,

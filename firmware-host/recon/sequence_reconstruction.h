@@ -66,6 +66,8 @@ struct SequenceReconstruction {
 // VolumeReconstruction or the frames cannot be connected at all.
 std::vector<PlacedFrame> place_frames(const PlusSequence& s, const PlusConfig& c,
                                       const SequenceReconstructionOptions& o);
+// The configuration's fan, and the mask of its clip rectangle and fan for the sequence's frames.
+recon::FanSector fan_sector(const PlusVolumeReconstruction& v);
 recon::FrameMask frame_mask(const PlusSequence& s, const PlusVolumeReconstruction& v);
 
 SequenceReconstruction reconstruct_sequence(const PlusSequence& s, const PlusConfig& c,

@@ -34,11 +34,7 @@ UltrasoundSetup prepare_ultrasound(const UltrasoundDescription& d) {
                                      " transform (the probe calibration)");
     s.image_to_probe = *cal;
     s.clip = {v.clip_origin, v.clip_size};
-    s.fan.enabled = v.fan;
-    s.fan.angles_deg = v.fan_angles_deg;
-    s.fan.origin_px = v.fan_origin_px;
-    s.fan.radius_start_px = v.fan_radius_start_px;
-    s.fan.radius_stop_px = v.fan_radius_stop_px;
+    s.fan = fan_sector(v);
     s.interpolation = parse_interpolation(
         d.interpolation.empty() ? v.interpolation : d.interpolation, "interpolation");
     s.compounding =
