@@ -14,6 +14,7 @@
 #include "firmware-host/dose_command.h"
 #include "firmware-host/info_command.h"
 #include "firmware-host/interactive_viewer.h"
+#include "firmware-host/plus_replay_command.h"
 #include "firmware-host/progressive_command.h"
 #include "firmware-host/recon_command.h"
 #include "firmware-host/run_command.h"
@@ -300,6 +301,25 @@ int main(int argc, char** argv) {
   recon->add_flag("--quiet", rc.quiet, "no progress line");
   recon->add_option("-o,--output", rc.output, "output MetaImage (.mha)");
 
+  PlusReplayCommand pr;
+  auto* replay = app.add_subcommand(
+      "plus-replay", "play a recorded PLUS sweep to OpenIGTLink clients as a PlusServer would");
+  replay->add_option("sequence", pr.sequence, "PLUS sequence file (.igs.mha)")->required();
+  replay->add_option("--config", pr.config, "PLUS device-set configuration (the calibration)")
+      ->required();
+  replay->add_option("--listen", pr.listen, "HOST:PORT to serve (default 127.0.0.1:18944)");
+  replay->add_flag("--transforms", pr.transforms,
+                   "send the tools' TRANSFORMs beside each IMAGE instead of embedding "
+                   "ImageToReference");
+  replay->add_option("--probe-tool", pr.probe_tool, "probe transform (default ProbeToTracker)");
+  replay->add_option("--reference-tool", pr.reference_tool,
+                     "reference transform (default ReferenceToTracker)");
+  replay->add_option("--speed", pr.speed, "times the recorded pace")
+      ->check(CLI::Range(0.01, 100.0));
+  replay->add_flag("--loop", pr.loop, "start the sweep again after its last frame");
+  replay->add_flag("--once", pr.once, "exit once a client has had the whole sweep");
+  replay->add_flag("--quiet", pr.quiet, "no connection log");
+
   auto* devices = app.add_subcommand(
       "devices", "the HID devices, USB HID interfaces and V4L2 capture nodes attached");
 
@@ -351,7 +371,14 @@ int main(int argc, char** argv) {
     if (*devices) return run_devices(stdout);
     if (*recon) {
       if (recon_spacing > 0) rc.spacing_mm = recon_spacing;
+      rc.sequence = resolve_data_argument(rc.sequence, "sequence");
+      rc.config = resolve_data_argument(rc.config, "--config");
       return run_recon(rc);
+    }
+    if (*replay) {
+      pr.sequence = resolve_data_argument(pr.sequence, "sequence");
+      pr.config = resolve_data_argument(pr.config, "--config");
+      return run_plus_replay(pr);
     }
     if (*record) {
       ro.backend = record_libusb ? hid::HidBackend::libusb : hid::HidBackend::hidraw;
@@ -379,12 +406,7 @@ int main(int argc, char** argv) {
       return run_dose(dc);
     }
     if (*commission) {
-      if (commission_data.rfind("@data/", 0) == 0) {
-        const auto root = find_data_directory(std::filesystem::current_path());
-        if (!root) throw InputError("--data", "the shared data directory was not found");
-        commission_data = (*root / commission_data.substr(6)).string();
-      }
-      return run_commission(commission_data, commission_out);
+      return run_commission(resolve_data_argument(commission_data, "--data"), commission_out);
     }
     if (*probe) {
       SceneDescription desc = load_scene_description(probe_scene);

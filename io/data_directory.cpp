@@ -4,6 +4,8 @@
 #include <cstdlib>
 #include <system_error>
 
+#include "core/error.h"
+
 namespace vista {
 
 std::optional<std::filesystem::path> find_data_directory(const std::filesystem::path& start) {
@@ -18,6 +20,13 @@ std::optional<std::filesystem::path> find_data_directory(const std::filesystem::
     if (dir == dir.parent_path()) break;
   }
   return std::nullopt;
+}
+
+std::string resolve_data_argument(const std::string& path, const std::string& option) {
+  if (path.rfind("@data/", 0) != 0) return path;
+  const auto root = find_data_directory(std::filesystem::current_path());
+  if (!root) throw InputError(option, "the shared data directory was not found");
+  return (*root / path.substr(6)).string();
 }
 
 }  // namespace vista

@@ -217,8 +217,14 @@ struct SessionDescription {
 // clock, or a live V4L2 grabber with a HID pose tracker. The PLUS configuration gives the
 // ImageToProbe calibration and the VolumeReconstruction settings.
 struct UltrasoundDescription {
-  enum class Source { sequence, v4l2 } source = Source::sequence;
-  std::string path;    // .igs.mha, or /dev/videoN
+  enum class Source { sequence, v4l2, plus } source = Source::sequence;
+  std::string path;  // .igs.mha, or /dev/videoN (not for plus)
+  // plus: the PlusServer's address, the IMAGE device to take (empty: any), and whether each
+  // IMAGE embeds ImageToReference or the poses come from TRANSFORMs named probe_tool (and
+  // reference_tool; empty when the probe's transform is already to the reference).
+  std::string server;
+  std::string image_device = "Image_Reference";
+  bool embedded_pose = true;
   std::string config;  // PLUS device-set configuration (.xml), required
   std::string probe_tool = "ProbeToTracker", reference_tool = "ReferenceToTracker";  // sequence
   InputDeviceDescription tracker;               // v4l2: the pose tracker

@@ -498,6 +498,9 @@ UltrasoundDescription read_ultrasound(Reader& r, const toml::table& t) {
   r.only(t, c,
          {"source",
           "path",
+          "server",
+          "image",
+          "pose",
           "config",
           "probe_tool",
           "reference_tool",
@@ -518,12 +521,25 @@ UltrasoundDescription read_ultrasound(Reader& r, const toml::table& t) {
           "outlines"});
   UltrasoundDescription u;
   u.where = r.where(t);
-  static const char* const kSources[] = {"sequence", "v4l2"};
+  static const char* const kSources[] = {"sequence", "v4l2", "plus"};
   u.source = UltrasoundDescription::Source(one_of(r, t, c, "source", kSources, "sequence"));
   const bool sequence = u.source == UltrasoundDescription::Source::sequence;
-  if (!t.get("path")) r.missing(t, c, "path");
-  const std::string p = r.string(t, c, "path", "");
-  u.path = sequence ? r.path(*t.get("path"), c + ".path", p).string() : p;
+  const bool plus = u.source == UltrasoundDescription::Source::plus;
+  if (plus) {
+    if (t.get("path"))
+      r.fail(*t.get("path"), c + ".path", "a plus source takes a server, not a path");
+    if (!t.get("server")) r.missing(t, c, "server");
+    u.server = r.string(t, c, "server", "");
+    u.image_device = r.string(t, c, "image", u.image_device);
+    static const char* const kPose[] = {"embedded", "transforms"};
+    u.embedded_pose = one_of(r, t, c, "pose", kPose, "embedded") == 0;
+  } else {
+    for (const char* k : {"server", "image", "pose"})
+      if (t.get(k)) r.fail(*t.get(k), c + "." + k, "only a plus source takes it");
+    if (!t.get("path")) r.missing(t, c, "path");
+    const std::string p = r.string(t, c, "path", "");
+    u.path = sequence ? r.path(*t.get("path"), c + ".path", p).string() : p;
+  }
   if (!t.get("config")) r.missing(t, c, "config");
   u.config = r.path(*t.get("config"), c + ".config", r.string(t, c, "config", "")).string();
   u.probe_tool = r.string(t, c, "probe_tool", u.probe_tool);
@@ -545,8 +561,9 @@ UltrasoundDescription read_ultrasound(Reader& r, const toml::table& t) {
   }
   if (u.origin.has_value() != u.size_mm.has_value()) r.fail(t, c, "origin and size_mm go together");
   if (!sequence && !u.origin)
-    r.fail(t, c, "a live (v4l2) source needs the grid: origin and size_mm");
-  if (!sequence && u.tracker.source == InputDeviceDescription::Source::none)
+    r.fail(t, c, "a live (v4l2 or plus) source needs the grid: origin and size_mm");
+  if (u.source == UltrasoundDescription::Source::v4l2 &&
+      u.tracker.source == InputDeviceDescription::Source::none)
     r.fail(t, c, "a live (v4l2) source needs a [ultrasound.tracker] for the probe's pose");
   if (t.get("spacing_mm")) u.spacing_mm = r.positive(t, c, "spacing_mm", 0.5);
   if (u.spacing_mm && (*u.spacing_mm < 0.05 || *u.spacing_mm > 20.0))

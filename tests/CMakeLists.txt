@@ -68,7 +68,7 @@ target_link_libraries(link_tests PRIVATE vista_link)
 # Interoperability with an independent OpenIGTLink implementation (Debian's libopenigtlink-dev).
 find_package(OpenIGTLink CONFIG QUIET PATHS /usr/lib/openigtlink)
 if(OpenIGTLink_FOUND)
-  vista_test(interop_tests interop/openigtlink_interop_test.cpp)
+  vista_test(interop_tests interop/openigtlink_interop_test.cpp interop/plus_server_interop_test.cpp)
   target_include_directories(interop_tests SYSTEM PRIVATE ${OpenIGTLink_INCLUDE_DIRS})
   target_link_directories(interop_tests PRIVATE ${OpenIGTLink_LIBRARY_DIRS})
   target_link_libraries(interop_tests PRIVATE vista_link OpenIGTLink)

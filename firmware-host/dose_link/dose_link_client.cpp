@@ -2,6 +2,7 @@
 // slabs, publish complete ones through the triple buffer, forward beam edits.
 #include "firmware-host/dose_link/dose_link_client.h"
 #include "core/monotonic_clock.h"
+#include "firmware-host/dose_link/keep_connected.h"
 
 #include <poll.h>
 
@@ -42,14 +43,11 @@ void DoseLinkClient::log(const std::string& m) const {
 }
 
 void DoseLinkClient::start() {
-  if (running_.exchange(true)) return;
-  thread_ = std::thread([this] { run(); });
+  link_.start([this] { run(); });
 }
 
 void DoseLinkClient::stop() {
-  if (!running_.exchange(false)) return;
-  wake_.signal();
-  thread_.join();
+  link_.stop();
 }
 
 const DoseRevision* DoseLinkClient::latest() {
@@ -62,7 +60,7 @@ bool DoseLinkClient::send_edit(const igtl::BeamEdit& e) {
   staged_.size = uint16_t(igtl::beam_edit_content_size(e.beam));
   igtl::encode_beam_edit(e, std::span<uint8_t>(staged_.bytes).first(staged_.size));
   if (!edits_.push(staged_)) return false;
-  wake_.signal();
+  link_.wake().signal();
   return true;
 }
 
@@ -73,31 +71,19 @@ bool DoseLinkClient::wait_for_revisions(uint64_t count, int timeout_ms) {
 }
 
 void DoseLinkClient::run() {
-  std::string last_failure;
-  while (running_) {
-    std::string why;
-    net::Socket s = net::connect_tcp(settings_.engine, settings_.connect_timeout_ms, &why);
-    if (!s.valid()) {
-      if (why != last_failure)
-        log(why + "; retrying every " + std::to_string(settings_.reconnect_ms) + " ms");
-      last_failure = why;
-      pollfd p{wake_.fd(), POLLIN, 0};
-      poll(&p, 1, settings_.reconnect_ms);
-      wake_.drain();
-      continue;
-    }
-    last_failure.clear();
-    ++stats_.connects;
-    stats_.connected = true;
-    log("connected to the dose engine at " + settings_.engine.text());
-    session(s);
-    stats_.connected = false;
-    if (begun_ || slices_seen_ > 0) ++stats_.incomplete_revisions;
-    begun_ = false;  // the last complete revision stays published
-    slices_seen_ = 0;
-    std::fill(slice_seen_.begin(), slice_seen_.end(), 0);
-    reader_.reset();
-  }
+  keep_connected(settings_.engine, {settings_.connect_timeout_ms, settings_.reconnect_ms},
+                 link_.flag(), link_.wake(), settings_.log, [this](net::Socket& s) {
+                   ++stats_.connects;
+                   stats_.connected = true;
+                   log("connected to the dose engine at " + settings_.engine.text());
+                   session(s);
+                   stats_.connected = false;
+                   if (begun_ || slices_seen_ > 0) ++stats_.incomplete_revisions;
+                   begun_ = false;  // the last complete revision stays published
+                   slices_seen_ = 0;
+                   std::fill(slice_seen_.begin(), slice_seen_.end(), 0);
+                   reader_.reset();
+                 });
 }
 
 void DoseLinkClient::session(net::Socket& s) {
@@ -105,7 +91,7 @@ void DoseLinkClient::session(net::Socket& s) {
   out_size = igtl::write_status_message(out_, settings_.version, "vista-render", igtl::kStatusOk, 0,
                                         "HELLO",
                                         std::string("voxel=") + igtl::voxel_name(settings_.voxel));
-  while (running_) {
+  while (link_.running()) {
     if (out_sent == out_size) {
       out_size = out_sent = 0;
       if (edits_.pop(&sending_)) {
@@ -119,9 +105,9 @@ void DoseLinkClient::session(net::Socket& s) {
       }
     }
     pollfd fds[2] = {{s.fd(), short(POLLIN | (out_sent < out_size ? POLLOUT : 0)), 0},
-                     {wake_.fd(), POLLIN, 0}};
+                     {link_.wake().fd(), POLLIN, 0}};
     poll(fds, 2, 100);
-    if (fds[1].revents & POLLIN) wake_.drain();
+    if (fds[1].revents & POLLIN) link_.wake().drain();
     if (out_sent < out_size) {
       const net::IoResult w =
           net::write_some(s, std::span<const uint8_t>(out_.data() + out_sent, out_size - out_sent));

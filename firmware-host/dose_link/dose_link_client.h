@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "firmware-host/dose_link/dose_server.h"
+#include "firmware-host/dose_link/keep_connected.h"
 #include "firmware-host/rt/spsc_ring.h"
 #include "firmware-host/rt/triple_buffer.h"
 #include "io/niu/dose_slab.h"
@@ -102,9 +103,7 @@ class DoseLinkClient {
   rt::SpscRing<EncodedEdit, 64> edits_;
   EncodedEdit staged_;   // the control thread's encoding space (one producer)
   EncodedEdit sending_;  // the link thread's copy of the edit it is sending
-  net::Wakeup wake_;
-  std::atomic<bool> running_{false};
-  std::thread thread_;
+  LinkThread link_;      // last: stopped before the rest is destroyed
   std::mutex wait_mutex_;
   std::condition_variable published_;
 

@@ -2,7 +2,6 @@
 // is interpolated, never extrapolated; a frame whose pose cannot come is released and counted.
 #include "firmware-host/recon/live_reconstruction.h"
 
-#include <linux/videodev2.h>
 #include <chrono>
 #include <cstdio>
 
@@ -16,12 +15,12 @@ constexpr int64_t kPoseWaitNs = 300'000'000;  // longer than any tracker's repor
 constexpr size_t kFillBricksPerStep = 16;     // about a millisecond of stick filling
 }  // namespace
 
-LiveReconstruction::LiveReconstruction(const UltrasoundSetup& setup, devices::VideoReader& video,
+LiveReconstruction::LiveReconstruction(const UltrasoundSetup& setup, UltrasoundFrameSource& frames,
                                        const rt::PoseHistory& probe,
                                        const rt::PoseHistory* reference,
                                        std::function<void(const char*, bool)> hook, bool quiet)
     : setup_(setup),
-      video_(video),
+      frames_(frames),
       probe_(probe),
       reference_(reference),
       hook_(std::move(hook)),
@@ -60,36 +59,50 @@ const UltrasoundGeneration* LiveReconstruction::latest() {
   return have_front_ ? &buffers_.front() : nullptr;
 }
 
-bool LiveReconstruction::paste(const v4l2::CapturedFrame& f) {
-  const v4l2::CaptureFormat fmt = video_.format();
-  if (fmt.fourcc != V4L2_PIX_FMT_GREY || fmt.width <= 0 || fmt.height <= 0 ||
-      (mask_.width() && (mask_.width() != fmt.width || mask_.height() != fmt.height))) {
+// The tracker has reported past the frame's time (plus the offset), so its pose interpolates.
+int64_t LiveReconstruction::pose_time(const UltrasoundFrame& f) const {
+  return f.t_ns + int64_t(setup_.description.temporal_offset_ms * 1e6);
+}
+
+bool LiveReconstruction::pose_due(const UltrasoundFrame& f) const {
+  if (f.has_pose) return true;
+  const int64_t t = pose_time(f);
+  rt::PoseSample newest;
+  return probe_.latest(&newest) && newest.t_ns >= t &&
+         (!reference_ || (reference_->latest(&newest) && newest.t_ns >= t));
+}
+
+bool LiveReconstruction::paste(const UltrasoundFrame& f) {
+  if (!f.grey8 || (mask_.width() && (mask_.width() != f.width || mask_.height() != f.height))) {
     stats_.wrong_format.fetch_add(1, std::memory_order_relaxed);
     return false;
   }
-  const int64_t t = f.t_ns + int64_t(setup_.description.temporal_offset_ms * 1e6);
-  Pose probe, reference;
-  const rt::PoseLookup pr = probe_.at(t, &probe);
-  const rt::PoseLookup rr = reference_ ? reference_->at(t, &reference) : rt::PoseLookup::ok;
-  for (const rt::PoseLookup r : {pr, rr}) {
-    if (r == rt::PoseLookup::ok) continue;
-    auto& counter = r == rt::PoseLookup::gap       ? stats_.pose_gap
-                    : r == rt::PoseLookup::invalid ? stats_.pose_invalid
-                                                   : stats_.no_pose;
-    counter.fetch_add(1, std::memory_order_relaxed);
-    return false;
+  glm::dmat4 T_reference_pixel = f.T_reference_pixel;
+  if (!f.has_pose) {
+    const int64_t t = pose_time(f);
+    Pose probe, reference;
+    const rt::PoseLookup pr = probe_.at(t, &probe);
+    const rt::PoseLookup rr = reference_ ? reference_->at(t, &reference) : rt::PoseLookup::ok;
+    for (const rt::PoseLookup r : {pr, rr}) {
+      if (r == rt::PoseLookup::ok) continue;
+      auto& counter = r == rt::PoseLookup::gap       ? stats_.pose_gap
+                      : r == rt::PoseLookup::invalid ? stats_.pose_invalid
+                                                     : stats_.no_pose;
+      counter.fetch_add(1, std::memory_order_relaxed);
+      return false;
+    }
+    const glm::dmat4 T_reference_tracker =
+        reference_ ? glm::inverse(matrix_from_pose(reference)) : glm::dmat4(1.0);
+    T_reference_pixel =
+        T_reference_tracker * matrix_from_pose(probe) * setup_.image_to_probe * flip_;
   }
-  const glm::dmat4 T_reference_tracker =
-      reference_ ? glm::inverse(matrix_from_pose(reference)) : glm::dmat4(1.0);
-  const glm::dmat4 T_reference_pixel =
-      T_reference_tracker * matrix_from_pose(probe) * setup_.image_to_probe * flip_;
   const uint64_t before = volume_.generation();
-  volume_.paste(video_.pixels(f).data(), size_t(fmt.bytes_per_line), mask_, T_reference_pixel);
+  volume_.paste(f.pixels.data(), f.bytes_per_line, mask_, T_reference_pixel);
   volume_.end_frame();
   if (filler_) filler_->queue_changed(volume_, before);
   stats_.pasted.fetch_add(1, std::memory_order_relaxed);
   newest_T_ = setup_.description.T_patient_reference * T_reference_pixel;
-  newest_size_ = {fmt.width, fmt.height};
+  newest_size_ = {f.width, f.height};
   newest_ns_ = f.t_ns;
   if (oldest_unpublished_ns_ == 0) oldest_unpublished_ns_ = f.t_ns;
   return true;
@@ -135,10 +148,10 @@ void LiveReconstruction::run() {
   const int64_t period = int64_t(1e9 / setup_.description.publish_hz);
   int64_t last_publish = 0;
   bool holding = false, steady = false;
-  v4l2::CapturedFrame f;
+  UltrasoundFrame f;
   while (running_.load(std::memory_order_acquire)) {
     bool worked = false;
-    if (!holding && video_.next(&f)) {
+    if (!holding && frames_.next(&f)) {
       holding = true;
       // Not idle from before the frame is counted, so whoever sees the count sees it busy.
       idle_.store(false, std::memory_order_seq_cst);
@@ -146,24 +159,19 @@ void LiveReconstruction::run() {
       if (!mask_.width()) {
         // A live grabber's frame size is known only now: the one allocation after start-up,
         // before the thread declares itself steady.
-        const v4l2::CaptureFormat fmt = video_.format();
-        if (fmt.width > 0 && fmt.height > 0)
-          mask_ = recon::FrameMask(fmt.width, fmt.height, setup_.clip, setup_.fan);
+        if (f.grey8) mask_ = recon::FrameMask(f.width, f.height, setup_.clip, setup_.fan);
       }
     }
     if (holding) {
-      const int64_t t = f.t_ns + int64_t(setup_.description.temporal_offset_ms * 1e6);
-      rt::PoseSample newest;
-      const bool pose_due = probe_.latest(&newest) && newest.t_ns >= t &&
-                            (!reference_ || (reference_->latest(&newest) && newest.t_ns >= t));
       // The tracker has not reported past the frame yet: hold it a little, then give up.
-      if (pose_due || monotonic_ns() - f.t_ns > kPoseWaitNs) {
-        if (pose_due) {
+      const bool due = pose_due(f);
+      if (due || monotonic_ns() - f.t_ns > kPoseWaitNs) {
+        if (due) {
           paste(f);
         } else {
           stats_.no_pose.fetch_add(1, std::memory_order_relaxed);
         }
-        video_.release(f);
+        frames_.release(f);
         holding = false;
         worked = true;
       }
@@ -192,7 +200,7 @@ void LiveReconstruction::run() {
                 std::memory_order_seq_cst);
     if (!worked) std::this_thread::sleep_for(std::chrono::milliseconds(1));
   }
-  if (holding) video_.release(f);
+  if (holding) frames_.release(f);
   if (steady && hook_) hook_("reconstruction", false);
 }
 

@@ -12,7 +12,7 @@
 #include <thread>
 #include <vector>
 
-#include "firmware-host/devices/video_reader.h"
+#include "firmware-host/recon/ultrasound_frames.h"
 #include "firmware-host/recon/ultrasound_setup.h"
 #include "firmware-host/rt/pose_history.h"
 #include "firmware-host/rt/triple_buffer.h"
@@ -41,9 +41,10 @@ struct LiveReconstructionStats {
 class LiveReconstruction {
  public:
   // Allocates the grid, the hole filler and three render volumes. `reference` may be null
-  // (the tracker is the reference frame). `hook` is called on the thread when its start-up is
+  // (the tracker is the reference frame); neither history is read for frames that carry their
+  // own pose. `hook` is called on the thread when its start-up is
   // over (steady) and as it stops, as the session's other real-time threads do.
-  LiveReconstruction(const UltrasoundSetup& setup, devices::VideoReader& video,
+  LiveReconstruction(const UltrasoundSetup& setup, UltrasoundFrameSource& frames,
                      const rt::PoseHistory& probe, const rt::PoseHistory* reference,
                      std::function<void(const char*, bool)> hook = {}, bool quiet = false);
   ~LiveReconstruction();
@@ -60,11 +61,13 @@ class LiveReconstruction {
 
  private:
   void run();
-  bool paste(const v4l2::CapturedFrame& f);
+  int64_t pose_time(const UltrasoundFrame& f) const;  // its capture time plus the offset
+  bool pose_due(const UltrasoundFrame& f) const;
+  bool paste(const UltrasoundFrame& f);
   void publish(int64_t now_ns);
 
   UltrasoundSetup setup_;
-  devices::VideoReader& video_;
+  UltrasoundFrameSource& frames_;
   const rt::PoseHistory& probe_;
   const rt::PoseHistory* reference_;
   std::function<void(const char*, bool)> hook_;

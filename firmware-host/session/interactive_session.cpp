@@ -22,6 +22,7 @@
 #include <linux/videodev2.h>
 #include "firmware-host/dose_link/dose_link_client.h"
 #include "firmware-host/recon/live_reconstruction.h"
+#include "firmware-host/recon/plus_server_client.h"
 #include "firmware-host/rt/pose_history.h"
 #include "firmware-host/rt/spsc_ring.h"
 #include "firmware-host/rt/triple_buffer.h"
@@ -165,7 +166,7 @@ struct InteractiveSession::Impl {
   // Freehand ultrasound: the grabber, the probe's and reference's poses, the reconstruction.
   rt::PoseHistory probe_history{4096, {200'000'000, 0}}, reference_history{4096, {200'000'000, 0}};
   bool has_reference = false;
-  std::unique_ptr<devices::VideoReader> us_video;
+  std::unique_ptr<UltrasoundFrameSource> us_frames;  // a grabber or a PlusServer
   std::unique_ptr<devices::PoseTrackerSink> us_sink;
   std::unique_ptr<LiveReconstruction> recon;
   std::thread us_pose_thread;
@@ -296,26 +297,41 @@ struct InteractiveSession::Impl {
         add_reader("camera tracker", devices.camera_tracker, *camera_sink);
       }
     }
-    if (scene.ultrasound && devices.ultrasound_system) {
-      v4l2::CaptureSettings cs;
-      cs.formats = {V4L2_PIX_FMT_GREY};  // B-mode grabbers deliver grey
-      // Every frame counts for a reconstruction: hold up to six while it catches up on a
-      // burst, with two more buffers for the driver to stream into.
-      cs.buffers = 8;
-      us_video = std::make_unique<devices::VideoReader>(*devices.ultrasound_system,
-                                                        devices.ultrasound_path, cs, o.quiet, 6);
-      has_reference = devices.reference_poses || devices.reference_sensor >= 0;
-      if (devices.ultrasound_tracker) {
-        std::array<rt::PoseHistory*, devices::PoseTrackerSink::kMaxSensors> h{};
-        h[size_t(std::clamp(devices.probe_sensor, 0, 7))] = &probe_history;
-        if (devices.reference_sensor >= 0)
-          h[size_t(std::min(devices.reference_sensor, 7))] = &reference_history;
-        us_sink = std::make_unique<devices::PoseTrackerSink>(h);
-        add_reader("ultrasound tracker", devices.ultrasound_tracker, *us_sink);
+    if (scene.ultrasound) {
+      const UltrasoundDescription& ud = scene.ultrasound->description;
+      if (ud.source == UltrasoundDescription::Source::plus) {
+        PlusServerSettings ps;
+        ps.server = net::parse_endpoint(ud.server, ud.where + ".server");
+        ps.image_device = ud.image_device;
+        ps.embedded_pose = ud.embedded_pose;
+        ps.probe_transform = ud.probe_tool;
+        ps.reference_transform = ud.reference_tool;
+        if (!o.quiet) ps.log = stderr_log("PlusServer");
+        has_reference = !ud.embedded_pose && !ud.reference_tool.empty();
+        us_frames = std::make_unique<PlusServerClient>(
+            ps, &probe_history, has_reference ? &reference_history : nullptr);
+      } else if (devices.ultrasound_system) {
+        v4l2::CaptureSettings cs;
+        cs.formats = {V4L2_PIX_FMT_GREY};  // B-mode grabbers deliver grey
+        // Every frame counts for a reconstruction: hold up to six while it catches up on a
+        // burst, with two more buffers for the driver to stream into.
+        cs.buffers = 8;
+        us_frames = std::make_unique<VideoFrames>(std::make_unique<devices::VideoReader>(
+            *devices.ultrasound_system, devices.ultrasound_path, cs, o.quiet, 6));
+        has_reference = devices.reference_poses || devices.reference_sensor >= 0;
+        if (devices.ultrasound_tracker) {
+          std::array<rt::PoseHistory*, devices::PoseTrackerSink::kMaxSensors> h{};
+          h[size_t(std::clamp(devices.probe_sensor, 0, 7))] = &probe_history;
+          if (devices.reference_sensor >= 0)
+            h[size_t(std::min(devices.reference_sensor, 7))] = &reference_history;
+          us_sink = std::make_unique<devices::PoseTrackerSink>(h);
+          add_reader("ultrasound tracker", devices.ultrasound_tracker, *us_sink);
+        }
       }
-      recon = std::make_unique<LiveReconstruction>(*scene.ultrasound, *us_video, probe_history,
-                                                   has_reference ? &reference_history : nullptr,
-                                                   o.realtime_hook, o.quiet);
+      if (us_frames)
+        recon = std::make_unique<LiveReconstruction>(*scene.ultrasound, *us_frames, probe_history,
+                                                     has_reference ? &reference_history : nullptr,
+                                                     o.realtime_hook, o.quiet);
     }
     if (o.dose_engine) {
       DoseLinkSettings ls;
@@ -794,7 +810,7 @@ InteractiveSession::~InteractiveSession() {
   if (m.camera_thread.joinable()) m.camera_thread.join();
   if (m.us_pose_thread.joinable()) m.us_pose_thread.join();
   if (m.recon) m.recon->stop();
-  if (m.us_video) m.us_video->stop();
+  if (m.us_frames) m.us_frames->stop();
   if (m.video) m.video->stop();
   for (auto& r : m.readers) r->stop();
   if (m.link) m.link->stop();
@@ -814,7 +830,7 @@ SessionSummary InteractiveSession::run() {
   for (auto& r : m.readers) r->start();
   if (m.link) m.link->start();
   if (m.video) m.video->start();
-  if (m.us_video) m.us_video->start();
+  if (m.us_frames) m.us_frames->start();
   m.running = true;
   if (m.video && m.devices.camera_poses) m.camera_thread = std::thread([&m] { m.camera_loop(); });
   if (m.recon && m.devices.probe_poses)
@@ -843,8 +859,8 @@ SessionSummary InteractiveSession::run() {
       any = true;
       const LiveReconstructionStats& st = m.recon->stats();
       if (!m.devices.ultrasound_ended() ||
-          st.frames.load() < m.us_video->frames() - m.us_video->dropped_here() ||
-          !m.recon->idle() || m.last_shown_us_frames < st.pasted.load())
+          st.frames.load() < m.us_frames->frames() - m.us_frames->dropped() || !m.recon->idle() ||
+          m.last_shown_us_frames < st.pasted.load())
         return false;
     }
     return any;
@@ -933,7 +949,7 @@ SessionSummary InteractiveSession::run() {
   if (m.camera_thread.joinable()) m.camera_thread.join();
   if (m.us_pose_thread.joinable()) m.us_pose_thread.join();
   if (m.recon) m.recon->stop();
-  if (m.us_video) m.us_video->stop();
+  if (m.us_frames) m.us_frames->stop();
   if (m.video) m.video->stop();
   for (auto& r : m.readers) r->stop();
   if (m.link) m.link->stop();
@@ -967,8 +983,8 @@ SessionSummary InteractiveSession::run() {
                   "%llu without a pose, "
                   "%llu in a tracker gap, %llu next to an invalid pose, %llu of another format; "
                   "%llu volume generations (%llu bricks copied), last frame-to-volume %.1f ms\n",
-                  static_cast<unsigned long long>(m.us_video->frames()),
-                  static_cast<unsigned long long>(m.us_video->dropped_here()),
+                  static_cast<unsigned long long>(m.us_frames->frames()),
+                  static_cast<unsigned long long>(m.us_frames->dropped()),
                   static_cast<unsigned long long>(st.pasted.load()),
                   static_cast<unsigned long long>(st.no_pose.load()),
                   static_cast<unsigned long long>(st.pose_gap.load()),

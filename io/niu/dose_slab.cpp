@@ -8,6 +8,7 @@
 #include <cstring>
 
 #include "io/niu/big_endian.h"
+#include "io/niu/igtl_image.h"
 
 namespace vista::igtl {
 
@@ -38,11 +39,7 @@ void encode_dose_slab(const GridGeometry& g, const float* dose, int k0, int slic
   h.endian = 2;
   h.coordinate = 2;
   h.size = {uint16_t(g.dims.x), uint16_t(g.dims.y), uint16_t(g.dims.z)};
-  const glm::dvec3 centre = g.patient_from_index(glm::dvec3(g.dims - 1) * 0.5);
-  for (int a = 0; a < 3; ++a)
-    for (int c = 0; c < 3; ++c)
-      h.matrix[size_t(3 * a + c)] = float(g.direction[a][c] * g.spacing[a]);
-  for (int c = 0; c < 3; ++c) h.matrix[size_t(9 + c)] = float(centre[c]);
+  set_image_to_frame(&h, g.T_patient_index());
   h.subvolume_offset = {0, 0, uint16_t(k0)};
   h.subvolume_size = {uint16_t(g.dims.x), uint16_t(g.dims.y), uint16_t(slices)};
   encode_image_header(h, out.first<kImageHeaderSize>());
@@ -75,22 +72,21 @@ Status decode_dose_slab(std::span<const uint8_t> content, DoseSlab* slab) {
 }
 
 bool slab_grid(const ImageHeader& h, GridGeometry* g) {
-  const double flip = h.coordinate == 1 ? -1.0 : 1.0;  // RAS -> LPS negates x and y
+  glm::dmat4 m = image_to_frame(h);
+  if (h.coordinate == 1)
+    m = glm::dmat4(glm::dvec4(-1, 0, 0, 0), glm::dvec4(0, -1, 0, 0), glm::dvec4(0, 0, 1, 0),
+                   glm::dvec4(0, 0, 0, 1)) *
+        m;  // RAS -> LPS negates x and y
   g->dims = {h.size[0], h.size[1], h.size[2]};
   for (int a = 0; a < 3; ++a) {
-    glm::dvec3 axis(flip * h.matrix[size_t(3 * a)], flip * h.matrix[size_t(3 * a + 1)],
-                    h.matrix[size_t(3 * a + 2)]);
+    const glm::dvec3 axis(m[a]);
     const double len = glm::length(axis);
     if (!(len > 0) || !std::isfinite(len)) return false;
     g->spacing[a] = len;
     g->direction[a] = axis / len;
   }
-  const glm::dvec3 centre(flip * h.matrix[9], flip * h.matrix[10], h.matrix[11]);
-  if (!std::isfinite(centre.x) || !std::isfinite(centre.y) || !std::isfinite(centre.z))
-    return false;
-  g->origin = glm::dvec3(0.0);
-  g->origin = centre - g->patient_from_index(glm::dvec3(g->dims - 1) * 0.5);
-  return true;
+  g->origin = glm::dvec3(m[3]);
+  return std::isfinite(g->origin.x) && std::isfinite(g->origin.y) && std::isfinite(g->origin.z);
 }
 
 namespace {

@@ -3,6 +3,7 @@
 // translation. Pure and allocation-free.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <glm/mat4x4.hpp>
 #include <span>
@@ -21,6 +22,11 @@ Status decode_transform(std::span<const uint8_t> content, glm::dmat4* m);
 // An OpenIGTLink timestamp (seconds in the upper 32 bits, 2^-32 s in the lower) in seconds.
 inline double timestamp_seconds(uint64_t t) {
   return double(t >> 32) + double(t & 0xffffffffu) * (1.0 / 4294967296.0);
+}
+// Seconds (0 to 2^32) as an OpenIGTLink timestamp, the fraction rounded down.
+inline uint64_t timestamp_from_seconds(double s) {
+  const double whole = std::floor(s);
+  return (uint64_t(whole) << 32) | uint64_t((s - whole) * 4294967296.0);
 }
 
 }  // namespace vista::igtl

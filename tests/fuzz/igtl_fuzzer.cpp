@@ -1,7 +1,7 @@
 // libFuzzer target for the NIU link's OpenIGTLink decoding: any bytes, split into chunks as a
 // socket might deliver them, through the stream reader and every body decoder the link uses
-// (STATUS, VISTA_BEAM, TRANSFORM, IMAGE dose slabs into a grid, revision text); nothing may crash,
-// hang or read or write out of bounds.
+// (STATUS, VISTA_BEAM, TRANSFORM, IMAGE dose slabs into a grid, IMAGE ultrasound frames as a
+// PlusServer sends them, revision text); nothing may crash, hang or read or write out of bounds.
 #include <algorithm>
 #include <cstddef>
 #include <cstdint>
@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "io/niu/dose_slab.h"
+#include "io/niu/igtl_image.h"
 #include "io/niu/igtl_messages.h"
 #include "io/niu/igtl_stream.h"
 #include "io/niu/igtl_transform.h"
@@ -30,6 +31,14 @@ void decode(const Message& m) {
     glm::dmat4 t;
     (void)decode_transform(m.content, &t);
   } else if (m.is("IMAGE")) {
+    GreyFrame f;
+    if (decode_grey_frame(m.content, &f) == Status::ok) {
+      // What the ultrasound source does with a frame: copy its rows, place it.
+      std::vector<uint8_t> copy(f.pixels.begin(), f.pixels.end());
+      const glm::dmat4 T = image_to_frame(f.image);
+      if (copy.size() != size_t(f.width()) * size_t(f.height()) || !(T[3][3] == 1.0))
+        __builtin_trap();
+    }
     DoseSlab slab;
     vista::GridGeometry g;
     if (decode_dose_slab(m.content, &slab) != Status::ok || !slab_grid(slab.image, &g)) return;

@@ -12,15 +12,14 @@
 #include "mocks/fake_v4l2_device.h"
 #include "mocks/sequence_tracker.h"
 #include "tests/support/synthetic_sweep.h"
+#include "tests/support/volume_difference.h"
 
 #include <linux/videodev2.h>
 
 namespace vista {
 namespace {
 
-// Plays the sweep through the live stage; returns, over the voxels both volumes hold, the
-// worst and the mean absolute difference (grey levels), and the share of the offline volume's
-// voxels that only one of them holds.
+// Plays the sweep through the live stage; returns how far it ends from the offline volume.
 void live_against_offline(bool damaged, double* worst_out, double* mean_out, double* flips_out) {
   const auto dir = std::filesystem::temp_directory_path() / "vista_live_recon";
   const auto [seq_path, xml_path] = test::write_sweep(test::make_sweep(0.0, damaged, 41, 0.04), dir,
@@ -41,7 +40,7 @@ void live_against_offline(bool damaged, double* worst_out, double* mean_out, dou
   v4l2::CaptureSettings cs;
   cs.formats = {V4L2_PIX_FMT_GREY};
   cs.buffers = 8;
-  devices::VideoReader video(grabber, "/dev/video-us", cs, true, 6);
+  VideoFrames video(std::make_unique<devices::VideoReader>(grabber, "/dev/video-us", cs, true, 6));
   LiveReconstruction live(setup, video, probe_h, &reference_h, {}, true);
   std::atomic<bool> run{true};
   std::thread tracker([&] {
@@ -77,28 +76,13 @@ void live_against_offline(bool damaged, double* worst_out, double* mean_out, dou
   EXPECT_TRUE(std::is_sorted(seen.begin(), seen.end()));
   // Offline, the same frames at their recorded matrices.
   const std::unique_ptr<RenderVolume> offline = reconstruct_ultrasound(setup);
-  ASSERT_EQ(offline->geometry().voxel_count(), g->volume.geometry().voxel_count());
-  size_t nonzero = 0, both = 0, flips = 0;
-  double worst = 0, sum = 0;
-  for (int64_t i = 0; i < offline->geometry().voxel_count(); ++i) {
-    const float a = offline->data()[i], b = g->volume.data()[i];
-    nonzero += a != 0.0f;
-    if ((a == 0.0f) != (b == 0.0f)) {
-      ++flips;
-      continue;
-    }
-    ++both;
-    sum += std::abs(double(a) - double(b));
-    worst = std::max(worst, double(std::abs(a - b)));
-  }
-  *worst_out = worst;
-  *mean_out = sum / double(std::max<size_t>(both, 1));
-  *flips_out = double(flips) / double(std::max<size_t>(nonzero, 1));
-  std::printf(
-      "  live vs offline (%s): worst %.4f, mean %.5f grey levels; held by one only: "
-      "%zu of %zu voxels\n",
-      damaged ? "damaged" : "clean", worst, *mean_out, flips, nonzero);
-  EXPECT_GT(nonzero, size_t(offline->geometry().voxel_count()) / 2);
+  ASSERT_EQ(offline->geometry().dims, g->volume.geometry().dims);
+  const test::VolumeDifference diff =
+      test::volume_difference(*offline, g->volume, damaged ? "damaged" : "clean");
+  *worst_out = diff.worst;
+  *mean_out = diff.mean;
+  *flips_out = diff.one_only;
+  EXPECT_GT(diff.held, size_t(offline->geometry().voxel_count()) / 2);
   EXPECT_EQ(g->frame_size, glm::ivec2(120, 100));
 }
 

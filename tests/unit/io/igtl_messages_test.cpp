@@ -1,5 +1,6 @@
 // Whole OpenIGTLink messages: sealing and opening, STATUS and VISTA_BEAM bodies, stream
-// reassembly at every split point, dose slabs in 8, 16 and 32 bits, revision text.
+// reassembly at every split point, dose slabs in 8, 16 and 32 bits, ultrasound frames as a
+// PlusServer sends them, revision text.
 #include "io/niu/igtl_messages.h"
 
 #include <gtest/gtest.h>
@@ -9,6 +10,7 @@
 #include <vector>
 
 #include "io/niu/dose_slab.h"
+#include "io/niu/igtl_image.h"
 #include "io/niu/igtl_stream.h"
 #include "io/niu/igtl_transform.h"
 
@@ -269,6 +271,65 @@ TEST(DoseSlab, BigEndianRasSendersAreConverted) {
   // A header that promises more voxels than follow is refused.
   c.pop_back();
   EXPECT_EQ(decode_dose_slab(c, &s), Status::bad_content);
+}
+
+// A 4 x 3 grey frame whose columns carry a 0.2 mm pixel, a shear and a turn, as PlusServer's
+// ImageToReference does; the centre (1.5, 1) pixels in.
+std::vector<uint8_t> grey_frame(uint8_t scalar_type, uint16_t depth = 1, size_t extra = 0) {
+  ImageHeader h;
+  h.scalar_type = scalar_type, h.endian = 2, h.coordinate = 1;  // PLUS leaves RAS, the default
+  h.size = {4, 3, depth};
+  h.subvolume_size = h.size;
+  const float cx = 10.0f + 0.2f * 1.5f + 0.01f * 1.0f, cy = 20.0f - 0.2f * 1.0f, cz = 30.0f;
+  h.matrix = {0.2f, 0.0f, 0.0f, 0.01f, -0.2f, 0.0f, 0.0f, 0.0f, 1.0f, cx, cy, cz};
+  std::vector<uint8_t> c(kImageHeaderSize + 12 * depth + extra);
+  encode_image_header(h, std::span(c).first<kImageHeaderSize>());
+  for (size_t k = kImageHeaderSize; k < c.size(); ++k) c[k] = uint8_t(k - kImageHeaderSize);
+  return c;
+}
+
+TEST(GreyFrame, CentredMatrixMapsPixelsAsSentWithoutTheRasFlip) {
+  const std::vector<uint8_t> c = grey_frame(3);
+  GreyFrame f;
+  ASSERT_EQ(decode_grey_frame(c, &f), Status::ok);
+  EXPECT_EQ(f.width(), 4);
+  EXPECT_EQ(f.height(), 3);
+  EXPECT_EQ(f.pixels.size(), 12u);
+  EXPECT_EQ(f.pixels[5], 5);  // row 1, column 1: rows in order, x fastest
+  const glm::dmat4 T = image_to_frame(f.image);
+  // Pixel (0, 0) is the corner the sender started from; (3, 2) lies along the scaled, sheared
+  // columns; the frame's coordinates are taken as they are (no RAS -> LPS).
+  const glm::dvec4 p0 = T * glm::dvec4(0, 0, 0, 1), p1 = T * glm::dvec4(3, 2, 0, 1);
+  EXPECT_NEAR(p0.x, 10.0, 1e-5);
+  EXPECT_NEAR(p0.y, 20.0, 1e-5);
+  EXPECT_NEAR(p0.z, 30.0, 1e-5);
+  EXPECT_NEAR(p1.x, 10.0 + 0.6 + 0.02, 1e-5);
+  EXPECT_NEAR(p1.y, 20.0 - 0.4, 1e-5);
+  EXPECT_NEAR(T[0][0], 0.2, 1e-7);  // the pixel scale stays in the matrix
+}
+
+TEST(GreyFrame, RefusesWhatIsNotOneSliceOfEightBitGrey) {
+  GreyFrame f;
+  EXPECT_EQ(decode_grey_frame(grey_frame(2), &f), Status::ok);  // int8 bytes are taken as grey
+  std::vector<uint8_t> wide = grey_frame(5, 1, 12);             // uint16
+  EXPECT_EQ(decode_grey_frame(wide, &f), Status::bad_image_header);
+  EXPECT_EQ(decode_grey_frame(grey_frame(3, 2), &f), Status::bad_image_header);  // two slices
+  std::vector<uint8_t> short_data = grey_frame(3);
+  short_data.pop_back();
+  EXPECT_EQ(decode_grey_frame(short_data, &f), Status::bad_content);
+  std::vector<uint8_t> nan = grey_frame(3);
+  ImageHeader h;
+  ASSERT_EQ(decode_image_header(nan, &h), Status::ok);
+  h.matrix[9] = std::numeric_limits<float>::quiet_NaN();
+  encode_image_header(h, std::span(nan).first<kImageHeaderSize>());
+  EXPECT_EQ(decode_grey_frame(nan, &f), Status::bad_content);
+  // A sub-volume (part of a larger image) is not a frame.
+  std::vector<uint8_t> part = grey_frame(3);
+  ASSERT_EQ(decode_image_header(part, &h), Status::ok);
+  h.subvolume_size = {2, 3, 1};
+  encode_image_header(h, std::span(part).first<kImageHeaderSize>());
+  part.resize(kImageHeaderSize + 6);
+  EXPECT_EQ(decode_grey_frame(part, &f), Status::bad_image_header);
 }
 
 TEST(DoseSlab, NonFiniteFloatVoxelsAreZeroedAndCounted) {
