@@ -26,7 +26,8 @@ vista_test(io_tests unit/io/scene_file_test.cpp unit/io/raw_slices_test.cpp
   unit/io/metaimage_test.cpp unit/io/igtl_codec_test.cpp unit/io/nrrd_test.cpp
   unit/io/igtl_messages_test.cpp unit/io/hid_recording_test.cpp unit/io/plus_sequence_test.cpp unit/io/y4m_video_test.cpp unit/io/plus_config_test.cpp)
 vista_test(recon_tests unit/recon/calibration_chain_test.cpp unit/recon/slice_paster_test.cpp unit/recon/hole_filler_test.cpp unit/recon/temporal_calibration_test.cpp
-  integration/sequence_reconstruction_test.cpp integration/live_reconstruction_test.cpp)
+  integration/sequence_reconstruction_test.cpp integration/live_reconstruction_test.cpp
+  integration/plus_server_client_test.cpp)
 vista_test(sim_tests unit/sim/analytic_dose_test.cpp unit/sim/photon_beam_model_test.cpp
   unit/sim/dose_engine_test.cpp unit/sim/radiological_path_test.cpp)
 vista_test(golden_tests integration/golden_image_test.cpp)
@@ -36,7 +37,7 @@ vista_test(driver_tests unit/drivers/report_descriptor_test.cpp unit/drivers/axi
   integration/recorder_test.cpp)
 
 foreach(case demo probe pick bad_scene cthead stereo adaptive progressive view bench info dicom volume_file commission dose
-             engine_scene dose_link devices run recon)
+             engine_scene dose_link devices run recon plus_replay)
   add_test(NAME cli.${case}
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/cli_test.sh $<TARGET_FILE:vista>
                    ${PROJECT_SOURCE_DIR} ${case})

@@ -76,9 +76,9 @@ bool PlusReplayServer::play(net::Socket& c) {
     glm::dmat4 T_reference_pixel(1.0);
     if (settings_.embedded_pose) {
       if (!probe_ok || !reference_ok) continue;
+      // The calibration is of MF pixels, which are what is sent.
       T_reference_pixel = recon::image_to_reference(reference->second.matrix, probe->second.matrix,
-                                                    setup_.image_to_probe) *
-                          mf;
+                                                    setup_.image_to_probe);
     }
     igtl::ImageHeader ih;
     ih.scalar_type = 3;

@@ -355,6 +355,38 @@ case "$case_name" in
     [ $((dropped + pasted)) -eq 21 ] && [ "$pasted" -ge 5 ] || fail "frames lost: $line"
     [ "$(ls "$tmp/live" | grep -c '^frame_')" -ge 5 ] || fail "too few live frames"
     ;;
+  plus_replay)
+    # The spine sweep played as a PlusServer streams it (vista plus-replay) into a scene with a
+    # plus source: the session connects, reconstructs every frame and the replay ends.
+    data=${VISTA_DATA_DIR:-$src/../shared/data}
+    [ -f "$data/us/SpinePhantomFreehand.igs.mha" ] || { echo "SKIP: shared data not found"; exit 77; }
+    "$vista" plus-replay "$data/us/SpinePhantomFreehand.igs.mha" --listen 127.0.0.1:0 --once \
+      --config "$data/us/PlusDeviceSet_SpinePhantomFreehandReconstructionOnly.xml" \
+      > "$tmp/replay.out" 2>"$tmp/replay.err" &
+    pid=$!
+    for _ in $(seq 100); do grep -q " on 127.0.0.1:" "$tmp/replay.out" && break; sleep 0.1; done
+    port=$(sed -n 's/.* on 127.0.0.1:\([0-9]*\) as .*/\1/p' "$tmp/replay.out")
+    [ -n "$port" ] || { kill $pid; fail "plus-replay did not start: $(cat "$tmp/replay.err")"; }
+    sed -e "s|^server = .*|server = \"127.0.0.1:$port\"|" \
+        -e "s|^config = \"@data/|config = \"$data/|" \
+      "$src/scenes/spine_ultrasound_plus.toml" > "$tmp/plus.toml"
+    (cd "$tmp" && DISPLAY= WAYLAND_DISPLAY= "$vista" run "$tmp/plus.toml" --headless \
+      --width 160 --height 120 --seconds 6 --frames-dir live > "$tmp/out" 2>"$tmp/err") \
+      || { kill $pid; fail "vista run: $(cat "$tmp/err")"; }
+    wait $pid || fail "plus-replay failed: $(cat "$tmp/replay.err")"
+    cat "$tmp/out" "$tmp/replay.out"
+    grep -q "connected to the PlusServer at 127.0.0.1:$port" "$tmp/err" || fail "no connection: $(cat "$tmp/err")"
+    grep -q "plus-replay: 21 frames sent to 1 client" "$tmp/replay.out" || fail "the replay did not finish"
+    line=$(grep "ultrasound: 21 frames captured" "$tmp/out") || fail "not every frame arrived"
+    dropped=$(echo "$line" | sed 's/.*(\([0-9]*\) dropped waiting), \([0-9]*\) pasted.*/\1/')
+    pasted=$(echo "$line" | sed 's/.*(\([0-9]*\) dropped waiting), \([0-9]*\) pasted.*/\2/')
+    [ $((dropped + pasted)) -eq 21 ] && [ "$pasted" -ge 5 ] || fail "frames lost: $line"
+    # A scene naming a plus source without a server is refused by name.
+    sed '/^server = /d' "$tmp/plus.toml" > "$tmp/noserver.toml"
+    "$vista" run "$tmp/noserver.toml" --headless --seconds 1 2>"$tmp/err" > /dev/null
+    [ $? -eq 2 ] || fail "a plus source without a server was accepted"
+    grep -q "ultrasound.server" "$tmp/err" || fail "unclear error: $(cat "$tmp/err")"
+    ;;
   *) fail "unknown case $case_name" ;;
 esac
 echo "PASS: $case_name"

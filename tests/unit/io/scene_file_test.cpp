@@ -224,16 +224,69 @@ TEST(SceneFile, SessionErrorsNameLineAndField) {
   expect_error("[session]\nview = \"video\"\n", 2, "[session.video]");
   expect_error("[session]\n[session.video]\nsource = \"v4l2\"\npath = \"/dev/video0\"\n", 2,
                "intrinsics");
-  expect_error("[session]\n[session.video]\nsource = \"v4l2\"\npath = \"/dev/video0\"\n"
-               "intrinsics = [500, 500, 320, 240]\n"
-               "T_patient_tracker = [2,0,0,0, 0,1,0,0, 0,0,1,0, 0,0,0,1]\n",
-               6, "rigid");
-  expect_error("[session]\nview = \"video\"\n[session.video]\nsource = \"v4l2\"\n"
-               "path = \"/dev/video0\"\nintrinsics = [500, 500, 320, 240]\n",
-               2, "camera_tracker");
-  expect_error("[session]\nview = \"video\"\nstereo = \"anaglyph\"\n[session.video]\n"
-               "source = \"v4l2\"\npath = \"/dev/video0\"\nintrinsics = [500, 500, 320, 240]\n",
-               2, "mono");
+  expect_error(
+      "[session]\n[session.video]\nsource = \"v4l2\"\npath = \"/dev/video0\"\n"
+      "intrinsics = [500, 500, 320, 240]\n"
+      "T_patient_tracker = [2,0,0,0, 0,1,0,0, 0,0,1,0, 0,0,0,1]\n",
+      6, "rigid");
+  expect_error(
+      "[session]\nview = \"video\"\n[session.video]\nsource = \"v4l2\"\n"
+      "path = \"/dev/video0\"\nintrinsics = [500, 500, 320, 240]\n",
+      2, "camera_tracker");
+  expect_error(
+      "[session]\nview = \"video\"\nstereo = \"anaglyph\"\n[session.video]\n"
+      "source = \"v4l2\"\npath = \"/dev/video0\"\nintrinsics = [500, 500, 320, 240]\n",
+      2, "mono");
+}
+
+}  // namespace
+}  // namespace vista
+
+namespace vista {
+namespace {
+
+TEST(SceneFile, UltrasoundFromAPlusServer) {
+  const SceneDescription d = parse_scene(R"([ultrasound]
+source = "plus"
+server = "10.0.0.7:18945"
+pose = "transforms"
+probe_tool = "ProbeToReference"
+reference_tool = ""
+config = "device_set.xml"
+origin = [0, 0, 0]
+size_mm = [40, 30, 20]
+)",
+                                         "dir/us.toml");
+  ASSERT_TRUE(d.ultrasound);
+  const UltrasoundDescription& u = *d.ultrasound;
+  EXPECT_EQ(u.source, UltrasoundDescription::Source::plus);
+  EXPECT_EQ(u.server, "10.0.0.7:18945");
+  EXPECT_EQ(u.image_device, "Image_Reference");  // PlusServer's name for Image to Reference
+  EXPECT_FALSE(u.embedded_pose);
+  EXPECT_EQ(u.probe_tool, "ProbeToReference");
+  EXPECT_EQ(u.reference_tool, "");
+  EXPECT_EQ(u.config, "dir/device_set.xml");
+  EXPECT_TRUE(u.path.empty());
+}
+
+TEST(SceneFile, UltrasoundSourceErrorsNameLineAndField) {
+  const std::string grid = "origin = [0, 0, 0]\nsize_mm = [1, 1, 1]\n";
+  expect_error("[ultrasound]\nsource = \"plus\"\nconfig = \"c.xml\"\n" + grid, 1,
+               "'ultrasound.server'");
+  expect_error(
+      "[ultrasound]\nsource = \"plus\"\nserver = \"h\"\npath = \"x.mha\"\nconfig = "
+      "\"c.xml\"\n" +
+          grid,
+      4, "takes a server, not a path");
+  expect_error(
+      "[ultrasound]\nsource = \"plus\"\nserver = \"h\"\npose = \"guessed\"\nconfig = "
+      "\"c.xml\"\n" +
+          grid,
+      4, "'ultrasound.pose'");
+  expect_error("[ultrasound]\nsource = \"plus\"\nserver = \"h\"\nconfig = \"c.xml\"\n", 1,
+               "needs the grid");
+  expect_error("[ultrasound]\npath = \"s.mha\"\nserver = \"h\"\nconfig = \"c.xml\"\n", 3,
+               "only a plus source takes it");
 }
 
 }  // namespace
