@@ -14,6 +14,10 @@
 #include "recon/calibration_chain.h"
 
 namespace vista {
+namespace {
+const char* const kReadFailed = "read from the PlusServer failed";
+const char* const kBadStream = "dropping the PlusServer connection";
+}  // namespace
 
 PlusServerClient::PlusServerClient(PlusServerSettings settings, rt::PoseHistory* probe,
                                    rt::PoseHistory* reference)
@@ -74,9 +78,7 @@ void PlusServerClient::handle(const igtl::Message& m) {
     }
     igtl::GreyFrame g;
     if (igtl::decode_grey_frame(m.content, &g) != igtl::Status::ok) {
-      if (stats_.wrong_format.fetch_add(1, std::memory_order_relaxed) == 0)
-        log("skipping IMAGE \"" + std::string(m.header.device()) +
-            "\": not one slice of 8-bit grey pixels in one message");
+      stats_.wrong_format.fetch_add(1, std::memory_order_relaxed);  // reported as the link ends
       return;
     }
     if (g.pixels.size() > settings_.max_frame_bytes) {
@@ -104,6 +106,10 @@ void PlusServerClient::handle(const igtl::Message& m) {
     f.token = k;
     stats_.images.fetch_add(1, std::memory_order_relaxed);
     ready_.push(k);
+    if (!steady_ && settings_.hook) {
+      settings_.hook("plus server", true);  // start-up is over once a frame has come through
+      steady_ = true;
+    }
     return;
   }
   if (m.is("TRANSFORM") && !settings_.embedded_pose) {
@@ -132,37 +138,49 @@ void PlusServerClient::handle(const igtl::Message& m) {
 }
 
 void PlusServerClient::run() {
-  keep_connected(settings_.server, {settings_.connect_timeout_ms, settings_.reconnect_ms},
-                 link_.flag(), link_.wake(), settings_.log, [this](net::Socket& s) {
-                   stats_.connects.fetch_add(1);
-                   stats_.connected = true;
-                   log("connected to the PlusServer at " + settings_.server.text());
-                   session(s);
-                   stats_.connected = false;
-                   reader_.reset();
-                   have_offset_ = false;  // a restarted server may have another clock
-                 });
+  keep_connected(
+      settings_.server, {settings_.connect_timeout_ms, settings_.reconnect_ms}, link_.flag(),
+      link_.wake(), settings_.log, [this](net::Socket& s) {
+        stats_.connects.fetch_add(1);
+        stats_.connected = true;
+        log("connected to the PlusServer at " + settings_.server.text());
+        const uint64_t wrong_before = stats_.wrong_format.load();
+        const char* why = session(s);
+        if (steady_ && settings_.hook) settings_.hook("plus server", false);
+        steady_ = false;
+        stats_.connected = false;
+        reader_.reset();
+        have_offset_ = false;  // a restarted server may have another clock
+        if (const uint64_t n = stats_.wrong_format.load() - wrong_before)
+          log(std::to_string(n) + " IMAGE messages skipped: not one slice of 8-bit grey pixels");
+        if (why == kReadFailed)
+          log(std::string(why) + ": " + std::strerror(end_errno_));
+        else if (why == kBadStream)
+          log(std::string(why) + ": " + igtl::describe(end_status_) + "; the volume so far stays");
+        else if (why)
+          log(why);
+      });
 }
 
-void PlusServerClient::session(net::Socket& s) {
+// Says why the connection ended (null when stopped) without building text: the caller logs
+// it once the thread is no longer steady.
+const char* PlusServerClient::session(net::Socket& s) {
   while (link_.running()) {
     pollfd fds[2] = {{s.fd(), POLLIN, 0}, {link_.wake().fd(), POLLIN, 0}};
     poll(fds, 2, 100);
     if (fds[1].revents & POLLIN) link_.wake().drain();
     if (fds[0].revents & (POLLERR | POLLNVAL)) {
-      log("PlusServer connection failed");
       stats_.dropped_connections.fetch_add(1);
-      return;
+      return "PlusServer connection failed";
     }
     if (!(fds[0].revents & (POLLIN | POLLHUP))) continue;
     while (true) {
       const net::IoResult r = net::read_some(s, reader_.free_space());
       if (r.status == net::Io::would_block) break;
       if (r.status != net::Io::ok) {
-        log(r.status == net::Io::closed ? "the PlusServer closed the connection"
-                                        : std::string("read failed: ") + std::strerror(r.error));
         stats_.dropped_connections.fetch_add(1);
-        return;
+        end_errno_ = r.error;
+        return r.status == net::Io::closed ? "the PlusServer closed the connection" : kReadFailed;
       }
       reader_.commit(r.bytes);
       igtl::Message m;
@@ -171,12 +189,12 @@ void PlusServerClient::session(net::Socket& s) {
       if (st != igtl::Status::truncated) {
         stats_.bad_messages.fetch_add(1);
         stats_.dropped_connections.fetch_add(1);
-        log(std::string("dropping the PlusServer connection: ") + igtl::describe(st) +
-            "; the volume so far stays");
-        return;
+        end_status_ = st;
+        return kBadStream;
       }
     }
   }
+  return nullptr;
 }
 
 }  // namespace vista

@@ -34,6 +34,9 @@ struct PlusServerSettings {
   int connect_timeout_ms = 1000;
   int reconnect_ms = 250;
   LinkLog log;
+  // Called on the thread with ("plus server", true) once a connection's first frame is through
+  // (start-up over) and with false as that connection ends, as the session's threads do.
+  std::function<void(const char*, bool)> hook;
 };
 
 struct PlusServerStats {
@@ -64,7 +67,7 @@ class PlusServerClient final : public UltrasoundFrameSource {
     UltrasoundFrame frame;
   };
   void run();
-  void session(net::Socket& s);
+  const char* session(net::Socket& s);
   void handle(const igtl::Message& m);
   int64_t local_ns(uint64_t igtl_timestamp, int64_t received_ns);
   void log(const std::string& m) const;
@@ -77,6 +80,9 @@ class PlusServerClient final : public UltrasoundFrameSource {
   std::array<uint32_t, kSlots> free_{};  // device thread only
   uint32_t free_count_ = 0;
   rt::SpscRing<uint32_t, 16> ready_, returned_;
+  bool steady_ = false;  // device thread only
+  int end_errno_ = 0;
+  igtl::Status end_status_ = igtl::Status::ok;
   bool have_offset_ = false;  // the sender's clock against ours, set per connection
   int64_t offset_ns_ = 0;
   PlusServerStats stats_;

@@ -307,6 +307,7 @@ struct InteractiveSession::Impl {
         ps.probe_transform = ud.probe_tool;
         ps.reference_transform = ud.reference_tool;
         if (!o.quiet) ps.log = stderr_log("PlusServer");
+        ps.hook = o.realtime_hook;
         has_reference = !ud.embedded_pose && !ud.reference_tool.empty();
         us_frames = std::make_unique<PlusServerClient>(
             ps, &probe_history, has_reference ? &reference_history : nullptr);

@@ -99,6 +99,7 @@ SessionDevices session_devices(const SessionDescription& s, int64_t start_ns,
     d.camera_tracker = opener(s.camera_tracker, start_ns, true);
     d.camera_sensor = s.video.sensor;
   }
+  // (A PlusServer source needs no device here: the session connects to it.)
   if (us && us->sequence) {
     // The sweep's frames and its probe and reference poses, all on one clock.
     struct Recorded {
@@ -132,7 +133,7 @@ SessionDevices session_devices(const SessionDescription& s, int64_t start_ns,
     const size_t frames = r->sequence->frames.size();
     d.ultrasound_ended = [grabber, frames] { return grabber->frames_played() >= frames; };
     d.keep_alive_ultrasound = r;
-  } else if (us) {
+  } else if (us && us->description.source == UltrasoundDescription::Source::v4l2) {
     d.ultrasound_system = &v4l2::kernel_v4l2();
     d.ultrasound_path = us->description.path;
     d.ultrasound_tracker = opener(us->description.tracker, start_ns, true);

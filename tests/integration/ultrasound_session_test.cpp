@@ -1,7 +1,8 @@
 // A whole ultrasound session: a synthetic tracked sweep (written as a PLUS recording and
 // configuration) named by a scene's [ultrasound], played as a V4L2 grabber and a tracker,
 // reconstructed live and rendered as it grows, with allocation and mutex traps armed on the
-// render and reconstruction threads once their start-up is over. They must take none.
+// render and reconstruction threads once their start-up is over. They must take none. The same
+// sweep from a PlusServer (Vista's replay of it) traps the network thread too.
 #include <gtest/gtest.h>
 
 #include <atomic>
@@ -9,6 +10,7 @@
 #include <string>
 
 #include "core/monotonic_clock.h"
+#include "firmware-host/recon/plus_replay_server.h"
 #include "firmware-host/session/interactive_session.h"
 #include "firmware-host/session/session_devices.h"
 #include "io/scene_file.h"
@@ -18,7 +20,8 @@
 namespace vista {
 namespace {
 
-TEST(UltrasoundSession, SweepReconstructsLiveWithoutAllocatingOrLocking) {
+// `from_plus`: the recording is served by a PlusServer replay and the scene's source is plus.
+void run_ultrasound_session(bool from_plus) {
   const auto dir = std::filesystem::temp_directory_path() / "vista_us_session";
   const auto [seq, xml] = test::write_sweep(test::make_sweep(0.0, true, 41, 0.04), dir, "sweep");
   const std::string text = R"(
@@ -47,6 +50,18 @@ fov_deg = 30
   LoadedScene scene = load_scene(desc, {}, false, false);
   ASSERT_TRUE(scene.ultrasound);
   EXPECT_EQ(scene.render.ultrasound, nullptr);  // a session reconstructs it live
+  std::unique_ptr<PlusReplayServer> replay;
+  if (from_plus) {
+    PlusReplaySettings rs;
+    rs.listen.port = 0;
+    replay = std::make_unique<PlusReplayServer>(*scene.ultrasound, rs);
+    auto u = std::make_shared<UltrasoundSetup>(*scene.ultrasound);
+    u->sequence = nullptr;  // the frames come from the network now, on the sweep's grid
+    u->description.source = UltrasoundDescription::Source::plus;
+    u->description.server = "127.0.0.1:" + std::to_string(replay->port());
+    scene.ultrasound = u;
+    replay->start();
+  }
 
   SessionOptions o;
   o.view.width = 160;
@@ -62,21 +77,29 @@ fov_deg = 30
   o.seconds = 30;  // a bound should the sweep never end
   std::map<std::string, test::ThreadTrapRecord> results;
   for (const char* t : {"render", "control", "reconstruction"}) results[t];
+  if (from_plus) results["plus server"];
   o.realtime_hook = [&](const char* thread, bool steady) { results.at(thread).hook(steady); };
 
   std::vector<uint64_t> frames_shown;  // ultrasound frames in each picture, in order
   RgbImage early, last;
+  InteractiveSession* running = nullptr;
   o.on_frame = [&](const SessionFrame& f, const RgbImage& img) {
+    // A network source never ends by itself: stop once the whole sweep is shown.
+    if (from_plus && f.ultrasound_frames >= 40 && running) running->stop();
     frames_shown.push_back(f.ultrasound_frames);
     if (f.ultrasound_frames > 0 && f.ultrasound_frames <= 10 && early.width == 0) early = img;
     last = img;
   };
   InteractiveSession session(scene, o,
                              session_devices(o.view, monotonic_ns(), scene.ultrasound.get()));
+  running = &session;
   const SessionSummary sum = session.run();
   std::printf("%s", sum.ultrasound.c_str());
   EXPECT_NE(sum.ultrasound.find("40 pasted"), std::string::npos) << sum.ultrasound;
-  EXPECT_NE(sum.ultrasound.find("1 next to an invalid pose"), std::string::npos);
+  // The replay does not send a frame whose ImageToReference is INVALID, as PlusServer does not.
+  if (!from_plus) {
+    EXPECT_NE(sum.ultrasound.find("1 next to an invalid pose"), std::string::npos);
+  }
   EXPECT_NE(sum.ultrasound.find("(0 dropped waiting)"), std::string::npos);
   // Live: the pictures showed the volume at many stages of the sweep, never going back.
   ASSERT_FALSE(frames_shown.empty());
@@ -95,6 +118,14 @@ fov_deg = 30
     EXPECT_EQ(r.allocations, 0) << name;
     EXPECT_EQ(r.locks, 0) << name;
   }
+}
+
+TEST(UltrasoundSession, SweepReconstructsLiveWithoutAllocatingOrLocking) {
+  run_ultrasound_session(false);
+}
+
+TEST(UltrasoundSession, SweepFromAPlusServerReconstructsLiveWithoutAllocatingOrLocking) {
+  run_ultrasound_session(true);
 }
 
 }  // namespace
