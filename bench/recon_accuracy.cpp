@@ -67,7 +67,7 @@ Score leave_out(const PlusSequence& s, const PlusConfig& c, size_t k, const Meth
     r = reconstruct_sequence(s, c, o);
     std::vector<recon::FrameImage> frames;
     for (const PlacedFrame& f : r.frames)
-      if (f.placed)
+      if (f.placed())
         frames.push_back({s.frame_pixels(f.index).data(), size_t(s.width), f.T_reference_pixel});
     const auto t0 = std::chrono::steady_clock::now();
     recon::voxel_nearest(r.grid, frames, mask, vnn_reach_mm, &r.values, &r.weights);
@@ -79,7 +79,7 @@ Score leave_out(const PlusSequence& s, const PlusConfig& c, size_t k, const Meth
   double sum = 0;
   size_t n = 0, tried = 0;
   for (const PlacedFrame& f : r.frames) {
-    if (std::string_view(f.why_not) != "left out") continue;
+    if (f.placement != Placement::left_out) continue;
     const uint8_t* px = s.frame_pixels(f.index).data();
     for (int y = 0; y < s.height; y += 2)
       for (int x = 0; x < s.width; x += 2) {

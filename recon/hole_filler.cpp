@@ -7,6 +7,7 @@
 #include <cmath>
 
 #include "core/error.h"
+#include "recon/changed_bricks.h"
 
 namespace vista::recon {
 namespace {
@@ -192,24 +193,14 @@ HoleCounts HoleFiller::fill_all(ReconstructionVolume& v) {
 }
 
 void HoleFiller::queue_changed(const ReconstructionVolume& v, uint64_t since) {
-  const std::vector<uint64_t>& stamps = v.brick_stamps();
   // A hole reads up to `reach` voxels away, and a trilinear splat writes one voxel past the
   // brick it stamps: bricks within reach + 1 voxels of a stamped one may fill differently.
   const int r = (reach_ + 1 + kBrick - 1) / kBrick;
-  const glm::ivec3 nb = bricks_;
-  for (int bz = 0; bz < nb.z; ++bz)
-    for (int by = 0; by < nb.y; ++by)
-      for (int bx = 0; bx < nb.x; ++bx) {
-        if (stamps[size_t(bx + nb.x * (by + nb.y * bz))] <= since) continue;
-        for (int z = std::max(0, bz - r); z <= std::min(nb.z - 1, bz + r); ++z)
-          for (int y = std::max(0, by - r); y <= std::min(nb.y - 1, by + r); ++y)
-            for (int x = std::max(0, bx - r); x <= std::min(nb.x - 1, bx + r); ++x) {
-              const size_t b = size_t(x + nb.x * (y + nb.y * z));
-              if (mark_[b]) continue;
-              mark_[b] = 1;
-              queue_[(queue_head_ + queue_count_++) % queue_.size()] = uint32_t(b);
-            }
-      }
+  for_bricks_near_changed(v.brick_stamps(), bricks_, since, r, [this](size_t b) {
+    if (mark_[b]) return;
+    mark_[b] = 1;
+    queue_[(queue_head_ + queue_count_++) % queue_.size()] = uint32_t(b);
+  });
 }
 
 HoleCounts HoleFiller::fill_queued(ReconstructionVolume& v, size_t max_bricks) {

@@ -7,6 +7,7 @@
 
 #include "core/monotonic_clock.h"
 #include "recon/calibration_chain.h"
+#include "recon/changed_bricks.h"
 
 namespace vista {
 namespace {
@@ -110,19 +111,10 @@ bool LiveReconstruction::paste(const UltrasoundFrame& f) {
 
 void LiveReconstruction::publish(int64_t now_ns) {
   ++publication_;
-  const glm::ivec3 nb = volume_.bricks();
-  const std::vector<uint64_t>& stamps = volume_.brick_stamps();
   // Bricks holding a pasted voxel, and their neighbours (a trilinear splat reaches one voxel
   // into the next brick, and a brick reads its neighbour's first voxel layer).
-  for (int bz = 0; bz < nb.z; ++bz)
-    for (int by = 0; by < nb.y; ++by)
-      for (int bx = 0; bx < nb.x; ++bx) {
-        if (stamps[size_t(bx + nb.x * (by + nb.y * bz))] <= published_generation_) continue;
-        for (int z = std::max(0, bz - 1); z <= std::min(nb.z - 1, bz + 1); ++z)
-          for (int y = std::max(0, by - 1); y <= std::min(nb.y - 1, by + 1); ++y)
-            for (int x = std::max(0, bx - 1); x <= std::min(nb.x - 1, bx + 1); ++x)
-              changed_at_[size_t(x + nb.x * (y + nb.y * z))] = publication_;
-      }
+  recon::for_bricks_near_changed(volume_.brick_stamps(), volume_.bricks(), published_generation_, 1,
+                                 [this](size_t b) { changed_at_[b] = publication_; });
   published_generation_ = volume_.generation();
   filled_since_publish_ = false;
   UltrasoundGeneration& back = buffers_.back();

@@ -137,16 +137,11 @@ std::vector<PlacedFrame> place_frames(const PlusSequence& s, const PlusConfig& c
     if (!g.resolve(v.image_frame, v.reference_frame, &m, &valid)) continue;
     connected = true;
     p.T_reference_pixel = m * flip;
-    if (!f.image_valid)
-      p.why_not = "image invalid";
-    else if (in_gap)
-      p.why_not = "tracker gap";
-    else if (!valid)
-      p.why_not = "invalid transform";
-    else if (o.leave_out_every > 0 && (k + 1) % o.leave_out_every == 0)
-      p.why_not = "left out";
-    else
-      p.placed = true;
+    p.placement = !f.image_valid ? Placement::image_invalid
+                  : in_gap       ? Placement::tracker_gap
+                  : !valid       ? Placement::invalid_transform
+                  : o.leave_out_every > 0 && (k + 1) % o.leave_out_every == 0 ? Placement::left_out
+                                                                              : Placement::placed;
   }
   if (!connected && !s.frames.empty())
     throw InputError("PLUS configuration",
@@ -239,12 +234,11 @@ SequenceReconstruction reconstruct_sequence(const PlusSequence& s, const PlusCon
   for (const PlacedFrame& f : r.frames) {
     // The extent covers every frame that is placed, left-out ones included, so a
     // leave-one-out volume shares the full one's grid.
-    if (f.placed || std::string_view(f.why_not) == "left out")
-      placed.push_back(f.T_reference_pixel);
-    r.frames_invalid += std::string_view(f.why_not) == "invalid transform" ||
-                        std::string_view(f.why_not) == "image invalid";
-    r.frames_in_gap += std::string_view(f.why_not) == "tracker gap";
-    r.frames_left_out += std::string_view(f.why_not) == "left out";
+    if (f.placed() || f.placement == Placement::left_out) placed.push_back(f.T_reference_pixel);
+    r.frames_invalid +=
+        f.placement == Placement::invalid_transform || f.placement == Placement::image_invalid;
+    r.frames_in_gap += f.placement == Placement::tracker_gap;
+    r.frames_left_out += f.placement == Placement::left_out;
   }
   const glm::dvec3 spacing = o.spacing ? *o.spacing : v.output_spacing;
   if (o.grid) {
@@ -264,7 +258,7 @@ SequenceReconstruction reconstruct_sequence(const PlusSequence& s, const PlusCon
   for (size_t k = 0; k < total; ++k) {
     const PlacedFrame& f = r.frames[k];
     if (o.progress) o.progress(k, total);
-    if (!f.placed) continue;
+    if (!f.placed()) continue;
     const recon::PasteCounts n = paste_frame(volume, s.frame_pixels(k).data(), size_t(s.width),
                                              mask, f.T_reference_pixel, o.threads);
     r.pixels.inserted += n.inserted;

@@ -36,11 +36,19 @@ struct SequenceReconstructionOptions {
 
 // What each frame is placed with: ImageToReference (already composed with the stored-to-MF
 // flip, so it maps stored pixel coordinates), and whether it could be placed.
+enum class Placement : uint8_t {
+  placed,
+  image_invalid,      // the frame's image is marked invalid
+  tracker_gap,        // a pose would bridge a gap in the tracker's samples
+  invalid_transform,  // a transform on the chain is INVALID
+  left_out,           // held out on purpose (leave-one-out)
+  unresolved,         // no chain of transforms from the image to the reference
+};
 struct PlacedFrame {
   size_t index = 0;
   glm::dmat4 T_reference_pixel{1.0};
-  bool placed = false;
-  const char* why_not = "";  // "invalid transform", "tracker gap", "image invalid", "left out"
+  Placement placement = Placement::unresolved;
+  bool placed() const { return placement == Placement::placed; }
 };
 
 struct SequenceReconstruction {

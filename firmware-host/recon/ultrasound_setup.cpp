@@ -63,7 +63,7 @@ UltrasoundSetup prepare_ultrasound(const UltrasoundDescription& d) {
       o.temporal_offset_s = d.temporal_offset_ms / 1000.0;
       std::vector<glm::dmat4> placed;
       for (const PlacedFrame& f : place_frames(*s.sequence, s.config, o))
-        if (f.placed) placed.push_back(f.T_reference_pixel);
+        if (f.placed()) placed.push_back(f.T_reference_pixel);
       s.grid = recon::output_extent(placed, frame_mask(*s.sequence, v), spacing);
     }
   } catch (const InputError& e) {

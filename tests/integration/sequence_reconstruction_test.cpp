@@ -97,7 +97,7 @@ TEST(SequenceReconstruction, InvalidTransformsAreSkippedAndRoundOffDoesNotMatter
   const SequenceReconstruction b = reconstruct_sequence(damaged.sequence, damaged.config);
   EXPECT_EQ(b.frames_invalid, 1u);  // frame 20's INVALID identity is never pasted
   EXPECT_EQ(b.frames_pasted, 80u);
-  EXPECT_FALSE(b.frames[20].placed);
+  EXPECT_FALSE(b.frames[20].placed());
   EXPECT_EQ(a.grid.dims, b.grid.dims);  // nor does it stretch the grid to the tracker origin
   const auto [mean, worst] = error_against_phantom(b);
   EXPECT_LT(mean, 0.3);

@@ -77,10 +77,19 @@ TEST(KernelV4l2, VividLoopGreyComesBackByteExact) {
   expect_loop_frames(V4L2_PIX_FMT_GREY);
 }
 
-// Last in this file: it removes the vivid device from the guest.
+// Unbinds the vivid device mid-stream, then binds it again for the tests after this one.
+void expect_unbound_stream_lost();
 TEST(KernelV4l2, UnboundMidStreamReadsAsLost) {
+  VISTA_REQUIRE_KERNEL_DEVICE(!vivid_node(V4L2_CAP_VIDEO_CAPTURE).empty(), "a vivid capture node");
+  expect_unbound_stream_lost();
+  std::ofstream("/sys/bus/platform/drivers/vivid/bind") << "vivid.0";
+  for (int k = 0; k < 200 && vivid_node(V4L2_CAP_VIDEO_CAPTURE).empty(); ++k)
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  EXPECT_FALSE(vivid_node(V4L2_CAP_VIDEO_OUTPUT).empty()) << "vivid did not come back";
+}
+
+void expect_unbound_stream_lost() {
   const std::string cap_node = vivid_node(V4L2_CAP_VIDEO_CAPTURE);
-  VISTA_REQUIRE_KERNEL_DEVICE(!cap_node.empty(), "a vivid capture node");
   v4l2::V4l2Capture cap(v4l2::kernel_v4l2(), cap_node, {0, 0, {V4L2_PIX_FMT_YUYV}, 4});
   const v4l2::CapturedFrame first = cap.next(2000);
   ASSERT_EQ(first.status, v4l2::FrameStatus::ok);
