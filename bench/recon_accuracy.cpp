@@ -10,7 +10,9 @@
 #include <cstdio>
 #include <string>
 
+#include "bench/bench_support.h"
 #include "firmware-host/recon/sequence_reconstruction.h"
+#include "firmware-host/session/scene_loader.h"
 #include "io/data_directory.h"
 #include "recon/voxel_nearest.h"
 #include "tests/support/synthetic_sweep.h"
@@ -141,6 +143,48 @@ void table(const char* title, const PlusSequence& s, const PlusConfig& c, size_t
 
 }  // namespace
 
+// The echoes' own DVR: its step against time, every pixel, on the spine scene, against a
+// 0.05 mm step (early termination as in the session, so the table isolates the step).
+void dvr_step_table() {
+  SceneDescription d =
+      load_scene_description(std::string(VISTA_SOURCE_DIR) + "/scenes/spine_ultrasound_dvr.toml");
+  LoadedScene scene = load_scene(d);
+  const Camera cam = scene_cameras(scene, 480, 360)[0];
+  resolve_lights(scene, cam);
+  FrameRenderer renderer(1);
+  Frame frame;
+  const FrameSettings every = FrameSettings::every_pixel();
+  auto render = [&](float step, float cutoff) {
+    scene.render.ultrasound_step_mm = step;
+    scene.render.opacity_cutoff = cutoff;
+    const double sec =
+        bench::median_seconds(3, [&] { renderer.render(scene.render, cam, every, frame); });
+    return sec;
+  };
+  render(0.05f, 0.98f);
+  const ColorImage reference = frame.image;
+  std::printf(
+      "\n### Ultrasound DVR step (scenes/spine_ultrasound_dvr.toml, 480 x 360, every pixel, one "
+      "thread; reference: a 0.05 mm step, the same 0.98 early termination)\n\n"
+      "| step (mm) | frame (ms) | PSNR (dB) | max error (8-bit levels) |\n|---|---|---|---|\n");
+  for (float step : {2.0f, 1.0f, 0.5f, 0.25f, 0.125f}) {
+    const double sec = render(step, 0.98f);
+    const bench::ImageError e = bench::image_error(frame.image, reference, scene.render.background);
+    std::printf("| %.3g | %.1f | %.2f | %.0f |\n", double(step), 1e3 * sec, e.psnr_db,
+                e.max_abs_levels);
+  }
+  // The peer: the same sweep drawn as the isosurface of spine_ultrasound.toml.
+  SceneDescription iso_d =
+      load_scene_description(std::string(VISTA_SOURCE_DIR) + "/scenes/spine_ultrasound.toml");
+  LoadedScene iso = load_scene(iso_d);
+  resolve_lights(iso, cam);
+  const double iso_s =
+      bench::median_seconds(3, [&] { renderer.render(iso.render, cam, every, frame); });
+  std::printf(
+      "\nThe isosurface (value 150) of the same volume, same camera and settings: %.1f ms.\n",
+      1e3 * iso_s);
+}
+
 int main() {
   std::printf("## Freehand reconstruction: leave-one-out interpolation error against time\n");
   std::printf(
@@ -157,6 +201,7 @@ int main() {
     const PlusConfig c =
         read_plus_config(*data / "us/PlusDeviceSet_SpinePhantomFreehandReconstructionOnly.xml");
     table("SpinePhantomFreehand (21 frames of 820 x 616, PLUS's calibration)", s, c, 3, 5.0);
+    dvr_step_table();
   } else {
     std::printf("\n(SpinePhantomFreehand skipped: shared data not found)\n");
   }

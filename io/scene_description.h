@@ -237,8 +237,12 @@ struct UltrasoundDescription {
   glm::dmat4 T_patient_reference{1.0};       // the reference frame in patient space (rigid)
   double publish_hz = 20.0;                  // new volume generations per second, at most
   std::vector<SurfaceDescription> surfaces;  // isosurfaces of the echo intensity (0..255)
-  bool on_cut_plane = true;                  // the echoes drawn on the cut plane
-  bool outlines = true;                      // the probe's image and the grid's box as lines
+  // Its own DVR over the echo intensity, in any render mode (empty: none).
+  std::vector<TransferPoint> transfer_points;
+  std::string transfer_where;
+  float transfer_step_mm = 0.5f;
+  bool on_cut_plane = true;  // the echoes drawn on the cut plane
+  bool outlines = true;      // the probe's image and the grid's box as lines
   std::string where;
 };
 

@@ -493,6 +493,22 @@ InputDeviceDescription read_input_device(Reader& r, const toml::table& t, const 
   return d;
 }
 
+// A [transfer_function] table: points [[value, r, g, b, extinction], ...] and step_mm.
+void read_transfer_function(Reader& r, const toml::table& tf, const std::string& c,
+                            std::vector<TransferPoint>* points, std::string* where,
+                            float* step_mm) {
+  r.only(tf, c, {"points", "step_mm"});
+  *where = r.where(tf);
+  *step_mm = float(r.positive(tf, c, "step_mm", *step_mm));
+  const toml::node* pts = tf.get("points");
+  if (!pts || !pts->as_array())
+    r.fail(tf, c + ".points", "expected [[value, r, g, b, extinction], ...]");
+  for (const auto& e : *pts->as_array()) {
+    auto v = r.numbers(e, c + ".points", 5);
+    points->push_back({float(v[0]), {float(v[1]), float(v[2]), float(v[3])}, float(v[4])});
+  }
+}
+
 UltrasoundDescription read_ultrasound(Reader& r, const toml::table& t) {
   const std::string c = "ultrasound";
   r.only(t, c,
@@ -517,6 +533,7 @@ UltrasoundDescription read_ultrasound(Reader& r, const toml::table& t) {
           "T_patient_reference",
           "publish_hz",
           "surface",
+          "transfer_function",
           "on_cut_plane",
           "outlines"});
   UltrasoundDescription u;
@@ -591,6 +608,9 @@ UltrasoundDescription read_ultrasound(Reader& r, const toml::table& t) {
   if (u.surfaces.size() > size_t(kMaxUltrasoundSurfaces))
     r.fail(*t.get("surface"), c + ".surface",
            "at most " + std::to_string(kMaxUltrasoundSurfaces) + " ultrasound isosurfaces");
+  if (const toml::table* tf = r.table(t, c, "transfer_function"))
+    read_transfer_function(r, *tf, c + ".transfer_function", &u.transfer_points, &u.transfer_where,
+                           &u.transfer_step_mm);
   u.on_cut_plane = r.boolean(t, c, "on_cut_plane", true);
   u.outlines = r.boolean(t, c, "outlines", true);
   return u;
@@ -804,19 +824,9 @@ SceneDescription parse_scene(std::string_view text, const std::filesystem::path&
   if (s.dose && s.dose->source == DoseDescription::Source::analytic && s.beams.empty())
     r.fail(*root.get("dose"), "dose", "analytic dose needs [[beam]]s");
   if (const toml::table* p = r.table(root, "", "cut_plane")) s.cut_plane = read_cut_plane(r, *p);
-  if (const toml::table* tf = r.table(root, "", "transfer_function")) {
-    r.only(*tf, "transfer_function", {"points", "step_mm"});
-    s.transfer_where = r.where(*tf);
-    s.dvr_step_mm = float(r.positive(*tf, "transfer_function", "step_mm", 1.0));
-    const toml::node* pts = tf->get("points");
-    if (!pts || !pts->as_array())
-      r.fail(*tf, "transfer_function.points", "expected [[value, r, g, b, extinction], ...]");
-    for (const auto& e : *pts->as_array()) {
-      auto v = r.numbers(e, "transfer_function.points", 5);
-      s.transfer_points.push_back(
-          {float(v[0]), {float(v[1]), float(v[2]), float(v[3])}, float(v[4])});
-    }
-  }
+  if (const toml::table* tf = r.table(root, "", "transfer_function"))
+    read_transfer_function(r, *tf, "transfer_function", &s.transfer_points, &s.transfer_where,
+                           &s.dvr_step_mm);
   if (const toml::table* m = r.table(root, "", "mip")) {
     r.only(*m, "mip", {"window", "level"});
     s.mip_window = float(r.positive(*m, "mip", "window", 2000.0));

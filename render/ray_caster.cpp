@@ -32,6 +32,7 @@ inline constexpr int kMaxEvents = kMaxCubicCrossings * (kMaxAnatomySurfaces + kM
 struct DynamicGrid {
   const RenderVolume* volume = nullptr;
   const std::vector<IsoSurface>* surfaces = nullptr;
+  const TransferFunction* transfer = nullptr;  // ultrasound: its own DVR, when the scene has one
   EventKind kind = EventKind::dose;
   GridWalker walker;
   glm::dmat3 to_patient{1.0};
@@ -41,6 +42,15 @@ struct DynamicGrid {
   float corners[8] = {};    // of the current cell, for the gradients at its crossings
   bool active() const { return walker.entered && !walker.done; }
 };
+
+// The DVR step [origin + k h, origin + (k + 1) h) holding t, so that the step's end lies past t
+// even where rounding puts t a hair short of a boundary it has reached (else the rest of the
+// segment would be taken as one piece with the previous step's sample).
+double step_index(double t, double origin, double h) {
+  double k = std::floor((t - origin) / h);
+  if (!(origin + (k + 1.0) * h > t)) k += 1.0;
+  return k;
+}
 
 // Which side of a surface a cell lies on when its corners all lie on one side (+1: all >=
 // iso, -1: all < iso), or 0 when the cell must be solved. Keeps `side` current in skipped
@@ -235,8 +245,9 @@ PixelResult RayCaster::cast(const Ray& ray) const {
   dyn[1].volume = s.ultrasound;
   dyn[1].surfaces = &s.ultrasound_surfaces;
   dyn[1].kind = EventKind::ultrasound;
+  if (!s.ultrasound_transfer.empty()) dyn[1].transfer = &s.ultrasound_transfer;
   for (DynamicGrid& g : dyn) {
-    if (!g.volume || g.surfaces->empty() || mip) continue;
+    if (!g.volume || (g.surfaces->empty() && !g.transfer) || mip) continue;
     const glm::dmat4& T = g.volume->T_index_patient();
     g.walker.start(glm::dvec3(T * glm::dvec4(ray.origin, 1.0)), glm::dmat3(T) * dir,
                    g.volume->geometry().dims, t_min, t_max);
@@ -267,6 +278,10 @@ PixelResult RayCaster::cast(const Ray& ray) const {
   double mip_max = -INFINITY;
   const double dvr_origin = anat.t_in;
   const double h = s.dvr_step_mm;
+  // The ultrasound's DVR steps from where the ray enters its grid, as the anatomy's do.
+  const double us_origin = dyn[1].walker.t_in;
+  const double h_us = s.ultrasound_step_mm;
+  double us_cell_entry = us_origin;
   double t = 0.0;
   // Side of each surface at the end of the last segment (0: not yet known on this ray).
   int8_t anat_side[kMaxAnatomySurfaces] = {};
@@ -291,10 +306,10 @@ PixelResult RayCaster::cast(const Ray& ray) const {
       if (!skip || !g.active() || g.walker.skipping) continue;
       const size_t b = g.volume->bricks().index(g.walker.cell);
       if (b == g.brick) continue;
-      bool empty = true;
+      const float blo = g.volume->bricks().lo[b], bhi = g.volume->bricks().hi[b];
+      bool empty = !g.transfer || g.transfer->transparent_over(blo, bhi);
       for (const IsoSurface& iso : *g.surfaces)
-        empty = empty && side_without_solving(g.volume->bricks().lo[b], g.volume->bricks().hi[b],
-                                              iso.value) != 0;
+        empty = empty && side_without_solving(blo, bhi, iso.value) != 0;
       if (empty)
         g.walker.skip_brick();
       else
@@ -396,7 +411,10 @@ PixelResult RayCaster::cast(const Ray& ray) const {
       }
     }
 
-    // Dose and ultrasound isosurfaces, with gradients computed on the fly at each crossing.
+    // Dose and ultrasound isosurfaces, with gradients computed on the fly at each crossing,
+    // and the ultrasound's cubic where its transfer function is not transparent.
+    RayCubic u_cubic;
+    bool have_u_cubic = false;
     for (DynamicGrid& g : dyn) {
       if (!g.active() || !(len > 0.0)) continue;
       const std::vector<IsoSurface>& surfaces = *g.surfaces;
@@ -415,6 +433,11 @@ PixelResult RayCaster::cast(const Ray& ray) const {
       const glm::dvec3 p0 = g.walker.local(t);
       bool have = false;
       RayCubic f;
+      if (g.transfer && !g.transfer->transparent_over(lo, hi)) {
+        f = trilinear_along_ray(g.corners, p0, g.walker.d);
+        have = have_u_cubic = true;
+        u_cubic = f;
+      }
       for (size_t i = 0; i < surfaces.size(); ++i) {
         const float iso = surfaces[i].value;
         if (const int8_t known = side_without_solving(lo, hi, iso)) {
@@ -441,31 +464,50 @@ PixelResult RayCaster::cast(const Ray& ray) const {
 
     // Composite in depth order, with DVR pieces between events.
     double cursor = t;
+    // Anatomy and ultrasound media between events: pieces end at either's step boundaries,
+    // and each medium is sampled once per its own step (at the middle of that step's span in
+    // its cell), so splitting a step composes exactly and neither changes the other's steps.
     auto integrate_dvr = [&](double until) {
-      if (!have_a_cubic || !dvr) return;
+      const bool a_on = have_a_cubic && dvr;
+      if (!a_on && !have_u_cubic) return;
       while (cursor < until && acc.alpha < s.opacity_cutoff) {
-        const double k = std::floor((cursor - dvr_origin) / h);
-        const double step_hi = dvr_origin + (k + 1.0) * h;
-        double piece_end = std::min(until, step_hi);
+        double piece_end = until;
+        double ka = 0.0, ku = 0.0;
+        if (a_on) {
+          ka = step_index(cursor, dvr_origin, h);
+          piece_end = std::min(piece_end, dvr_origin + (ka + 1.0) * h);
+        }
+        if (have_u_cubic) {
+          ku = step_index(cursor, us_origin, h_us);
+          piece_end = std::min(piece_end, us_origin + (ku + 1.0) * h_us);
+        }
         if (!(piece_end > cursor)) piece_end = until;  // rounding at a step boundary
-        // One sample per step within the anatomy cell, at the middle of that span, however
-        // events and the dose grid's faces split it: the split parts compose exactly
-        // (Beer-Lambert), so the image does not depend on how the ray was segmented.
-        const double span_lo = std::max(dvr_origin + k * h, anat_cell_entry);
-        const double span_hi = std::min(step_hi, anat.cell_exit());
-        const double mid = 0.5 * (span_lo + span_hi) - t;
-        const float v = float(a_cubic(mid));
-        glm::vec3 c;
-        float ext;
-        s.transfer_function.lookup(v, &c, &ext);
-        if (ext > 0.0f) {
-          if (s.mode == RenderMode::dvr_shaded) {
+        glm::vec3 c(0.0f);
+        float ext = 0.0f;
+        if (a_on) {
+          const double span_lo = std::max(dvr_origin + ka * h, anat_cell_entry);
+          const double span_hi = std::min(dvr_origin + (ka + 1.0) * h, anat.cell_exit());
+          const double mid = 0.5 * (span_lo + span_hi) - t;
+          s.transfer_function.lookup(float(a_cubic(mid)), &c, &ext);
+          if (ext > 0.0f && s.mode == RenderMode::dvr_shaded) {
             const ShadeTerms st = table_shading(*table_, *s.anatomy_normals, *s.anatomy, anat.cell,
                                                 a_p0 + anat.d * mid, a_cubic.derivative(mid) > 0);
             c = lit(c, st);
           }
-          acc.add(piece_end, c, 1.0f - std::exp(-ext * float(piece_end - cursor)));
         }
+        if (have_u_cubic) {
+          const double span_lo = std::max(us_origin + ku * h_us, us_cell_entry);
+          const double span_hi = std::min(us_origin + (ku + 1.0) * h_us, dyn[1].walker.cell_exit());
+          glm::vec3 cu;
+          float eu;
+          s.ultrasound_transfer.lookup(float(u_cubic(0.5 * (span_lo + span_hi) - t)), &cu, &eu);
+          // Two media in one piece: extinctions add, colours mix by extinction.
+          if (eu > 0.0f) {
+            c = (c * ext + cu * eu) / (ext + eu);
+            ext += eu;
+          }
+        }
+        if (ext > 0.0f) acc.add(piece_end, c, 1.0f - std::exp(-ext * float(piece_end - cursor)));
         cursor = piece_end;
       }
       cursor = std::max(cursor, until);
@@ -567,6 +609,7 @@ PixelResult RayCaster::cast(const Ray& ray) const {
       anat.advance();
       anat_cell_entry = tb;
     }
+    if (dyn[1].walker.next_boundary() <= tb) us_cell_entry = tb;
     for (DynamicGrid& g : dyn)
       if (g.walker.next_boundary() <= tb) g.walker.advance();
     t = tb;

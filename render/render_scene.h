@@ -65,6 +65,9 @@ struct RenderScene {
   // Freehand ultrasound, reconstructed while the session runs: dynamic like the dose.
   const RenderVolume* ultrasound = nullptr;
   std::vector<IsoSurface> ultrasound_surfaces;
+  // Its own DVR (emission and absorption, whatever the mode), when not empty.
+  TransferFunction ultrasound_transfer;
+  float ultrasound_step_mm = 0.5f;
 
   std::vector<Polygon> polygons;
   CutPlaneStyle cut_plane;

@@ -225,6 +225,9 @@ LoadedScene load_scene(const SceneDescription& d, const Progress& progress,
       rs.ultrasound = out.ultrasound_volume.get();
     }
     for (const auto& s : u.surfaces) rs.ultrasound_surfaces.push_back(s.style);
+    if (!u.transfer_points.empty())
+      rs.ultrasound_transfer = TransferFunction(u.transfer_points, u.transfer_where);
+    rs.ultrasound_step_mm = u.transfer_step_mm;
     rs.cut_plane.show_ultrasound = u.on_cut_plane;
   }
 

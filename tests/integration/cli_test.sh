@@ -343,6 +343,11 @@ case "$case_name" in
     (cd "$tmp" && "$vista" render "$src/scenes/spine_ultrasound.toml" -o still.png --width 160 \
       --height 120 > /dev/null 2>"$tmp/err") || fail "render: $(cat "$tmp/err")"
     [ -s "$tmp/still.png" ] || fail "no still picture"
+    # Drawn by its own transfer function: a picture, and not the isosurface's.
+    (cd "$tmp" && "$vista" render "$src/scenes/spine_ultrasound_dvr.toml" -o dvr.png --width 160 \
+      --height 120 > /dev/null 2>"$tmp/err") || fail "render (DVR): $(cat "$tmp/err")"
+    [ -s "$tmp/dvr.png" ] || fail "no DVR picture"
+    cmp -s "$tmp/still.png" "$tmp/dvr.png" && fail "the DVR picture is the isosurface's"
     (cd "$tmp" && DISPLAY= WAYLAND_DISPLAY= "$vista" run "$src/scenes/spine_ultrasound.toml" \
       --headless --width 160 --height 120 --frames-dir live --quiet > "$tmp/out" 2>"$tmp/err") \
       || fail "vista run: $(cat "$tmp/err")"

@@ -255,6 +255,9 @@ reference_tool = ""
 config = "device_set.xml"
 origin = [0, 0, 0]
 size_mm = [40, 30, 20]
+[ultrasound.transfer_function]
+step_mm = 0.25
+points = [[0, 0, 0, 0, 0], [255, 1, 0.5, 0.25, 0.75]]
 )",
                                          "dir/us.toml");
   ASSERT_TRUE(d.ultrasound);
@@ -267,6 +270,12 @@ size_mm = [40, 30, 20]
   EXPECT_EQ(u.reference_tool, "");
   EXPECT_EQ(u.config, "dir/device_set.xml");
   EXPECT_TRUE(u.path.empty());
+  ASSERT_EQ(u.transfer_points.size(), 2u);
+  EXPECT_EQ(u.transfer_points[1].value, 255.0f);
+  EXPECT_EQ(u.transfer_points[1].color, glm::vec3(1.0f, 0.5f, 0.25f));
+  EXPECT_EQ(u.transfer_points[1].extinction_per_mm, 0.75f);
+  EXPECT_EQ(u.transfer_step_mm, 0.25f);
+  EXPECT_TRUE(d.transfer_points.empty());  // the anatomy's stays its own
 }
 
 TEST(SceneFile, UltrasoundSourceErrorsNameLineAndField) {
@@ -287,6 +296,10 @@ TEST(SceneFile, UltrasoundSourceErrorsNameLineAndField) {
                "needs the grid");
   expect_error("[ultrasound]\npath = \"s.mha\"\nserver = \"h\"\nconfig = \"c.xml\"\n", 3,
                "only a plus source takes it");
+  expect_error(
+      "[ultrasound]\npath = \"s.mha\"\nconfig = \"c.xml\"\n[ultrasound.transfer_function]\n"
+      "points = [[0, 1, 1]]\n",
+      5, "'ultrasound.transfer_function.points'");
 }
 
 }  // namespace

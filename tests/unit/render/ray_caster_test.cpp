@@ -308,6 +308,29 @@ TEST(RayCasterDvr, HomogeneousSlabMatchesBeerLambert) {
   }
 }
 
+// A ramp through a linear extinction is exact at any step, on rays whose step boundaries fall
+// on cell faces where rounding once put the ray a hair short of a boundary it had reached (the
+// rest of that cell then took the previous step's sample).
+TEST(RayCasterDvr, LinearRampThroughLinearExtinctionIsExactWhereStepsMeetCellFaces) {
+  const GridGeometry g = cube_grid(21, 0.5);
+  IsoScene s(sampled_volume(g, [](const glm::dvec3& p) { return 100.0 * p.x; }), {});
+  s.scene.mode = RenderMode::dvr;
+  s.scene.transfer_function =
+      TransferFunction({{0.f, {1, 1, 1}, 0.0f}, {1000.f, {1, 1, 1}, 0.2f}}, "ramp");
+  s.scene.opacity_cutoff = 1.0f;
+  const double optical = 0.0002 * 0.5 * 1000.0 * 10.0;  // integral of 0.0002 * 100 x over [0, 10]
+  for (float step : {0.1f, 0.25f, 0.5f}) {
+    s.scene.dvr_step_mm = step;
+    RayCaster caster;
+    caster.begin_frame(s.scene, any_camera());
+    for (int j = 0; j < 30; ++j) {
+      const double x0 = -5.0 - 0.37 * j, y = 0.1 + 0.33 * j;  // entry distances off round numbers
+      const PixelResult px = caster.cast({{x0, y, 3.3}, {1.0, 0.0, 0.0}});
+      EXPECT_NEAR(px.alpha, 1.0 - std::exp(-optical), 2e-4) << "step " << step << " x0 " << x0;
+    }
+  }
+}
+
 TEST(RayCasterDvr, EarlyRayTerminationStopsAtTheThreshold) {
   const GridGeometry g = cube_grid(11);
   IsoScene s(sampled_volume(g, [](const glm::dvec3&) { return 500.0; }), {});
@@ -323,6 +346,89 @@ TEST(RayCasterDvr, EarlyRayTerminationStopsAtTheThreshold) {
   const float step_alpha = 1.0f - std::exp(-0.5f * 0.5f);
   EXPECT_GE(px.alpha, 0.9f);
   EXPECT_LT(px.alpha, 0.9f + step_alpha);
+}
+
+// The ultrasound's own transfer function, on its own oblique grid, in isosurface mode: an
+// echo rising linearly along the grid's first axis through an extinction rising linearly with
+// the echo integrates exactly (the midpoint rule is exact for a linear integrand), at any step.
+TEST(RayCasterUltrasoundDvr, LinearEchoThroughLinearExtinctionIsExact) {
+  const double a = 0.4;
+  const glm::dmat3 rot(std::cos(a), std::sin(a), 0, -std::sin(a), std::cos(a), 0, 0, 0, 1);
+  GridGeometry g = cube_grid(21, 0.5);
+  g.direction = rot;
+  const glm::dvec3 ex = rot[0];
+  const RenderVolume echo =
+      sampled_volume(g, [&](const glm::dvec3& p) { return 10.0 * glm::dot(p - g.origin, ex); });
+  RenderScene scene;
+  scene.ultrasound = &echo;
+  scene.opacity_cutoff = 1.0f;
+  // Extinction 0.002 per grey level per mm, red.
+  scene.ultrasound_transfer =
+      TransferFunction({{0.f, {1, 0, 0}, 0.0f}, {255.f, {1, 0, 0}, 0.51f}}, "us");
+  for (float step : {0.2f, 0.5f, 1.7f}) {
+    scene.ultrasound_step_mm = step;
+    RayCaster caster;
+    caster.begin_frame(scene, any_camera());
+    for (int k = 0; k < 5; ++k) {
+      // Rays along the grid's first axis at several heights: v runs 0..100 over 10 mm.
+      const glm::dvec3 o = g.origin + rot[1] * (1.0 + 2.0 * k) + rot[2] * 3.3 - ex * 5.0;
+      const PixelResult px = caster.cast({o, ex});
+      const double optical = 0.002 * 0.5 * (0.0 + 100.0) * 10.0;  // integral of k(v(x)) dx
+      EXPECT_NEAR(px.alpha, 1.0 - std::exp(-optical), 2e-4) << step << " ray " << k;
+      EXPECT_NEAR(px.color.r, px.alpha, 1e-6);
+      EXPECT_EQ(px.color.g, 0.0f);
+    }
+  }
+}
+
+// Anatomy DVR and ultrasound DVR overlapping: extinctions add and colours mix by extinction,
+// as one medium holding both would; and bricks the transfer function makes transparent are
+// skipped without changing the picture.
+TEST(RayCasterUltrasoundDvr, OverlapsTheAnatomyAsOneMediumAndSkipsTransparentBricks) {
+  const GridGeometry g = cube_grid(11);
+  IsoScene s(sampled_volume(g, [](const glm::dvec3&) { return 500.0; }), {});
+  s.scene.mode = RenderMode::dvr;
+  s.scene.transfer_function =
+      TransferFunction({{0.f, {0, 0, 1}, 0.05f}, {1000.f, {0, 0, 1}, 0.05f}}, "ct");
+  s.scene.dvr_step_mm = 0.7f;
+  // The echo: 200 in x < 5, 0 beyond, so half the box is transparent to its function.
+  const RenderVolume echo =
+      sampled_volume(g, [](const glm::dvec3& p) { return p.x < 5.0 ? 200.0 : 0.0; });
+  s.scene.ultrasound = &echo;
+  s.scene.ultrasound_transfer = TransferFunction(
+      {{0.f, {1, 0, 0}, 0.0f}, {100.f, {1, 0, 0}, 0.0f}, {200.f, {1, 0, 0}, 0.15f}}, "us");
+  s.scene.ultrasound_step_mm = 0.3f;
+  s.scene.opacity_cutoff = 1.0f;
+  RayCaster caster;
+  caster.begin_frame(s.scene, any_camera());
+  // Along +x at y = z = 5: 4 mm of both media (x in [0, 4], where the echo is 200 at every
+  // corner), the cell x in [4, 5] where the echo falls from 200 to 0, then 5 mm of anatomy.
+  const PixelResult px = caster.cast({{-1.0, 5.0, 5.0}, {1.0, 0.0, 0.0}});
+  const double both = 1.0 - std::exp(-(0.05 + 0.15) * 4.0);
+  EXPECT_GT(px.alpha, both);
+  EXPECT_LT(px.alpha, 1.0 - std::exp(-(0.05 * 10.0 + 0.15 * 5.0)));
+  // Over the first 4 mm alone (a ray ending there is cut by the box): three quarters red.
+  const RenderVolume short_echo =
+      sampled_volume(cube_grid(5), [](const glm::dvec3&) { return 200.0; });
+  IsoScene t(sampled_volume(cube_grid(5), [](const glm::dvec3&) { return 500.0; }), {});
+  t.scene.mode = RenderMode::dvr;
+  t.scene.transfer_function = s.scene.transfer_function;
+  t.scene.ultrasound = &short_echo;
+  t.scene.ultrasound_transfer = s.scene.ultrasound_transfer;
+  t.scene.opacity_cutoff = 1.0f;
+  RayCaster c2;
+  c2.begin_frame(t.scene, any_camera());
+  const PixelResult q = c2.cast({{-1.0, 2.0, 2.0}, {1.0, 0.0, 0.0}});
+  EXPECT_NEAR(q.alpha, both, 1e-4);
+  EXPECT_NEAR(q.color.r, 0.75 * both, 1e-4);
+  EXPECT_NEAR(q.color.b, 0.25 * both, 1e-4);
+  // Skipping the echo's transparent bricks changes nothing.
+  s.scene.empty_space_skipping = false;
+  RayCaster plain;
+  plain.begin_frame(s.scene, any_camera());
+  const PixelResult unskipped = plain.cast({{-1.0, 5.0, 5.0}, {1.0, 0.0, 0.0}});
+  EXPECT_NEAR(unskipped.alpha, px.alpha, 1e-6);
+  EXPECT_NEAR(unskipped.color.r, px.color.r, 1e-6);
 }
 
 // --- Hard cases: results stay finite and correct where naive code divides by zero. ---
