@@ -5,6 +5,7 @@
 
 #include <poll.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "core/error.h"
@@ -89,15 +90,18 @@ bool PlusReplayServer::play(net::Socket& c) {
     const std::span<uint8_t> content(message_.data() + igtl::content_offset(v),
                                      igtl::kImageHeaderSize + size_t(w) * size_t(h));
     igtl::encode_image_header(ih, content.first<igtl::kImageHeaderSize>());
-    // PLUS sends MF pixels: the stored image turned by its orientation.
+    // PLUS sends MF pixels: the stored image mirrored as its orientation says.
     const std::span<const uint8_t> src = seq.frame_pixels(k);
     uint8_t* out = content.data() + igtl::kImageHeaderSize;
-    for (int y = 0; y < h; ++y)
-      for (int x = 0; x < w; ++x) {
-        const glm::dvec4 s = mf * glm::dvec4(x, y, 0, 1);
-        out[size_t(y) * size_t(w) + size_t(x)] =
-            src[size_t(std::lround(s.y)) * size_t(w) + size_t(std::lround(s.x))];
-      }
+    const bool mirror_x = mf[0][0] < 0.0, mirror_y = mf[1][1] < 0.0;
+    for (int y = 0; y < h; ++y) {
+      const uint8_t* row = src.data() + size_t(mirror_y ? h - 1 - y : y) * size_t(w);
+      uint8_t* to = out + size_t(y) * size_t(w);
+      if (mirror_x)
+        std::reverse_copy(row, row + w, to);
+      else
+        std::copy(row, row + w, to);
+    }
     igtl::seal_message(message_, v, "IMAGE", settings_.image_device, stamp, 0);
     if (!send_all(c, message_)) return false;
     if (!settings_.embedded_pose) {
