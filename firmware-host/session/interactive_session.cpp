@@ -167,6 +167,7 @@ struct InteractiveSession::Impl {
   rt::PoseHistory probe_history{4096, {200'000'000, 0}}, reference_history{4096, {200'000'000, 0}};
   bool has_reference = false;
   std::unique_ptr<UltrasoundFrameSource> us_frames;  // a grabber or a PlusServer
+  PlusServerClient* plus = nullptr;                  // us_frames when it is a PlusServer
   std::unique_ptr<devices::PoseTrackerSink> us_sink;
   std::unique_ptr<LiveReconstruction> recon;
   std::thread us_pose_thread;
@@ -309,8 +310,10 @@ struct InteractiveSession::Impl {
         if (!o.quiet) ps.log = stderr_log("PlusServer");
         ps.hook = o.realtime_hook;
         has_reference = !ud.embedded_pose && !ud.reference_tool.empty();
-        us_frames = std::make_unique<PlusServerClient>(
+        auto client = std::make_unique<PlusServerClient>(
             ps, &probe_history, has_reference ? &reference_history : nullptr);
+        plus = client.get();
+        us_frames = std::move(client);
       } else if (devices.ultrasound_system) {
         v4l2::CaptureSettings cs;
         cs.formats = {V4L2_PIX_FMT_GREY};  // B-mode grabbers deliver grey
@@ -995,6 +998,24 @@ SessionSummary InteractiveSession::run() {
                   static_cast<unsigned long long>(st.bricks_copied.load()),
                   double(st.last_frame_to_publication_ns.load()) * 1e-6);
     sum.ultrasound = line;
+    if (const PlusServerClient* c = m.plus) {
+      const PlusServerStats& ps = c->stats();
+      std::snprintf(line, sizeof line,
+                    "  PlusServer %s: connected %llu times, dropped %llu; %llu IMAGEs, %llu "
+                    "TRANSFORMs; skipped %llu of another format, %llu too large, %llu with six "
+                    "waiting; %llu bad messages, %llu ignored\n",
+                    m.scene.description.ultrasound->server.c_str(),
+                    static_cast<unsigned long long>(ps.connects.load()),
+                    static_cast<unsigned long long>(ps.dropped_connections.load()),
+                    static_cast<unsigned long long>(ps.images.load()),
+                    static_cast<unsigned long long>(ps.transforms.load()),
+                    static_cast<unsigned long long>(ps.wrong_format.load()),
+                    static_cast<unsigned long long>(ps.too_large.load()),
+                    static_cast<unsigned long long>(ps.dropped_full.load()),
+                    static_cast<unsigned long long>(ps.bad_messages.load()),
+                    static_cast<unsigned long long>(ps.ignored_messages.load()));
+      sum.ultrasound += line;
+    }
   }
   if (!failure.empty()) throw InputError("session", failure);
   return sum;
