@@ -83,7 +83,7 @@ endif()
 # had). The binary alone skips its tests when the virtual devices are absent.
 option(VISTA_KERNEL_TIER "Run the real-kernel tier under qemu" ON)
 add_executable(kernel_tests kernel/kernel_hid_test.cpp kernel/uhid_device.cpp kernel/kernel_usb_test.cpp
-  kernel/usb_gadget.cpp kernel/vivid_loop.cpp kernel/kernel_record_test.cpp kernel/kernel_session_test.cpp kernel/kernel_v4l2_test.cpp kernel/kernel_ultrasound_test.cpp)
+  kernel/usb_gadget.cpp kernel/vivid_loop.cpp kernel/kernel_record_test.cpp kernel/kernel_session_test.cpp kernel/kernel_v4l2_test.cpp kernel/kernel_ultrasound_test.cpp kernel/pose_tracker_feed.cpp)
 target_link_libraries(kernel_tests PRIVATE vista_session vista_mocks vista_hid vista_v4l2 GTest::gtest_main Threads::Threads vista_warnings)
 if(VISTA_KERNEL_TIER)
   add_test(NAME kernel.tier COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/kernel/run_kernel_tier.sh

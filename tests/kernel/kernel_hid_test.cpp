@@ -18,6 +18,7 @@
 #include "firmware-host/devices/hid_sinks.h"
 #include "mocks/reference_descriptors.h"
 #include "tests/kernel/kernel_tier.h"
+#include "tests/kernel/pose_tracker_feed.h"
 #include "tests/kernel/uhid_device.h"
 
 namespace vista::kernel_tier {
@@ -198,11 +199,7 @@ TEST(KernelHid, ReaderLosesAndRecoversAJoystickThroughUevents) {
   devices::JoystickSink sink;
   devices::HidReaderOptions o;
   o.name = "joystick";
-  o.open = [] {
-    const std::string node = find_hidraw_by_name("vista-reader");
-    if (node.empty()) throw InputError("vista-reader", "not plugged in");
-    return hid::open_hid(hid::HidBackend::hidraw, node);
-  };
+  o.open = hidraw_opener("vista-reader");
   o.retry_ms = 60'000;  // only a hotplug arrival can bring it back in time
   o.quiet = true;
   o.hotplug = hotplug.get();

@@ -22,6 +22,7 @@
 #include "io/scene_file.h"
 #include "mocks/reference_descriptors.h"
 #include "tests/kernel/kernel_tier.h"
+#include "tests/kernel/pose_tracker_feed.h"
 #include "tests/kernel/uhid_device.h"
 #include "tests/kernel/vivid_loop.h"
 
@@ -85,11 +86,7 @@ TEST(KernelSession, JoystickUnpluggedAndPluggedBackMidSession) {
   o.quiet = true;
   o.seconds = 120;
   SessionDevices devices;
-  devices.joystick = []() -> std::unique_ptr<hid::HidTransport> {
-    const std::string node = find_hidraw_by_name(kName);
-    if (node.empty()) throw InputError(kName, "not plugged in");
-    return hid::open_hid(hid::HidBackend::hidraw, node);
-  };
+  devices.joystick = hidraw_opener(kName);
   std::atomic<double> gantry{0};
   std::atomic<uint64_t> frames{0};
   o.on_frame = [&](const SessionFrame& f, const RgbImage&) {
@@ -145,24 +142,11 @@ TEST(KernelSession, VideoSeeThroughFromVividWithAUhidPoseTracker) {
   const std::vector<uint8_t> want = pattern(V4L2_PIX_FMT_GREY);
   LoopWriter writer(out_node, V4L2_PIX_FMT_GREY, want);
   constexpr const char* kTracker = "vista-camera-tracker";
-  UhidDevice tracker(kTracker, 0x1209, 0x5650, hid::pose_tracker_report_descriptor());
-  ASSERT_FALSE(tracker.wait_for_hidraw(5000).empty());
   // The camera far behind the beam, looking away from it: nothing rendered covers the video.
-  const hid::PoseTrackerDecoder codec(
-      hid::parse_report_descriptor(hid::pose_tracker_report_descriptor()));
-  hid::PoseReport pose;
-  pose.pose.position = {0.0, 0.0, -5000.0};
-  pose.pose.orientation = glm::angleAxis(M_PI, glm::dvec3(0, 1, 0));  // camera z -> patient -z
-  std::array<uint8_t, 64> report{};
-  const size_t size = codec.encode(pose, true, report);
-  ASSERT_GT(size, 0u);
-  std::atomic<bool> feeding{true};
-  std::thread feeder([&] {
-    while (feeding) {
-      tracker.send_input(std::span(report.data(), size));
-      std::this_thread::sleep_for(std::chrono::milliseconds(4));
-    }
-  });
+  Pose camera;
+  camera.position = {0.0, 0.0, -5000.0};
+  camera.orientation = glm::angleAxis(M_PI, glm::dvec3(0, 1, 0));  // camera z -> patient -z
+  const PoseTrackerFeed tracker(kTracker, 0x5650, camera);
 
   SceneDescription desc = parse_scene(kScene, "kernel_see_through.toml");
   LoadedScene scene = load_scene(desc);
@@ -180,11 +164,7 @@ TEST(KernelSession, VideoSeeThroughFromVividWithAUhidPoseTracker) {
   SessionDevices devices;
   devices.video_system = &v4l2::kernel_v4l2();
   devices.video_path = cap_node;
-  devices.camera_tracker = [kTracker]() -> std::unique_ptr<hid::HidTransport> {
-    const std::string node = find_hidraw_by_name(kTracker);
-    if (node.empty()) throw InputError(kTracker, "not plugged in");
-    return hid::open_hid(hid::HidBackend::hidraw, node);
-  };
+  devices.camera_tracker = hidraw_opener(kTracker);
   int tracked = 0, matching = 0;
   InteractiveSession* self = nullptr;
   o.on_frame = [&](const SessionFrame& f, const RgbImage& img) {
@@ -204,8 +184,6 @@ TEST(KernelSession, VideoSeeThroughFromVividWithAUhidPoseTracker) {
   InteractiveSession session(scene, o, devices);
   self = &session;
   session.run();
-  feeding = false;
-  feeder.join();
   EXPECT_GE(tracked, 5) << "the camera's pose never reached the frames";
   EXPECT_GE(matching, 5) << "of " << tracked << " tracked frames, the background is not the video";
 }

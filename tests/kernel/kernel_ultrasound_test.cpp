@@ -6,20 +6,17 @@
 #include <linux/videodev2.h>
 #include <unistd.h>
 
-#include <atomic>
 #include <chrono>
+#include <optional>
 #include <thread>
 
-#include "core/error.h"
 #include "core/monotonic_clock.h"
-#include "drivers/hid/hid_devices.h"
-#include "drivers/hid/pose_tracker_report.h"
 #include "drivers/v4l2/v4l2_system.h"
 #include "firmware-host/devices/hid_reader.h"
 #include "firmware-host/devices/hid_sinks.h"
 #include "firmware-host/recon/live_reconstruction.h"
 #include "tests/kernel/kernel_tier.h"
-#include "tests/kernel/uhid_device.h"
+#include "tests/kernel/pose_tracker_feed.h"
 #include "tests/kernel/vivid_loop.h"
 
 namespace vista::kernel_tier {
@@ -36,23 +33,10 @@ TEST(KernelUltrasound, VividGrabberAndUhidProbeTrackerReconstructThePattern) {
   const std::vector<uint8_t> want = pattern(V4L2_PIX_FMT_GREY);
   LoopWriter writer(out_node, V4L2_PIX_FMT_GREY, want);
   constexpr const char* kTracker = "vista-probe-tracker";
-  UhidDevice tracker(kTracker, 0x1209, 0x5651, hid::pose_tracker_report_descriptor());
-  ASSERT_FALSE(tracker.wait_for_hidraw(5000).empty());
   // The probe's image plane at z = 0.5 mm, its pixels along x and y.
-  const hid::PoseTrackerDecoder codec(
-      hid::parse_report_descriptor(hid::pose_tracker_report_descriptor()));
-  hid::PoseReport pose;
-  pose.pose.position = {0.0, 0.0, 0.5};
-  std::array<uint8_t, 64> report{};
-  const size_t size = codec.encode(pose, true, report);
-  ASSERT_GT(size, 0u);
-  std::atomic<bool> feeding{true};
-  std::thread feeder([&] {
-    while (feeding) {
-      tracker.send_input(std::span(report.data(), size));
-      std::this_thread::sleep_for(std::chrono::milliseconds(4));
-    }
-  });
+  Pose probe_pose;
+  probe_pose.position = {0.0, 0.0, 0.5};
+  std::optional<PoseTrackerFeed> tracker(std::in_place, kTracker, 0x5651, probe_pose);
 
   UltrasoundSetup setup;
   setup.description.source = UltrasoundDescription::Source::v4l2;
@@ -70,11 +54,7 @@ TEST(KernelUltrasound, VividGrabberAndUhidProbeTrackerReconstructThePattern) {
   devices::HidReaderOptions ro;
   ro.name = "probe tracker";
   ro.quiet = true;
-  ro.open = [kTracker]() -> std::unique_ptr<hid::HidTransport> {
-    const std::string node = find_hidraw_by_name(kTracker);
-    if (node.empty()) throw InputError(kTracker, "not plugged in");
-    return hid::open_hid(hid::HidBackend::hidraw, node);
-  };
+  ro.open = hidraw_opener(kTracker);
   devices::HidReader reader(ro, sink);
   v4l2::CaptureSettings cs;
   cs.formats = {V4L2_PIX_FMT_GREY};
@@ -95,8 +75,7 @@ TEST(KernelUltrasound, VividGrabberAndUhidProbeTrackerReconstructThePattern) {
   live.stop();
   grabber.stop();
   reader.stop();
-  feeding = false;
-  feeder.join();
+  tracker.reset();
   ASSERT_NE(g, nullptr) << "nothing reconstructed: " << live.stats().frames.load() << " frames, "
                         << live.stats().no_pose.load() << " without a pose, "
                         << live.stats().wrong_format.load() << " of another format";
