@@ -60,8 +60,7 @@ void PlusServerClient::release(const UltrasoundFrame& f) {
 
 int64_t PlusServerClient::local_ns(uint64_t t, int64_t received_ns) {
   if (t == 0) return received_ns;  // the sender did not stamp it
-  const int64_t remote =
-      int64_t(t >> 32) * 1'000'000'000 + int64_t(((t & 0xffffffffu) * 1'000'000'000) >> 32);
+  const int64_t remote = igtl::timestamp_ns(t);
   if (!have_offset_) {
     offset_ns_ = received_ns - remote;
     have_offset_ = true;

@@ -23,6 +23,10 @@ Status decode_transform(std::span<const uint8_t> content, glm::dmat4* m);
 inline double timestamp_seconds(uint64_t t) {
   return double(t >> 32) + double(t & 0xffffffffu) * (1.0 / 4294967296.0);
 }
+// The same in integer nanoseconds (the fraction rounded down), exact where a double is not.
+inline int64_t timestamp_ns(uint64_t t) {
+  return int64_t(t >> 32) * 1'000'000'000 + int64_t(((t & 0xffffffffu) * 1'000'000'000) >> 32);
+}
 // Seconds (0 to 2^32) as an OpenIGTLink timestamp, the fraction rounded down.
 inline uint64_t timestamp_from_seconds(double s) {
   const double whole = std::floor(s);

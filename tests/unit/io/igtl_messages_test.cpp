@@ -396,6 +396,9 @@ TEST(IgtlTransform, WrongSizesAndNonFiniteNumbersAreRefused) {
   EXPECT_EQ(decode_transform(b, &m), Status::bad_content);
   EXPECT_EQ(m, glm::dmat4(2.0));  // untouched
   EXPECT_DOUBLE_EQ(timestamp_seconds((uint64_t(12) << 32) | 0x80000000u), 12.5);
+  EXPECT_EQ(timestamp_ns((uint64_t(12) << 32) | 0x80000000u), 12'500'000'000);
+  // A frame time a PlusServer sends, there and back, within the 0.23 ns of its fraction.
+  EXPECT_NEAR(double(timestamp_ns(timestamp_from_seconds(1000.0125))), 1000.0125e9, 1.0);
 }
 
 }  // namespace
