@@ -11,7 +11,7 @@
 #include "firmware-host/recon/sequence_reconstruction.h"
 #include "mocks/fake_v4l2_device.h"
 #include "mocks/sequence_tracker.h"
-#include "tests/support/synthetic_sweep.h"
+#include "tests/support/sweep_setup.h"
 #include "tests/support/volume_difference.h"
 
 #include <linux/videodev2.h>
@@ -21,15 +21,8 @@ namespace {
 
 // Plays the sweep through the live stage; returns how far it ends from the offline volume.
 void live_against_offline(bool damaged, double* worst_out, double* mean_out, double* flips_out) {
-  const auto dir = std::filesystem::temp_directory_path() / "vista_live_recon";
-  const auto [seq_path, xml_path] = test::write_sweep(test::make_sweep(0.0, damaged, 41, 0.04), dir,
-                                                      damaged ? "damaged" : "clean");
-  UltrasoundDescription d;
-  d.path = seq_path.string();
-  d.config = xml_path.string();
-  d.fill = "gaussian";  // holes between the frames, filled as they arrive
-  d.publish_hz = 60;
-  const UltrasoundSetup setup = prepare_ultrasound(d);
+  const UltrasoundSetup setup = test::sweep_setup(
+      test::make_sweep(0.0, damaged, 41, 0.04), "vista_live_recon", damaged ? "damaged" : "clean");
   ASSERT_EQ(setup.hole_filling.size(), 1u);
 
   const int64_t start = monotonic_ns() + 50'000'000;

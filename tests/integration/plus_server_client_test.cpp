@@ -13,7 +13,7 @@
 #include "firmware-host/recon/plus_server_client.h"
 #include "io/niu/igtl_image.h"
 #include "io/niu/igtl_messages.h"
-#include "tests/support/synthetic_sweep.h"
+#include "tests/support/sweep_setup.h"
 #include "tests/support/volume_difference.h"
 
 namespace vista {
@@ -41,17 +41,9 @@ bool wait_for(const std::function<bool()>& done, int timeout_ms) {
 }
 
 void replay_reconstructs_as_recorded(bool embedded) {
-  const auto dir = std::filesystem::temp_directory_path() / "vista_plus_replay";
-  const auto [seq_path, xml_path] = test::write_sweep(upside_down_sweep(), dir, "upside_down");
-  UltrasoundDescription d;
-  d.path = seq_path.string();
-  d.config = xml_path.string();
-  d.fill = "gaussian";
-  d.publish_hz = 60;
-  const UltrasoundSetup recorded = prepare_ultrasound(d);
-  UltrasoundSetup from_network = recorded;
-  from_network.sequence = nullptr;  // MF frames arrive; no stored orientation to undo
-  from_network.description.source = UltrasoundDescription::Source::plus;
+  const UltrasoundSetup recorded =
+      test::sweep_setup(upside_down_sweep(), "vista_plus_replay", "upside_down");
+  const UltrasoundSetup from_network = test::as_plus_source(recorded);
 
   PlusReplaySettings rs;
   rs.listen.port = 0;

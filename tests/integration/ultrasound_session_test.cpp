@@ -15,7 +15,7 @@
 #include "firmware-host/session/session_devices.h"
 #include "io/scene_file.h"
 #include "tests/support/allocation_trap.h"
-#include "tests/support/synthetic_sweep.h"
+#include "tests/support/sweep_setup.h"
 
 namespace vista {
 namespace {
@@ -55,11 +55,9 @@ fov_deg = 30
     PlusReplaySettings rs;
     rs.listen.port = 0;
     replay = std::make_unique<PlusReplayServer>(*scene.ultrasound, rs);
-    auto u = std::make_shared<UltrasoundSetup>(*scene.ultrasound);
-    u->sequence = nullptr;  // the frames come from the network now, on the sweep's grid
-    u->description.source = UltrasoundDescription::Source::plus;
-    u->description.server = "127.0.0.1:" + std::to_string(replay->port());
-    scene.ultrasound = u;
+    // The frames come from the network now, on the sweep's grid.
+    scene.ultrasound = std::make_shared<UltrasoundSetup>(
+        test::as_plus_source(*scene.ultrasound, "127.0.0.1:" + std::to_string(replay->port())));
     replay->start();
   }
 

@@ -16,7 +16,7 @@
 #include "firmware-host/recon/live_reconstruction.h"
 #include "firmware-host/recon/plus_server_client.h"
 #include "recon/calibration_chain.h"
-#include "tests/support/synthetic_sweep.h"
+#include "tests/support/sweep_setup.h"
 #include "tests/support/volume_difference.h"
 
 namespace vista {
@@ -80,19 +80,10 @@ void send_frame(::igtl::ClientSocket* s, const PlusSequence& seq, const glm::dma
 }
 
 test::VolumeDifference stream_sweep(bool embedded) {
-  const auto dir = std::filesystem::temp_directory_path() / "vista_plus_server";
-  const auto [seq_path, xml_path] =
-      test::write_sweep(test::make_sweep(0.0, false, 41, 0.04), dir, "sweep");
-  UltrasoundDescription d;
-  d.path = seq_path.string();
-  d.config = xml_path.string();
-  d.fill = "gaussian";
-  d.publish_hz = 60;
-  const UltrasoundSetup recorded = prepare_ultrasound(d);
+  const UltrasoundSetup recorded =
+      test::sweep_setup(test::make_sweep(0.0, false, 41, 0.04), "vista_plus_server", "sweep");
   // The same grid and calibration, the frames from the network.
-  UltrasoundSetup live_setup = recorded;
-  live_setup.sequence = nullptr;
-  live_setup.description.source = UltrasoundDescription::Source::plus;
+  const UltrasoundSetup live_setup = test::as_plus_source(recorded);
 
   const uint16_t port = free_port();
   ::igtl::ServerSocket::Pointer server = ::igtl::ServerSocket::New();
