@@ -84,6 +84,8 @@ void PlusServerClient::handle(const igtl::Message& m) {
       stats_.too_large.fetch_add(1, std::memory_order_relaxed);
       return;
     }
+    // Counted before the slot check so that frames() includes those dropped, as a grabber's does.
+    stats_.images.fetch_add(1, std::memory_order_relaxed);
     uint32_t k;
     while (returned_.pop(&k)) free_[free_count_++] = k;
     if (free_count_ == 0) {
@@ -103,7 +105,6 @@ void PlusServerClient::handle(const igtl::Message& m) {
     f.has_pose = settings_.embedded_pose;
     f.T_reference_pixel = settings_.embedded_pose ? igtl::image_to_frame(g.image) : glm::dmat4(1.0);
     f.token = k;
-    stats_.images.fetch_add(1, std::memory_order_relaxed);
     ready_.push(k);
     if (!steady_ && settings_.hook) {
       settings_.hook("plus server", true);  // start-up is over once a frame has come through

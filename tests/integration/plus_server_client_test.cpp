@@ -89,9 +89,8 @@ TEST(PlusServerClient, ReplayWithToolTransformsReconstructsAsTheRecording) {
   replay_reconstructs_as_recorded(false);
 }
 
-// A server that sends two good frames, then bytes that are no OpenIGTLink header.
-TEST(PlusServerClient, GarbageDropsTheLinkKeepsTheFramesAndReconnects) {
-  net::Socket listener = net::listen_tcp({"127.0.0.1", 0});
+// One 3 x 2 grey IMAGE with its pose embedded, as a header version 1 message.
+std::vector<uint8_t> small_image_message() {
   std::vector<uint8_t> image(igtl::message_size(1, igtl::kImageHeaderSize + 6));
   igtl::ImageHeader h;
   h.scalar_type = 3;
@@ -99,27 +98,36 @@ TEST(PlusServerClient, GarbageDropsTheLinkKeepsTheFramesAndReconnects) {
   igtl::set_image_to_frame(&h, glm::dmat4(1.0));
   igtl::encode_image_header(h, std::span(image).subspan(igtl::content_offset(1)).first<72>());
   igtl::seal_message(image, 1, "IMAGE", "Image_Reference", 0, 0);
-  std::atomic<int> served{0};
+  return image;
+}
+
+// Accepts one connection on `listener`, writes all of `bytes` and keeps it open `hold_ms`.
+void serve_once(net::Socket& listener, std::span<const uint8_t> bytes, int hold_ms) {
+  net::Socket c;
+  for (int t = 0; t < 2000 && !c.valid(); ++t) {
+    std::string who;
+    c = net::accept_tcp(listener, &who);
+    if (!c.valid()) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  if (!c.valid()) return;
+  while (!bytes.empty()) {
+    const net::IoResult w = net::write_some(c, bytes);
+    if (w.status == net::Io::ok) bytes = bytes.subspan(w.bytes);
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(hold_ms));
+}
+
+// A server that sends two good frames, then bytes that are no OpenIGTLink header.
+TEST(PlusServerClient, GarbageDropsTheLinkKeepsTheFramesAndReconnects) {
+  net::Socket listener = net::listen_tcp({"127.0.0.1", 0});
+  const std::vector<uint8_t> image = small_image_message();
   std::thread peer([&] {
     for (int round = 0; round < 2; ++round) {
-      net::Socket c;
-      for (int t = 0; t < 2000 && !c.valid(); ++t) {
-        std::string who;
-        c = net::accept_tcp(listener, &who);
-        if (!c.valid()) std::this_thread::sleep_for(std::chrono::milliseconds(1));
-      }
-      if (!c.valid()) return;
       std::vector<uint8_t> bytes = image;
       bytes.insert(bytes.end(), image.begin(), image.end());
       const char junk[] = "GET / HTTP/1.1\r\nHost: x\r\n\r\n this is no OpenIGTLink header";
       if (round == 0) bytes.insert(bytes.end(), junk, junk + sizeof junk);
-      std::span<const uint8_t> left(bytes);
-      while (!left.empty()) {
-        const net::IoResult w = net::write_some(c, left);
-        if (w.status == net::Io::ok) left = left.subspan(w.bytes);
-      }
-      ++served;
-      std::this_thread::sleep_for(std::chrono::milliseconds(round == 0 ? 300 : 100));
+      serve_once(listener, bytes, round == 0 ? 300 : 100);
     }
   });
   PlusServerSettings cs;
@@ -150,6 +158,34 @@ TEST(PlusServerClient, GarbageDropsTheLinkKeepsTheFramesAndReconnects) {
     EXPECT_TRUE(u.has_pose);
     client.release(u);
   }
+}
+
+// A consumer that takes nothing: the client keeps what its slots hold and counts the rest as
+// dropped, and every IMAGE that came counts as arrived, as a grabber counts its frames, so that
+// arrived = taken + dropped.
+TEST(PlusServerClient, ASlowConsumerLosesFramesThatAreCountedArrivedAndDropped) {
+  net::Socket listener = net::listen_tcp({"127.0.0.1", 0});
+  const std::vector<uint8_t> image = small_image_message();
+  constexpr size_t kSent = 20;
+  std::vector<uint8_t> bytes;
+  for (size_t k = 0; k < kSent; ++k) bytes.insert(bytes.end(), image.begin(), image.end());
+  std::thread peer([&] { serve_once(listener, bytes, 300); });
+  PlusServerSettings cs;
+  cs.server.port = net::local_port(listener);
+  rt::PoseHistory probe, reference;
+  PlusServerClient client(cs, &probe, &reference);
+  client.start();
+  EXPECT_TRUE(wait_for([&] { return client.frames() >= kSent; }, 10000));
+  std::vector<UltrasoundFrame> got;
+  UltrasoundFrame f;
+  while (client.next(&f)) got.push_back(f);
+  peer.join();
+  client.stop();
+  EXPECT_EQ(client.frames(), kSent);
+  EXPECT_GT(client.dropped(), 0u);
+  EXPECT_LT(got.size(), kSent);
+  EXPECT_EQ(got.size() + client.dropped(), kSent);
+  for (const UltrasoundFrame& u : got) client.release(u);
 }
 
 }  // namespace
