@@ -63,7 +63,8 @@ target_link_libraries(realtime_tests PRIVATE ${CMAKE_DL_LIBS})
 target_compile_options(realtime_tests PRIVATE -Wno-mismatched-new-delete)
 
 vista_test(link_tests integration/dose_link_test.cpp unit/firmware-host/rt_primitives_test.cpp
-  unit/firmware-host/pose_history_test.cpp integration/hid_reader_test.cpp integration/video_reader_test.cpp)
+  unit/firmware-host/pose_history_test.cpp unit/firmware-host/keep_connected_test.cpp
+  integration/hid_reader_test.cpp integration/video_reader_test.cpp)
 target_link_libraries(link_tests PRIVATE vista_link)
 
 # Interoperability with an independent OpenIGTLink implementation (Debian's libopenigtlink-dev).

@@ -22,6 +22,11 @@ void keep_connected(const net::Endpoint& peer, Reconnect r, const std::atomic<bo
                     const net::Wakeup& wake, const LinkLog& log,
                     const std::function<void(net::Socket&)>& session) {
   std::string last_failure;
+  auto pause = [&] {
+    pollfd p{wake.fd(), POLLIN, 0};
+    poll(&p, 1, r.interval_ms);
+    wake.drain();
+  };
   while (running) {
     std::string why;
     net::Socket s = net::connect_tcp(peer, r.connect_timeout_ms, &why);
@@ -29,13 +34,13 @@ void keep_connected(const net::Endpoint& peer, Reconnect r, const std::atomic<bo
       if (why != last_failure && log)
         log(why + "; retrying every " + std::to_string(r.interval_ms) + " ms");
       last_failure = why;
-      pollfd p{wake.fd(), POLLIN, 0};
-      poll(&p, 1, r.interval_ms);
-      wake.drain();
+      pause();
       continue;
     }
     last_failure.clear();
     session(s);
+    // A peer that accepts and closes at once (or is shutting down) is not hammered.
+    if (running) pause();
   }
 }
 

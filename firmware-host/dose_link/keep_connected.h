@@ -1,6 +1,6 @@
 // The connect-and-retry loop of a link's client thread (the dose link, a PlusServer source):
-// connect, run the session until it ends, retry every reconnect interval, each new reason
-// for failing logged once.
+// connect, run the session until it ends, retry every reconnect interval (after a session
+// that ended too), each new reason for failing logged once.
 #pragma once
 
 #include <atomic>

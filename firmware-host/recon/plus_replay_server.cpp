@@ -150,6 +150,8 @@ void PlusReplayServer::run() {
       const net::IoResult r = net::read_some(c, sink);
       connected = r.status == net::Io::ok || r.status == net::Io::would_block;
     }
+    // Stopping: no one may connect between this client's close and the server's end.
+    if (!thread_.running()) listener_ = net::Socket();
     log("client " + peer + " left");
   }
 }

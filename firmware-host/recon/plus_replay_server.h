@@ -34,7 +34,7 @@ class PlusReplayServer {
   PlusReplayServer(const UltrasoundSetup& setup, PlusReplaySettings settings);
   ~PlusReplayServer();
   void start();
-  void stop();
+  void stop();  // for good: the listening socket closes with the last client
   uint16_t port() const { return port_; }
   uint64_t frames_sent() const { return frames_sent_.load(); }
   uint64_t clients() const { return clients_.load(); }

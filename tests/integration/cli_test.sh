@@ -382,8 +382,9 @@ case "$case_name" in
     cat "$tmp/out" "$tmp/replay.out"
     grep -q "connected to the PlusServer at 127.0.0.1:$port" "$tmp/err" || fail "no connection: $(cat "$tmp/err")"
     grep -q "plus-replay: 21 frames sent to 1 client" "$tmp/replay.out" || fail "the replay did not finish"
-    # (A second connection may reach the replay as it exits: the kernel accepts on its behalf.)
-    grep -q "PlusServer 127.0.0.1:$port: connected [12] times, dropped [012]; 21 IMAGEs, 0 TRANSFORMs; skipped 0 of another format" "$tmp/out" \
+    # One connection, dropped as the replay ended: the replay closes its listener before the
+    # client's socket, and the client waits before it tries again.
+    grep -q "PlusServer 127.0.0.1:$port: connected 1 times, dropped 1; 21 IMAGEs, 0 TRANSFORMs; skipped 0 of another format" "$tmp/out" \
       || fail "no link summary: $(cat "$tmp/out")"
     line=$(grep "ultrasound: 21 frames captured" "$tmp/out") || fail "not every frame arrived"
     dropped=$(echo "$line" | sed 's/.*(\([0-9]*\) dropped waiting), \([0-9]*\) pasted.*/\1/')
