@@ -24,9 +24,11 @@ run_suite() {  # build-dir, extra cmake args...
 echo "== release build (warnings are errors) =="
 run_suite build-test -DCMAKE_BUILD_TYPE=RelWithDebInfo
 if [ $sanitize -eq 1 ]; then
+  # The benchmarks are built (warnings as errors) and timed in the release build only.
   echo "== AddressSanitizer + UndefinedBehaviorSanitizer build =="
   ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-    run_suite build-asan -DCMAKE_BUILD_TYPE=Debug -DVISTA_SANITIZE=ON -DVISTA_KERNEL_TIER=OFF
+    run_suite build-asan -DCMAKE_BUILD_TYPE=Debug -DVISTA_SANITIZE=ON -DVISTA_KERNEL_TIER=OFF \
+    -DVISTA_BUILD_BENCH=OFF
   echo "== ThreadSanitizer: the dose link, device threads, real-time primitives, the session, the reconstruction thread =="
   cmake -S . -B build-tsan -G Ninja -DVISTA_WERROR=ON -DVISTA_BUILD_TESTS=ON -DVISTA_BUILD_BENCH=OFF \
     -DCMAKE_BUILD_TYPE=RelWithDebInfo -DVISTA_TSAN=ON
