@@ -220,12 +220,9 @@ size_t AxisDevice::encode(const AxisState& state, uint8_t report_id, std::span<u
       int slot = 0;
       for (int b = 0; b < kMaxButtons && slot < f.count; ++b) {
         if (!((state.buttons >> b) & 1)) continue;
-        for (int64_t v = f.logical_min; v <= f.logical_max; ++v) {
-          if (f.usage_of_array_value(v) == usage(page::button, uint16_t(b + 1))) {
-            put_field_value(data, f, slot++, v);
-            break;
-          }
-        }
+        int64_t v;
+        if (f.array_value_of_usage(usage(page::button, uint16_t(b + 1)), &v))
+          put_field_value(data, f, slot++, v);
       }
     } else {
       for (int e = 0; e < f.count; ++e) {

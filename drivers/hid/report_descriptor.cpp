@@ -314,6 +314,22 @@ uint32_t ReportField::usage_of_array_value(int64_t v) const {
   return k < int64_t(usages.size()) ? usages[size_t(k)] : 0;
 }
 
+bool ReportField::array_value_of_usage(uint32_t u, int64_t* v) const {
+  if (u == 0 || logical_max < logical_min) return false;
+  int64_t k;
+  if (usage_range) {
+    if (u < usage_min || u > usage_max) return false;
+    k = int64_t(u) - int64_t(usage_min);
+  } else {
+    const auto it = std::find(usages.begin(), usages.end(), u);
+    if (it == usages.end()) return false;
+    k = it - usages.begin();
+  }
+  if (k > logical_max - logical_min) return false;
+  *v = logical_min + k;
+  return true;
+}
+
 bool ReportField::has_usage(uint32_t u) const {
   if (usage_range && u >= usage_min && u <= usage_max) return true;
   return std::find(usages.begin(), usages.end(), u) != usages.end();

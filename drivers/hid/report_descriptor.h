@@ -68,6 +68,9 @@ struct ReportField {
   // The usage of element i of a variable field, or of the array value v; 0 when none.
   uint32_t usage_of_element(int i) const;
   uint32_t usage_of_array_value(int64_t v) const;
+  // The smallest array value whose usage is u (the inverse of usage_of_array_value), found
+  // without walking the logical range, which a device may declare as wide as 2^32.
+  bool array_value_of_usage(uint32_t u, int64_t* v) const;
   // Whether element values of this field can carry `u` (range or list).
   bool has_usage(uint32_t u) const;
 };

@@ -104,6 +104,49 @@ TEST(AxisDevice, EncodeDecodeRoundTrip) {
   }
 }
 
+// A stick with one axis and two array button slots whose logical range reaches 2^31 - 1 (as
+// a fuzzed descriptor did): buttons encode by the inverse lookup, not by walking the range, and
+// decode back. Usages as a Minimum/Maximum range, and as a list.
+std::vector<uint8_t> wide_array_buttons(bool range) {
+  std::vector<uint8_t> d = {0x05, 0x01, 0x09, 0x04, 0xA1, 0x01,        // GD, Joystick, Application
+                            0x09, 0x30, 0x15, 0x00, 0x26, 0xFF, 0x03,  // X, logical 0..1023
+                            0x75, 0x10, 0x95, 0x01, 0x81, 0x02,        // 16 bits, variable
+                            0x05, 0x09};                               // Button page
+  if (range) {
+    d.insert(d.end(), {0x19, 0x01, 0x29, 0x08});  // Usage Minimum 1, Maximum 8
+  } else {
+    d.insert(d.end(), {0x09, 0x03, 0x09, 0x05});  // Usage 3, Usage 5
+  }
+  d.insert(d.end(), {0x15, 0x01, 0x27, 0xFF, 0xFF, 0xFF, 0x7F,  // logical 1..2^31 - 1
+                     0x75, 0x20, 0x95, 0x02, 0x81, 0x00,        // 2 x 32 bits, array
+                     0xC0});
+  return d;
+}
+
+TEST(AxisDevice, ArrayButtonsOverAWideLogicalRangeRoundTrip) {
+  for (bool range : {true, false}) {
+    SCOPED_TRACE(range ? "usage range" : "usage list");
+    const AxisDevice dev(parse_report_descriptor(wide_array_buttons(range)));
+    AxisState in;
+    in.raw[int(Axis::x)] = 700;
+    in.buttons = (1u << 2) | (1u << 4);  // buttons 3 and 5
+    uint8_t buf[16];
+    ASSERT_EQ(dev.encode(in, 0, buf), 10u);
+    // Array values count from the logical minimum: button 3 is 3 in the range, 1 in the list.
+    EXPECT_EQ(buf[2], range ? 3 : 1);
+    EXPECT_EQ(buf[6], range ? 5 : 2);
+    AxisState out;
+    ASSERT_EQ(dev.decode(std::span(buf, 10), 0, &out), ReportStatus::ok);
+    EXPECT_EQ(out.raw[int(Axis::x)], 700);
+    EXPECT_EQ(out.buttons, in.buttons);
+    // A button the field cannot carry is left out rather than searched for.
+    in.buttons = 1u << 9;
+    ASSERT_EQ(dev.encode(in, 0, buf), 10u);
+    ASSERT_EQ(dev.decode(std::span(buf, 10), 0, &out), ReportStatus::ok);
+    EXPECT_EQ(out.buttons, 0u);
+  }
+}
+
 TEST(AxisDevice, SpaceNavigatorMergesSeparateTranslationAndRotationReports) {
   const AxisDevice dev = space_navigator();
   EXPECT_EQ(dev.device_class(), DeviceClass::multi_axis);
