@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Builds the libFuzzer targets with clang and runs each for a bounded time (FUZZ_SECONDS,
 # default 45) from the seed corpus in tests/fuzz/corpus, as many at once as there are cores;
-# a crash, leak or an input that takes over 2 GiB fails the run and leaves the input in
+# a crash, leak, an input that takes over 2 GiB or over 25 s fails the run and leaves the input in
 # build-fuzz/findings.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -18,7 +18,7 @@ fuzz_one() {  # target; leaves its log in $out/target.log and its exit status in
   corpus=$(mktemp -d)
   [ -d "tests/fuzz/corpus/$f" ] && cp "tests/fuzz/corpus/$f"/* "$corpus"/
   build-fuzz/tests/${f}_fuzzer "$corpus" -max_total_time="$seconds" -max_len=65536 \
-    -rss_limit_mb=2048 -artifact_prefix="$out/${f}-" -print_final_stats=1 > "$out/$f.log" 2>&1 ||
+    -rss_limit_mb=2048 -timeout=25 -artifact_prefix="$out/${f}-" -print_final_stats=1 > "$out/$f.log" 2>&1 ||
     rc=$?
   rm -rf "$corpus"
   echo "$rc" > "$out/$f.rc"
