@@ -1,7 +1,8 @@
 #!/usr/bin/python3
-"""VTK 9.1's vtkFixedPointVolumeRayCastMapper on the volume, view, transfer function and image
-size that bench/vtk_comparison wrote (params.txt), timed on 1 and 2 threads; PSNR of VTK's
-and Vista's images against Vista's supersampled reference. Run under Xvfb (xvfb-run)."""
+"""VTK 9.1's vtkFixedPointVolumeRayCastMapper on the orbit views, volume, transfer functions and
+image size that bench/vtk_comparison wrote (params.txt), every mode timed on 1 and 2 threads,
+one frame per view as Vista's; PSNR of VTK's and Vista's images against Vista's supersampled
+reference on every checked view. Prints the Markdown table. Run under Xvfb (xvfb-run)."""
 import math
 import sys
 import time
@@ -12,12 +13,12 @@ from vtk.util import numpy_support
 
 
 def read_params(path):
-    p = {}
+    p = {"view": [], "tf": []}
     with open(path) as f:
         for line in f:
             key, _, rest = line.strip().partition(" ")
-            if key == "tf":
-                p.setdefault("tf", []).append([float(v) for v in rest.split()])
+            if key in ("view", "tf"):
+                p[key].append([float(v) for v in rest.split()])
             elif key in ("scene", "machine", "raw"):
                 p[key] = rest
             else:
@@ -40,102 +41,134 @@ def psnr(a, b):
     return 99.0 if mse == 0 else 10 * math.log10(255.0 ** 2 / mse)
 
 
-def main():
-    folder = sys.argv[1]
-    p = read_params(folder + "/params.txt")
+def volume_image(p):
     nx, ny, nz = (int(v) for v in p["dims"])
-    vox = np.fromfile(p["raw"], dtype=np.float32).reshape(nz, ny, nx)
     direction = np.array([p["direction0"], p["direction1"], p["direction2"]])
-    origin = np.array(p["origin"])
-    spacing = np.array(p["spacing"])
-    # The mapper ignores image direction matrices: flip index axes that run against the
-    # patient axes so the image is axis-aligned with positive spacing, same voxels in space.
-    for axis, numpy_axis in ((0, 2), (1, 1), (2, 0)):
-        col = direction[axis]
-        if col[axis] < 0:
-            vox = np.flip(vox, axis=numpy_axis)
-            origin = origin + col * spacing[axis] * ((nx, ny, nz)[axis] - 1)
-        if abs(abs(col[axis]) - 1) > 1e-9:
-            sys.exit("vtk_reference: only axis-aligned volumes are supported")
+    if np.abs(direction - np.eye(3)).max() > 1e-9:
+        sys.exit("vtk_reference: the orbit volume must be axis-aligned with positive axes")
+    vox = np.fromfile(p["raw"], dtype=np.uint16)
     image = vtk.vtkImageData()
     image.SetDimensions(nx, ny, nz)
-    image.SetSpacing(*spacing)
-    image.SetOrigin(*origin)
-    # Unsigned short, as CT is stored: the fixed-point mapper's native input.
-    scalars = numpy_support.numpy_to_vtk(
-        np.ascontiguousarray(vox).ravel().astype(np.uint16), deep=True,
-        array_type=vtk.VTK_UNSIGNED_SHORT)
-    image.GetPointData().SetScalars(scalars)
+    image.SetSpacing(*p["spacing"])
+    image.SetOrigin(*p["origin"])
+    image.GetPointData().SetScalars(
+        numpy_support.numpy_to_vtk(vox, deep=True, array_type=vtk.VTK_UNSIGNED_SHORT))
+    return image
 
+
+def volume_property(p, mode):
+    prop = vtk.vtkVolumeProperty()
+    prop.SetInterpolationTypeToLinear()
     color = vtk.vtkColorTransferFunction()
     opacity = vtk.vtkPiecewiseFunction()
-    for value, r, g, b, ext in p["tf"]:
-        color.AddRGBPoint(value, r, g, b)
-        # Vista: a step h has opacity 1 - exp(-ext h). VTK: opacity per unit distance 1 mm.
-        opacity.AddPoint(value, 1.0 - math.exp(-ext))
-    prop = vtk.vtkVolumeProperty()
+    ambient, diffuse, specular, power = p["lighting"]
+    if mode == "iso":
+        # The fixed-point mapper has no isosurface blend: an opacity step at the isovalue.
+        iso, r, g, b = p["iso"]
+        color.AddRGBPoint(0, r, g, b)
+        color.AddRGBPoint(65535, r, g, b)
+        opacity.AddPoint(0, 0.0)
+        opacity.AddPoint(iso - 0.5, 0.0)
+        opacity.AddPoint(iso, 1.0)
+        opacity.AddPoint(65535, 1.0)
+    elif mode == "dvr":
+        for value, r, g, b, ext in p["tf"]:
+            color.AddRGBPoint(value, r, g, b)
+            # Vista: a step h has opacity 1 - exp(-ext h). VTK: opacity per unit distance 1 mm.
+            opacity.AddPoint(value, 1.0 - math.exp(-ext))
+    else:
+        level, window = p["mip"]
+        lo = level - 0.5 * window
+        color.AddRGBPoint(lo, 0, 0, 0)
+        color.AddRGBPoint(lo + window, 1, 1, 1)
+        opacity.AddPoint(0, 1.0)
+        opacity.AddPoint(65535, 1.0)
     prop.SetColor(color)
     prop.SetScalarOpacity(opacity)
     prop.SetScalarOpacityUnitDistance(1.0)
-    prop.SetInterpolationTypeToLinear()
-    prop.ShadeOff()
+    if mode == "mip":
+        prop.ShadeOff()
+    else:
+        prop.ShadeOn()
+        prop.SetAmbient(ambient)
+        prop.SetDiffuse(diffuse)
+        prop.SetSpecular(specular)
+        prop.SetSpecularPower(power)
+    return prop
 
+
+def render_mode(p, image, mode, threads, folder):
+    mapper = vtk.vtkFixedPointVolumeRayCastMapper()
+    mapper.SetInputData(image)
+    mapper.SetSampleDistance(p["step_mm"][0])
+    mapper.SetImageSampleDistance(1.0)
+    mapper.AutoAdjustSampleDistancesOff()
+    mapper.SetNumberOfThreads(threads)
+    if mode == "mip":
+        mapper.SetBlendModeToMaximumIntensity()
+    volume = vtk.vtkVolume()
+    volume.SetMapper(mapper)
+    volume.SetProperty(volume_property(p, mode))
+    ren = vtk.vtkRenderer()
+    ren.SetBackground(*p["background"])
+    ren.AddVolume(volume)  # no lights added: VTK's headlight, as the scene's
+    cam = ren.GetActiveCamera()
+    win = vtk.vtkRenderWindow()
+    win.SetOffScreenRendering(1)
     w, h = (int(v) for v in p["size"])
-    results = {}
-    for threads in (1, 2):
-        mapper = vtk.vtkFixedPointVolumeRayCastMapper()
-        mapper.SetInputData(image)
-        mapper.SetSampleDistance(p["step_mm"][0])
-        mapper.SetImageSampleDistance(1.0)
-        mapper.AutoAdjustSampleDistancesOff()
-        mapper.SetNumberOfThreads(threads)
-        volume = vtk.vtkVolume()
-        volume.SetMapper(mapper)
-        volume.SetProperty(prop)
-        ren = vtk.vtkRenderer()
-        ren.SetBackground(*p["background"])
-        ren.AddVolume(volume)
-        cam = ren.GetActiveCamera()
-        cam.SetPosition(*p["eye"])
-        cam.SetFocalPoint(*p["target"])
-        cam.SetViewUp(*p["up"])
-        cam.SetViewAngle(p["fov_deg"][0])
+    win.SetSize(w, h)
+    win.AddRenderer(ren)
+    cam.SetViewAngle(p["fov_deg"][0])
+    win.Render()  # set-up, as Vista's first frame
+    every = int(p["checked_every"][0])
+    total = 0.0
+    for v, view in enumerate(p["view"]):
+        cam.SetPosition(*view[0:3])
+        cam.SetFocalPoint(*view[3:6])
+        cam.SetViewUp(*view[6:9])
         ren.ResetCameraClippingRange()
-        win = vtk.vtkRenderWindow()
-        win.SetOffScreenRendering(1)
-        win.SetSize(w, h)
-        win.AddRenderer(ren)
+        t0 = time.perf_counter()
         win.Render()
-        times = []
-        for i in range(5):
-            cam.Azimuth(0.0)  # same view; forces a new ray cast
-            volume.Modified()
-            t0 = time.perf_counter()
-            win.Render()
-            times.append(time.perf_counter() - t0)
-        results[threads] = sorted(times)[2] * 1e3
-        grab = vtk.vtkWindowToImageFilter()
-        grab.SetInput(win)
-        grab.ReadFrontBufferOff()
-        grab.Update()
-        writer = vtk.vtkPNGWriter()
-        writer.SetFileName(folder + "/vtk_%d.png" % threads)
-        writer.SetInputConnection(grab.GetOutputPort())
-        writer.Write()
+        total += time.perf_counter() - t0
+        if threads == 2 and v % every == 0:
+            grab = vtk.vtkWindowToImageFilter()
+            grab.SetInput(win)
+            grab.ReadFrontBufferOff()
+            grab.Update()
+            writer = vtk.vtkPNGWriter()
+            writer.SetFileName("%s/vtk_%s_%d.png" % (folder, mode, v))
+            writer.SetInputConnection(grab.GetOutputPort())
+            writer.Write()
+    return 1e3 * total / len(p["view"])
 
-    ref = read_png(folder + "/reference.png")
-    vtk_img = read_png(folder + "/vtk_2.png")
-    print("scene: %s; machine: %s" % (p["scene"], p["machine"]))
-    print("| renderer | 1 thread (ms) | 2 threads (ms) | PSNR vs reference (dB) | "
-          "VTK time / Vista time (1, 2 threads) |")
-    print("|---|---|---|---|---|")
-    print("| VTK 9.1 vtkFixedPointVolumeRayCastMapper | %.1f | %.1f | %.2f | 1 |" %
-          (results[1], results[2], psnr(vtk_img, ref)))
-    for label in ("every_pixel", "adaptive"):
-        v1, v2 = p["vista_ms_%s_1" % label][0], p["vista_ms_%s_2" % label][0]
-        img = read_png(folder + "/vista_%s_2.png" % label)
-        print("| Vista, %s | %.1f | %.1f | %.2f | %.2f, %.2f |" %
-              (label.replace("_", " "), v1, v2, psnr(img, ref), results[1] / v1, results[2] / v2))
+
+def main():
+    folder = sys.argv[1]
+    p = read_params(folder + "/params.txt")
+    image = volume_image(p)
+    views = len(p["view"])
+    every = int(p["checked_every"][0])
+    checked = list(range(0, views, every))
+    names = {"iso": "bone isosurface", "dvr": "shaded DVR (1 mm)", "mip": "MIP"}
+    print("Scene: %s, %d orbit views, 640 x 512, every pixel; machine: %s. Times are means per "
+          "view, one frame per view; PSNR (dB) is the mean over views %s against Vista's 2 x 2 "
+          "supersampled reference (DVR at 0.1 mm, no early termination).\n"
+          % (p["scene"], views, p["machine"], ", ".join(str(v) for v in checked)))
+    print("| mode | VTK 1 thread (ms) | VTK 2 threads (ms) | Vista 1 thread (ms) | "
+          "Vista 2 threads (ms) | VTK time / Vista time (1, 2 threads) | PSNR VTK | PSNR Vista |")
+    print("|---|---|---|---|---|---|---|---|")
+    for mode in ("iso", "dvr", "mip"):
+        vtk_ms = {t: render_mode(p, image, mode, t, folder) for t in (1, 2)}
+        vista_ms = {t: p["vista_ms_%s_%d" % (mode, t)][0] for t in (1, 2)}
+        pv, pt = [], []
+        for v in checked:
+            ref = read_png("%s/reference_%s_%d.png" % (folder, mode, v))
+            pt.append(psnr(read_png("%s/vtk_%s_%d.png" % (folder, mode, v)), ref))
+            pv.append(psnr(read_png("%s/vista_%s_%d.png" % (folder, mode, v)), ref))
+        print("| %s | %.1f | %.1f | %.1f | %.1f | %.2f, %.2f | %.2f | %.2f |" % (
+            names[mode], vtk_ms[1], vtk_ms[2], vista_ms[1], vista_ms[2],
+            vtk_ms[1] / vista_ms[1], vtk_ms[2] / vista_ms[2], np.mean(pt), np.mean(pv)))
+        sys.stdout.flush()
 
 
 if __name__ == "__main__":

@@ -40,13 +40,47 @@ int run_bench(const std::string& scene_name, int width, int height, int threads,
 // The standard table: per mode, coarse interactive frames (camera moving, 16 -> 4), fully
 // refined frames (16 -> 1) and every-pixel frames, on 1 thread and on all, display-ready
 // (lines drawn, resolved to RGB).
-int run_bench_table(const std::string& scene_name, int width, int height, int frames) {
+namespace {
+
+const char* mode_name(RenderMode mode) {
+  static const char* kMode[] = {"isosurface", "dvr", "shaded DVR", "MIP"};
+  return kMode[int(mode)];
+}
+
+void print_counters_header() {
+  std::printf("| mode | frame |");
+  RayCounters::for_each_field([](const char* name, auto) { std::printf(" %s |", name); });
+  std::printf("\n|---|---|");
+  RayCounters::for_each_field([](const char*, auto) { std::printf("---|"); });
+  std::printf("\n");
+}
+
+// One row of counters, divided by `frames` (a mean per frame).
+void print_counters_row(const char* mode, const char* frame, const RayCounters& c, int frames) {
+  std::printf("| %s | %s |", mode, frame);
+  RayCounters::for_each_field([&](const char*, int64_t RayCounters::*m) {
+    std::printf(" %lld |", static_cast<long long>((c.*m + frames / 2) / frames));
+  });
+  std::printf("\n");
+}
+
+}  // namespace
+
+int run_bench_table(const std::string& scene_name, int width, int height, int frames, bool stats) {
   SceneDescription desc = load_scene_description(scene_name);
   std::printf("%s, %dx%d, median of %d frames (%s)\n\n", desc.title.c_str(), width, height, frames,
               "vista bench --table");
   const int all = int(std::max(1u, std::thread::hardware_concurrency()));
   std::printf("| mode | frame | rays/frame | 1 thread (ms) | %d threads (ms) | speed-up |\n", all);
   std::printf("|---|---|---|---|---|---|\n");
+  static const char* kKind[] = {"coarse (moving, 16 -> 4)", "refined (16 -> 1)", "every pixel",
+                                "coarsest (moving, 16 only)"};
+  struct CountedRow {
+    RenderMode mode;
+    int kind;
+    RayCounters counters;
+  };
+  std::vector<CountedRow> counted;
   for (RenderMode mode : {RenderMode::isosurface, RenderMode::dvr_shaded, RenderMode::mip}) {
     SceneDescription d = desc;
     d.mode = mode;
@@ -82,13 +116,82 @@ int run_bench_table(const std::string& scene_name, int width, int height, int fr
         ms[k] = 1e3 * t[t.size() / 2];
         rays = renderer.stats().rays;
       }
-      static const char* kMode[] = {"isosurface", "dvr", "shaded DVR", "MIP"};
-      static const char* kKind[] = {"coarse (moving, 16 -> 4)", "refined (16 -> 1)", "every pixel",
-                                    "coarsest (moving, 16 only)"};
-      std::printf("| %s | %s | %lld | %.1f | %.1f | %.2f |\n", kMode[int(mode)], kKind[kind],
+      std::printf("| %s | %s | %lld | %.1f | %.1f | %.2f |\n", mode_name(mode), kKind[kind],
                   static_cast<long long>(rays), ms[0], ms[1], ms[0] / ms[1]);
       std::fflush(stdout);
+      if (stats) {
+        // The first frame of the same kind again, counted (a still view, or the first of a
+        // moving sequence: the frames timed above cost the same work).
+        FrameRenderer renderer(all);
+        renderer.set_counting(true);
+        Frame frame;
+        renderer.render(scene.render, base, settings, frame);
+        counted.push_back({mode, kind, renderer.stats().counters});
+      }
     }
+  }
+  if (stats) {
+    std::printf("\nWhat the rays of one frame cost (vista bench --stats):\n\n");
+    print_counters_header();
+    for (const CountedRow& r : counted)
+      print_counters_row(mode_name(r.mode), kKind[r.kind], r.counters, 1);
+  }
+  return 0;
+}
+
+int run_bench_orbit(const std::string& scene_name, int views, int width, int height, bool stats) {
+  SceneDescription desc = load_scene_description(scene_name);
+  const int all = int(std::max(1u, std::thread::hardware_concurrency()));
+  std::printf("%s, %dx%d, every pixel, mean of %d orbit views (vista bench --orbit %d)\n\n",
+              desc.title.c_str(), width, height, views, views);
+  std::printf("| mode | 1 thread (ms/view) | %d threads (ms/view) | speed-up | rays/view |\n", all);
+  std::printf("|---|---|---|---|---|\n");
+  std::vector<std::pair<RenderMode, RayCounters>> counted;
+  for (RenderMode mode : {RenderMode::isosurface, RenderMode::dvr_shaded, RenderMode::mip}) {
+    SceneDescription d = desc;
+    d.mode = mode;
+    if (mode == RenderMode::dvr_shaded && d.transfer_points.empty()) continue;
+    LoadedScene scene = load_scene(d);
+    const std::vector<Camera> cams = orbit_cameras(scene, views, width, height);
+    const FrameSettings settings = FrameSettings::every_pixel();
+    double ms[2];
+    int64_t rays = 0;
+    for (int k = 0; k < 2; ++k) {
+      FrameRenderer renderer(k == 0 ? 1 : all);
+      Frame frame;
+      renderer.render(scene.render, cams[0], settings, frame);  // allocation, warm caches
+      double total = 0.0;
+      rays = 0;
+      for (const Camera& cam : cams) {
+        resolve_lights(scene, cam);
+        const auto a = std::chrono::steady_clock::now();
+        renderer.render(scene.render, cam, settings, frame);
+        total += std::chrono::duration<double>(std::chrono::steady_clock::now() - a).count();
+        rays += renderer.stats().rays;
+      }
+      ms[k] = 1e3 * total / views;
+    }
+    std::printf("| %s | %.1f | %.1f | %.2f | %lld |\n", mode_name(mode), ms[0], ms[1],
+                ms[0] / ms[1], static_cast<long long>(rays / views));
+    std::fflush(stdout);
+    if (stats) {
+      FrameRenderer renderer(all);
+      renderer.set_counting(true);
+      Frame frame;
+      RayCounters sum;
+      for (const Camera& cam : cams) {
+        resolve_lights(scene, cam);
+        renderer.render(scene.render, cam, settings, frame);
+        sum.add(renderer.stats().counters);
+      }
+      counted.emplace_back(mode, sum);
+    }
+  }
+  if (stats) {
+    std::printf("\nWhat the rays of one view cost, mean of %d (vista bench --stats):\n\n", views);
+    print_counters_header();
+    for (const auto& [mode, c] : counted)
+      print_counters_row(mode_name(mode), "every pixel", c, views);
   }
   return 0;
 }

@@ -10,7 +10,13 @@ namespace vista {
 // Renders the scene repeatedly and prints the median frame time of one configuration.
 int run_bench(const std::string& scene_name, int width, int height, int threads, int frames,
               const FrameSettings& settings);
-// The standard table of every mode, frame kind and thread count, as Markdown.
-int run_bench_table(const std::string& scene_name, int width, int height, int frames);
+// The standard table of every mode, frame kind and thread count, as Markdown; with `stats`,
+// then what the rays of each frame cost (RayCounters), counted in untimed frames.
+int run_bench_table(const std::string& scene_name, int width, int height, int frames,
+                    bool stats = false);
+// Every-pixel frames of `views` views orbiting the scene's target in each mode (isosurface,
+// shaded DVR when the scene has a transfer function, MIP), on 1 thread and on all: mean time
+// per view; with `stats`, what the rays of a view cost on average.
+int run_bench_orbit(const std::string& scene_name, int views, int width, int height, bool stats);
 
 }  // namespace vista

@@ -235,6 +235,15 @@ int main(int argc, char** argv) {
   bool table = false;
   bench->add_flag("--table", table,
                   "every mode: coarse, refined and every-pixel frames on 1 thread and all");
+  int orbit = 0;
+  bench
+      ->add_option("--orbit", orbit,
+                   "every mode, every pixel, over N views orbiting the scene's target "
+                   "(scenes/orbit.toml is the peers' scene)")
+      ->check(CLI::Range(1, 3600));
+  bool bench_stats = false;
+  bench->add_flag("--stats", bench_stats,
+                  "with --table or --orbit: what the rays cost (bricks, cells, cubics, hits)");
 
   auto* info = app.add_subcommand(
       "info", "what a DICOM directory or file, MetaImage (.mha/.mhd) or NRRD holds");
@@ -397,7 +406,8 @@ int main(int argc, char** argv) {
       ps.target_frame_s = target_ms / 1000.0;
       return run_progressive(prog_scene, width, height, threads, ps, moving, still, prog_out);
     }
-    if (*bench && table) return run_bench_table(bench_scene, width, height, frames);
+    if (*bench && orbit > 0) return run_bench_orbit(bench_scene, orbit, width, height, bench_stats);
+    if (*bench && table) return run_bench_table(bench_scene, width, height, frames, bench_stats);
     if (*bench)
       return run_bench(bench_scene, width, height, threads, frames, bench_sampling.settings());
     if (*info) return run_info(info_path, stdout);

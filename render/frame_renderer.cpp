@@ -10,14 +10,21 @@ namespace vista {
 
 class FrameRenderer::CameraSource final : public SampleSource {
  public:
-  CameraSource(const RayCaster& caster, const Camera& camera) : caster_(caster), camera_(camera) {}
+  CameraSource(const RayCaster& caster, const Camera& camera, SharedRayCounters* counters)
+      : caster_(caster), camera_(camera), counters_(counters) {}
   PixelResult sample(int x, int y) const override {
-    return caster_.cast(camera_.ray(x + 0.5, y + 0.5));
+    const Ray ray = camera_.ray(x + 0.5, y + 0.5);
+    if (!counters_) return caster_.cast(ray);
+    RayCounters c;
+    const PixelResult px = caster_.cast(ray, c);
+    counters_->add(c);
+    return px;
   }
 
  private:
   const RayCaster& caster_;
   const Camera& camera_;
+  SharedRayCounters* counters_;
 };
 
 namespace {
@@ -80,12 +87,14 @@ void FrameRenderer::render_frame(const RenderScene& scene, const Camera& camera,
   std::fill(stats_.worker_seconds.begin(), stats_.worker_seconds.end(), 0.0);
   std::fill(stats_.worker_rays.begin(), stats_.worker_rays.end(), int64_t(0));
   rays_.store(0);
-  const CameraSource source(caster_, camera);
+  if (counting_) counters_.clear();
+  const CameraSource source(caster_, camera, counting_ ? &counters_ : nullptr);
   if (settings.scheme == WorkScheme::regions)
     render_regions(frame, sampling, source, resume_spacing);
   else
     render_scan_lines(frame, sampling, source, resume_spacing);
   stats_.rays = rays_.load();
+  if (counting_) stats_.counters = counters_.load();
   frame.spacing = sampling.final_spacing;
   frame.scheme = settings.scheme;
   frame.threshold = sampling.threshold;

@@ -42,6 +42,7 @@ struct FrameStats {
   // Regions scheme: which worker rendered each region (row-major), for Fig. 15.
   int regions_x = 0, regions_y = 0, region_size = 0;
   std::vector<int> region_worker;
+  RayCounters counters;  // with counting on (FrameRenderer::set_counting), else zero
 };
 
 // The image of a frame and the samples behind it.
@@ -86,6 +87,9 @@ class FrameRenderer {
   int threads() const { return pool_.threads(); }
   int region_size() const { return region_size_; }
   const FrameStats& stats() const { return stats_; }
+  // Counts what every ray costs into stats().counters (vista bench --stats); frames that are
+  // timed leave it off, so the casting they time has no counting in it.
+  void set_counting(bool on) { counting_ = on; }
   const RayCaster& caster() const { return caster_; }
 
  private:
@@ -110,6 +114,8 @@ class FrameRenderer {
   std::vector<double> region_seconds_;  // each region's cost in the previous frame
   std::atomic<int> next_{0};
   std::atomic<int64_t> rays_{0};
+  bool counting_ = false;
+  SharedRayCounters counters_;
 };
 
 }  // namespace vista

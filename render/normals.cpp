@@ -53,21 +53,30 @@ NormalVolume NormalVolume::compute(const RenderVolume& v, int bits_per_axis) {
   const glm::dmat3 to_patient = glm::transpose(glm::dmat3(v.T_index_patient()));
   NormalVolume out;
   out.codes.resize(size_t(v.geometry().voxel_count()));
-  // Relative threshold: a gradient below it is numerical noise in a flat region.
-  const double flat = 1e-6 * std::max(1.0, double(std::abs(v.max_value() - v.min_value())));
   for (int k = 0; k < d.z; ++k) {
     for (int j = 0; j < d.y; ++j) {
       for (int i = 0; i < d.x; ++i) {
+        // Relative to the values the differences are taken of, in double: a threshold scaled
+        // by the whole volume's range would let one outlier (a NODATA -FLT_MAX) flatten every
+        // normal, and that range can overflow a float.
+        double magnitude = 1.0;
         auto diff = [&](int axis) {
           glm::ivec3 a(i, j, k), b(i, j, k);
           a[axis] = std::max(a[axis] - 1, 0);
           b[axis] = std::min(b[axis] + 1, d[axis] - 1);
-          return (double(v.at(b.x, b.y, b.z)) - v.at(a.x, a.y, a.z)) / double(b[axis] - a[axis]);
+          const double va = v.at(a.x, a.y, a.z), vb = v.at(b.x, b.y, b.z);
+          magnitude = std::max({magnitude, std::abs(va), std::abs(vb)});
+          return (vb - va) / double(b[axis] - a[axis]);
         };
-        glm::dvec3 g = to_patient * glm::dvec3(diff(0), diff(1), diff(2));
+        const glm::dvec3 per_voxel(diff(0), diff(1), diff(2));
+        const glm::dvec3 g = to_patient * per_voxel;
         const double len = glm::length(g);
-        out.codes[size_t(v.offset(i, j, k))] =
-            len > flat ? encode_normal(g / len, bits_per_axis) : kNoNormal;
+        // Differences per voxel below this are numerical noise in a flat region (per voxel,
+        // not per mm, so the grid's spacing does not move the threshold).
+        const bool flat = !(glm::length(per_voxel) > 1e-6 * magnitude);
+        out.codes[size_t(v.offset(i, j, k))] = flat || !(len > 0.0) || !std::isfinite(len)
+                                                   ? kNoNormal
+                                                   : encode_normal(g / len, bits_per_axis);
       }
     }
   }

@@ -10,7 +10,9 @@
 #include "render/trilinear.h"
 
 namespace vista {
-namespace {
+// Named, not anonymous: the counting and plain instantiations of RayCaster::cast_impl hold
+// these types, and a member template may not use types of internal linkage.
+namespace cast_detail {
 
 // Ultrasound last: a pixel's surface codes (kind << 8 | index) keep their values.
 enum class EventKind : uint8_t { anatomy, structure, dose, polygon, ultrasound };
@@ -53,12 +55,15 @@ double step_index(double t, double origin, double h) {
 }
 
 // Which side of a surface a cell lies on when its corners all lie on one side (+1: all >=
-// iso, -1: all < iso), or 0 when the cell must be solved. Keeps `side` current in skipped
-// cells, and reports a crossing at the shared face if rounding put the previous cell's end
-// on the other side.
-int8_t side_without_solving(float lo, float hi, float iso) {
-  // A corner exactly at the iso is solved: the ray may start on the surface there.
-  return lo > iso ? 1 : (hi < iso ? -1 : 0);
+// iso, -1: all < iso), or 0 when the cell must be solved. The side is f >= iso, so corners
+// equal to the iso count as inside: a plateau at the isovalue (a mask at its label value,
+// integer CT at an integer iso) lies inside, and its surface is where the plateau begins, a
+// flip of the carried side at that face (carry_known_side), never a root of a constant cubic
+// decided by rounding. `at_eye`: the ray starts in this cell with no side carried yet; a corner
+// at the iso is then solved, so an eye exactly on the surface sees it at depth 0.
+int8_t side_without_solving(float lo, float hi, float iso, bool at_eye = false) {
+  if (lo > iso || (lo == iso && !at_eye)) return 1;
+  return hi < iso ? -1 : 0;
 }
 
 // Moves a surface's carried side to `known` for a stretch solved without its cubic; a flip
@@ -120,12 +125,13 @@ void sort_events(Event* e, int n) {
 // Whether nothing in anatomy brick b can change the pixel: no isovalue inside its range
 // (isosurfaces), transparent over its range (DVR), or below the maximum so far (MIP), and no
 // visible structure boundary inside it.
-bool anatomy_brick_is_empty(const RenderScene& s, size_t b, double mip_max, uint32_t visible) {
+bool anatomy_brick_is_empty(const RenderScene& s, size_t b, double mip_max, uint32_t visible,
+                            bool at_eye) {
   const float lo = s.anatomy->bricks().lo[b], hi = s.anatomy->bricks().hi[b];
   if (s.mode == RenderMode::mip) return double(hi) <= mip_max;
   if (s.mode == RenderMode::isosurface) {
     for (const IsoSurface& iso : s.anatomy_surfaces)
-      if (side_without_solving(lo, hi, iso.value) == 0) return false;
+      if (side_without_solving(lo, hi, iso.value, at_eye) == 0) return false;
   } else if (!s.transfer_function.transparent_over(lo, hi)) {
     return false;
   }
@@ -175,7 +181,9 @@ ShadeTerms shade_gradient(const Lighting& lighting, const glm::dmat3& to_patient
   return shade(lighting, n, dir);
 }
 
-}  // namespace
+}  // namespace cast_detail
+
+using namespace cast_detail;
 
 RayCaster::RayCaster() : table_(std::make_unique<ShadingTable>()) {}
 
@@ -205,8 +213,21 @@ bool RayCaster::begin_frame_deferred(const RenderScene& scene, const Camera& cam
   return rebuild;
 }
 
-PixelResult RayCaster::cast(const Ray& ray) const {
+template <bool kCount>
+PixelResult RayCaster::cast_impl(const Ray& ray, RayCounters* counters) const {
   const RenderScene& s = *scene_;
+  RayCounters tally;
+  auto count = [&](int64_t RayCounters::*field, int64_t k = 1) {
+    if constexpr (kCount) tally.*field += k;
+  };
+  struct Flush {  // adds the tally on every return
+    RayCounters* to;
+    const RayCounters& tally;
+    ~Flush() {
+      if constexpr (kCount) to->add(tally);
+    }
+  } flush{counters, tally};
+  count(&RayCounters::rays);
   PixelResult result;
   Accumulator acc;
   acc.out = &result;
@@ -233,10 +254,11 @@ PixelResult RayCaster::cast(const Ray& ray) const {
   const bool dvr = s.mode == RenderMode::dvr || s.mode == RenderMode::dvr_shaded;
   GridWalker anat;
   glm::dmat3 anat_to_patient(1.0);
+  bool entering = false;
   if (s.anatomy) {
     const glm::dmat4& T = s.anatomy->T_index_patient();
-    anat.start(glm::dvec3(T * glm::dvec4(ray.origin, 1.0)), glm::dmat3(T) * dir,
-               s.anatomy->geometry().dims, t_min, t_max);
+    entering = anat.start(glm::dvec3(T * glm::dvec4(ray.origin, 1.0)), glm::dmat3(T) * dir,
+                          s.anatomy->geometry().dims, t_min, t_max);
     anat_to_patient = glm::transpose(glm::dmat3(T));
   }
   DynamicGrid dyn[2];
@@ -249,10 +271,12 @@ PixelResult RayCaster::cast(const Ray& ray) const {
   for (DynamicGrid& g : dyn) {
     if (!g.volume || (g.surfaces->empty() && !g.transfer) || mip) continue;
     const glm::dmat4& T = g.volume->T_index_patient();
-    g.walker.start(glm::dvec3(T * glm::dvec4(ray.origin, 1.0)), glm::dmat3(T) * dir,
-                   g.volume->geometry().dims, t_min, t_max);
+    entering |= g.walker.start(glm::dvec3(T * glm::dvec4(ray.origin, 1.0)), glm::dmat3(T) * dir,
+                               g.volume->geometry().dims, t_min, t_max);
     g.to_patient = glm::transpose(glm::dmat3(T));
   }
+
+  if (entering) count(&RayCounters::rays_entering);
 
   // Polygon hits, found once at ray set-up and sorted by depth.
   double poly_t[kMaxPolygons];
@@ -288,6 +312,9 @@ PixelResult RayCaster::cast(const Ray& ray) const {
   uint32_t struct_inside = 0, struct_known = 0;
 
   const bool skip = s.empty_space_skipping;
+  // Whether the ray starts inside each grid (the eye there), not entering through its faces.
+  const bool anat_eye_inside = anat.t_in <= 0.0;
+  const bool dyn_eye_inside[2] = {dyn[0].walker.t_in <= 0.0, dyn[1].walker.t_in <= 0.0};
   // Bricks already found to matter, so each is tested once per visit rather than per cell.
   size_t anat_brick = SIZE_MAX;
   double anat_cell_entry = anat.t_in;  // where the anatomy walker entered its current cell
@@ -297,9 +324,12 @@ PixelResult RayCaster::cast(const Ray& ray) const {
     // (skip_brick keeps the cell, so it stays valid for this segment).
     const size_t anat_b = anat_active ? s.anatomy->bricks().index(anat.cell) : 0;
     if (skip && anat_active && !anat.skipping && anat_b != anat_brick) {
-      if (anatomy_brick_is_empty(s, anat_b, mip_max, visible_structures_))
+      count(&RayCounters::bricks_tested);
+      if (anatomy_brick_is_empty(s, anat_b, mip_max, visible_structures_,
+                                 anat_eye_inside && t == anat.t_in)) {
         anat.skip_brick();
-      else
+        count(&RayCounters::bricks_skipped);
+      } else
         anat_brick = anat_b;
     }
     for (DynamicGrid& g : dyn) {
@@ -309,11 +339,15 @@ PixelResult RayCaster::cast(const Ray& ray) const {
       const float blo = g.volume->bricks().lo[b], bhi = g.volume->bricks().hi[b];
       bool empty = !g.transfer || g.transfer->transparent_over(blo, bhi);
       for (const IsoSurface& iso : *g.surfaces)
-        empty = empty && side_without_solving(blo, bhi, iso.value) != 0;
-      if (empty)
+        empty = empty && side_without_solving(blo, bhi, iso.value,
+                                              dyn_eye_inside[&g - dyn] && t == g.walker.t_in) != 0;
+      count(&RayCounters::bricks_tested);
+      if (empty) {
         g.walker.skip_brick();
-      else
+        count(&RayCounters::bricks_skipped);
+      } else {
         g.brick = b;
+      }
     }
     double t_end = std::max(t, std::min({anat.next_boundary(), dyn[0].walker.next_boundary(),
                                          dyn[1].walker.next_boundary()}));
@@ -331,6 +365,7 @@ PixelResult RayCaster::cast(const Ray& ray) const {
     RayCubic a_cubic;
     glm::dvec3 a_p0(0.0);
     bool have_a_cubic = false;
+    if (anat_active && len > 0.0) count(&RayCounters::segments);
     if (anat_active && len > 0.0 && anat.skipping) {
       // A skipped brick: every surface keeps one side throughout; only a side flip at the
       // brick's entry face (rounding in the previous cell) is a crossing.
@@ -347,6 +382,7 @@ PixelResult RayCaster::cast(const Ray& ray) const {
                                &struct_known, events, &n);
     } else if (anat_active && len > 0.0) {
       s.anatomy->cell_corners(anat.cell.x, anat.cell.y, anat.cell.z, ac);
+      count(&RayCounters::cells_loaded);
       float lo, hi;
       corner_range_scalar(ac, &lo, &hi);
       a_p0 = anat.local(t);
@@ -357,17 +393,20 @@ PixelResult RayCaster::cast(const Ray& ray) const {
       };
       if (mip) {
         mip_max = std::max(mip_max, ray_cubic_max(cubic(), len));
+        count(&RayCounters::cubics_solved);
       } else if (s.mode == RenderMode::isosurface) {
         for (size_t i = 0; i < s.anatomy_surfaces.size(); ++i) {
           const float iso = s.anatomy_surfaces[i].value;
           // Threshold test: with every corner on one side, the cell holds no crossing.
-          if (const int8_t known = side_without_solving(lo, hi, iso)) {
+          if (const int8_t known =
+                  side_without_solving(lo, hi, iso, anat_eye_inside && anat_side[i] == 0)) {
             carry_known_side(&anat_side[i], known, t, EventKind::anatomy, i, events, &n);
             continue;
           }
           double r[kMaxCubicCrossings];
           const int m = ray_cubic_crossings(cubic(), iso, len, &anat_side[i], r,
                                             crossing_tolerance(std::max(-lo, hi), iso));
+          count(&RayCounters::cubics_solved);
           for (int q = 0; q < m; ++q)
             events[n++] = {t + r[q], EventKind::anatomy, uint8_t(i), a_cubic.derivative(r[q]) > 0};
         }
@@ -403,6 +442,7 @@ PixelResult RayCaster::cast(const Ray& ray) const {
           int8_t side = (struct_known >> k) & 1u ? (((struct_inside >> k) & 1u) ? 1 : -1) : 0;
           double r[kMaxCubicCrossings];
           const int m = ray_cubic_crossings(f, 0.5, len, &side, r, crossing_tolerance(1.0, 0.5));
+          count(&RayCounters::cubics_solved);
           for (int q = 0; q < m; ++q)
             events[n++] = {t + r[q], EventKind::structure, uint8_t(k), f.derivative(r[q]) > 0};
           struct_known |= 1u << k;
@@ -417,6 +457,7 @@ PixelResult RayCaster::cast(const Ray& ray) const {
     bool have_u_cubic = false;
     for (DynamicGrid& g : dyn) {
       if (!g.active() || !(len > 0.0)) continue;
+      count(&RayCounters::segments);
       const std::vector<IsoSurface>& surfaces = *g.surfaces;
       if (g.walker.skipping) {
         const size_t b = g.volume->bricks().index(g.walker.cell);
@@ -428,6 +469,7 @@ PixelResult RayCaster::cast(const Ray& ray) const {
         continue;
       }
       g.volume->cell_corners(g.walker.cell.x, g.walker.cell.y, g.walker.cell.z, g.corners);
+      count(&RayCounters::cells_loaded);
       float lo, hi;
       corner_range_scalar(g.corners, &lo, &hi);
       const glm::dvec3 p0 = g.walker.local(t);
@@ -440,7 +482,8 @@ PixelResult RayCaster::cast(const Ray& ray) const {
       }
       for (size_t i = 0; i < surfaces.size(); ++i) {
         const float iso = surfaces[i].value;
-        if (const int8_t known = side_without_solving(lo, hi, iso)) {
+        if (const int8_t known =
+                side_without_solving(lo, hi, iso, dyn_eye_inside[&g - dyn] && g.side[i] == 0)) {
           carry_known_side(&g.side[i], known, t, g.kind, i, events, &n);
           continue;
         }
@@ -449,6 +492,7 @@ PixelResult RayCaster::cast(const Ray& ray) const {
         double r[kMaxCubicCrossings];
         const int m = ray_cubic_crossings(f, iso, len, &g.side[i], r,
                                           crossing_tolerance(std::max(-lo, hi), iso));
+        count(&RayCounters::cubics_solved);
         for (int q = 0; q < m; ++q)
           events[n++] = {t + r[q], g.kind, uint8_t(i), f.derivative(r[q]) > 0};
       }
@@ -507,7 +551,10 @@ PixelResult RayCaster::cast(const Ray& ray) const {
             ext += eu;
           }
         }
-        if (ext > 0.0f) acc.add(piece_end, c, 1.0f - std::exp(-ext * float(piece_end - cursor)));
+        if (ext > 0.0f) {
+          acc.add(piece_end, c, 1.0f - std::exp(-ext * float(piece_end - cursor)));
+          count(&RayCounters::dvr_pieces);
+        }
         cursor = piece_end;
       }
       cursor = std::max(cursor, until);
@@ -597,8 +644,11 @@ PixelResult RayCaster::cast(const Ray& ray) const {
         }
       }
       acc.add(ev.t, color, alpha);
-      if (alpha > 0.0f)
+      if (alpha > 0.0f) {
         result.surfaces = add_surface(result.surfaces, uint32_t(ev.kind) << 8 | ev.index);
+        count(&RayCounters::hits);
+        if (alpha < 1.0f) count(&RayCounters::translucent);
+      }
     }
     if (t_end != INFINITY) integrate_dvr(t_end);
 
@@ -626,5 +676,8 @@ PixelResult RayCaster::cast(const Ray& ray) const {
   }
   return result;
 }
+
+template PixelResult RayCaster::cast_impl<false>(const Ray&, RayCounters*) const;
+template PixelResult RayCaster::cast_impl<true>(const Ray&, RayCounters*) const;
 
 }  // namespace vista

@@ -5,6 +5,7 @@
 
 #include "render/camera.h"
 #include "render/pixel_result.h"
+#include "render/ray_counters.h"
 #include "render/render_scene.h"
 
 namespace vista {
@@ -20,12 +21,20 @@ class RayCaster {
   bool begin_frame_deferred(const RenderScene& scene, const Camera& camera);
   void build_table_part(int part, int parts) { table_->rebuild_part(part, parts); }
   // Thread-safe after begin_frame; allocates nothing.
-  PixelResult cast(const Ray& ray) const;
+  PixelResult cast(const Ray& ray) const { return cast_impl<false>(ray, nullptr); }
+  // The same, adding what the ray cost to `counters` (one thread's own).
+  PixelResult cast(const Ray& ray, RayCounters& counters) const {
+    return cast_impl<true>(ray, &counters);
+  }
 
   const RenderScene& scene() const { return *scene_; }
   const Camera& camera() const { return *camera_; }
 
  private:
+  // Counting is compiled out of the frames that are timed.
+  template <bool kCount>
+  PixelResult cast_impl(const Ray& ray, RayCounters* counters) const;
+
   const RenderScene* scene_ = nullptr;
   const Camera* camera_ = nullptr;
   std::unique_ptr<ShadingTable> table_;

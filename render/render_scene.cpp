@@ -1,6 +1,8 @@
 // Limits and consistency checks of a RenderScene, made once per frame before any ray.
 #include "render/render_scene.h"
 
+#include <algorithm>
+#include <cstdio>
 #include <string>
 
 #include "core/error.h"
@@ -31,6 +33,26 @@ void validate_render_scene(const RenderScene& s) {
       s.transfer_function.empty())
     throw InputError("scene", "direct volume rendering needs a transfer function");
   if (!(s.dvr_step_mm > 0.0f)) throw InputError("scene", "DVR step must be > 0");
+  // A step far below the voxels adds no detail (the interpolant is trilinear within a cell)
+  // and costs without bound: 1e-7 mm would take hours for a small image.
+  auto check_step = [](const RenderVolume* grid, float step, const char* what) {
+    if (!grid) return;
+    const glm::dvec3 sp = grid->geometry().spacing;
+    const double finest = std::min({sp.x, sp.y, sp.z}) / kMinStepsPerVoxel;
+    if (double(step) < finest * (1.0 - 1e-6)) {
+      char text[200];
+      std::snprintf(text, sizeof text,
+                    "%s step %g mm is below %g mm, 1/%d of the smallest voxel spacing", what,
+                    double(step), finest, kMinStepsPerVoxel);
+      throw InputError("scene", text);
+    }
+  };
+  if (s.mode == RenderMode::dvr || s.mode == RenderMode::dvr_shaded)
+    check_step(s.anatomy, s.dvr_step_mm, "DVR");
+  if (!s.ultrasound_transfer.empty()) {
+    if (!(s.ultrasound_step_mm > 0.0f)) throw InputError("scene", "ultrasound step must be > 0");
+    check_step(s.ultrasound, s.ultrasound_step_mm, "ultrasound DVR");
+  }
 }
 
 }  // namespace vista

@@ -54,7 +54,7 @@ struct RenderScene {
   const NormalVolume* anatomy_normals = nullptr;
   std::vector<IsoSurface> anatomy_surfaces;
   TransferFunction transfer_function;  // DVR modes
-  float dvr_step_mm = 1.0f;
+  float dvr_step_mm = 1.0f;            // at least 1/kMinStepsPerVoxel of the smallest voxel spacing
   float mip_window = 2000.0f, mip_level = 1000.0f;
   const LabelVolume* labels = nullptr;
   const LabelBricks* label_bricks = nullptr;  // without it, bricks with visible labels are walked
@@ -77,6 +77,9 @@ struct RenderScene {
   float opacity_cutoff = 0.98f;      // early ray termination
   bool empty_space_skipping = true;  // jump over bricks that cannot contribute
 };
+
+// The finest DVR step accepted, as a fraction of the grid's smallest voxel spacing.
+inline constexpr int kMinStepsPerVoxel = 100;
 
 // Throws InputError when the scene breaks a limit or two volumes that must share a grid do
 // not.

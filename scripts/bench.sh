@@ -13,7 +13,14 @@ mkdir -p "$out"
 echo "== vista bench (CThead when ../shared/data has it, else the demo)"
 scene=demo
 if [ -d ../shared/data/ct/cthead ] || [ -n "${VISTA_DATA_DIR:-}" ]; then scene=scenes/cthead.toml; fi
-./build/firmware-host/vista bench "$scene" --table --frames 5 | tee "$out/vista_bench.md"
+./build/firmware-host/vista bench "$scene" --table --stats --frames 5 | tee "$out/vista_bench.md"
+
+have_cthead=0
+if [ -d ../shared/data/ct/cthead ] || [ -n "${VISTA_DATA_DIR:-}" ]; then have_cthead=1; fi
+if [ $have_cthead -eq 1 ]; then
+  echo "== vista bench --orbit: the peers' scene, 24 views, every pixel, with what the rays cost"
+  ./build/firmware-host/vista bench scenes/orbit.toml --orbit 24 --stats | tee "$out/orbit_bench.md"
+fi
 
 echo "== Google Benchmark"
 ./build/bench/render_bench --benchmark_out="$out/render_bench.json" --benchmark_out_format=json \
@@ -37,11 +44,17 @@ echo "== freehand ultrasound reconstruction: frames per second, 820 x 616 into 0
 echo "== accuracy against time"
 ./build/bench/accuracy_knobs "$out"
 
-echo "== VTK 9.1 comparison"
-work=build/vtk_comparison
-./build/bench/vtk_comparison "$work"
-xvfb-run -a /usr/bin/python3 bench/vtk_reference.py "$work" | tee "$out/vtk_comparison.md"
-cp "$work/vtk_2.png" "$out/vtk_fixed_point.png"
-cp "$work/vista_every_pixel_2.png" "$out/vista_dvr.png"
-cp "$work/reference.png" "$out/dvr_reference.png"
+if [ $have_cthead -eq 1 ]; then
+  echo "== VTK 9.1 comparison: the same 24 orbit views, every mode, in this run"
+  work=build/vtk_comparison
+  ./build/bench/vtk_comparison "$work" scenes/orbit.toml 24
+  xvfb-run -a /usr/bin/python3 bench/vtk_reference.py "$work" | tee "$out/vtk_comparison.md"
+  for m in iso dvr mip; do
+    cp "$work/vtk_${m}_0.png" "$out/vtk_${m}.png"
+    cp "$work/vista_${m}_0.png" "$out/vista_${m}.png"
+    cp "$work/reference_${m}_0.png" "$out/reference_${m}.png"
+  done
+else
+  echo "== VTK 9.1 comparison skipped: it needs CThead (../shared/data/ct/cthead or VISTA_DATA_DIR)"
+fi
 echo "results in $out/"

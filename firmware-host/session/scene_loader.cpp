@@ -284,6 +284,15 @@ std::vector<Camera> scene_cameras(const LoadedScene& scene, int width, int heigh
   return {eyes[0], eyes[1]};
 }
 
+std::vector<Camera> orbit_cameras(const LoadedScene& scene, int views, int width, int height) {
+  const Camera first = scene_cameras(scene, width, height)[0];
+  const CameraDescription& c = scene.description.camera;
+  std::vector<Camera> out;
+  for (int v = 0; v < views; ++v)
+    out.push_back(rotated_about(first, c.target, glm::normalize(c.up), 2.0 * M_PI * v / views));
+  return out;
+}
+
 SceneDescription load_scene_description(const std::string& name_or_path) {
   if (const char* text = builtin_scene(name_or_path))
     return parse_scene(text, "builtin:" + name_or_path);

@@ -59,6 +59,9 @@ std::vector<BeamDescription> scene_beams(const LoadedScene& scene, const Progres
 // The scene's camera (or its left and right eyes) for an image of width x height pixels,
 // with camera-frame lights resolved into patient space.
 std::vector<Camera> scene_cameras(const LoadedScene& scene, int width, int height);
+// `views` views orbiting the scene camera's target: the scene's (first) camera turned about
+// the axis through the target along its up by 360 / views degrees each, the benchmarks' orbit.
+std::vector<Camera> orbit_cameras(const LoadedScene& scene, int views, int width, int height);
 void resolve_lights(LoadedScene& scene, const Camera& camera);
 // The same into any lighting (an interactive session's own scene); allocates nothing once
 // `out` holds as many lights.

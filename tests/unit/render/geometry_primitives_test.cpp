@@ -4,6 +4,7 @@
 
 #include "render/shading.h"
 
+#include <limits>
 #include <random>
 
 #include "core/error.h"
@@ -82,6 +83,34 @@ TEST(Normals, GradientDirectionsInPatientSpace) {
   const RenderVolume vol(g, v);
   const NormalVolume nv = NormalVolume::compute(vol);
   for (uint16_t c : nv.codes) EXPECT_NEAR(decode_normal(c).x, 1.0, 1e-3);
+}
+
+// One outlier voxel far away, even a NODATA sentinel at -FLT_MAX, leaves every other voxel's
+// normal as it was: the flat-region threshold is local to the voxel's neighbours.
+TEST(Normals, AnOutlierVoxelFarAwayLeavesTheOtherNormalsAlone) {
+  GridGeometry g;
+  g.dims = {20, 20, 20};
+  const glm::dvec3 c(9.3, 10.1, 8.7);
+  std::vector<float> v(8000);
+  for (int k = 0, n = 0; k < 20; ++k)
+    for (int j = 0; j < 20; ++j)
+      for (int i = 0; i < 20; ++i, ++n) v[size_t(n)] = float(glm::length(glm::dvec3(i, j, k) - c));
+  const NormalVolume clean = NormalVolume::compute(RenderVolume(g, v));
+  for (float outlier :
+       {1e6f, -3.4e38f, -std::numeric_limits<float>::max(), std::numeric_limits<float>::max()}) {
+    std::vector<float> w = v;
+    w.back() = outlier;  // voxel (19, 19, 19)
+    const NormalVolume nv = NormalVolume::compute(RenderVolume(g, w));
+    int changed = 0, far = 0;
+    for (int k = 0, n = 0; k < 20; ++k)
+      for (int j = 0; j < 20; ++j)
+        for (int i = 0; i < 20; ++i, ++n) {
+          if (i >= 18 && j >= 18 && k >= 18) continue;  // the outlier's own neighbours
+          ++far;
+          changed += nv.codes[size_t(n)] != clean.codes[size_t(n)];
+        }
+    EXPECT_EQ(changed, 0) << outlier << " (of " << far << ")";
+  }
 }
 
 TEST(ShadingTable, EntriesEqualDirectShadingBothSides) {

@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <random>
 
 #include "core/error.h"
@@ -308,6 +310,28 @@ TEST(RayCasterDvr, HomogeneousSlabMatchesBeerLambert) {
   }
 }
 
+// A DVR step far below the voxel size costs hours and adds nothing: refused with the bound.
+TEST(RayCasterDvr, AStepFarBelowTheVoxelSizeIsRefused) {
+  const GridGeometry g = cube_grid(11, 2.0);
+  IsoScene s(sampled_volume(g, [](const glm::dvec3&) { return 500.0; }), {});
+  s.scene.mode = RenderMode::dvr;
+  s.scene.transfer_function =
+      TransferFunction({{0.f, {1, 1, 1}, 0.1f}, {1000.f, {1, 1, 1}, 0.1f}}, "test");
+  RayCaster caster;
+  const Camera cam = any_camera();
+  s.scene.dvr_step_mm = 1e-7f;
+  try {
+    caster.begin_frame(s.scene, cam);
+    FAIL() << "a 1e-7 mm step was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("0.02 mm"), std::string::npos) << e.what();
+  }
+  s.scene.dvr_step_mm = 0.02f;  // 1/100 of the 2 mm voxels: the finest step allowed
+  EXPECT_NO_THROW(caster.begin_frame(s.scene, cam));
+  s.scene.dvr_step_mm = 0.0199f;
+  EXPECT_THROW(caster.begin_frame(s.scene, cam), InputError);
+}
+
 // A ramp through a linear extinction is exact at any step, on rays whose step boundaries fall
 // on cell faces where rounding once put the ray a hair short of a boundary it had reached (the
 // rest of that cell then took the previous step's sample).
@@ -551,6 +575,108 @@ TEST(RayCasterHardCases, NonFiniteRaysGiveEmptyPixels) {
   const PixelResult px = caster.cast({{NAN, 0, 0}, {1, 0, 0}});
   EXPECT_EQ(px.alpha, 0.0f);
   EXPECT_TRUE(std::isfinite(px.color.r));
+}
+
+// --- Plateaus at the isovalue: masks and label volumes rendered at their label value. ---
+
+// A 0/1 box mask: voxels with every index in [lo, hi] are 1. Under side = (f >= iso) at
+// iso 1 the inside is the union of cells whose corners are all 1, the index box [lo, hi]^3.
+struct MaskBox {
+  GridGeometry grid = cube_grid(24);
+  int lo = 6, hi = 17;
+  RenderVolume volume() const {
+    return sampled_volume(grid, [&](const glm::dvec3& p) {
+      for (int a = 0; a < 3; ++a)
+        if (p[a] < lo - 1e-9 || p[a] > hi + 1e-9) return 0.0;
+      return 1.0;
+    });
+  }
+  // Where a ray first meets the box [lo, hi]^3 (the slab method), or INFINITY.
+  double entry(const Ray& r) const {
+    double t0 = 0.0, t1 = INFINITY;
+    for (int a = 0; a < 3; ++a) {
+      if (r.direction[a] == 0.0) {
+        if (r.origin[a] < lo || r.origin[a] > hi) return INFINITY;
+        continue;
+      }
+      double ta = (lo - r.origin[a]) / r.direction[a], tb = (hi - r.origin[a]) / r.direction[a];
+      if (ta > tb) std::swap(ta, tb);
+      t0 = std::max(t0, ta);
+      t1 = std::min(t1, tb);
+    }
+    return t0 <= t1 ? t0 : INFINITY;
+  }
+};
+
+Camera oblique_camera(double degrees) {
+  const double a = degrees * M_PI / 180.0;
+  const glm::dvec3 centre(11.5, 11.5, 11.5);
+  const glm::dvec3 eye = centre + 60.0 * glm::dvec3(std::cos(a) * 0.8, 0.45, std::sin(a) * 0.8);
+  return perspective_camera(eye, centre, {0, 1, 0}, 35, 64, 64);
+}
+
+TEST(RayCasterPlateaus, AMaskAtItsLabelValueIsDrawnWhereThePlateauBegins) {
+  const MaskBox box;
+  IsoScene at_one(box.volume(), {{1.0f, {1, 1, 1}, 1.0f}});
+  IsoScene below(box.volume(), {{std::nextafter(1.0f, 0.0f), {1, 1, 1}, 1.0f}});
+  const Camera cam = oblique_camera(31.0);
+  RayCaster a, b;
+  a.begin_frame(at_one.scene, cam);
+  b.begin_frame(below.scene, cam);
+  int hits = 0, disagree = 0;
+  double worst = 0.0;
+  for (int y = 0; y < 64; ++y)
+    for (int x = 0; x < 64; ++x) {
+      const Ray r = cam.ray(x + 0.5, y + 0.5);
+      const double truth = box.entry(r);
+      const PixelResult pa = a.cast(r), pb = b.cast(r);
+      ASSERT_EQ(std::isfinite(pa.depth), std::isfinite(truth)) << x << " " << y;
+      if (std::isfinite(pa.depth) != std::isfinite(pb.depth)) ++disagree;
+      if (!std::isfinite(truth)) continue;
+      ++hits;
+      worst = std::max(worst, std::abs(double(pa.depth) - truth));
+      if (std::isfinite(pb.depth)) {
+        EXPECT_NEAR(pa.depth, pb.depth, 1e-3) << x << " " << y;
+      }
+    }
+  EXPECT_GT(hits, 500);
+  EXPECT_LT(worst, 1e-3);  // in voxels (1 mm spacing)
+  EXPECT_EQ(disagree, 0);
+}
+
+TEST(RayCasterPlateaus, ATinyTurnChangesNoPixel) {
+  const MaskBox box;
+  IsoScene s(box.volume(), {{1.0f, {1, 1, 1}, 1.0f}});
+  const Camera c0 = oblique_camera(31.0), c1 = oblique_camera(31.0 + 1e-9);
+  RayCaster a, b;
+  a.begin_frame(s.scene, c0);
+  b.begin_frame(s.scene, c1);
+  int changed = 0;
+  for (int y = 0; y < 64; ++y)
+    for (int x = 0; x < 64; ++x) {
+      const PixelResult pa = a.cast(c0.ray(x + 0.5, y + 0.5));
+      const PixelResult pb = b.cast(c1.ray(x + 0.5, y + 0.5));
+      const bool same = pa.surfaces == pb.surfaces &&
+                        (pa.depth == pb.depth || std::abs(pa.depth - pb.depth) < 1e-4);
+      changed += same ? 0 : 1;
+    }
+  EXPECT_EQ(changed, 0);
+}
+
+TEST(RayCasterPlateaus, AnIsovalueAtTheDataMinimumHasNoSurface) {
+  // Data >= 0 everywhere, iso 0: every point is inside, so no crossing exists, and the volume's
+  // boundary is not a surface.
+  const MaskBox box;
+  IsoScene s(box.volume(), {{0.0f, {1, 1, 1}, 1.0f}});
+  for (double deg : {0.0, 31.0, 77.7}) {
+    const Camera cam = oblique_camera(deg);
+    RayCaster caster;
+    caster.begin_frame(s.scene, cam);
+    int drawn = 0;
+    for (int y = 0; y < 64; ++y)
+      for (int x = 0; x < 64; ++x) drawn += caster.cast(cam.ray(x + 0.5, y + 0.5)).alpha > 0.0f;
+    EXPECT_EQ(drawn, 0) << deg;
+  }
 }
 
 }  // namespace
