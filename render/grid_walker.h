@@ -95,6 +95,11 @@ struct GridWalker {
   void skip_brick() {
     glm::ivec3 lo, hi;
     brick_bounds(cell, dims, &lo, &hi);
+    skip_box(lo, hi);
+  }
+
+  // The same for any index box [lo, hi] holding the current cell (a block of bricks).
+  void skip_box(const glm::ivec3& lo, const glm::ivec3& hi) {
     skip_exit = t_out;
     skip_axis = -1;
     for (int a = 0; a < 3; ++a) {

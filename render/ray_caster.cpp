@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "render/cell_masks.h"
 #include "render/grid_walker.h"
 #include "render/simd_minmax.h"
 #include "render/trilinear.h"
@@ -52,18 +53,6 @@ double step_index(double t, double origin, double h) {
   double k = std::floor((t - origin) / h);
   if (!(origin + (k + 1.0) * h > t)) k += 1.0;
   return k;
-}
-
-// Which side of a surface a cell lies on when its corners all lie on one side (+1: all >=
-// iso, -1: all < iso), or 0 when the cell must be solved. The side is f >= iso, so corners
-// equal to the iso count as inside: a plateau at the isovalue (a mask at its label value,
-// integer CT at an integer iso) lies inside, and its surface is where the plateau begins, a
-// flip of the carried side at that face (carry_known_side), never a root of a constant cubic
-// decided by rounding. `at_eye`: the ray starts in this cell with no side carried yet; a corner
-// at the iso is then solved, so an eye exactly on the surface sees it at depth 0.
-int8_t side_without_solving(float lo, float hi, float iso, bool at_eye = false) {
-  if (lo > iso || (lo == iso && !at_eye)) return 1;
-  return hi < iso ? -1 : 0;
 }
 
 // Moves a surface's carried side to `known` for a stretch solved without its cubic; a flip
@@ -125,9 +114,9 @@ void sort_events(Event* e, int n) {
 // Whether nothing in anatomy brick b can change the pixel: no isovalue inside its range
 // (isosurfaces), transparent over its range (DVR), or below the maximum so far (MIP), and no
 // visible structure boundary inside it.
-bool anatomy_brick_is_empty(const RenderScene& s, size_t b, double mip_max, uint32_t visible,
-                            bool at_eye) {
-  const float lo = s.anatomy->bricks().lo[b], hi = s.anatomy->bricks().hi[b];
+bool anatomy_range_is_empty(const RenderScene& s, const AnatomyRange& r, double mip_max,
+                            uint32_t visible, bool at_eye) {
+  const float lo = r.lo, hi = r.hi;
   if (s.mode == RenderMode::mip) return double(hi) <= mip_max;
   if (s.mode == RenderMode::isosurface) {
     for (const IsoSurface& iso : s.anatomy_surfaces)
@@ -137,9 +126,18 @@ bool anatomy_brick_is_empty(const RenderScene& s, size_t b, double mip_max, uint
   }
   if (s.labels && visible) {
     if (!s.label_bricks) return false;
-    if ((s.label_bricks->any[b] & ~s.label_bricks->all[b]) & visible) return false;
+    if ((r.any & ~r.all) & visible) return false;
   }
   return true;
+}
+
+AnatomyRange brick_range(const RenderScene& s, size_t b) {
+  AnatomyRange r{s.anatomy->bricks().lo[b], s.anatomy->bricks().hi[b], 0u, 0u};
+  if (s.label_bricks) {
+    r.any = s.label_bricks->any[b];
+    r.all = s.label_bricks->all[b];
+  }
+  return r;
 }
 
 // The label bits at the eight corners of an anatomy cell.
@@ -187,6 +185,40 @@ using namespace cast_detail;
 
 RayCaster::RayCaster() : table_(std::make_unique<ShadingTable>()) {}
 
+void RayCaster::BrickBlocks::rebuild(const RenderScene& s) {
+  const BrickGrid& g = s.anatomy->bricks();
+  count = (g.bricks + kBlock - 1) / kBlock;
+  const size_t n = size_t(count.x) * count.y * count.z;
+  if (range.size() != n) range.resize(n);  // only when the anatomy grid changes
+  for (AnatomyRange& r : range) r = {INFINITY, -INFINITY, 0u, ~0u};
+  for (int bz = 0; bz < g.bricks.z; ++bz)
+    for (int by = 0; by < g.bricks.y; ++by)
+      for (int bx = 0; bx < g.bricks.x; ++bx) {
+        const size_t b = size_t(bx) + size_t(g.bricks.x) * (size_t(by) + size_t(g.bricks.y) * bz);
+        const AnatomyRange br = brick_range(s, b);
+        AnatomyRange& r =
+            range[size_t(bx / kBlock) +
+                  size_t(count.x) * (size_t(by / kBlock) + size_t(count.y) * (bz / kBlock))];
+        r.lo = std::min(r.lo, br.lo);
+        r.hi = std::max(r.hi, br.hi);
+        r.any |= br.any;
+        r.all &= br.all;
+      }
+}
+
+bool RayCaster::boundary_in_brick(size_t b) const {
+  const RenderScene& s = *scene_;
+  if (!s.labels || !visible_structures_) return false;
+  if (!s.label_bricks) return true;
+  return ((s.label_bricks->any[b] & ~s.label_bricks->all[b]) & visible_structures_) != 0;
+}
+
+bool RayCaster::needs_solving(size_t b, int bit) const {
+  for (size_t i = 0; i < scene_->anatomy_surfaces.size(); ++i)
+    if (CellMasks::test(masks_->solve(b, i), bit)) return true;
+  return false;
+}
+
 void RayCaster::begin_frame(const RenderScene& scene, const Camera& camera) {
   if (begin_frame_deferred(scene, camera)) build_table_part(0, 1);
 }
@@ -196,6 +228,11 @@ bool RayCaster::begin_frame_deferred(const RenderScene& scene, const Camera& cam
   scene_ = &scene;
   camera_ = &camera;
   const bool rebuild = table_->prepare(scene.lighting, camera.forward);
+  if (scene.anatomy) macro_.rebuild(scene);
+  masks_ = scene.mode == RenderMode::isosurface && scene.anatomy_masks &&
+                   scene.anatomy_masks->matches(scene.anatomy, scene.anatomy_surfaces)
+               ? scene.anatomy_masks
+               : nullptr;
   visible_structures_ = 0;
   for (size_t k = 0; k < scene.structures.size(); ++k)
     if (scene.structures[k].visible && scene.structures[k].opacity > 0.0f)
@@ -317,6 +354,8 @@ PixelResult RayCaster::cast_impl(const Ray& ray, RayCounters* counters) const {
   const bool dyn_eye_inside[2] = {dyn[0].walker.t_in <= 0.0, dyn[1].walker.t_in <= 0.0};
   // Bricks already found to matter, so each is tested once per visit rather than per cell.
   size_t anat_brick = SIZE_MAX;
+  size_t anat_block = SIZE_MAX;        // the block of bricks last found to matter
+  AnatomyRange anat_skipped{};         // the range of the brick or block being skipped
   double anat_cell_entry = anat.t_in;  // where the anatomy walker entered its current cell
   while (acc.alpha < s.opacity_cutoff) {
     const bool anat_active = anat.entered && !anat.done;
@@ -325,12 +364,23 @@ PixelResult RayCaster::cast_impl(const Ray& ray, RayCounters* counters) const {
     const size_t anat_b = anat_active ? s.anatomy->bricks().index(anat.cell) : 0;
     if (skip && anat_active && !anat.skipping && anat_b != anat_brick) {
       count(&RayCounters::bricks_tested);
-      if (anatomy_brick_is_empty(s, anat_b, mip_max, visible_structures_,
-                                 anat_eye_inside && t == anat.t_in)) {
+      const bool at_eye = anat_eye_inside && t == anat.t_in;
+      // A whole block of bricks first: most of a ray's empty space is crossed in one step.
+      const size_t m = macro_.index(anat.cell);
+      if (m != anat_block &&
+          anatomy_range_is_empty(s, macro_.range[m], mip_max, visible_structures_, at_eye)) {
+        glm::ivec3 lo, hi;
+        macro_.bounds(anat.cell, anat.dims, &lo, &hi);
+        anat.skip_box(lo, hi);
+        anat_skipped = macro_.range[m];
+        count(&RayCounters::bricks_skipped);
+      } else if (anat_block = m, anat_skipped = brick_range(s, anat_b);
+                 anatomy_range_is_empty(s, anat_skipped, mip_max, visible_structures_, at_eye)) {
         anat.skip_brick();
         count(&RayCounters::bricks_skipped);
-      } else
+      } else {
         anat_brick = anat_b;
+      }
     }
     for (DynamicGrid& g : dyn) {
       if (!skip || !g.active() || g.walker.skipping) continue;
@@ -369,17 +419,33 @@ PixelResult RayCaster::cast_impl(const Ray& ray, RayCounters* counters) const {
     if (anat_active && len > 0.0 && anat.skipping) {
       // A skipped brick: every surface keeps one side throughout; only a side flip at the
       // brick's entry face (rounding in the previous cell) is a crossing.
-      const size_t b = anat_b;
+      const AnatomyRange& r = anat_skipped;
       if (s.mode == RenderMode::isosurface) {
         for (size_t i = 0; i < s.anatomy_surfaces.size(); ++i) {
-          const int8_t known = side_without_solving(
-              s.anatomy->bricks().lo[b], s.anatomy->bricks().hi[b], s.anatomy_surfaces[i].value);
+          const int8_t known = side_without_solving(r.lo, r.hi, s.anatomy_surfaces[i].value);
           carry_known_side(&anat_side[i], known, t, EventKind::anatomy, i, events, &n);
         }
       }
       if (s.labels && visible_structures_ && !mip)
-        carry_known_structures(visible_structures_, s.label_bricks->all[b], t, &struct_inside,
-                               &struct_known, events, &n);
+        carry_known_structures(visible_structures_, r.all, t, &struct_inside, &struct_known, events,
+                               &n);
+    } else if (anat_active && len > 0.0 && masks_ && !(anat_eye_inside && t == anat.t_in) &&
+               !boundary_in_brick(anat_b) &&
+               !needs_solving(anat_b, CellMasks::cell_bit(anat.cell))) {
+      // An active brick's cell that no surface crosses: its sides come from the masks,
+      // without reading its corners (and structures, with no boundary in the brick, as the
+      // brick is).
+      const int bit = CellMasks::cell_bit(anat.cell);
+      for (size_t i = 0; i < s.anatomy_surfaces.size(); ++i) {
+        const int8_t known = CellMasks::test(masks_->inside(anat_b, i), bit) ? 1 : -1;
+        carry_known_side(&anat_side[i], known, t, EventKind::anatomy, i, events, &n);
+      }
+      if (s.labels && visible_structures_) {
+        const uint32_t all = s.label_bricks->all[anat_b];
+        for (int c = 0; c < 8; ++c) cb[c] = all;
+        carry_known_structures(visible_structures_, all, t, &struct_inside, &struct_known, events,
+                               &n);
+      }
     } else if (anat_active && len > 0.0) {
       s.anatomy->cell_corners(anat.cell.x, anat.cell.y, anat.cell.z, ac);
       count(&RayCounters::cells_loaded);

@@ -1,14 +1,26 @@
 // Casts one ray through the scene: isosurfaces by exact root finding, DVR, MIP, polygons.
 #pragma once
 
+#include <algorithm>
+#include <cstdint>
 #include <memory>
+#include <vector>
 
 #include "render/camera.h"
+#include "render/cell_masks.h"
 #include "render/pixel_result.h"
 #include "render/ray_counters.h"
 #include "render/render_scene.h"
 
 namespace vista {
+
+namespace cast_detail {
+// A box of anatomy (a brick, or a block of them) with its value range and label bits.
+struct AnatomyRange {
+  float lo, hi;
+  uint32_t any, all;
+};
+}  // namespace cast_detail
 
 class RayCaster {
  public:
@@ -35,7 +47,36 @@ class RayCaster {
   template <bool kCount>
   PixelResult cast_impl(const Ray& ray, RayCounters* counters) const;
 
+  // Whether anatomy brick b holds a visible structure's boundary (its cells must be read).
+  bool boundary_in_brick(size_t b) const;
+  // Whether any anatomy surface may cross the cell with this bit of brick b (masks_ set).
+  bool needs_solving(size_t b, int bit) const;
+
+  // Blocks of kBlock^3 anatomy bricks with their value ranges and label bits, gathered from
+  // the bricks each frame (tens of microseconds), so they are never stale.
+  struct BrickBlocks {
+    static constexpr int kBlock = 4;
+    static constexpr int kCells = kBlock * kBrickCells;
+    glm::ivec3 count{0};
+    std::vector<cast_detail::AnatomyRange> range;
+    void rebuild(const RenderScene& scene);
+    size_t index(const glm::ivec3& cell) const {
+      return size_t(cell.x / kCells) +
+             size_t(count.x) *
+                 (size_t(cell.y / kCells) + size_t(count.y) * size_t(cell.z / kCells));
+    }
+    static void bounds(const glm::ivec3& cell, const glm::ivec3& dims, glm::ivec3* lo,
+                       glm::ivec3* hi) {
+      for (int a = 0; a < 3; ++a) {
+        (*lo)[a] = (cell[a] / kCells) * kCells;
+        (*hi)[a] = std::min((*lo)[a] + kCells, dims[a] - 1);
+      }
+    }
+  };
+  BrickBlocks macro_;
+
   const RenderScene* scene_ = nullptr;
+  const CellMasks* masks_ = nullptr;  // the scene's, when they answer for this frame
   const Camera* camera_ = nullptr;
   std::unique_ptr<ShadingTable> table_;
   uint32_t visible_structures_ = 0;

@@ -16,6 +16,8 @@ namespace vista {
 
 enum class RenderMode { isosurface, dvr, dvr_shaded, mip };
 
+class CellMasks;
+
 struct IsoSurface {
   float value = 0;
   glm::vec3 color{1.0f};
@@ -52,6 +54,9 @@ struct RenderScene {
   // Anatomy: scalar volume, its precomputed normals, and the label volume on the same grid.
   const RenderVolume* anatomy = nullptr;
   const NormalVolume* anatomy_normals = nullptr;
+  // Per-cell isosurface masks for the anatomy's surfaces; used while they match them (an
+  // isovalue edit without a rebuild only costs speed).
+  const CellMasks* anatomy_masks = nullptr;
   std::vector<IsoSurface> anatomy_surfaces;
   TransferFunction transfer_function;  // DVR modes
   float dvr_step_mm = 1.0f;            // at least 1/kMinStepsPerVoxel of the smallest voxel spacing

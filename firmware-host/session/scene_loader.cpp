@@ -203,6 +203,12 @@ LoadedScene load_scene(const SceneDescription& d, const Progress& progress,
   if (out.anatomy) {
     rs.anatomy = out.anatomy.get();
     rs.anatomy_normals = out.normals.get();
+    if (!rs.anatomy_surfaces.empty()) {
+      std::vector<float> isovalues;
+      for (const IsoSurface& s : rs.anatomy_surfaces) isovalues.push_back(s.value);
+      out.anatomy_masks = std::make_unique<CellMasks>(CellMasks::build(*out.anatomy, isovalues));
+      rs.anatomy_masks = out.anatomy_masks.get();
+    }
   }
   rs.labels = out.labels.get();
   if (out.labels) {

@@ -5,6 +5,7 @@
 #include <functional>
 #include <memory>
 
+#include "render/cell_masks.h"
 #include "render/normals.h"
 #include "render/render_scene.h"
 #include "render/volume.h"
@@ -43,6 +44,7 @@ inline Lighting flat_lighting() {
 struct IsoScene {
   std::unique_ptr<RenderVolume> volume;
   std::unique_ptr<NormalVolume> normals;
+  std::unique_ptr<CellMasks> masks;
   RenderScene scene;
   IsoScene(RenderVolume v, std::vector<IsoSurface> surfaces)
       : volume(std::make_unique<RenderVolume>(std::move(v))),
@@ -51,6 +53,14 @@ struct IsoScene {
     scene.anatomy_normals = normals.get();
     scene.anatomy_surfaces = std::move(surfaces);
     scene.lighting = flat_lighting();
+    rebuild_masks();
+  }
+  // The per-cell masks for the surfaces as they are now (the caster ignores stale ones).
+  void rebuild_masks() {
+    std::vector<float> isovalues;
+    for (const IsoSurface& s : scene.anatomy_surfaces) isovalues.push_back(s.value);
+    masks = std::make_unique<CellMasks>(CellMasks::build(*volume, isovalues));
+    scene.anatomy_masks = masks.get();
   }
 };
 

@@ -1,0 +1,54 @@
+// Per-cell occupancy of the anatomy's isosurfaces: for every 8^3-cell brick and isovalue, which
+// cells a surface may cross and which lie wholly inside, so rays step through the rest of an
+// active brick without reading a voxel.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "render/brick_grid.h"
+#include "render/volume.h"
+
+namespace vista {
+
+struct IsoSurface;
+
+// Which side of a surface a cell lies on when its corners all lie on one side (+1: all >=
+// iso, -1: all < iso), or 0 when the cell must be solved. The side is f >= iso, so corners
+// equal to the iso count as inside: a plateau at the isovalue (a mask at its label value,
+// integer CT at an integer iso) lies inside, and its surface is where the plateau begins, a
+// flip of the carried side at that face, never a root of a constant cubic decided by
+// rounding. `at_eye`: the ray starts in this cell with no side carried yet; a corner at the iso
+// is then solved, so an eye exactly on the surface sees it at depth 0.
+inline int8_t side_without_solving(float lo, float hi, float iso, bool at_eye = false) {
+  if (lo > iso || (lo == iso && !at_eye)) return 1;
+  return hi < iso ? -1 : 0;
+}
+
+// Exact-safe: a trilinear cell never leaves its corners' range, so a cell whose bit in
+// `solve` is clear holds no crossing, and its side is its bit in `inside`.
+class CellMasks {
+ public:
+  // For the volume's current voxels and these isovalues; rebuild after either changes.
+  static CellMasks build(const RenderVolume& volume, const std::vector<float>& isovalues);
+  // Whether these masks answer for this volume and these surfaces (same values, same order).
+  bool matches(const RenderVolume* volume, const std::vector<IsoSurface>& surfaces) const;
+
+  // Bit (x + 8 y + 64 z) of the brick's cell (x, y, z) for surface i: 8 words each.
+  const uint64_t* solve(size_t brick, size_t surface) const {
+    return bits_.data() + (brick * isovalues_.size() + surface) * 16;
+  }
+  const uint64_t* inside(size_t brick, size_t surface) const { return solve(brick, surface) + 8; }
+  static int cell_bit(const glm::ivec3& cell) {
+    return (cell.x % kBrickCells) + kBrickCells * (cell.y % kBrickCells) +
+           kBrickCells * kBrickCells * (cell.z % kBrickCells);
+  }
+  static bool test(const uint64_t* words, int bit) { return (words[bit >> 6] >> (bit & 63)) & 1u; }
+
+ private:
+  const RenderVolume* volume_ = nullptr;
+  std::vector<float> isovalues_;
+  std::vector<uint64_t> bits_;
+};
+
+}  // namespace vista
