@@ -93,6 +93,15 @@ case "$case_name" in
     rows=$(echo "$out" | grep -c "^| \(isosurface\|shaded DVR\|MIP\) |")
     [ "$rows" -eq 12 ] || fail "expected 12 rows (3 modes x 4 frame kinds), got $rows"
     echo "$out" | grep -q "| isosurface | coarsest (moving, 16 only) | " || fail "no coarsest row"
+    # The orbit with counters: the rays counted equal the rays the renderer reports, and no
+    # more rays enter the volume than are cast.
+    out=$("$vista" bench demo --orbit 2 --stats --width 64 --height 48) || fail "bench orbit failed"
+    echo "$out"
+    timed=$(echo "$out" | grep "^| isosurface | [0-9.]* |" | awk -F'|' '{gsub(/ /,"",$6); print $6}')
+    counted=$(echo "$out" | grep "^| isosurface | every pixel |" | awk -F'|' '{gsub(/ /,"",$4); print $4}')
+    entering=$(echo "$out" | grep "^| isosurface | every pixel |" | awk -F'|' '{gsub(/ /,"",$5); print $5}')
+    [ -n "$timed" ] && [ "$timed" = "$counted" ] || fail "rays timed ($timed) and counted ($counted) differ"
+    [ "$entering" -gt 0 ] && [ "$entering" -le "$counted" ] || fail "entering $entering of $counted"
     ;;
   info)
     # The dicompyler plan and structures as a physicist would check them.
