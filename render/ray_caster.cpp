@@ -482,8 +482,7 @@ PixelResult RayCaster::cast_impl(const Ray& ray, RayCounters* counters) const {
       if (s.labels && visible_structures_ && !mip) {
         uint32_t any = 0, all = ~0u;
         const size_t b = anat_b;
-        if (s.label_bricks &&
-            ((s.label_bricks->any[b] & ~s.label_bricks->all[b]) & visible_structures_) == 0) {
+        if (!boundary_in_brick(b)) {
           // No visible structure boundary in this brick: its cells are all inside or all
           // outside, as the brick is, without reading their corners.
           any = all = s.label_bricks->all[b];
