@@ -139,11 +139,12 @@ int run_bench_table(const std::string& scene_name, int width, int height, int fr
   return 0;
 }
 
-int run_bench_orbit(const std::string& scene_name, int views, int width, int height, bool stats) {
+int run_bench_orbit(const std::string& scene_name, int views, int width, int height, bool stats,
+                    const std::vector<RenderMode>& modes, bool general) {
   SceneDescription desc = load_scene_description(scene_name);
   const int all = int(std::max(1u, std::thread::hardware_concurrency()));
-  std::printf("%s, %dx%d, every pixel, mean of %d orbit views (vista bench --orbit %d)\n\n",
-              desc.title.c_str(), width, height, views, views);
+  std::printf("%s, %dx%d, every pixel, mean of %d orbit views (vista bench --orbit %d%s)\n\n",
+              desc.title.c_str(), width, height, views, views, general ? " --general" : "");
   std::printf("| mode | 1 thread (ms/view) | %d threads (ms/view) | speed-up | rays/view |\n", all);
   std::printf("|---|---|---|---|---|\n");
   std::vector<std::pair<RenderMode, RayCounters>> counted;
@@ -151,6 +152,7 @@ int run_bench_orbit(const std::string& scene_name, int views, int width, int hei
     SceneDescription d = desc;
     d.mode = mode;
     if (mode == RenderMode::dvr_shaded && d.transfer_points.empty()) continue;
+    if (!modes.empty() && std::find(modes.begin(), modes.end(), mode) == modes.end()) continue;
     LoadedScene scene = load_scene(d);
     const std::vector<Camera> cams = orbit_cameras(scene, views, width, height);
     const FrameSettings settings = FrameSettings::every_pixel();
@@ -158,6 +160,7 @@ int run_bench_orbit(const std::string& scene_name, int views, int width, int hei
     int64_t rays = 0;
     for (int k = 0; k < 2; ++k) {
       FrameRenderer renderer(k == 0 ? 1 : all);
+      renderer.set_specialised(!general);
       Frame frame;
       renderer.render(scene.render, cams[0], settings, frame);  // allocation, warm caches
       double total = 0.0;
@@ -177,6 +180,7 @@ int run_bench_orbit(const std::string& scene_name, int views, int width, int hei
     if (stats) {
       FrameRenderer renderer(all);
       renderer.set_counting(true);
+      renderer.set_specialised(!general);
       Frame frame;
       RayCounters sum;
       for (const Camera& cam : cams) {

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "render/frame_renderer.h"
 
@@ -16,7 +17,9 @@ int run_bench_table(const std::string& scene_name, int width, int height, int fr
                     bool stats = false);
 // Every-pixel frames of `views` views orbiting the scene's target in each mode (isosurface,
 // shaded DVR when the scene has a transfer function, MIP), on 1 thread and on all: mean time
-// per view; with `stats`, what the rays of a view cost on average.
-int run_bench_orbit(const std::string& scene_name, int views, int width, int height, bool stats);
+// per view; with `stats`, what the rays of a view cost on average. `modes` limits the modes (all
+// when empty); `general`: every ray takes the general walk, as before the specialised ones.
+int run_bench_orbit(const std::string& scene_name, int views, int width, int height, bool stats,
+                    const std::vector<RenderMode>& modes = {}, bool general = false);
 
 }  // namespace vista

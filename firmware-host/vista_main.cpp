@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cstdio>
 #include <iostream>
+#include <map>
 
 #include "core/error.h"
 #include "drivers/display/image_window.h"
@@ -244,6 +245,15 @@ int main(int argc, char** argv) {
   bool bench_stats = false;
   bench->add_flag("--stats", bench_stats,
                   "with --table or --orbit: what the rays cost (bricks, cells, cubics, hits)");
+  std::vector<RenderMode> orbit_modes;
+  bench->add_option("--mode", orbit_modes, "with --orbit: only these modes (repeatable)")
+      ->transform(CLI::CheckedTransformer(
+          std::map<std::string, RenderMode>{{"isosurface", RenderMode::isosurface},
+                                            {"dvr_shaded", RenderMode::dvr_shaded},
+                                            {"mip", RenderMode::mip}}));
+  bool orbit_general = false;
+  bench->add_flag("--general", orbit_general,
+                  "with --orbit: every ray takes the general walk (no per-scene variants)");
 
   auto* info = app.add_subcommand(
       "info", "what a DICOM directory or file, MetaImage (.mha/.mhd) or NRRD holds");
@@ -406,7 +416,9 @@ int main(int argc, char** argv) {
       ps.target_frame_s = target_ms / 1000.0;
       return run_progressive(prog_scene, width, height, threads, ps, moving, still, prog_out);
     }
-    if (*bench && orbit > 0) return run_bench_orbit(bench_scene, orbit, width, height, bench_stats);
+    if (*bench && orbit > 0)
+      return run_bench_orbit(bench_scene, orbit, width, height, bench_stats, orbit_modes,
+                             orbit_general);
     if (*bench && table) return run_bench_table(bench_scene, width, height, frames, bench_stats);
     if (*bench)
       return run_bench(bench_scene, width, height, threads, frames, bench_sampling.settings());

@@ -90,6 +90,8 @@ class FrameRenderer {
   // Counts what every ray costs into stats().counters (vista bench --stats); frames that are
   // timed leave it off, so the casting they time has no counting in it.
   void set_counting(bool on) { counting_ = on; }
+  // Off: every ray takes the ray caster's general walk (RayCaster::set_specialised).
+  void set_specialised(bool on) { caster_.set_specialised(on); }
   const RayCaster& caster() const { return caster_; }
 
  private:

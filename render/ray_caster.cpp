@@ -7,6 +7,7 @@
 
 #include "render/cell_masks.h"
 #include "render/grid_walker.h"
+#include "render/ray_compositing.h"
 #include "render/simd_minmax.h"
 #include "render/trilinear.h"
 
@@ -14,21 +15,6 @@ namespace vista {
 // Named, not anonymous: the counting and plain instantiations of RayCaster::cast_impl hold
 // these types, and a member template may not use types of internal linkage.
 namespace cast_detail {
-
-// Ultrasound last: a pixel's surface codes (kind << 8 | index) keep their values.
-enum class EventKind : uint8_t { anatomy, structure, dose, polygon, ultrasound };
-
-struct Event {
-  double t;
-  EventKind kind;
-  uint8_t index;
-  bool rising;  // the ray moves towards higher values through the surface
-};
-
-// Upper bound on crossings in one segment: three per surface plus every polygon.
-inline constexpr int kMaxEvents = kMaxCubicCrossings * (kMaxAnatomySurfaces + kMaxStructures +
-                                                        kMaxDoseSurfaces + kMaxUltrasoundSurfaces) +
-                                  kMaxPolygons;
 
 // A grid whose isosurfaces are shaded from gradients computed on the fly (dose, ultrasound):
 // volumes that change while the session runs, so nothing is precomputed for them.
@@ -55,14 +41,6 @@ double step_index(double t, double origin, double h) {
   return k;
 }
 
-// Moves a surface's carried side to `known` for a stretch solved without its cubic; a flip
-// means the crossing lay exactly on the face where the stretch begins, at t.
-void carry_known_side(int8_t* side, int8_t known, double t, EventKind kind, size_t index,
-                      Event* events, int* n) {
-  if (*side != 0 && *side != known) events[(*n)++] = {t, kind, uint8_t(index), known > 0};
-  *side = known;
-}
-
 // The same for structures: those in `mask` lie wholly inside (their bit set in `all`) or
 // wholly outside over a stretch starting at t; a carried side that differs is a crossing there.
 void carry_known_structures(uint32_t mask, uint32_t all, double t, uint32_t* inside,
@@ -77,97 +55,12 @@ void carry_known_structures(uint32_t mask, uint32_t all, double t, uint32_t* ins
   *known |= mask;
 }
 
-struct Accumulator {
-  glm::vec3 color{0.0f};
-  float alpha = 0.0f;
-  float last_knot_alpha = 0.0f;
-  PixelResult* out;
-
-  void add(double t, const glm::vec3& c, float a) {
-    if (!(a > 0.0f)) return;
-    const float w = (1.0f - alpha) * a;
-    color += w * c;
-    alpha += w;
-    if (out->depth == INFINITY && alpha >= 0.5f) out->depth = float(t);
-    // Knots where visibility has changed noticeably; when full, the last one follows along.
-    if (alpha - last_knot_alpha >= 0.02f) {
-      int k = out->knot_count < kVisibilityKnots ? out->knot_count++ : kVisibilityKnots - 1;
-      out->knots[k] = {float(t), alpha, color};
-      last_knot_alpha = alpha;
-    }
-  }
-};
-
-void sort_events(Event* e, int n) {
-  // Insertion sort: n is small, and equal depths keep their detection order.
-  for (int i = 1; i < n; ++i) {
-    Event x = e[i];
-    int j = i - 1;
-    while (j >= 0 && e[j].t > x.t) {
-      e[j + 1] = e[j];
-      --j;
-    }
-    e[j + 1] = x;
-  }
-}
-
-// Whether nothing in anatomy brick b can change the pixel: no isovalue inside its range
-// (isosurfaces), transparent over its range (DVR), or below the maximum so far (MIP), and no
-// visible structure boundary inside it.
-bool anatomy_range_is_empty(const RenderScene& s, const AnatomyRange& r, double mip_max,
-                            uint32_t visible, bool at_eye) {
-  const float lo = r.lo, hi = r.hi;
-  if (s.mode == RenderMode::mip) return double(hi) <= mip_max;
-  if (s.mode == RenderMode::isosurface) {
-    for (const IsoSurface& iso : s.anatomy_surfaces)
-      if (side_without_solving(lo, hi, iso.value, at_eye) == 0) return false;
-  } else if (!s.transfer_function.transparent_over(lo, hi)) {
-    return false;
-  }
-  if (s.labels && visible) {
-    if (!s.label_bricks) return false;
-    if ((r.any & ~r.all) & visible) return false;
-  }
-  return true;
-}
-
-AnatomyRange brick_range(const RenderScene& s, size_t b) {
-  AnatomyRange r{s.anatomy->bricks().lo[b], s.anatomy->bricks().hi[b], 0u, 0u};
-  if (s.label_bricks) {
-    r.any = s.label_bricks->any[b];
-    r.all = s.label_bricks->all[b];
-  }
-  return r;
-}
-
 // The label bits at the eight corners of an anatomy cell.
 void label_corners(const LabelVolume& labels, const RenderVolume& grid, const glm::ivec3& cell,
                    uint32_t out[8]) {
   const uint32_t* bits = labels.bits.data() + grid.offset(cell.x, cell.y, cell.z);
   const int64_t sy = grid.geometry().dims.x, sz = sy * grid.geometry().dims.y;
   for (int c = 0; c < 8; ++c) out[c] = bits[(c & 1) + ((c >> 1) & 1) * sy + ((c >> 2) & 1) * sz];
-}
-
-// Anatomy shading at local position u of a cell: the trilinear blend of the shading-table
-// entries of the eight corners' quantised normals, on the side facing the viewer.
-ShadeTerms table_shading(const ShadingTable& table, const NormalVolume& normals,
-                         const RenderVolume& grid, const glm::ivec3& cell, const glm::dvec3& u,
-                         bool rising) {
-  ShadeTerms st{0.f, 0.f};
-  for (int q = 0; q < 8; ++q) {
-    const double w =
-        ((q & 1) ? u.x : 1 - u.x) * ((q & 2) ? u.y : 1 - u.y) * ((q & 4) ? u.z : 1 - u.z);
-    const auto& e = table[normals.codes[size_t(
-        grid.offset(cell.x + (q & 1), cell.y + ((q >> 1) & 1), cell.z + ((q >> 2) & 1)))]];
-    const ShadeTerms& side = rising ? e.opposite : e.along;
-    st.diffuse += float(w) * side.diffuse;
-    st.specular += float(w) * side.specular;
-  }
-  return st;
-}
-
-glm::vec3 lit(const glm::vec3& base, const ShadeTerms& s) {
-  return base * s.diffuse + glm::vec3(s.specular);
 }
 
 // Shading from a gradient computed on the fly (dose, structures): the normal faces the eye.
@@ -247,23 +140,39 @@ bool RayCaster::begin_frame_deferred(const RenderScene& scene, const Camera& cam
                                   : camera.eye;
     eye_side_ = plane.signed_distance(viewer) >= 0.0 ? 1.0 : -1.0;
   }
+  variant_ = Variant::general;
+  const bool mip = scene.mode == RenderMode::mip;
+  // What the general walk would merge besides the anatomy (MIP ignores all but the anatomy).
+  const bool others = (scene.dose && !scene.dose_surfaces.empty()) ||
+                      (scene.ultrasound && (!scene.ultrasound_surfaces.empty() ||
+                                            !scene.ultrasound_transfer.empty())) ||
+                      (scene.labels && visible_structures_) || !scene.polygons.empty();
+  if (specialised_ && scene.anatomy && scene.empty_space_skipping) {
+    if (mip)
+      variant_ = Variant::anatomy_mip;
+    else if (scene.mode == RenderMode::isosurface && masks_ && !others)
+      variant_ = Variant::anatomy_iso;
+  }
   return rebuild;
+}
+
+void RayCaster::cut_away_range(const Ray& ray, double* t_min, double* t_max) const {
+  const Plane& plane = scene_->polygons[scene_->cut_plane.polygon_index].plane;
+  const double d0 = plane.signed_distance(ray.origin) * eye_side_;
+  const double dn = glm::dot(ray.direction, plane.normal) * eye_side_;
+  // Keep where the signed distance (eye side positive) is <= 0.
+  if (dn < 0.0)
+    *t_min = std::max(*t_min, -d0 / dn);
+  else if (d0 > 0.0 || dn == 0.0)
+    *t_max = (d0 <= 0.0) ? INFINITY : -1.0;
+  else
+    *t_max = std::min(*t_max, -d0 / dn);
 }
 
 template <bool kCount>
 PixelResult RayCaster::cast_impl(const Ray& ray, RayCounters* counters) const {
   const RenderScene& s = *scene_;
-  RayCounters tally;
-  auto count = [&](int64_t RayCounters::*field, int64_t k = 1) {
-    if constexpr (kCount) tally.*field += k;
-  };
-  struct Flush {  // adds the tally on every return
-    RayCounters* to;
-    const RayCounters& tally;
-    ~Flush() {
-      if constexpr (kCount) to->add(tally);
-    }
-  } flush{counters, tally};
+  Tally<kCount> count{counters};
   count(&RayCounters::rays);
   PixelResult result;
   Accumulator acc;
@@ -271,21 +180,11 @@ PixelResult RayCaster::cast_impl(const Ray& ray, RayCounters* counters) const {
   const glm::dvec3 dir = ray.direction;
   for (int a = 0; a < 3; ++a)
     if (!std::isfinite(ray.origin[a]) || !std::isfinite(dir[a])) return result;
+  if (variant_ == Variant::anatomy_iso) return cast_anatomy_iso(ray, count);
+  if (variant_ == Variant::anatomy_mip) return cast_anatomy_mip(ray, count);
 
-  // The volume part of the ray, cut away on the viewer's side of the cut plane if asked.
   double t_min = 0.0, t_max = INFINITY;
-  if (cut_away_) {
-    const Plane& plane = s.polygons[s.cut_plane.polygon_index].plane;
-    const double d0 = plane.signed_distance(ray.origin) * eye_side_;
-    const double dn = glm::dot(dir, plane.normal) * eye_side_;
-    // Keep where the signed distance (eye side positive) is <= 0.
-    if (dn < 0.0)
-      t_min = std::max(t_min, -d0 / dn);
-    else if (d0 > 0.0 || dn == 0.0)
-      t_max = (d0 <= 0.0) ? INFINITY : -1.0;
-    else
-      t_max = std::min(t_max, -d0 / dn);
-  }
+  if (cut_away_) cut_away_range(ray, &t_min, &t_max);
 
   const bool mip = s.mode == RenderMode::mip;
   const bool dvr = s.mode == RenderMode::dvr || s.mode == RenderMode::dvr_shaded;
@@ -732,13 +631,7 @@ PixelResult RayCaster::cast_impl(const Ray& ray, RayCounters* counters) const {
 
   result.color = acc.color;
   result.alpha = acc.alpha;
-  if (mip && mip_max > -INFINITY) {
-    const float lo = s.mip_level - 0.5f * s.mip_window;
-    const float g = std::clamp((float(mip_max) - lo) / s.mip_window, 0.0f, 1.0f);
-    result.color = glm::vec3(g);
-    result.alpha = g;  // below the window the volume is transparent, so the box edge vanishes
-    result.mip_value = float(mip_max);
-  }
+  if (mip) show_mip(s, mip_max, &result);
   return result;
 }
 

@@ -20,6 +20,8 @@ struct AnatomyRange {
   float lo, hi;
   uint32_t any, all;
 };
+template <bool kCount>
+struct Tally;
 }  // namespace cast_detail
 
 class RayCaster {
@@ -42,10 +44,25 @@ class RayCaster {
   const RenderScene& scene() const { return *scene_; }
   const Camera& camera() const { return *camera_; }
 
+  // Scenes that show anatomy alone (isosurfaces with their masks, or MIP; no dose, ultrasound,
+  // visible structures or polygons) take a walk made for them, chosen at begin_frame. Off,
+  // every ray takes the general walk: the oracle the specialised ones are tested against.
+  void set_specialised(bool on) { specialised_ = on; }
+  // Which walk this frame's rays take.
+  enum class Variant { general, anatomy_iso, anatomy_mip };
+  Variant variant() const { return variant_; }
+
  private:
   // Counting is compiled out of the frames that are timed.
   template <bool kCount>
   PixelResult cast_impl(const Ray& ray, RayCounters* counters) const;
+  // The specialised walks (anatomy_caster.cpp), for a ray already found finite.
+  template <bool kCount>
+  PixelResult cast_anatomy_iso(const Ray& ray, cast_detail::Tally<kCount>& count) const;
+  template <bool kCount>
+  PixelResult cast_anatomy_mip(const Ray& ray, cast_detail::Tally<kCount>& count) const;
+  // Narrows [t_min, t_max] to the part of the ray left by cutting away the viewer's side.
+  void cut_away_range(const Ray& ray, double* t_min, double* t_max) const;
 
   // Whether anatomy brick b holds a visible structure's boundary (its cells must be read).
   bool boundary_in_brick(size_t b) const;
@@ -81,6 +98,8 @@ class RayCaster {
   std::unique_ptr<ShadingTable> table_;
   uint32_t visible_structures_ = 0;
   bool cut_away_ = false;
+  bool specialised_ = true;
+  Variant variant_ = Variant::general;
   double eye_side_ = 0.0;  // sign of the eye's distance to the cut plane
 };
 

@@ -1,0 +1,264 @@
+// The ray caster's walks for scenes that show anatomy alone: blocks, bricks and cells nested,
+// each level walked only where its parent matters, with no other grid's faces to merge.
+#include <algorithm>
+#include <cmath>
+
+#include "render/box_walk.h"
+#include "render/grid_walker.h"
+#include "render/ray_caster.h"
+#include "render/ray_compositing.h"
+#include "render/simd_minmax.h"
+
+namespace vista {
+using namespace cast_detail;
+
+namespace {
+
+// The anatomy grid as the nested walks see it: the ray in index space, clipped to the grid.
+struct AnatomyRay {
+  IndexRay r;
+  double t_in, t_out;
+  glm::ivec3 cells;   // cells per axis
+  glm::ivec3 bricks;  // bricks per axis
+  glm::ivec3 blocks;  // blocks of bricks per axis
+};
+
+// False when the ray misses the grid's box within [t_min, t_max].
+bool clip_to_anatomy(const RenderVolume& grid, const Ray& ray, double t_min, double t_max,
+                     int block_bricks, AnatomyRay* out) {
+  const glm::dmat4& T = grid.T_index_patient();
+  const glm::dvec3 o(T * glm::dvec4(ray.origin, 1.0)), d(glm::dmat3(T) * ray.direction);
+  GridWalker clip;  // the general walk's clipping, so both walks see the same stretch
+  if (!clip.start(o, d, grid.geometry().dims, t_min, t_max)) return false;
+  *out = {IndexRay(o, d),       clip.t_in,
+          clip.t_out,           grid.geometry().dims - 1,
+          grid.bricks().bricks, (grid.bricks().bricks + block_bricks - 1) / block_bricks};
+  return true;
+}
+
+size_t linear(const glm::ivec3& c, const glm::ivec3& n) {
+  return size_t(c.x) + size_t(n.x) * (size_t(c.y) + size_t(n.y) * size_t(c.z));
+}
+
+// The bricks of block B, and the cells of brick b, as index boxes (inclusive).
+glm::ivec3 last_of(const glm::ivec3& box, int per, const glm::ivec3& count) {
+  return glm::min(box * per + (per - 1), count - 1);
+}
+
+}  // namespace
+
+template <bool kCount>
+[[gnu::flatten]] PixelResult RayCaster::cast_anatomy_iso(const Ray& ray, Tally<kCount>& count) const {
+  const RenderScene& s = *scene_;
+  const RenderVolume& grid = *s.anatomy;
+  PixelResult result;
+  Accumulator acc;
+  acc.out = &result;
+  constexpr int kBlock = BrickBlocks::kBlock, kBlockCells = BrickBlocks::kCells;
+  AnatomyRay a;
+  if (!clip_to_anatomy(grid, ray, 0.0, INFINITY, kBlock, &a)) return result;
+  count(&RayCounters::rays_entering);
+  const IndexRay& r = a.r;
+  const bool eye_inside = a.t_in <= 0.0;
+  const size_t n_surfaces = s.anatomy_surfaces.size();
+  int8_t side[kMaxAnatomySurfaces] = {};  // carried from stretch to stretch; 0: not yet known
+  Event events[kMaxCubicCrossings * kMaxAnatomySurfaces];
+
+  // Composites a stretch's crossings in depth order, shaded in `cell` (the stretch's first);
+  // false once the ray is opaque.
+  auto composite = [&](int n, const glm::ivec3& cell) {
+    sort_events(events, n);
+    for (int e = 0; e < n && acc.alpha < s.opacity_cutoff; ++e) {
+      const Event& ev = events[e];
+      const IsoSurface& surf = s.anatomy_surfaces[ev.index];
+      const glm::dvec3 u = glm::clamp(r.at(ev.t) - glm::dvec3(cell), 0.0, 1.0);
+      acc.add(ev.t,
+              lit(surf.color, table_shading(*table_, *s.anatomy_normals, grid, cell, u, ev.rising)),
+              surf.opacity);
+      if (surf.opacity > 0.0f) {
+        result.surfaces =
+            add_surface(result.surfaces, uint32_t(EventKind::anatomy) << 8 | ev.index);
+        count(&RayCounters::hits);
+        if (surf.opacity < 1.0f) count(&RayCounters::translucent);
+      }
+    }
+    return acc.alpha < s.opacity_cutoff;
+  };
+  // A box every surface stays on one side of: only a side flip at its entry face (rounding in
+  // the previous stretch) is a crossing, shaded in the box's first cell.
+  auto carry_box = [&](const AnatomyRange& range, double t, int size, const glm::ivec3& box) {
+    int n = 0;
+    for (size_t i = 0; i < n_surfaces; ++i)
+      carry_known_side(&side[i],
+                       side_without_solving(range.lo, range.hi, s.anatomy_surfaces[i].value), t,
+                       EventKind::anatomy, i, events, &n);
+    if (n == 0) return true;
+    const glm::ivec3 lo = box * size, hi = glm::min(lo + (size - 1), a.cells - 1);
+    return composite(n, box_at(r, t, 1, lo, hi));
+  };
+
+  auto cell_visit = [&](size_t b, const glm::ivec3& cell, double t, double t_end) {
+    const double len = t_end - t;
+    if (!(len > 0.0)) return true;
+    count(&RayCounters::segments);
+    const int bit = CellMasks::cell_bit(cell);
+    const bool at_eye = eye_inside && t == a.t_in;
+    int n = 0;
+    if (!at_eye && !needs_solving(b, bit)) {
+      for (size_t i = 0; i < n_surfaces; ++i)
+        carry_known_side(&side[i], CellMasks::test(masks_->inside(b, i), bit) ? 1 : -1, t,
+                         EventKind::anatomy, i, events, &n);
+    } else {
+      float c[8];
+      grid.cell_corners(cell.x, cell.y, cell.z, c);
+      count(&RayCounters::cells_loaded);
+      float lo, hi;
+      corner_range_scalar(c, &lo, &hi);
+      RayCubic f;
+      bool have = false;
+      for (size_t i = 0; i < n_surfaces; ++i) {
+        const float iso = s.anatomy_surfaces[i].value;
+        if (const int8_t known = side_without_solving(lo, hi, iso, at_eye && side[i] == 0)) {
+          carry_known_side(&side[i], known, t, EventKind::anatomy, i, events, &n);
+          continue;
+        }
+        if (!have) f = trilinear_along_ray(c, r.at(t) - glm::dvec3(cell), r.d);
+        have = true;
+        double roots[kMaxCubicCrossings];
+        const int m = ray_cubic_crossings(f, iso, len, &side[i], roots,
+                                          crossing_tolerance(std::max(-lo, hi), iso));
+        count(&RayCounters::cubics_solved);
+        for (int q = 0; q < m; ++q)
+          events[n++] = {t + roots[q], EventKind::anatomy, uint8_t(i), f.derivative(roots[q]) > 0};
+      }
+    }
+    return n == 0 || composite(n, cell);
+  };
+
+  auto brick_visit = [&](const glm::ivec3& bb, double t, double t_end) {
+    if (!(t_end > t)) return true;
+    const size_t b = linear(bb, a.bricks);
+    count(&RayCounters::bricks_tested);
+    const AnatomyRange range = brick_range(s, b);
+    if (anatomy_range_is_empty(s, range, -INFINITY, 0u, eye_inside && t == a.t_in)) {
+      count(&RayCounters::bricks_skipped);
+      count(&RayCounters::segments);
+      return carry_box(range, t, kBrickCells, bb);
+    }
+    return walk_boxes(
+        r, 1, bb * kBrickCells, last_of(bb, kBrickCells, a.cells), t, t_end,
+        [&](const glm::ivec3& cell, double t0, double t1) { return cell_visit(b, cell, t0, t1); });
+  };
+
+  walk_boxes(r, kBlockCells, glm::ivec3(0), a.blocks - 1, a.t_in, a.t_out,
+             [&](const glm::ivec3& B, double t, double t_end) {
+               if (!(t_end > t)) return true;
+               count(&RayCounters::bricks_tested);
+               const AnatomyRange& range = macro_.range[linear(B, macro_.count)];
+               if (anatomy_range_is_empty(s, range, -INFINITY, 0u, eye_inside && t == a.t_in)) {
+                 count(&RayCounters::bricks_skipped);
+                 count(&RayCounters::segments);
+                 return carry_box(range, t, kBlockCells, B);
+               }
+               return walk_boxes(r, kBrickCells, B * kBlock, last_of(B, kBlock, a.bricks), t, t_end,
+                                 brick_visit);
+             });
+  result.color = acc.color;
+  result.alpha = acc.alpha;
+  return result;
+}
+
+template <bool kCount>
+[[gnu::flatten]] PixelResult RayCaster::cast_anatomy_mip(const Ray& ray, Tally<kCount>& count) const {
+  const RenderScene& s = *scene_;
+  const RenderVolume& grid = *s.anatomy;
+  PixelResult result;
+  constexpr int kBlock = BrickBlocks::kBlock, kBlockCells = BrickBlocks::kCells;
+  double t_min = 0.0, t_max = INFINITY;
+  if (cut_away_) cut_away_range(ray, &t_min, &t_max);
+  AnatomyRay a;
+  if (!clip_to_anatomy(grid, ray, t_min, t_max, kBlock, &a)) return result;
+  count(&RayCounters::rays_entering);
+  const IndexRay& r = a.r;
+  const BrickGrid& bricks = grid.bricks();
+  double mip_max = -INFINITY;
+
+  // The maximum is the same in any order, so blocks go highest first: once the ray's maximum
+  // is near, every block, brick and cell whose range lies below it is passed over unread.
+  struct Stretch {
+    glm::ivec3 block;
+    double t0, t1;
+    float hi;
+  };
+  constexpr int kStretches = 128;
+  Stretch stretches[kStretches];
+  int n_stretches = 0;
+
+  auto walk_block = [&](const Stretch& st) {
+    walk_boxes(r, kBrickCells, st.block * kBlock, last_of(st.block, kBlock, a.bricks), st.t0, st.t1,
+               [&](const glm::ivec3& bb, double t, double t_end) {
+                 if (!(t_end > t)) return true;
+                 const size_t b = linear(bb, a.bricks);
+                 count(&RayCounters::bricks_tested);
+                 if (double(bricks.hi[b]) <= mip_max) {
+                   count(&RayCounters::bricks_skipped);
+                   count(&RayCounters::segments);
+                   return true;
+                 }
+                 walk_boxes(r, 1, bb * kBrickCells, last_of(bb, kBrickCells, a.cells), t, t_end,
+                            [&](const glm::ivec3& cell, double t0, double t1) {
+                              const double len = t1 - t0;
+                              if (!(len > 0.0)) return true;
+                              count(&RayCounters::segments);
+                              float c[8];
+                              grid.cell_corners(cell.x, cell.y, cell.z, c);
+                              count(&RayCounters::cells_loaded);
+                              float lo, hi;
+                              corner_range_scalar(c, &lo, &hi);
+                              // A trilinear cell stays within its corners' range.
+                              if (double(hi) <= mip_max) return true;
+                              const RayCubic f =
+                                  trilinear_along_ray(c, r.at(t0) - glm::dvec3(cell), r.d);
+                              mip_max = std::max(mip_max, ray_cubic_max(f, len));
+                              count(&RayCounters::cubics_solved);
+                              return true;
+                            });
+                 return true;
+               });
+  };
+  // Highest first among the gathered blocks that may still raise the maximum.
+  auto drain = [&] {
+    for (;;) {
+      int best = -1;
+      for (int i = 0; i < n_stretches; ++i)
+        if (double(stretches[i].hi) > mip_max && (best < 0 || stretches[i].hi > stretches[best].hi))
+          best = i;
+      if (best < 0) break;
+      const Stretch st = stretches[best];
+      stretches[best] = stretches[--n_stretches];
+      walk_block(st);
+    }
+    n_stretches = 0;
+  };
+  walk_boxes(r, kBlockCells, glm::ivec3(0), a.blocks - 1, a.t_in, a.t_out,
+             [&](const glm::ivec3& B, double t, double t_end) {
+               if (!(t_end > t)) return true;
+               count(&RayCounters::bricks_tested);
+               count(&RayCounters::segments);
+               const float hi = macro_.range[linear(B, macro_.count)].hi;
+               if (n_stretches == kStretches) drain();  // a very long ray: in portions
+               stretches[n_stretches++] = {B, t, t_end, hi};
+               return true;
+             });
+  drain();
+
+  show_mip(s, mip_max, &result);
+  return result;
+}
+
+template PixelResult RayCaster::cast_anatomy_iso<false>(const Ray&, Tally<false>&) const;
+template PixelResult RayCaster::cast_anatomy_iso<true>(const Ray&, Tally<true>&) const;
+template PixelResult RayCaster::cast_anatomy_mip<false>(const Ray&, Tally<false>&) const;
+template PixelResult RayCaster::cast_anatomy_mip<true>(const Ray&, Tally<true>&) const;
+
+}  // namespace vista

@@ -1,0 +1,150 @@
+// What every variant of the ray caster shares: surface events, front-to-back compositing with
+// visibility knots, carried sides, brick emptiness and table shading at an anatomy crossing.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <glm/glm.hpp>
+
+#include "render/cell_masks.h"
+#include "render/pixel_result.h"
+#include "render/ray_caster.h"
+#include "render/ray_counters.h"
+#include "render/render_scene.h"
+#include "render/trilinear.h"
+
+namespace vista::cast_detail {
+
+// A ray's counters, added to the caller's on every return; compiled out of timed frames.
+template <bool kCount>
+struct Tally {
+  RayCounters* to;
+  RayCounters mine{};
+  void operator()(int64_t RayCounters::*field, int64_t k = 1) {
+    if constexpr (kCount) mine.*field += k;
+  }
+  ~Tally() {
+    if constexpr (kCount) to->add(mine);
+  }
+};
+
+// Ultrasound last: a pixel's surface codes (kind << 8 | index) keep their values.
+enum class EventKind : uint8_t { anatomy, structure, dose, polygon, ultrasound };
+
+struct Event {
+  double t;
+  EventKind kind;
+  uint8_t index;
+  bool rising;  // the ray moves towards higher values through the surface
+};
+
+// Upper bound on crossings in one segment: three per surface plus every polygon.
+inline constexpr int kMaxEvents = kMaxCubicCrossings * (kMaxAnatomySurfaces + kMaxStructures +
+                                                        kMaxDoseSurfaces + kMaxUltrasoundSurfaces) +
+                                  kMaxPolygons;
+
+// Moves a surface's carried side to `known` for a stretch solved without its cubic; a flip
+// means the crossing lay exactly on the face where the stretch begins, at t.
+inline void carry_known_side(int8_t* side, int8_t known, double t, EventKind kind, size_t index,
+                             Event* events, int* n) {
+  if (*side != 0 && *side != known) events[(*n)++] = {t, kind, uint8_t(index), known > 0};
+  *side = known;
+}
+
+struct Accumulator {
+  glm::vec3 color{0.0f};
+  float alpha = 0.0f;
+  float last_knot_alpha = 0.0f;
+  PixelResult* out;
+
+  void add(double t, const glm::vec3& c, float a) {
+    if (!(a > 0.0f)) return;
+    const float w = (1.0f - alpha) * a;
+    color += w * c;
+    alpha += w;
+    if (out->depth == INFINITY && alpha >= 0.5f) out->depth = float(t);
+    // Knots where visibility has changed noticeably; when full, the last one follows along.
+    if (alpha - last_knot_alpha >= 0.02f) {
+      int k = out->knot_count < kVisibilityKnots ? out->knot_count++ : kVisibilityKnots - 1;
+      out->knots[k] = {float(t), alpha, color};
+      last_knot_alpha = alpha;
+    }
+  }
+};
+
+inline void sort_events(Event* e, int n) {
+  // Insertion sort: n is small, and equal depths keep their detection order.
+  for (int i = 1; i < n; ++i) {
+    Event x = e[i];
+    int j = i - 1;
+    while (j >= 0 && e[j].t > x.t) {
+      e[j + 1] = e[j];
+      --j;
+    }
+    e[j + 1] = x;
+  }
+}
+
+// Whether nothing in anatomy brick b can change the pixel: no isovalue inside its range
+// (isosurfaces), transparent over its range (DVR), or below the maximum so far (MIP), and no
+// visible structure boundary inside it.
+inline bool anatomy_range_is_empty(const RenderScene& s, const AnatomyRange& r, double mip_max,
+                                   uint32_t visible, bool at_eye) {
+  const float lo = r.lo, hi = r.hi;
+  if (s.mode == RenderMode::mip) return double(hi) <= mip_max;
+  if (s.mode == RenderMode::isosurface) {
+    for (const IsoSurface& iso : s.anatomy_surfaces)
+      if (side_without_solving(lo, hi, iso.value, at_eye) == 0) return false;
+  } else if (!s.transfer_function.transparent_over(lo, hi)) {
+    return false;
+  }
+  if (s.labels && visible) {
+    if (!s.label_bricks) return false;
+    if ((r.any & ~r.all) & visible) return false;
+  }
+  return true;
+}
+
+inline AnatomyRange brick_range(const RenderScene& s, size_t b) {
+  AnatomyRange r{s.anatomy->bricks().lo[b], s.anatomy->bricks().hi[b], 0u, 0u};
+  if (s.label_bricks) {
+    r.any = s.label_bricks->any[b];
+    r.all = s.label_bricks->all[b];
+  }
+  return r;
+}
+
+// Anatomy shading at local position u of a cell: the trilinear blend of the shading-table
+// entries of the eight corners' quantised normals, on the side facing the viewer.
+inline ShadeTerms table_shading(const ShadingTable& table, const NormalVolume& normals,
+                                const RenderVolume& grid, const glm::ivec3& cell,
+                                const glm::dvec3& u, bool rising) {
+  ShadeTerms st{0.f, 0.f};
+  for (int q = 0; q < 8; ++q) {
+    const double w =
+        ((q & 1) ? u.x : 1 - u.x) * ((q & 2) ? u.y : 1 - u.y) * ((q & 4) ? u.z : 1 - u.z);
+    const auto& e = table[normals.codes[size_t(
+        grid.offset(cell.x + (q & 1), cell.y + ((q >> 1) & 1), cell.z + ((q >> 2) & 1)))]];
+    const ShadeTerms& side = rising ? e.opposite : e.along;
+    st.diffuse += float(w) * side.diffuse;
+    st.specular += float(w) * side.specular;
+  }
+  return st;
+}
+
+inline glm::vec3 lit(const glm::vec3& base, const ShadeTerms& s) {
+  return base * s.diffuse + glm::vec3(s.specular);
+}
+
+// A ray's maximum through the MIP window (nothing when the ray met no voxel).
+inline void show_mip(const RenderScene& s, double mip_max, PixelResult* result) {
+  if (!(mip_max > -INFINITY)) return;
+  const float lo = s.mip_level - 0.5f * s.mip_window;
+  const float g = std::clamp((float(mip_max) - lo) / s.mip_window, 0.0f, 1.0f);
+  result->color = glm::vec3(g);
+  result->alpha = g;  // below the window the volume is transparent, so the box edge vanishes
+  result->mip_value = float(mip_max);
+}
+
+}  // namespace vista::cast_detail

@@ -1,0 +1,178 @@
+// The walks made for anatomy-only scenes against the general walk, their oracle: the same
+// surfaces met, depths within 1e-3 mm, colours within 1/255, MIP maxima equal, on analytic
+// volumes with every hard case (axis rays, an eye inside the grid and inside a surface,
+// plateaus at the isovalue, grids that are not whole blocks) and on the peers' CThead views.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <random>
+
+#include "firmware-host/session/scene_loader.h"
+#include "io/data_directory.h"
+#include "io/scene_file.h"
+#include "render/ray_caster.h"
+#include "tests/support/test_volumes.h"
+
+namespace vista {
+namespace {
+
+struct Differences {
+  int rays = 0, hits = 0;
+  int surfaces = 0, depth = 0, colour = 0, mip = 0;
+  double worst_depth = 0.0, worst_colour = 0.0;
+};
+
+// Casts every pixel of `camera` with the specialised walk `want` and with the general one.
+Differences compare_walks(const RenderScene& scene, const Camera& camera, RayCaster::Variant want) {
+  RayCaster fast, general;
+  general.set_specialised(false);
+  fast.begin_frame(scene, camera);
+  general.begin_frame(scene, camera);
+  EXPECT_EQ(fast.variant(), want);
+  EXPECT_EQ(general.variant(), RayCaster::Variant::general);
+  Differences d;
+  for (int y = 0; y < camera.height; ++y)
+    for (int x = 0; x < camera.width; ++x) {
+      const Ray ray = camera.ray(x + 0.5, y + 0.5);
+      const PixelResult a = fast.cast(ray), b = general.cast(ray);
+      ++d.rays;
+      d.hits += std::isfinite(b.depth) || b.mip_value > -INFINITY;
+      if (a.surfaces != b.surfaces) ++d.surfaces;
+      if (std::isfinite(a.depth) != std::isfinite(b.depth)) {
+        ++d.depth;
+      } else if (std::isfinite(a.depth)) {
+        const double e = std::abs(double(a.depth) - b.depth);
+        d.worst_depth = std::max(d.worst_depth, e);
+        if (e > 1e-3) ++d.depth;
+      }
+      double c = std::abs(double(a.alpha) - b.alpha);
+      for (int k = 0; k < 3; ++k) c = std::max(c, std::abs(double(a.color[k]) - b.color[k]));
+      d.worst_colour = std::max(d.worst_colour, c);
+      if (c > 1.0 / 255.0) ++d.colour;
+      if (a.mip_value != b.mip_value &&
+          !(std::abs(double(a.mip_value) - b.mip_value) <= 1e-6 * std::abs(double(b.mip_value))))
+        ++d.mip;
+    }
+  return d;
+}
+
+void expect_same(const Differences& d, int min_hits) {
+  EXPECT_GE(d.hits, min_hits) << "too few rays met anything for the comparison to mean much";
+  EXPECT_EQ(d.surfaces, 0) << "of " << d.rays << " rays";
+  EXPECT_EQ(d.depth, 0) << "worst " << d.worst_depth << " mm";
+  EXPECT_EQ(d.colour, 0) << "worst " << d.worst_colour;
+  EXPECT_EQ(d.mip, 0);
+}
+
+// Two nested spheres (a translucent skin around an opaque core) on a grid that is not whole
+// bricks or blocks, centred off the cell lattice.
+test::IsoScene nested_spheres(int n) {
+  const glm::dvec3 c(n * 0.47, n * 0.52, n * 0.5);
+  test::IsoScene s(test::sampled_volume(test::cube_grid(n),
+                                        [&](const glm::dvec3& p) { return glm::length(p - c); }),
+                   {{0.4f * float(n), {0.9f, 0.7f, 0.6f}, 0.35f}, {0.2f * float(n), {1, 1, 1}, 1}});
+  s.scene.lighting = Lighting{};
+  s.scene.lighting.lights = {{glm::normalize(glm::dvec3(0.3, -0.5, -0.8)), 1.0}};
+  return s;
+}
+
+std::vector<Camera> cameras_around(const glm::dvec3& centre, double distance, int size) {
+  std::vector<Camera> cams;
+  const glm::dvec3 dirs[] = {{1, 0, 0},    {0, 1, 0},    {0, 0, -1},    {1, 1, 1},
+                             {-1, 2, 0.5}, {0.3, -1, 2}, {-1, -1e-9, 0}};
+  for (const glm::dvec3& v : dirs) {
+    const glm::dvec3 eye = centre + glm::normalize(v) * distance;
+    const glm::dvec3 up =
+        std::abs(glm::normalize(v).z) > 0.9 ? glm::dvec3(0, 1, 0) : glm::dvec3(0, 0, 1);
+    cams.push_back(perspective_camera(eye, centre, up, 40, size, size));
+  }
+  return cams;
+}
+
+TEST(AnatomyCaster, IsosurfacesMatchTheGeneralWalkFromOutside) {
+  test::IsoScene s = nested_spheres(45);
+  for (const Camera& cam : cameras_around({22, 22, 22}, 90, 48))
+    expect_same(compare_walks(s.scene, cam, RayCaster::Variant::anatomy_iso), 500);
+}
+
+TEST(AnatomyCaster, IsosurfacesMatchWithTheEyeInsideTheGridAndInsideASurface) {
+  test::IsoScene s = nested_spheres(45);
+  // Inside the grid between the surfaces, then inside the skin, then inside the core.
+  for (double r : {20.0, 12.0, 3.0})
+    for (const Camera& cam : cameras_around({21.2, 23.4, 22.5}, r, 40))
+      expect_same(compare_walks(s.scene, cam, RayCaster::Variant::anatomy_iso), 100);
+}
+
+TEST(AnatomyCaster, PlateausAtTheIsovalueMatch) {
+  // A 0/1 box rendered at its label value: every crossing is a side flip at a face.
+  const GridGeometry g = test::cube_grid(37);
+  test::IsoScene s(test::sampled_volume(g,
+                                        [](const glm::dvec3& p) {
+                                          return (p.x >= 9 && p.x <= 27 && p.y >= 5 && p.y <= 30 &&
+                                                  p.z >= 11 && p.z <= 20)
+                                                     ? 1.0
+                                                     : 0.0;
+                                        }),
+                   {{1.0f, {1, 1, 1}, 1.0f}});
+  for (const Camera& cam : cameras_around({18, 18, 18}, 70, 48))
+    expect_same(compare_walks(s.scene, cam, RayCaster::Variant::anatomy_iso), 200);
+}
+
+TEST(AnatomyCaster, MaximumIntensityMatchesOnNoise) {
+  GridGeometry g = test::cube_grid(41);
+  g.spacing = {1.0, 0.8, 1.7};
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(0.0, 1000.0);
+  test::IsoScene s(test::sampled_volume(
+                       g,
+                       [&](const glm::dvec3& p) {
+                         // A few bright blobs over noise, so bricks differ.
+                         return u(rng) * 0.3 +
+                                2000.0 * std::exp(-glm::length(p - glm::dvec3(30, 10, 20)) / 4.0);
+                       }),
+                   {});
+  s.scene.mode = RenderMode::mip;
+  s.scene.mip_level = 600;
+  s.scene.mip_window = 1400;
+  for (const Camera& cam : cameras_around({20, 16, 34}, 110, 40))
+    expect_same(compare_walks(s.scene, cam, RayCaster::Variant::anatomy_mip), 500);
+}
+
+TEST(AnatomyCaster, ScenesWithMoreThanAnatomyTakeTheGeneralWalk) {
+  test::IsoScene s = nested_spheres(20);
+  const Camera cam = perspective_camera({60, 10, 10}, {10, 10, 10}, {0, 0, 1}, 30, 8, 8);
+  RayCaster caster;
+  caster.begin_frame(s.scene, cam);
+  EXPECT_EQ(caster.variant(), RayCaster::Variant::anatomy_iso);
+  s.scene.polygons.push_back(Polygon{});
+  s.scene.polygons.back().vertices = {{0, 0, 5}, {20, 0, 5}, {20, 20, 5}};
+  s.scene.polygons.back().finalize("test");
+  caster.begin_frame(s.scene, cam);
+  EXPECT_EQ(caster.variant(), RayCaster::Variant::general);
+  s.scene.polygons.clear();
+  s.scene.anatomy_surfaces[0].value += 1.0f;  // masks now stale: the general walk, exact
+  caster.begin_frame(s.scene, cam);
+  EXPECT_EQ(caster.variant(), RayCaster::Variant::general);
+}
+
+// The 24 peer views of CThead (scenes/orbit.toml), at a reduced size, for the bone surface
+// and MIP.
+TEST(AnatomyCaster, CtheadOrbitViewsMatchTheGeneralWalk) {
+  if (!find_data_directory(VISTA_SOURCE_DIR))
+    GTEST_SKIP() << "shared data not found (../shared/data or $VISTA_DATA_DIR)";
+  LoadedScene scene =
+      load_scene(read_scene_file(std::filesystem::path(VISTA_SOURCE_DIR) / "scenes/orbit.toml"));
+  const std::vector<Camera> cams = orbit_cameras(scene, 24, 80, 64);
+  for (size_t v = 0; v < cams.size(); ++v) {
+    resolve_lights(scene, cams[v]);
+    scene.render.mode = RenderMode::isosurface;
+    SCOPED_TRACE("view " + std::to_string(v));
+    expect_same(compare_walks(scene.render, cams[v], RayCaster::Variant::anatomy_iso), 800);
+    scene.render.mode = RenderMode::mip;
+    expect_same(compare_walks(scene.render, cams[v], RayCaster::Variant::anatomy_mip), 1500);
+  }
+}
+
+}  // namespace
+}  // namespace vista
