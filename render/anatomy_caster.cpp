@@ -23,9 +23,11 @@ struct AnatomyRay {
   glm::ivec3 blocks;  // blocks of bricks per axis
 };
 
-// False when the ray misses the grid's box within [t_min, t_max].
+// False when the ray misses the grid's box within [t_min, t_max]; else counts it as entering.
+template <bool kCount>
 bool clip_to_anatomy(const RenderVolume& grid, const Ray& ray, double t_min, double t_max,
-                     int block_bricks, AnatomyRay* out) {
+                     Tally<kCount>& count, AnatomyRay* out) {
+  constexpr int block_bricks = RayCaster::kBlockCells / kBrickCells;
   const glm::dmat4& T = grid.T_index_patient();
   const glm::dvec3 o(T * glm::dvec4(ray.origin, 1.0)), d(glm::dmat3(T) * ray.direction);
   GridWalker clip;  // the general walk's clipping, so both walks see the same stretch
@@ -33,8 +35,11 @@ bool clip_to_anatomy(const RenderVolume& grid, const Ray& ray, double t_min, dou
   *out = {IndexRay(o, d),       clip.t_in,
           clip.t_out,           grid.geometry().dims - 1,
           grid.bricks().bricks, (grid.bricks().bricks + block_bricks - 1) / block_bricks};
+  count(&RayCounters::rays_entering);
   return true;
 }
+
+constexpr int kBlockCells = RayCaster::kBlockCells;
 
 size_t linear(const glm::ivec3& c, const glm::ivec3& n) {
   return size_t(c.x) + size_t(n.x) * (size_t(c.y) + size_t(n.y) * size_t(c.z));
@@ -45,19 +50,55 @@ glm::ivec3 last_of(const glm::ivec3& box, int per, const glm::ivec3& count) {
   return glm::min(box * per + (per - 1), count - 1);
 }
 
+// Walks the cells of the bricks a ray crosses where the anatomy may change the pixel, block
+// by block and brick by brick: a block or brick anatomy_range_is_empty passes over goes to
+// skipped(range, t, size, box) instead; cell(brick, cell, t, t_end) for the others' cells, with
+// empty stretches left out. Either returns false to end the ray.
+template <bool kCount, class Skipped, class Cell>
+void walk_active_cells(const AnatomyRay& a, const RenderScene& s,
+                       const std::vector<AnatomyRange>& block_ranges, const glm::ivec3& block_count,
+                       Tally<kCount>& count, Skipped&& skipped, Cell&& cell) {
+  constexpr int kBlock = kBlockCells / kBrickCells;
+  const bool eye_inside = a.t_in <= 0.0;
+  // Whether the box's range is passed over, counted as a brick test and maybe a skip.
+  auto passed_over = [&](const AnatomyRange& range, double t) {
+    count(&RayCounters::bricks_tested);
+    if (!anatomy_range_is_empty(s, range, -INFINITY, 0u, eye_inside && t == a.t_in)) return false;
+    count(&RayCounters::bricks_skipped);
+    count(&RayCounters::segments);
+    return true;
+  };
+  auto brick = [&](const glm::ivec3& bb, double t, double t_end) {
+    if (!(t_end > t)) return true;
+    const size_t b = linear(bb, a.bricks);
+    const AnatomyRange range = brick_range(s, b);
+    if (passed_over(range, t)) return skipped(range, t, kBrickCells, bb);
+    return walk_boxes(a.r, 1, bb * kBrickCells, last_of(bb, kBrickCells, a.cells), t, t_end,
+                      [&](const glm::ivec3& c, double t0, double t1) {
+                        return !(t1 > t0) || cell(b, c, t0, t1);
+                      });
+  };
+  walk_boxes(a.r, kBlockCells, glm::ivec3(0), a.blocks - 1, a.t_in, a.t_out,
+             [&](const glm::ivec3& B, double t, double t_end) {
+               if (!(t_end > t)) return true;
+               const AnatomyRange& range = block_ranges[linear(B, block_count)];
+               if (passed_over(range, t)) return skipped(range, t, kBlockCells, B);
+               return walk_boxes(a.r, kBrickCells, B * kBlock, last_of(B, kBlock, a.bricks), t,
+                                 t_end, brick);
+             });
+}
+
 }  // namespace
 
 template <bool kCount>
-[[gnu::flatten]] PixelResult RayCaster::cast_anatomy_iso(const Ray& ray, Tally<kCount>& count) const {
+[[gnu::flatten]] PixelResult RayCaster::cast_anatomy_iso(const Ray& ray,
+                                                         Tally<kCount>& count) const {
   const RenderScene& s = *scene_;
   const RenderVolume& grid = *s.anatomy;
   PixelResult result;
-  Accumulator acc;
-  acc.out = &result;
-  constexpr int kBlock = BrickBlocks::kBlock, kBlockCells = BrickBlocks::kCells;
+  Accumulator acc(&result);
   AnatomyRay a;
-  if (!clip_to_anatomy(grid, ray, 0.0, INFINITY, kBlock, &a)) return result;
-  count(&RayCounters::rays_entering);
+  if (!clip_to_anatomy(grid, ray, 0.0, INFINITY, count, &a)) return result;
   const IndexRay& r = a.r;
   const bool eye_inside = a.t_in <= 0.0;
   const size_t n_surfaces = s.anatomy_surfaces.size();
@@ -72,8 +113,7 @@ template <bool kCount>
       const Event& ev = events[e];
       const IsoSurface& surf = s.anatomy_surfaces[ev.index];
       const glm::dvec3 u = glm::clamp(r.at(ev.t) - glm::dvec3(cell), 0.0, 1.0);
-      acc.add(ev.t,
-              lit(surf.color, table_shading(*table_, *s.anatomy_normals, grid, cell, u, ev.rising)),
+      acc.add(ev.t, lit(surf.color, table_shading(*table_, *s.anatomy_normals, cell, u, ev.rising)),
               surf.opacity);
       if (surf.opacity > 0.0f) {
         result.surfaces =
@@ -99,7 +139,6 @@ template <bool kCount>
 
   auto cell_visit = [&](size_t b, const glm::ivec3& cell, double t, double t_end) {
     const double len = t_end - t;
-    if (!(len > 0.0)) return true;
     count(&RayCounters::segments);
     const int bit = CellMasks::cell_bit(cell);
     const bool at_eye = eye_inside && t == a.t_in;
@@ -135,50 +174,72 @@ template <bool kCount>
     return n == 0 || composite(n, cell);
   };
 
-  auto brick_visit = [&](const glm::ivec3& bb, double t, double t_end) {
-    if (!(t_end > t)) return true;
-    const size_t b = linear(bb, a.bricks);
-    count(&RayCounters::bricks_tested);
-    const AnatomyRange range = brick_range(s, b);
-    if (anatomy_range_is_empty(s, range, -INFINITY, 0u, eye_inside && t == a.t_in)) {
-      count(&RayCounters::bricks_skipped);
-      count(&RayCounters::segments);
-      return carry_box(range, t, kBrickCells, bb);
-    }
-    return walk_boxes(
-        r, 1, bb * kBrickCells, last_of(bb, kBrickCells, a.cells), t, t_end,
-        [&](const glm::ivec3& cell, double t0, double t1) { return cell_visit(b, cell, t0, t1); });
-  };
-
-  walk_boxes(r, kBlockCells, glm::ivec3(0), a.blocks - 1, a.t_in, a.t_out,
-             [&](const glm::ivec3& B, double t, double t_end) {
-               if (!(t_end > t)) return true;
-               count(&RayCounters::bricks_tested);
-               const AnatomyRange& range = macro_.range[linear(B, macro_.count)];
-               if (anatomy_range_is_empty(s, range, -INFINITY, 0u, eye_inside && t == a.t_in)) {
-                 count(&RayCounters::bricks_skipped);
-                 count(&RayCounters::segments);
-                 return carry_box(range, t, kBlockCells, B);
-               }
-               return walk_boxes(r, kBrickCells, B * kBlock, last_of(B, kBlock, a.bricks), t, t_end,
-                                 brick_visit);
-             });
-  result.color = acc.color;
-  result.alpha = acc.alpha;
+  walk_active_cells(a, s, macro_.range, macro_.count, count, carry_box, cell_visit);
+  acc.finish();
   return result;
 }
 
 template <bool kCount>
-[[gnu::flatten]] PixelResult RayCaster::cast_anatomy_mip(const Ray& ray, Tally<kCount>& count) const {
+[[gnu::flatten]] PixelResult RayCaster::cast_anatomy_dvr(const Ray& ray,
+                                                         Tally<kCount>& count) const {
   const RenderScene& s = *scene_;
   const RenderVolume& grid = *s.anatomy;
   PixelResult result;
-  constexpr int kBlock = BrickBlocks::kBlock, kBlockCells = BrickBlocks::kCells;
+  Accumulator acc(&result);
+  AnatomyRay a;
+  if (!clip_to_anatomy(grid, ray, 0.0, INFINITY, count, &a)) return result;
+  const IndexRay& r = a.r;
+  const double origin = a.t_in, h = s.dvr_step_mm;
+  const bool shaded = s.mode == RenderMode::dvr_shaded;
+  // Each step's medium is sampled once per cell it crosses, at the middle of its span there,
+  // as the general walk does (so splitting a step at a cell face composes exactly).
+  auto cell_visit = [&](size_t, const glm::ivec3& cell, double t, double t_end) {
+    count(&RayCounters::segments);
+    float c[8];
+    grid.cell_corners(cell.x, cell.y, cell.z, c);
+    count(&RayCounters::cells_loaded);
+    float lo, hi;
+    corner_range_scalar(c, &lo, &hi);
+    if (s.transfer_function.transparent_over(lo, hi)) return true;
+    const glm::dvec3 p0 = r.at(t) - glm::dvec3(cell);
+    const RayCubic f = trilinear_along_ray(c, p0, r.d);
+    for (double cursor = t; cursor < t_end && acc.alpha < s.opacity_cutoff;) {
+      const double k = step_index(cursor, origin, h), step_end = origin + (k + 1.0) * h;
+      double piece_end = std::min(t_end, step_end);
+      if (!(piece_end > cursor)) piece_end = t_end;  // rounding at a step boundary
+      const double mid = 0.5 * (std::max(origin + k * h, t) + std::min(step_end, t_end)) - t;
+      glm::vec3 colour;
+      float ext;
+      s.transfer_function.lookup(float(f(mid)), &colour, &ext);
+      if (ext > 0.0f) {
+        if (shaded)
+          colour = lit(colour, table_shading(*table_, *s.anatomy_normals, cell, p0 + r.d * mid,
+                                             f.derivative(mid) > 0));
+        acc.add(piece_end, colour, 1.0f - std::exp(-ext * float(piece_end - cursor)));
+        count(&RayCounters::dvr_pieces);
+      }
+      cursor = piece_end;
+    }
+    return acc.alpha < s.opacity_cutoff;
+  };
+  walk_active_cells(
+      a, s, macro_.range, macro_.count, count,
+      [](const AnatomyRange&, double, int, const glm::ivec3&) { return true; }, cell_visit);
+  acc.finish();
+  return result;
+}
+
+template <bool kCount>
+[[gnu::flatten]] PixelResult RayCaster::cast_anatomy_mip(const Ray& ray,
+                                                         Tally<kCount>& count) const {
+  const RenderScene& s = *scene_;
+  const RenderVolume& grid = *s.anatomy;
+  PixelResult result;
+  constexpr int kBlock = kBlockCells / kBrickCells;
   double t_min = 0.0, t_max = INFINITY;
   if (cut_away_) cut_away_range(ray, &t_min, &t_max);
   AnatomyRay a;
-  if (!clip_to_anatomy(grid, ray, t_min, t_max, kBlock, &a)) return result;
-  count(&RayCounters::rays_entering);
+  if (!clip_to_anatomy(grid, ray, t_min, t_max, count, &a)) return result;
   const IndexRay& r = a.r;
   const BrickGrid& bricks = grid.bricks();
   double mip_max = -INFINITY;
@@ -258,6 +319,8 @@ template <bool kCount>
 
 template PixelResult RayCaster::cast_anatomy_iso<false>(const Ray&, Tally<false>&) const;
 template PixelResult RayCaster::cast_anatomy_iso<true>(const Ray&, Tally<true>&) const;
+template PixelResult RayCaster::cast_anatomy_dvr<false>(const Ray&, Tally<false>&) const;
+template PixelResult RayCaster::cast_anatomy_dvr<true>(const Ray&, Tally<true>&) const;
 template PixelResult RayCaster::cast_anatomy_mip<false>(const Ray&, Tally<false>&) const;
 template PixelResult RayCaster::cast_anatomy_mip<true>(const Ray&, Tally<true>&) const;
 

@@ -51,8 +51,7 @@ glm::dvec3 decode_normal(uint16_t code) {
 NormalVolume NormalVolume::compute(const RenderVolume& v, int bits_per_axis) {
   const glm::ivec3 d = v.geometry().dims;
   const glm::dmat3 to_patient = glm::transpose(glm::dmat3(v.T_index_patient()));
-  NormalVolume out;
-  out.codes.resize(size_t(v.geometry().voxel_count()));
+  std::vector<uint16_t> codes(size_t(v.geometry().voxel_count()));
   for (int k = 0; k < d.z; ++k) {
     for (int j = 0; j < d.y; ++j) {
       for (int i = 0; i < d.x; ++i) {
@@ -74,12 +73,30 @@ NormalVolume NormalVolume::compute(const RenderVolume& v, int bits_per_axis) {
         // Differences per voxel below this are numerical noise in a flat region (per voxel,
         // not per mm, so the grid's spacing does not move the threshold).
         const bool flat = !(glm::length(per_voxel) > 1e-6 * magnitude);
-        out.codes[size_t(v.offset(i, j, k))] = flat || !(len > 0.0) || !std::isfinite(len)
-                                                   ? kNoNormal
-                                                   : encode_normal(g / len, bits_per_axis);
+        codes[size_t(v.offset(i, j, k))] = flat || !(len > 0.0) || !std::isfinite(len)
+                                               ? kNoNormal
+                                               : encode_normal(g / len, bits_per_axis);
       }
     }
   }
+  NormalVolume out;
+  out.bricks_ = v.bricks().bricks;
+  out.codes_.assign(
+      size_t(out.bricks_.x) * out.bricks_.y * out.bricks_.z * kApron * kApron * kApron, kNoNormal);
+  // Past the last voxel (partial bricks) the apron stays unread.
+  for (int bk = 0; bk < out.bricks_.z; ++bk)
+    for (int bj = 0; bj < out.bricks_.y; ++bj)
+      for (int bi = 0; bi < out.bricks_.x; ++bi) {
+        uint16_t* block = out.codes_.data() + out.block(bi, bj, bk);
+        for (int c = 0; c < kApron; ++c)
+          for (int b = 0; b < kApron; ++b)
+            for (int a = 0; a < kApron; ++a) {
+              const int i = bi * kBrickCells + a, j = bj * kBrickCells + b,
+                        k = bk * kBrickCells + c;
+              if (i < d.x && j < d.y && k < d.z)
+                block[a + kApron * (b + kApron * c)] = codes[size_t(v.offset(i, j, k))];
+            }
+      }
   return out;
 }
 

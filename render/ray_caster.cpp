@@ -32,15 +32,6 @@ struct DynamicGrid {
   bool active() const { return walker.entered && !walker.done; }
 };
 
-// The DVR step [origin + k h, origin + (k + 1) h) holding t, so that the step's end lies past t
-// even where rounding puts t a hair short of a boundary it has reached (else the rest of the
-// segment would be taken as one piece with the previous step's sample).
-double step_index(double t, double origin, double h) {
-  double k = std::floor((t - origin) / h);
-  if (!(origin + (k + 1.0) * h > t)) k += 1.0;
-  return k;
-}
-
 // The same for structures: those in `mask` lie wholly inside (their bit set in `all`) or
 // wholly outside over a stretch starting at t; a carried side that differs is a crossing there.
 void carry_known_structures(uint32_t mask, uint32_t all, double t, uint32_t* inside,
@@ -152,6 +143,8 @@ bool RayCaster::begin_frame_deferred(const RenderScene& scene, const Camera& cam
       variant_ = Variant::anatomy_mip;
     else if (scene.mode == RenderMode::isosurface && masks_ && !others)
       variant_ = Variant::anatomy_iso;
+    else if ((scene.mode == RenderMode::dvr || scene.mode == RenderMode::dvr_shaded) && !others)
+      variant_ = Variant::anatomy_dvr;
   }
   return rebuild;
 }
@@ -175,13 +168,13 @@ PixelResult RayCaster::cast_impl(const Ray& ray, RayCounters* counters) const {
   Tally<kCount> count{counters};
   count(&RayCounters::rays);
   PixelResult result;
-  Accumulator acc;
-  acc.out = &result;
+  Accumulator acc(&result);
   const glm::dvec3 dir = ray.direction;
   for (int a = 0; a < 3; ++a)
     if (!std::isfinite(ray.origin[a]) || !std::isfinite(dir[a])) return result;
   if (variant_ == Variant::anatomy_iso) return cast_anatomy_iso(ray, count);
   if (variant_ == Variant::anatomy_mip) return cast_anatomy_mip(ray, count);
+  if (variant_ == Variant::anatomy_dvr) return cast_anatomy_dvr(ray, count);
 
   double t_min = 0.0, t_max = INFINITY;
   if (cut_away_) cut_away_range(ray, &t_min, &t_max);
@@ -498,7 +491,7 @@ PixelResult RayCaster::cast_impl(const Ray& ray, RayCounters* counters) const {
           const double mid = 0.5 * (span_lo + span_hi) - t;
           s.transfer_function.lookup(float(a_cubic(mid)), &c, &ext);
           if (ext > 0.0f && s.mode == RenderMode::dvr_shaded) {
-            const ShadeTerms st = table_shading(*table_, *s.anatomy_normals, *s.anatomy, anat.cell,
+            const ShadeTerms st = table_shading(*table_, *s.anatomy_normals, anat.cell,
                                                 a_p0 + anat.d * mid, a_cubic.derivative(mid) > 0);
             c = lit(c, st);
           }
@@ -532,7 +525,7 @@ PixelResult RayCaster::cast_impl(const Ray& ray, RayCounters* counters) const {
       switch (ev.kind) {
         case EventKind::anatomy: {
           const IsoSurface& surf = s.anatomy_surfaces[ev.index];
-          const ShadeTerms st = table_shading(*table_, *s.anatomy_normals, *s.anatomy, anat.cell,
+          const ShadeTerms st = table_shading(*table_, *s.anatomy_normals, anat.cell,
                                               glm::clamp(anat.local(ev.t), 0.0, 1.0), ev.rising);
           color = lit(surf.color, st);
           alpha = surf.opacity;
@@ -629,8 +622,7 @@ PixelResult RayCaster::cast_impl(const Ray& ray, RayCounters* counters) const {
     t = tb;
   }
 
-  result.color = acc.color;
-  result.alpha = acc.alpha;
+  acc.finish();
   if (mip) show_mip(s, mip_max, &result);
   return result;
 }

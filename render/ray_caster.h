@@ -44,13 +44,15 @@ class RayCaster {
   const RenderScene& scene() const { return *scene_; }
   const Camera& camera() const { return *camera_; }
 
-  // Scenes that show anatomy alone (isosurfaces with their masks, or MIP; no dose, ultrasound,
-  // visible structures or polygons) take a walk made for them, chosen at begin_frame. Off,
-  // every ray takes the general walk: the oracle the specialised ones are tested against.
+  // Scenes that show anatomy alone (isosurfaces with their masks, DVR or MIP; no dose,
+  // ultrasound, visible structures or polygons) take a walk made for them, chosen at begin_frame.
+  // Off, every ray takes the general walk: the oracle the specialised ones are tested against.
   void set_specialised(bool on) { specialised_ = on; }
   // Which walk this frame's rays take.
-  enum class Variant { general, anatomy_iso, anatomy_mip };
+  enum class Variant { general, anatomy_iso, anatomy_dvr, anatomy_mip };
   Variant variant() const { return variant_; }
+  // The side, in cells, of the blocks of bricks that empty space is crossed in.
+  static constexpr int kBlockCells = 4 * kBrickCells;
 
  private:
   // Counting is compiled out of the frames that are timed.
@@ -59,6 +61,8 @@ class RayCaster {
   // The specialised walks (anatomy_caster.cpp), for a ray already found finite.
   template <bool kCount>
   PixelResult cast_anatomy_iso(const Ray& ray, cast_detail::Tally<kCount>& count) const;
+  template <bool kCount>
+  PixelResult cast_anatomy_dvr(const Ray& ray, cast_detail::Tally<kCount>& count) const;
   template <bool kCount>
   PixelResult cast_anatomy_mip(const Ray& ray, cast_detail::Tally<kCount>& count) const;
   // Narrows [t_min, t_max] to the part of the ray left by cutting away the viewer's side.
@@ -72,8 +76,8 @@ class RayCaster {
   // Blocks of kBlock^3 anatomy bricks with their value ranges and label bits, gathered from
   // the bricks each frame (tens of microseconds), so they are never stale.
   struct BrickBlocks {
-    static constexpr int kBlock = 4;
-    static constexpr int kCells = kBlock * kBrickCells;
+    static constexpr int kCells = kBlockCells;
+    static constexpr int kBlock = kCells / kBrickCells;
     glm::ivec3 count{0};
     std::vector<cast_detail::AnatomyRange> range;
     void rebuild(const RenderScene& scene);

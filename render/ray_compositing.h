@@ -57,6 +57,12 @@ struct Accumulator {
   float alpha = 0.0f;
   float last_knot_alpha = 0.0f;
   PixelResult* out;
+  explicit Accumulator(PixelResult* result) : out(result) {}
+  // Puts the composited colour and opacity into the result.
+  void finish() const {
+    out->color = color;
+    out->alpha = alpha;
+  }
 
   void add(double t, const glm::vec3& c, float a) {
     if (!(a > 0.0f)) return;
@@ -118,14 +124,14 @@ inline AnatomyRange brick_range(const RenderScene& s, size_t b) {
 // Anatomy shading at local position u of a cell: the trilinear blend of the shading-table
 // entries of the eight corners' quantised normals, on the side facing the viewer.
 inline ShadeTerms table_shading(const ShadingTable& table, const NormalVolume& normals,
-                                const RenderVolume& grid, const glm::ivec3& cell,
-                                const glm::dvec3& u, bool rising) {
+                                const glm::ivec3& cell, const glm::dvec3& u, bool rising) {
   ShadeTerms st{0.f, 0.f};
+  uint16_t codes[8];
+  normals.cell_codes(cell, codes);
   for (int q = 0; q < 8; ++q) {
     const double w =
         ((q & 1) ? u.x : 1 - u.x) * ((q & 2) ? u.y : 1 - u.y) * ((q & 4) ? u.z : 1 - u.z);
-    const auto& e = table[normals.codes[size_t(
-        grid.offset(cell.x + (q & 1), cell.y + ((q >> 1) & 1), cell.z + ((q >> 2) & 1)))]];
+    const auto& e = table[codes[q]];
     const ShadeTerms& side = rising ? e.opposite : e.along;
     st.diffuse += float(w) * side.diffuse;
     st.specular += float(w) * side.specular;
@@ -135,6 +141,15 @@ inline ShadeTerms table_shading(const ShadingTable& table, const NormalVolume& n
 
 inline glm::vec3 lit(const glm::vec3& base, const ShadeTerms& s) {
   return base * s.diffuse + glm::vec3(s.specular);
+}
+
+// The DVR step [origin + k h, origin + (k + 1) h) holding t, so that the step's end lies past t
+// even where rounding puts t a hair short of a boundary it has reached (else the rest of the
+// segment would be taken as one piece with the previous step's sample).
+inline double step_index(double t, double origin, double h) {
+  double k = std::floor((t - origin) / h);
+  if (!(origin + (k + 1.0) * h > t)) k += 1.0;
+  return k;
 }
 
 // A ray's maximum through the MIP window (nothing when the ray met no voxel).

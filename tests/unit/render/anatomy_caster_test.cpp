@@ -37,7 +37,7 @@ Differences compare_walks(const RenderScene& scene, const Camera& camera, RayCas
       const Ray ray = camera.ray(x + 0.5, y + 0.5);
       const PixelResult a = fast.cast(ray), b = general.cast(ray);
       ++d.rays;
-      d.hits += std::isfinite(b.depth) || b.mip_value > -INFINITY;
+      d.hits += b.alpha > 0.0f;
       if (a.surfaces != b.surfaces) ++d.surfaces;
       if (std::isfinite(a.depth) != std::isfinite(b.depth)) {
         ++d.depth;
@@ -139,6 +139,28 @@ TEST(AnatomyCaster, MaximumIntensityMatchesOnNoise) {
     expect_same(compare_walks(s.scene, cam, RayCaster::Variant::anatomy_mip), 500);
 }
 
+// A medium with a transparent gap, so stretches are skipped and pieces split at steps and
+// cells; shaded and unshaded, a step shorter and one longer than the cells.
+TEST(AnatomyCaster, VolumeRenderingMatchesTheGeneralWalk) {
+  test::IsoScene s = nested_spheres(45);
+  s.scene.transfer_function = TransferFunction({{0, {1, 1, 1}, 0.6f},
+                                                {7, {1, 0.9f, 0.8f}, 0.5f},
+                                                {9, {1, 1, 1}, 0.0f},
+                                                {12, {1, 1, 1}, 0.0f},
+                                                {14, {0.8f, 0.3f, 0.2f}, 0.08f},
+                                                {20, {0.2f, 0.3f, 0.8f}, 0.0f}},
+                                               "test");
+  for (RenderMode mode : {RenderMode::dvr, RenderMode::dvr_shaded})
+    for (float step : {0.37f, 1.6f}) {
+      s.scene.mode = mode;
+      s.scene.dvr_step_mm = step;
+      for (const Camera& cam : cameras_around({22, 22, 22}, 80, 40))
+        expect_same(compare_walks(s.scene, cam, RayCaster::Variant::anatomy_dvr), 500);
+      for (const Camera& cam : cameras_around({21.2, 23.4, 22.5}, 12, 24))
+        expect_same(compare_walks(s.scene, cam, RayCaster::Variant::anatomy_dvr), 300);
+    }
+}
+
 TEST(AnatomyCaster, ScenesWithMoreThanAnatomyTakeTheGeneralWalk) {
   test::IsoScene s = nested_spheres(20);
   const Camera cam = perspective_camera({60, 10, 10}, {10, 10, 10}, {0, 0, 1}, 30, 8, 8);
@@ -156,8 +178,8 @@ TEST(AnatomyCaster, ScenesWithMoreThanAnatomyTakeTheGeneralWalk) {
   EXPECT_EQ(caster.variant(), RayCaster::Variant::general);
 }
 
-// The 24 peer views of CThead (scenes/orbit.toml), at a reduced size, for the bone surface
-// and MIP.
+// The 24 peer views of CThead (scenes/orbit.toml), at a reduced size, for the bone surface,
+// MIP and shaded DVR with the peers' transfer function.
 TEST(AnatomyCaster, CtheadOrbitViewsMatchTheGeneralWalk) {
   if (!find_data_directory(VISTA_SOURCE_DIR))
     GTEST_SKIP() << "shared data not found (../shared/data or $VISTA_DATA_DIR)";
@@ -170,7 +192,9 @@ TEST(AnatomyCaster, CtheadOrbitViewsMatchTheGeneralWalk) {
     SCOPED_TRACE("view " + std::to_string(v));
     expect_same(compare_walks(scene.render, cams[v], RayCaster::Variant::anatomy_iso), 800);
     scene.render.mode = RenderMode::mip;
-    expect_same(compare_walks(scene.render, cams[v], RayCaster::Variant::anatomy_mip), 1500);
+    expect_same(compare_walks(scene.render, cams[v], RayCaster::Variant::anatomy_mip), 1000);
+    scene.render.mode = RenderMode::dvr_shaded;
+    expect_same(compare_walks(scene.render, cams[v], RayCaster::Variant::anatomy_dvr), 1000);
   }
 }
 

@@ -82,7 +82,45 @@ TEST(Normals, GradientDirectionsInPatientSpace) {
       for (int i = 0; i < 6; ++i, ++n) v[size_t(n)] = float(g.patient_from_index({i, j, k}).x);
   const RenderVolume vol(g, v);
   const NormalVolume nv = NormalVolume::compute(vol);
-  for (uint16_t c : nv.codes) EXPECT_NEAR(decode_normal(c).x, 1.0, 1e-3);
+  for (int k = 0; k < 6; ++k)
+    for (int j = 0; j < 6; ++j)
+      for (int i = 0; i < 6; ++i) EXPECT_NEAR(decode_normal(nv.at(i, j, k)).x, 1.0, 1e-3);
+}
+
+// The codes live brick by brick with an apron: every voxel reads back as its own central
+// difference, and a cell's eight codes are its corners' codes, on a grid of partial bricks.
+TEST(Normals, BrickedCodesAreEachVoxelsOwnAndCellsSeeTheirCorners) {
+  GridGeometry g;
+  g.dims = {19, 10, 17};
+  const glm::dvec3 c(9.3, 4.1, 8.7);
+  std::vector<float> v(size_t(g.voxel_count()));
+  for (int k = 0, n = 0; k < g.dims.z; ++k)
+    for (int j = 0; j < g.dims.y; ++j)
+      for (int i = 0; i < g.dims.x; ++i, ++n)
+        v[size_t(n)] = float(glm::length(glm::dvec3(i, j, k) - c));
+  const RenderVolume vol(g, v);
+  const NormalVolume nv = NormalVolume::compute(vol);
+  for (int k = 0; k < g.dims.z; ++k)
+    for (int j = 0; j < g.dims.y; ++j)
+      for (int i = 0; i < g.dims.x; ++i) {
+        glm::dvec3 grad;
+        for (int a = 0; a < 3; ++a) {
+          glm::ivec3 lo(i, j, k), hi(i, j, k);
+          lo[a] = std::max(lo[a] - 1, 0);
+          hi[a] = std::min(hi[a] + 1, g.dims[a] - 1);
+          grad[a] = (double(vol.at(hi.x, hi.y, hi.z)) - vol.at(lo.x, lo.y, lo.z)) / (hi[a] - lo[a]);
+        }
+        ASSERT_EQ(nv.at(i, j, k), encode_normal(glm::normalize(grad))) << i << "," << j << "," << k;
+      }
+  for (int k = 0; k + 1 < g.dims.z; ++k)
+    for (int j = 0; j + 1 < g.dims.y; ++j)
+      for (int i = 0; i + 1 < g.dims.x; ++i) {
+        uint16_t codes[8];
+        nv.cell_codes({i, j, k}, codes);
+        for (int q = 0; q < 8; ++q)
+          ASSERT_EQ(codes[q], nv.at(i + (q & 1), j + ((q >> 1) & 1), k + ((q >> 2) & 1)))
+              << i << "," << j << "," << k << " corner " << q;
+      }
 }
 
 // One outlier voxel far away, even a NODATA sentinel at -FLT_MAX, leaves every other voxel's
@@ -107,7 +145,7 @@ TEST(Normals, AnOutlierVoxelFarAwayLeavesTheOtherNormalsAlone) {
         for (int i = 0; i < 20; ++i, ++n) {
           if (i >= 18 && j >= 18 && k >= 18) continue;  // the outlier's own neighbours
           ++far;
-          changed += nv.codes[size_t(n)] != clean.codes[size_t(n)];
+          changed += nv.at(i, j, k) != clean.at(i, j, k);
         }
     EXPECT_EQ(changed, 0) << outlier << " (of " << far << ")";
   }

@@ -462,7 +462,9 @@ TEST(RayCasterHardCases, ZeroGradientsNeverProduceNaN) {
   // A constant volume (every gradient zero) and a parabola whose minimum touches the iso.
   IsoScene flat(sampled_volume(g, [](const glm::dvec3&) { return 500.0; }),
                 {{500.0f, {1, 1, 1}, 1.0f}, {400.0f, {1, 1, 1}, 1.0f}});
-  for (uint16_t c : flat.normals->codes) ASSERT_EQ(c, kNoNormal);
+  for (int k = 0; k < 8; ++k)
+    for (int j = 0; j < 8; ++j)
+      for (int i = 0; i < 8; ++i) ASSERT_EQ(flat.normals->at(i, j, k), kNoNormal);
   // The dome -(x-3)^2 touches the isovalue 0 from below at x = 3, where its gradient is zero.
   IsoScene bowl(sampled_volume(g, [](const glm::dvec3& p) { return -(p.x - 3) * (p.x - 3); }),
                 {{0.0f, {1, 1, 1}, 1.0f}});
