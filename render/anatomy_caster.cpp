@@ -137,13 +137,26 @@ template <bool kCount>
     return composite(n, box_at(r, t, 1, lo, hi));
   };
 
+  size_t solve_brick = SIZE_MAX;
+  const uint64_t* solve_any = nullptr;
+  uint64_t solve_union[8];
   auto cell_visit = [&](size_t b, const glm::ivec3& cell, double t, double t_end) {
     const double len = t_end - t;
     count(&RayCounters::segments);
     const int bit = CellMasks::cell_bit(cell);
     const bool at_eye = eye_inside && t == a.t_in;
     int n = 0;
-    if (!at_eye && !needs_solving(b, bit)) {
+    if (b != solve_brick) {  // the cells any surface may cross, once per brick visited
+      solve_brick = b;
+      solve_any = masks_->solve(b, 0);
+      if (n_surfaces > 1) {
+        for (int w = 0; w < 8; ++w) solve_union[w] = solve_any[w];
+        for (size_t i = 1; i < n_surfaces; ++i)
+          for (int w = 0; w < 8; ++w) solve_union[w] |= masks_->solve(b, i)[w];
+        solve_any = solve_union;
+      }
+    }
+    if (!at_eye && !CellMasks::test(solve_any, bit)) {
       for (size_t i = 0; i < n_surfaces; ++i)
         carry_known_side(&side[i], CellMasks::test(masks_->inside(b, i), bit) ? 1 : -1, t,
                          EventKind::anatomy, i, events, &n);
