@@ -20,6 +20,9 @@ if [ -d ../shared/data/ct/cthead ] || [ -n "${VISTA_DATA_DIR:-}" ]; then have_ct
 if [ $have_cthead -eq 1 ]; then
   echo "== vista bench --orbit: the peers' scene, 24 views, every pixel, with what the rays cost"
   ./build/firmware-host/vista bench scenes/orbit.toml --orbit 24 --stats | tee "$out/orbit_bench.md"
+  echo "== the same with every ray on the general walk (no anatomy-only variants): what they gain"
+  ./build/firmware-host/vista bench scenes/orbit.toml --orbit 24 --stats --general \
+    | tee "$out/orbit_bench_general.md"
 fi
 
 echo "== Google Benchmark"
