@@ -102,6 +102,19 @@ case "$case_name" in
     entering=$(echo "$out" | grep "^| isosurface | every pixel |" | awk -F'|' '{gsub(/ /,"",$5); print $5}')
     [ -n "$timed" ] && [ "$timed" = "$counted" ] || fail "rays timed ($timed) and counted ($counted) differ"
     [ "$entering" -gt 0 ] && [ "$entering" -le "$counted" ] || fail "entering $entering of $counted"
+    # One mode only, on the MIP walk made for anatomy and on the general walk: the same rays,
+    # and the general walk solves the cubic of every cell it reads, the MIP walk fewer.
+    cubics() {  # args of vista bench; prints the MIP row's cubics solved
+      "$vista" bench demo --orbit 2 --stats --width 64 --height 48 --mode mip "$@" >"$tmp/mip" ||
+        fail "bench --mode mip $* failed"
+      [ "$(grep -c "^| \(isosurface\|shaded DVR\|MIP\) |" "$tmp/mip")" -eq 2 ] ||
+        fail "--mode mip printed other modes: $(cat "$tmp/mip")"
+      grep "^| MIP | every pixel |" "$tmp/mip" | awk -F'|' '{gsub(/ /,"",$10); print $10}'
+    }
+    fast=$(cubics)
+    general=$(cubics --general)
+    grep -q -- "--general" "$tmp/mip" || fail "the general run does not say so"
+    [ "$fast" -gt 0 ] && [ "$fast" -lt "$general" ] || fail "MIP cubics: variant $fast, general $general"
     ;;
   info)
     # The dicompyler plan and structures as a physicist would check them.
