@@ -14,6 +14,9 @@ using namespace cast_detail;
 
 namespace {
 
+constexpr int kBlockCells = RayCaster::kBlockCells;
+constexpr int kBlock = kBlockCells / kBrickCells;  // bricks per block and axis
+
 // The anatomy grid as the nested walks see it: the ray in index space, clipped to the grid.
 struct AnatomyRay {
   IndexRay r;
@@ -27,19 +30,16 @@ struct AnatomyRay {
 template <bool kCount>
 bool clip_to_anatomy(const RenderVolume& grid, const Ray& ray, double t_min, double t_max,
                      Tally<kCount>& count, AnatomyRay* out) {
-  constexpr int block_bricks = RayCaster::kBlockCells / kBrickCells;
   const glm::dmat4& T = grid.T_index_patient();
   const glm::dvec3 o(T * glm::dvec4(ray.origin, 1.0)), d(glm::dmat3(T) * ray.direction);
   GridWalker clip;  // the general walk's clipping, so both walks see the same stretch
   if (!clip.start(o, d, grid.geometry().dims, t_min, t_max)) return false;
   *out = {IndexRay(o, d),       clip.t_in,
           clip.t_out,           grid.geometry().dims - 1,
-          grid.bricks().bricks, (grid.bricks().bricks + block_bricks - 1) / block_bricks};
+          grid.bricks().bricks, (grid.bricks().bricks + kBlock - 1) / kBlock};
   count(&RayCounters::rays_entering);
   return true;
 }
-
-constexpr int kBlockCells = RayCaster::kBlockCells;
 
 size_t linear(const glm::ivec3& c, const glm::ivec3& n) {
   return size_t(c.x) + size_t(n.x) * (size_t(c.y) + size_t(n.y) * size_t(c.z));
@@ -58,7 +58,6 @@ template <bool kCount, class Skipped, class Cell>
 void walk_active_cells(const AnatomyRay& a, const RenderScene& s,
                        const std::vector<AnatomyRange>& block_ranges, const glm::ivec3& block_count,
                        Tally<kCount>& count, Skipped&& skipped, Cell&& cell) {
-  constexpr int kBlock = kBlockCells / kBrickCells;
   const bool eye_inside = a.t_in <= 0.0;
   // Whether the box's range is passed over, counted as a brick test and maybe a skip.
   auto passed_over = [&](const AnatomyRange& range, double t) {
@@ -248,7 +247,6 @@ template <bool kCount>
   const RenderScene& s = *scene_;
   const RenderVolume& grid = *s.anatomy;
   PixelResult result;
-  constexpr int kBlock = kBlockCells / kBrickCells;
   double t_min = 0.0, t_max = INFINITY;
   if (cut_away_) cut_away_range(ray, &t_min, &t_max);
   AnatomyRay a;
