@@ -14,7 +14,7 @@ target_link_libraries(vista_devices PUBLIC vista_hid vista_v4l2 vista_rt Threads
 add_library(vista_link dose_link/dose_server.cpp dose_link/dose_link_client.cpp dose_link/keep_connected.cpp)
 target_link_libraries(vista_link PUBLIC vista_io vista_sim vista_render Threads::Threads PRIVATE vista_warnings)
 
-add_library(vista_session recon/sequence_reconstruction.cpp recon/ultrasound_setup.cpp recon/live_reconstruction.cpp recon/ultrasound_frames.cpp recon/plus_server_client.cpp recon/plus_replay_server.cpp session/scene_loader.cpp session/dicom_scene.cpp session/dose_inputs.cpp session/streamed_dose.cpp session/recorder.cpp session/steering.cpp session/interactive_session.cpp session/frame_sinks.cpp session/session_devices.cpp session/window_controls.cpp session/video_background.cpp session/control_panel.cpp ${CMAKE_CURRENT_BINARY_DIR}/builtin_scenes.cpp)
+add_library(vista_session recon/sequence_reconstruction.cpp recon/ultrasound_setup.cpp recon/live_reconstruction.cpp recon/ultrasound_frames.cpp recon/plus_server_client.cpp recon/plus_replay_server.cpp session/scene_loader.cpp session/dicom_scene.cpp session/dose_inputs.cpp session/streamed_dose.cpp session/recorder.cpp session/steering.cpp session/interactive_session.cpp session/frame_sinks.cpp session/sink_queue.cpp session/session_devices.cpp session/window_controls.cpp session/video_background.cpp session/control_panel.cpp ${CMAKE_CURRENT_BINARY_DIR}/builtin_scenes.cpp)
 target_compile_definitions(vista_session PRIVATE VISTA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(vista_session PRIVATE PkgConfig::IMGUI)
 target_link_libraries(vista_session PUBLIC vista_recon vista_display vista_link vista_rt vista_devices vista_mocks vista_io vista_sim vista_render PRIVATE vista_warnings)

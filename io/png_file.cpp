@@ -24,11 +24,16 @@ void check(int rc, const std::filesystem::path& path, const char* what) {
 
 }  // namespace
 
-void write_png(const std::filesystem::path& path, const RgbImage& image) {
+void write_png(const std::filesystem::path& path, const RgbImage& image,
+               PngCompression compression) {
   std::unique_ptr<FILE, FileCloser> f(std::fopen(path.c_str(), "wb"));
   if (!f) throw InputError(path.string(), "cannot open for writing");
   std::unique_ptr<spng_ctx, CtxDeleter> ctx(spng_ctx_new(SPNG_CTX_ENCODER));
   check(spng_set_png_file(ctx.get(), f.get()), path, "set file");
+  if (compression == PngCompression::fast) {
+    check(spng_set_option(ctx.get(), SPNG_IMG_COMPRESSION_LEVEL, 1), path, "compression level");
+    check(spng_set_option(ctx.get(), SPNG_FILTER_CHOICE, SPNG_FILTER_CHOICE_SUB), path, "filter");
+  }
   spng_ihdr ihdr{};
   ihdr.width = uint32_t(image.width);
   ihdr.height = uint32_t(image.height);
@@ -38,6 +43,11 @@ void write_png(const std::filesystem::path& path, const RgbImage& image) {
   check(spng_encode_image(ctx.get(), image.rgb.data(), image.rgb.size(), SPNG_FMT_PNG,
                           SPNG_ENCODE_FINALIZE),
         path, "encode");
+  ctx.reset();
+  // Buffered bytes reach the disk only here: a full disk shows as a failed flush or close.
+  const bool flushed = std::fflush(f.get()) == 0 && !std::ferror(f.get());
+  if (std::fclose(f.release()) != 0 || !flushed)
+    throw InputError(path.string(), "write failed (disk full or the device refused it)");
 }
 
 RgbImage read_png(const std::filesystem::path& path) {

@@ -22,7 +22,7 @@ std::filesystem::path PngSequenceSink::path_of(uint64_t index) const {
 }
 
 void PngSequenceSink::present(const RgbImage& image, uint64_t index) {
-  write_png(path_of(index), image);
+  write_png(path_of(index), image, PngCompression::fast);
 }
 
 Y4mSink::Y4mSink(const std::filesystem::path& path, int width, int height, int fps)

@@ -27,6 +27,7 @@
 #include "firmware-host/rt/spsc_ring.h"
 #include "firmware-host/rt/triple_buffer.h"
 #include "firmware-host/session/control_panel.h"
+#include "firmware-host/session/sink_queue.h"
 #include "firmware-host/session/window_controls.h"
 #include "render/beam_outline.h"
 #include "render/bitmap_font.h"
@@ -121,6 +122,13 @@ std::string SessionSummary::text() const {
   out += line("head motion-to-photon", head_to_photon_ms);
   out += line("joystick-to-photon", input_to_photon_ms);
   out += line("beam edit-to-dose shown", dose_latency_ms);
+  if (sink_frames_written + sink_frames_dropped > 0) {
+    std::snprintf(buf, sizeof buf,
+                  "  sinks: %llu frames written, %llu dropped while the writer was behind\n",
+                  static_cast<unsigned long long>(sink_frames_written),
+                  static_cast<unsigned long long>(sink_frames_dropped));
+    out += buf;
+  }
   std::snprintf(
       buf, sizeof buf,
       "  dose: %llu revisions shown, %llu beam edits sent (%llu refused by a full "
@@ -852,6 +860,9 @@ SessionSummary InteractiveSession::run() {
   int64_t inputs_done_at = 0, last_present = 0;
   double shown_fps = 0;
   std::string failure;
+  // Encoding off the display thread: presentation never waits for a sink.
+  std::unique_ptr<SinkQueue> sink_queue;
+  if (!o.sinks.empty()) sink_queue = std::make_unique<SinkQueue>(o.sinks);
   auto all_inputs_ended = [&] {
     bool any = false;
     for (auto& r : m.readers) {
@@ -915,7 +926,7 @@ SessionSummary InteractiveSession::run() {
       } else if (o.window) {
         o.window->present(slot.image);
       }
-      for (FrameSink* s : o.sinks) s->present(slot.image, presented);
+      if (sink_queue) sink_queue->offer(slot.image, presented);
     } catch (const InputError& e) {
       failure = e.what();
       m.free_slots.push(k);
@@ -946,6 +957,13 @@ SessionSummary InteractiveSession::run() {
     if (o.on_frame) o.on_frame(f, slot.image);
     m.free_slots.push(k);
     ++presented;
+    if (sink_queue && sink_queue->failed()) break;
+  }
+  if (sink_queue) {
+    sink_queue->finish();
+    if (sink_queue->failed() && failure.empty()) failure = sink_queue->failure();
+    sum.sink_frames_written = sink_queue->written();
+    sum.sink_frames_dropped = sink_queue->dropped();
   }
   m.running = false;
   m.render_thread.join();

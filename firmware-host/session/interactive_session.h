@@ -62,12 +62,12 @@ struct SessionOptions {
   ControlsDescription controls;
   std::optional<net::Endpoint> dose_engine;  // the dose link's peer, if the scene streams dose
   igtl::DoseVoxel dose_voxel = igtl::DoseVoxel::f32;
-  bool dose_relative = false;  // streamed dose: surface values and contours are fractions of max
-  std::vector<FrameSink*> sinks;
-  Window* window = nullptr;  // input and a sink (the display thread owns it)
-  bool panel = true;         // the on-screen control panel over the window's frames
-  double seconds = 0;        // stop after this long (0: no limit)
-  uint64_t max_frames = 0;   // stop after this many frames presented (0: no limit)
+  bool dose_relative = false;     // streamed dose: surface values and contours are fractions of max
+  std::vector<FrameSink*> sinks;  // written from a thread of their own, never the display's
+  Window* window = nullptr;       // input and a sink (the display thread owns it)
+  bool panel = true;              // the on-screen control panel over the window's frames
+  double seconds = 0;             // stop after this long (0: no limit)
+  uint64_t max_frames = 0;        // stop after this many frames presented (0: no limit)
   // Stop once every input device has ended (a script or recording played out) and the dose
   // has caught up with the last edit, plus settle_s.
   bool stop_when_inputs_end = false;
@@ -120,6 +120,9 @@ struct SessionSummary {
   Percentiles dose_latency_ms;     // beam edit sent to the first frame showing its dose
   uint64_t dose_revisions_shown = 0, edits_sent = 0, edits_dropped = 0, link_connects = 0,
            link_drops = 0;
+  // Frames the headless sinks wrote, and those they missed because every buffer waited: the
+  // display never waits for them (PNG numbers keep the presented index, so gaps show).
+  uint64_t sink_frames_written = 0, sink_frames_dropped = 0;
   std::string devices;     // one line per device: name, state, reports, losses
   std::string ultrasound;  // frames pasted and skipped, generations published, latency
   std::string text() const;

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <chrono>
 #include <filesystem>
 #include <mutex>
 #include <thread>
@@ -13,6 +14,7 @@
 #include "core/error.h"
 #include "core/monotonic_clock.h"
 #include "firmware-host/session/frame_sinks.h"
+#include "firmware-host/session/sink_queue.h"
 #include "io/png_file.h"
 #include "mocks/reference_descriptors.h"
 #include "mocks/simulated_devices.h"
@@ -283,6 +285,8 @@ TEST_F(InteractiveSessionTest, HeadlessSinksHoldEveryFramePresented) {
   const SessionSummary sum = session.run();
   ASSERT_EQ(sum.frames, 5u);
   ASSERT_EQ(seen.size(), 5u);
+  EXPECT_EQ(sum.sink_frames_written, 5u);  // fewer than the queue's buffers: none dropped
+  EXPECT_EQ(sum.sink_frames_dropped, 0u);
   const Y4mVideo video = read_y4m(dir / "session.y4m");
   ASSERT_EQ(video.frames.size(), 5u);
   for (uint64_t k = 0; k < 5; ++k) {
@@ -294,6 +298,76 @@ TEST_F(InteractiveSessionTest, HeadlessSinksHoldEveryFramePresented) {
     EXPECT_LE(worst, 8) << "frame " << k;
   }
   std::filesystem::remove_all(dir);
+}
+
+// A sink that holds its first frame until the display has presented the last one: were
+// presentation to wait for a sink, the session would never get there (the gate gives up after
+// 60 s and says so).
+class GatedSink final : public FrameSink {
+ public:
+  std::atomic<bool> open{false}, gave_up{false};
+  std::vector<uint64_t> indices;  // the sink thread's only
+  void present(const RgbImage&, uint64_t index) override {
+    for (int ms = 0; !open.load() && ms < 60'000; ++ms)
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    if (!open.load()) gave_up = true;
+    indices.push_back(index);
+  }
+};
+
+TEST_F(InteractiveSessionTest, PresentationNeverWaitsForASlowSink) {
+  auto engine = test::start_engine(*scene_);
+  SessionOptions o = test::small_session(*engine, 64, 48);
+  constexpr uint64_t kFrames = 20;
+  o.max_frames = kFrames;
+  GatedSink sink;
+  o.sinks = {&sink};
+  uint64_t shown = 0;
+  o.on_frame = [&](const SessionFrame&, const RgbImage&) {
+    if (++shown == kFrames) sink.open = true;
+  };
+  InteractiveSession session(scene_->scene, o, SessionDevices{});
+  const SessionSummary sum = session.run();
+  EXPECT_FALSE(sink.gave_up.load()) << "the display waited for the sink";
+  EXPECT_EQ(sum.frames, kFrames);
+  // The first frame held the writer; the queue's other buffers took the next frames, and the
+  // rest found none free.
+  EXPECT_EQ(sum.sink_frames_written, SinkQueue::kBuffers);
+  EXPECT_EQ(sum.sink_frames_dropped, kFrames - SinkQueue::kBuffers);
+  ASSERT_EQ(sink.indices.size(), SinkQueue::kBuffers);
+  for (size_t k = 0; k < sink.indices.size(); ++k) EXPECT_EQ(sink.indices[k], k);
+}
+
+// A sink that fails ends the session with its error; what it wrote before stays.
+class FailingSink final : public FrameSink {
+ public:
+  uint64_t calls = 0;
+  std::atomic<uint64_t> shown{0}, shown_at_failure{0};
+  void present(const RgbImage&, uint64_t) override {
+    if (++calls < 3) return;
+    shown_at_failure = shown.load();
+    throw InputError("/dev/full", "no space left on the device");
+  }
+};
+
+TEST_F(InteractiveSessionTest, AFailingSinkEndsTheSessionWithItsError) {
+  auto engine = test::start_engine(*scene_);
+  SessionOptions o = test::small_session(*engine, 64, 48);
+  o.seconds = 60;  // a guard only: the failure is to end the session long before
+  FailingSink sink;
+  o.sinks = {&sink};
+  o.on_frame = [&](const SessionFrame&, const RgbImage&) { ++sink.shown; };
+  InteractiveSession session(scene_->scene, o, SessionDevices{});
+  try {
+    session.run();
+    ADD_FAILURE() << "the sink's failure was not reported";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("no space left"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(sink.calls, 3u);  // nothing offered after the failure reaches the sink
+  // The display looks for a failure after each frame it presents (a margin for the writer
+  // being preempted between its count and its failure; running on to the guard is thousands).
+  EXPECT_LE(sink.shown.load(), sink.shown_at_failure.load() + 100) << "ran on after the failure";
 }
 
 }  // namespace

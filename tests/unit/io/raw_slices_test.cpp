@@ -114,5 +114,26 @@ TEST(PngFile, RoundTripAndErrors) {
   std::filesystem::remove_all(path.parent_path());
 }
 
+// The fast setting is lossless too; a larger image, so the filter and level matter.
+TEST(PngFile, FastCompressionRoundTrips) {
+  RgbImage img(160, 90);
+  for (int y = 0; y < img.height; ++y)
+    for (int x = 0; x < img.width; ++x)
+      for (int c = 0; c < 3; ++c) img.at(x, y)[c] = uint8_t((x * (c + 1) + y * y) & 255);
+  const auto path = temp_dir("png_fast") / "x.png";
+  write_png(path, img, PngCompression::fast);
+  EXPECT_EQ(read_png(path).rgb, img.rgb);
+  std::filesystem::remove_all(path.parent_path());
+}
+
+// Bytes are buffered until the file closes: a full disk fails there, and must not pass as
+// written (it did: the close was unchecked).
+TEST(PngFile, AFullDiskIsAnError) {
+  if (!std::filesystem::exists("/dev/full")) GTEST_SKIP() << "no /dev/full on this machine";
+  const RgbImage img(32, 24);
+  EXPECT_THROW(write_png("/dev/full", img), InputError);
+  EXPECT_THROW(write_png("/dev/full", img, PngCompression::fast), InputError);
+}
+
 }  // namespace
 }  // namespace vista
