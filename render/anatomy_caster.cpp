@@ -21,6 +21,7 @@ constexpr int kBlock = kBlockCells / kBrickCells;  // bricks per block and axis
 struct AnatomyRay {
   IndexRay r;
   double t_in, t_out;
+  double t_start;     // where the walk begins: t_in, or later where nothing before matters
   glm::ivec3 cells;   // cells per axis
   glm::ivec3 bricks;  // bricks per axis
   glm::ivec3 blocks;  // blocks of bricks per axis
@@ -34,9 +35,13 @@ bool clip_to_anatomy(const RenderVolume& grid, const Ray& ray, double t_min, dou
   const glm::dvec3 o(T * glm::dvec4(ray.origin, 1.0)), d(glm::dmat3(T) * ray.direction);
   GridWalker clip;  // the general walk's clipping, so both walks see the same stretch
   if (!clip.start(o, d, grid.geometry().dims, t_min, t_max)) return false;
-  *out = {IndexRay(o, d),       clip.t_in,
-          clip.t_out,           grid.geometry().dims - 1,
-          grid.bricks().bricks, (grid.bricks().bricks + kBlock - 1) / kBlock};
+  *out = {IndexRay(o, d),
+          clip.t_in,
+          clip.t_out,
+          clip.t_in,
+          grid.geometry().dims - 1,
+          grid.bricks().bricks,
+          (grid.bricks().bricks + kBlock - 1) / kBlock};
   count(&RayCounters::rays_entering);
   return true;
 }
@@ -77,7 +82,8 @@ void walk_active_cells(const AnatomyRay& a, const RenderScene& s,
                         return !(t1 > t0) || cell(b, c, t0, t1);
                       });
   };
-  walk_boxes(a.r, kBlockCells, glm::ivec3(0), a.blocks - 1, a.t_in, a.t_out,
+  if (!(a.t_out > a.t_start)) return;
+  walk_boxes(a.r, kBlockCells, glm::ivec3(0), a.blocks - 1, a.t_start, a.t_out,
              [&](const glm::ivec3& B, double t, double t_end) {
                if (!(t_end > t)) return true;
                const AnatomyRange& range = block_ranges[linear(B, block_count)];
@@ -98,6 +104,7 @@ template <bool kCount>
   Accumulator acc(&result);
   AnatomyRay a;
   if (!clip_to_anatomy(grid, ray, 0.0, INFINITY, count, &a)) return result;
+  a.t_start = std::max(a.t_in, entry_.entry(ray));
   const IndexRay& r = a.r;
   const bool eye_inside = a.t_in <= 0.0;
   const size_t n_surfaces = s.anatomy_surfaces.size();
@@ -200,7 +207,9 @@ template <bool kCount>
   Accumulator acc(&result);
   AnatomyRay a;
   if (!clip_to_anatomy(grid, ray, 0.0, INFINITY, count, &a)) return result;
+  a.t_start = std::max(a.t_in, entry_.entry(ray));
   const IndexRay& r = a.r;
+  // The steps are laid from where the ray enters the grid, wherever the walk begins.
   const double origin = a.t_in, h = s.dvr_step_mm;
   const bool shaded = s.mode == RenderMode::dvr_shaded;
   // Each step's medium is sampled once per cell it crosses, at the middle of its span there,

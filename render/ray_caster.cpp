@@ -146,6 +146,12 @@ bool RayCaster::begin_frame_deferred(const RenderScene& scene, const Camera& cam
     else if ((scene.mode == RenderMode::dvr || scene.mode == RenderMode::dvr_shaded) && !others)
       variant_ = Variant::anatomy_dvr;
   }
+  if (entry_map_on_ && (variant_ == Variant::anatomy_iso || variant_ == Variant::anatomy_dvr))
+    entry_.build(*scene.anatomy, camera, [&](size_t b) {
+      return !anatomy_range_is_empty(scene, brick_range(scene, b), -INFINITY, 0u, false);
+    });
+  else
+    entry_.disable();
   return rebuild;
 }
 

@@ -8,6 +8,7 @@
 
 #include "render/camera.h"
 #include "render/cell_masks.h"
+#include "render/entry_map.h"
 #include "render/pixel_result.h"
 #include "render/ray_counters.h"
 #include "render/render_scene.h"
@@ -48,6 +49,10 @@ class RayCaster {
   // ultrasound, visible structures or polygons) take a walk made for them, chosen at begin_frame.
   // Off, every ray takes the general walk: the oracle the specialised ones are tested against.
   void set_specialised(bool on) { specialised_ = on; }
+  // Anatomy-only walks start each ray at its screen tile's entry bound (EntryMap); off, they
+  // start where the ray enters the grid, as the oracle the bound is tested against.
+  void set_entry_map(bool on) { entry_map_on_ = on; }
+  const EntryMap& entry_map() const { return entry_; }
   // Which walk this frame's rays take.
   enum class Variant { general, anatomy_iso, anatomy_dvr, anatomy_mip };
   Variant variant() const { return variant_; }
@@ -95,6 +100,8 @@ class RayCaster {
     }
   };
   BrickBlocks macro_;
+  EntryMap entry_;
+  bool entry_map_on_ = true;
 
   const RenderScene* scene_ = nullptr;
   const CellMasks* masks_ = nullptr;  // the scene's, when they answer for this frame

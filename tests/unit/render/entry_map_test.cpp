@@ -1,0 +1,169 @@
+// The per-tile entry bound: never beyond the first brick that matters (checked against a slab
+// test of every such brick), not trivially zero, off where it cannot be had, and images with it
+// equal to images without it.
+#include "render/entry_map.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "render/brick_grid.h"
+#include "render/ray_caster.h"
+#include "tests/support/test_volumes.h"
+
+namespace vista {
+namespace {
+
+// A sphere of radius 9 off the lattice in a 45^3 grid sheared and spaced unevenly, so index and
+// patient space differ: only bricks the surface crosses matter.
+test::IsoScene sphere_scene() {
+  GridGeometry g = test::cube_grid(45);
+  g.spacing = {1.0, 1.3, 0.8};
+  g.origin = {-10, 5, 2};
+  const glm::dvec3 c = g.patient_from_index({17.3, 26.1, 22.7});
+  return test::IsoScene(
+      test::sampled_volume(g, [&](const glm::dvec3& p) { return glm::length(p - c); }),
+      {{9.0f, {1, 1, 1}, 1.0f}});
+}
+
+bool matters(const RenderVolume& v, size_t b, float iso) {
+  return side_without_solving(v.bricks().lo[b], v.bricks().hi[b], iso) == 0;
+}
+
+// The nearest t at which the ray enters a brick that matters (slab test in index space, where
+// t stays the patient distance), or INFINITY.
+double first_brick(const RenderVolume& v, const Ray& ray, float iso) {
+  const glm::dmat4& T = v.T_index_patient();
+  const glm::dvec3 o(T * glm::dvec4(ray.origin, 1.0)), d(glm::dmat3(T) * ray.direction);
+  const glm::ivec3 n = v.bricks().bricks, cells = v.geometry().dims - 1;
+  double best = INFINITY;
+  size_t b = 0;
+  for (int z = 0; z < n.z; ++z)
+    for (int y = 0; y < n.y; ++y)
+      for (int x = 0; x < n.x; ++x, ++b) {
+        if (!matters(v, b, iso)) continue;
+        const glm::dvec3 lo(glm::ivec3(x, y, z) * kBrickCells),
+            hi(glm::min(glm::ivec3(x + 1, y + 1, z + 1) * kBrickCells, cells));
+        double t0 = 0.0, t1 = INFINITY;
+        for (int a = 0; a < 3; ++a) {
+          if (d[a] == 0.0) {
+            if (o[a] < lo[a] || o[a] > hi[a]) t1 = -1.0;
+            continue;
+          }
+          double ta = (lo[a] - o[a]) / d[a], tb = (hi[a] - o[a]) / d[a];
+          if (ta > tb) std::swap(ta, tb);
+          t0 = std::max(t0, ta);
+          t1 = std::min(t1, tb);
+        }
+        if (t0 <= t1) best = std::min(best, t0);
+      }
+  return best;
+}
+
+TEST(EntryMap, NeverBeyondTheFirstBrickThatMattersAndNotTriviallyZero) {
+  test::IsoScene s = sphere_scene();
+  const RenderVolume& v = *s.volume;
+  const glm::dvec3 centre = v.geometry().patient_from_index({22, 22, 22});
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  int hits = 0, tight = 0, missed_all = 0, infinite = 0;
+  for (const glm::dvec3 dir : {glm::dvec3(1, 0, 0), glm::dvec3(0, -1, 0), glm::dvec3(0.3, 0.5, -1),
+                               glm::dvec3(-1, -1, -1), glm::dvec3(1, 1e-12, 0)})
+    for (double distance : {70.0, 200.0}) {
+      const Camera cam = perspective_camera(
+          centre + glm::normalize(dir) * distance, centre,
+          std::abs(glm::normalize(dir).z) > 0.9 ? glm::dvec3(0, 1, 0) : glm::dvec3(0, 0, 1), 35, 64,
+          48);
+      EntryMap map;
+      map.build(v, cam, [&](size_t b) { return matters(v, b, 9.0f); });
+      ASSERT_TRUE(map.enabled());
+      for (int k = 0; k < 4000; ++k) {
+        const Ray ray = cam.ray(u(rng) * cam.width, u(rng) * cam.height);
+        const double truth = first_brick(v, ray, 9.0f), bound = map.entry(ray);
+        if (std::isinf(truth)) {
+          ++missed_all;
+          infinite += std::isinf(bound);
+          continue;
+        }
+        ++hits;
+        ASSERT_LE(bound, truth) << "ray " << k << " from " << distance << " mm";
+        // Within a tile's worth of bricks: the bound is of use, not 0.
+        tight += bound >= truth - 40.0;
+      }
+    }
+  EXPECT_GT(hits, 2000);
+  EXPECT_EQ(tight, hits);
+  EXPECT_GT(infinite, missed_all / 2) << "rays that meet no brick should mostly be told so";
+}
+
+TEST(EntryMap, OffWhereNoBoundCanBeHad) {
+  test::IsoScene s = sphere_scene();
+  const RenderVolume& v = *s.volume;
+  const glm::dvec3 centre = v.geometry().patient_from_index({22, 22, 22});
+  auto all = [](size_t) { return true; };
+  EntryMap map;
+  // The eye inside the grid's box.
+  map.build(v, perspective_camera(centre + glm::dvec3(3, 0, 0), centre, {0, 0, 1}, 40, 32, 32),
+            all);
+  EXPECT_FALSE(map.enabled());
+  // Orthographic.
+  map.build(v, orthographic_camera(centre + glm::dvec3(200, 0, 0), centre, {0, 0, 1}, 80, 32, 32),
+            all);
+  EXPECT_FALSE(map.enabled());
+  // Outside the box, but bricks reach behind the eye (it sits beside the grid's face).
+  const Camera beside =
+      perspective_camera(v.geometry().patient_from_index({22, 22, -3}),
+                         v.geometry().patient_from_index({22, 60, -3}), {1, 0, 0}, 40, 32, 32);
+  map.build(v, beside, all);
+  EXPECT_FALSE(map.enabled());
+  EXPECT_EQ(map.entry(beside.ray(16, 16)), 0.0);
+  // A ray from elsewhere than the eye it was built for.
+  const Camera far =
+      perspective_camera(centre + glm::dvec3(150, 0, 0), centre, {0, 0, 1}, 40, 32, 32);
+  map.build(v, far, all);
+  ASSERT_TRUE(map.enabled());
+  Ray moved = far.ray(16, 16);
+  EXPECT_GT(map.entry(moved), 100.0);
+  moved.origin.x += 1e-9;
+  EXPECT_EQ(map.entry(moved), 0.0);
+}
+
+// The bound moves where rays begin and nothing they show: bit-identical with and without it.
+TEST(EntryMap, ImagesAreTheSameWithAndWithoutIt) {
+  test::IsoScene s = sphere_scene();
+  const glm::dvec3 centre = s.volume->geometry().patient_from_index({22, 22, 22});
+  for (RenderMode mode : {RenderMode::isosurface, RenderMode::dvr_shaded}) {
+    s.scene.mode = mode;
+    // A shell about the sphere's surface; transparent inside and out.
+    s.scene.transfer_function = TransferFunction(
+        {{0, {1, 1, 1}, 0}, {7, {1, 1, 1}, 0}, {9, {1, 0.8f, 0.6f}, 0.4f}, {11, {1, 1, 1}, 0}},
+        "test");
+    s.scene.dvr_step_mm = 0.7f;
+    for (const glm::dvec3 dir : {glm::dvec3(1, 0.2, 0), glm::dvec3(-0.4, 1, 0.7)}) {
+      const Camera cam =
+          perspective_camera(centre + glm::normalize(dir) * 80.0, centre, {0, 0, 1}, 40, 48, 40);
+      RayCaster with, without;
+      without.set_entry_map(false);
+      with.begin_frame(s.scene, cam);
+      without.begin_frame(s.scene, cam);
+      ASSERT_TRUE(with.entry_map().enabled());
+      ASSERT_FALSE(without.entry_map().enabled());
+      int shown = 0;
+      for (int y = 0; y < cam.height; ++y)
+        for (int x = 0; x < cam.width; ++x) {
+          const Ray ray = cam.ray(x + 0.5, y + 0.5);
+          const PixelResult a = with.cast(ray), b = without.cast(ray);
+          shown += b.alpha > 0.0f;
+          ASSERT_EQ(a.color, b.color) << x << "," << y;
+          ASSERT_EQ(a.alpha, b.alpha) << x << "," << y;
+          ASSERT_EQ(a.depth, b.depth) << x << "," << y;
+          ASSERT_EQ(a.surfaces, b.surfaces) << x << "," << y;
+        }
+      EXPECT_GT(shown, 100);
+    }
+  }
+}
+
+}  // namespace
+}  // namespace vista
