@@ -146,6 +146,10 @@ template <bool kCount>
   size_t solve_brick = SIZE_MAX;
   const uint64_t* solve_any = nullptr;
   uint64_t solve_union[8];
+  // Two cells that no surface crosses and that share a corner lie on the same side of every
+  // surface (the corner cannot be both >= and < an isovalue), so of a run of such cells only
+  // the first, after a solved cell or at the start, can move a carried side.
+  bool sides_settled = false;
   auto cell_visit = [&](size_t b, const glm::ivec3& cell, double t, double t_end) {
     const double len = t_end - t;
     count(&RayCounters::segments);
@@ -163,10 +167,13 @@ template <bool kCount>
       }
     }
     if (!at_eye && !CellMasks::test(solve_any, bit)) {
+      if (sides_settled) return true;
+      sides_settled = true;
       for (size_t i = 0; i < n_surfaces; ++i)
         carry_known_side(&side[i], CellMasks::test(masks_->inside(b, i), bit) ? 1 : -1, t,
                          EventKind::anatomy, i, events, &n);
     } else {
+      sides_settled = false;
       float c[8];
       grid.cell_corners(cell.x, cell.y, cell.z, c);
       count(&RayCounters::cells_loaded);
