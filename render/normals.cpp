@@ -4,10 +4,29 @@
 #include <algorithm>
 #include <cmath>
 
+#include "render/worker_pool.h"
+
 namespace vista {
 namespace {
 double sign_not_zero(double v) {
   return v >= 0.0 ? 1.0 : -1.0;
+}
+
+// std::lround for 0 <= v < 2^31, without the library call (half of the normals pass's time):
+// truncation is floor there, and v - floor(v) is exact.
+int round_non_negative(double v) {
+  const int f = int(v);
+  return f + (v - double(f) >= 0.5 ? 1 : 0);
+}
+
+// Splits [0, n) among the pool's workers in contiguous runs.
+template <class Body>
+void parallel_layers(WorkerPool& pool, int n, Body&& body) {
+  auto job = [&](int worker) {
+    const int w = pool.threads();
+    for (int k = n * worker / w; k < n * (worker + 1) / w; ++k) body(k);
+  };
+  pool.run(job);
 }
 }  // namespace
 
@@ -24,8 +43,9 @@ uint16_t encode_normal(const glm::dvec3& n, int bits_per_axis) {
   const int coarse = (1 << std::clamp(bits_per_axis, 1, kNormalCodeBits)) - 1;
   // Quantised to `coarse` levels, then placed in the full code space.
   auto quantise = [&](double u) {
-    const long q = std::clamp(std::lround((u * 0.5 + 0.5) * coarse), 0L, long(coarse));
-    return int(std::lround(double(q) * levels / coarse));
+    const int q =
+        std::clamp(round_non_negative(std::max(0.0, (u * 0.5 + 0.5) * coarse)), 0, coarse);
+    return round_non_negative(double(q) * levels / coarse);
   };
   const int qx = quantise(x), qy = quantise(y);
   uint16_t code = uint16_t(qx | (qy << kNormalCodeBits));
@@ -48,11 +68,13 @@ glm::dvec3 decode_normal(uint16_t code) {
   return glm::normalize(n);
 }
 
-NormalVolume NormalVolume::compute(const RenderVolume& v, int bits_per_axis) {
+NormalVolume NormalVolume::compute(const RenderVolume& v, int bits_per_axis, int threads) {
   const glm::ivec3 d = v.geometry().dims;
   const glm::dmat3 to_patient = glm::transpose(glm::dmat3(v.T_index_patient()));
   std::vector<uint16_t> codes(size_t(v.geometry().voxel_count()));
-  for (int k = 0; k < d.z; ++k) {
+  WorkerPool pool(threads);
+  // Slices in parallel: each voxel's code is its own.
+  parallel_layers(pool, d.z, [&](int k) {
     for (int j = 0; j < d.y; ++j) {
       for (int i = 0; i < d.x; ++i) {
         // Relative to the values the differences are taken of, in double: a threshold scaled
@@ -78,13 +100,13 @@ NormalVolume NormalVolume::compute(const RenderVolume& v, int bits_per_axis) {
                                                : encode_normal(g / len, bits_per_axis);
       }
     }
-  }
+  });
   NormalVolume out;
   out.bricks_ = v.bricks().bricks;
   out.codes_.assign(
       size_t(out.bricks_.x) * out.bricks_.y * out.bricks_.z * kApron * kApron * kApron, kNoNormal);
-  // Past the last voxel (partial bricks) the apron stays unread.
-  for (int bk = 0; bk < out.bricks_.z; ++bk)
+  // Past the last voxel (partial bricks) the apron stays unread. Brick layers in parallel.
+  parallel_layers(pool, out.bricks_.z, [&](int bk) {
     for (int bj = 0; bj < out.bricks_.y; ++bj)
       for (int bi = 0; bi < out.bricks_.x; ++bi) {
         uint16_t* block = out.codes_.data() + out.block(bi, bj, bk);
@@ -97,6 +119,7 @@ NormalVolume NormalVolume::compute(const RenderVolume& v, int bits_per_axis) {
                 block[a + kApron * (b + kApron * c)] = codes[size_t(v.offset(i, j, k))];
             }
       }
+  });
   return out;
 }
 

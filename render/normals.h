@@ -28,7 +28,9 @@ glm::dvec3 decode_normal(uint16_t code);
 // of lying in four cache lines a slice apart.
 class NormalVolume {
  public:
-  static NormalVolume compute(const RenderVolume& volume, int bits_per_axis = kNormalCodeBits);
+  // On `threads` threads (0: one per hardware thread); the codes do not depend on how many.
+  static NormalVolume compute(const RenderVolume& volume, int bits_per_axis = kNormalCodeBits,
+                              int threads = 0);
   uint16_t at(int i, int j, int k) const {
     // A voxel on a brick face is in two blocks; the lower brick's apron holds the last one.
     const int bi = std::min(i / kBrickCells, bricks_.x - 1),
