@@ -257,6 +257,17 @@ template <bool kCount>
   return result;
 }
 
+namespace {
+// Where the last ray a thread cast through the MIP walk found its maximum (patient space): a
+// neighbour's, usually, since a thread casts a tile's rays in turn. Plain data, so reading it
+// costs no initialisation guard.
+struct MipHint {
+  double p[3];
+  bool valid;
+};
+thread_local MipHint mip_hint = {{0.0, 0.0, 0.0}, false};
+}  // namespace
+
 template <bool kCount>
 [[gnu::flatten]] PixelResult RayCaster::cast_anatomy_mip(const Ray& ray,
                                                          Tally<kCount>& count) const {
@@ -269,7 +280,7 @@ template <bool kCount>
   if (!clip_to_anatomy(grid, ray, t_min, t_max, count, &a)) return result;
   const IndexRay& r = a.r;
   const BrickGrid& bricks = grid.bricks();
-  double mip_max = -INFINITY;
+  double mip_max = -INFINITY, t_at_max = a.t_in;
 
   // The maximum is the same in any order, so blocks go highest first: once the ray's maximum
   // is near, every block, brick and cell whose range lies below it is passed over unread.
@@ -307,7 +318,9 @@ template <bool kCount>
                               if (double(hi) <= mip_max) return true;
                               const RayCubic f =
                                   trilinear_along_ray(c, r.at(t0) - glm::dvec3(cell), r.d);
-                              mip_max = std::max(mip_max, ray_cubic_max(f, len));
+                              double at;
+                              const double m = ray_cubic_max(f, len, &at);
+                              if (m > mip_max) mip_max = m, t_at_max = t0 + at;
                               count(&RayCounters::cubics_solved);
                               return true;
                             });
@@ -328,17 +341,51 @@ template <bool kCount>
     }
     n_stretches = 0;
   };
-  walk_boxes(r, kBlockCells, glm::ivec3(0), a.blocks - 1, a.t_in, a.t_out,
-             [&](const glm::ivec3& B, double t, double t_end) {
-               if (!(t_end > t)) return true;
-               count(&RayCounters::bricks_tested);
-               count(&RayCounters::segments);
-               const float hi = macro_.range[linear(B, macro_.count)].hi;
-               if (n_stretches == kStretches) drain();  // a very long ray: in portions
-               stretches[n_stretches++] = {B, t, t_end, hi};
-               return true;
-             });
-  drain();
+  auto walk = [&] {
+    walk_boxes(r, kBlockCells, glm::ivec3(0), a.blocks - 1, a.t_in, a.t_out,
+               [&](const glm::ivec3& B, double t, double t_end) {
+                 if (!(t_end > t)) return true;
+                 count(&RayCounters::bricks_tested);
+                 count(&RayCounters::segments);
+                 const float hi = macro_.range[linear(B, macro_.count)].hi;
+                 if (n_stretches == kStretches) drain();  // a very long ray: in portions
+                 stretches[n_stretches++] = {B, t, t_end, hi};
+                 return true;
+               });
+    drain();
+  };
+
+  // A floor from the neighbour: the interpolant where this ray passes nearest the point the
+  // last ray's maximum was found is a value this ray reaches, so whatever lies below it
+  // cannot hold the maximum and is passed over from the start. The floor sits a margin below
+  // that value, far beyond the rounding of the cubics, so the cell that holds the maximum is
+  // never passed over and the result, to the bit, does not depend on the order rays are cast
+  // in (thread counts and region sizes give the same image).
+  double floor = -INFINITY;
+  if (mip_hint.valid) {
+    const glm::dvec3 hint(mip_hint.p[0], mip_hint.p[1], mip_hint.p[2]);
+    const double t = std::clamp(
+        glm::dot(hint - ray.origin, ray.direction) / glm::dot(ray.direction, ray.direction), a.t_in,
+        a.t_out);
+    const glm::dvec3 q = r.at(t);
+    const glm::ivec3 cell = glm::clamp(glm::ivec3(glm::floor(q)), glm::ivec3(0), a.cells - 1);
+    float c[8];
+    grid.cell_corners(cell.x, cell.y, cell.z, c);
+    const double v = trilinear(c, glm::clamp(q - glm::dvec3(cell), 0.0, 1.0));
+    if (std::isfinite(v)) floor = v - 1e-6 * (std::abs(v) + 1.0);
+  }
+  mip_max = floor;
+  walk();
+  // Nothing rose above the floor (only if the volume's values are too large for the margin):
+  // again without it.
+  if (mip_max == floor && floor > -INFINITY) {
+    mip_max = -INFINITY;
+    walk();
+  }
+  if (mip_max > -INFINITY) {
+    const glm::dvec3 p = ray.origin + ray.direction * t_at_max;
+    mip_hint = {{p.x, p.y, p.z}, true};
+  }
 
   show_mip(s, mip_max, &result);
   return result;

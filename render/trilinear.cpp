@@ -128,11 +128,17 @@ int ray_cubic_crossings(const RayCubic& f, double iso, double s_end, int8_t* sid
   return count;
 }
 
-double ray_cubic_max(const RayCubic& f, double s_end) {
-  double m = std::max(f(0.0), f(s_end));
+double ray_cubic_max(const RayCubic& f, double s_end, double* at) {
+  double m = f(0.0), s_m = 0.0;
+  auto consider = [&](double s) {
+    const double v = f(s);
+    if (v > m) m = v, s_m = s;
+  };
+  consider(s_end);
   double crit[2];
   const int nc = critical_points(f, s_end, crit);
-  for (int i = 0; i < nc; ++i) m = std::max(m, f(crit[i]));
+  for (int i = 0; i < nc; ++i) consider(crit[i]);
+  if (at) *at = s_m;
   return m;
 }
 

@@ -56,7 +56,8 @@ inline double crossing_tolerance(double magnitude, double iso) {
   return 1e-10 * (magnitude + (iso < 0 ? -iso : iso));
 }
 
-// The exact maximum of f on [0, s_end] (endpoints and interior critical points).
-double ray_cubic_max(const RayCubic& f, double s_end);
+// The exact maximum of f on [0, s_end] (endpoints and interior critical points); `at`, if
+// given, receives an s where it is reached.
+double ray_cubic_max(const RayCubic& f, double s_end, double* at = nullptr);
 
 }  // namespace vista

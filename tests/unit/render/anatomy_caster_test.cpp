@@ -7,6 +7,7 @@
 #include <cmath>
 #include <filesystem>
 #include <random>
+#include <thread>
 
 #include "firmware-host/session/scene_loader.h"
 #include "io/data_directory.h"
@@ -119,7 +120,7 @@ TEST(AnatomyCaster, PlateausAtTheIsovalueMatch) {
     expect_same(compare_walks(s.scene, cam, RayCaster::Variant::anatomy_iso), 200);
 }
 
-TEST(AnatomyCaster, MaximumIntensityMatchesOnNoise) {
+test::IsoScene noise_with_blobs() {
   GridGeometry g = test::cube_grid(41);
   g.spacing = {1.0, 0.8, 1.7};
   std::mt19937 rng(7);
@@ -135,8 +136,56 @@ TEST(AnatomyCaster, MaximumIntensityMatchesOnNoise) {
   s.scene.mode = RenderMode::mip;
   s.scene.mip_level = 600;
   s.scene.mip_window = 1400;
+  return s;
+}
+
+TEST(AnatomyCaster, MaximumIntensityMatchesOnNoise) {
+  const test::IsoScene s = noise_with_blobs();
   for (const Camera& cam : cameras_around({20, 16, 34}, 110, 40))
     expect_same(compare_walks(s.scene, cam, RayCaster::Variant::anatomy_mip), 500);
+}
+
+// The MIP walk starts from a floor taken where the last ray its thread cast found its
+// maximum. The maximum must not depend on it to the bit, or images would depend on the order
+// and the threads their rays are cast on: each ray cast after itself (the best floor), after
+// a ray through the far corner, in reverse order and alone on a fresh thread (no floor).
+TEST(AnatomyCaster, MaximumIntensityDoesNotDependOnTheRayCastBefore) {
+  const test::IsoScene s = noise_with_blobs();
+  for (const Camera& cam : cameras_around({20, 16, 34}, 110, 24)) {
+    RayCaster caster;
+    caster.begin_frame(s.scene, cam);
+    ASSERT_EQ(caster.variant(), RayCaster::Variant::anatomy_mip);
+    const int n = cam.width * cam.height;
+    auto ray = [&](int p) { return cam.ray(p % cam.width + 0.5, p / cam.width + 0.5); };
+    std::vector<float> fresh(n), forward(n), reverse(n), twice(n), after_corner(n);
+    RayCounters alone, primed;
+    std::thread([&] {
+      for (int p = 0; p < n; ++p) {
+        // A thread per ray: none has a floor.
+        std::thread([&] { fresh[p] = caster.cast(ray(p), alone).mip_value; }).join();
+      }
+    }).join();
+    for (int p = 0; p < n; ++p) forward[p] = caster.cast(ray(p)).mip_value;
+    for (int p = n - 1; p >= 0; --p) reverse[p] = caster.cast(ray(p)).mip_value;
+    for (int p = 0; p < n; ++p) {
+      caster.cast(ray(p));
+      twice[p] = caster.cast(ray(p), primed).mip_value;
+    }
+    for (int p = 0; p < n; ++p) {
+      caster.cast(ray(0));
+      after_corner[p] = caster.cast(ray(p)).mip_value;
+    }
+    int differ = 0, met = 0;
+    for (int p = 0; p < n; ++p) {
+      met += fresh[p] > -INFINITY && fresh[p] != 0.0f;
+      differ += forward[p] != fresh[p] || reverse[p] != fresh[p] || twice[p] != fresh[p] ||
+                after_corner[p] != fresh[p];
+    }
+    EXPECT_GT(met, n / 4);
+    EXPECT_EQ(differ, 0) << "of " << n << " rays";
+    // The floor is used: with the ray's own maximum as floor fewer cubics are solved.
+    EXPECT_LT(primed.cubics_solved, alone.cubics_solved);
+  }
 }
 
 // A medium with a transparent gap, so stretches are skipped and pieces split at steps and
