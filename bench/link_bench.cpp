@@ -66,7 +66,7 @@ int main() {
       loopback.push_back(ms_since(t0));
       bytes = client.stats().bytes;
       const DoseRevision* r = client.latest();
-      got.assign(r->volume->data(), r->volume->data() + want.size());
+      got = r->volume->linear();
     }
     // The renderer's share alone: decoding every slab of a revision and refreshing its bricks.
     const float scale = igtl::voxel_scale(v, top);

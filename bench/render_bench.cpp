@@ -62,29 +62,32 @@ BENCHMARK(BM_Frame)
 
 // What an isovalue change costs: nothing is precomputed per isovalue (bricks keep their
 // min/max, tested against the isovalues as rays visit them), so the first frame after a
-// change costs the same as any other. What does get rebuilt is the brick min/max when the
-// data changes (a new dose): timed here over the whole anatomy volume.
+// change costs the same as any other. What does get rebuilt is the bricked copy and its
+// min/max when the data changes (a new dose): timed here over the whole anatomy volume.
 void BM_BrickMinMaxRebuild(benchmark::State& state) {
   LoadedScene& scene = scene_for(RenderMode::isosurface);
   const RenderVolume& v = *scene.render.anatomy;
+  const std::vector<float> voxels = v.linear();
   for (auto _ : state) {
-    BrickGrid g = BrickGrid::build(v.data(), v.geometry().dims);
-    benchmark::DoNotOptimize(g.lo.data());
+    RenderVolume rebuilt(v.geometry(), voxels);
+    benchmark::DoNotOptimize(rebuilt.bricks().lo.data());
   }
   state.counters["voxels/s"] = benchmark::Counter(
       double(v.geometry().voxel_count()) * double(state.iterations()), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_BrickMinMaxRebuild)->Unit(benchmark::kMillisecond)->UseRealTime();
 
-// A dose slice arrives: only the bricks reading it are recomputed.
+// A dose slice arrives: only its planes of the bricked copy and the bricks reading it are
+// recomputed.
 void BM_DoseSliceBrickUpdate(benchmark::State& state) {
   LoadedScene& scene = scene_for(RenderMode::isosurface);
-  const RenderVolume& dose = *scene.render.dose;
-  BrickGrid g = BrickGrid::build(dose.data(), dose.geometry().dims);
+  RenderVolume dose = *scene.render.dose;
   const int k = dose.geometry().dims.z / 2;
+  std::vector<float> slice(size_t(dose.geometry().dims.x) * size_t(dose.geometry().dims.y));
+  dose.read_slices(k, 1, slice.data());
   for (auto _ : state) {
-    g.update_slices(dose.data(), dose.geometry().dims, k, k);
-    benchmark::DoNotOptimize(g.lo.data());
+    dose.write_slices(k, 1, slice.data());
+    benchmark::DoNotOptimize(dose.bricks().lo.data());
   }
 }
 BENCHMARK(BM_DoseSliceBrickUpdate)->Unit(benchmark::kMicrosecond)->UseRealTime();

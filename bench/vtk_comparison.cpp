@@ -49,9 +49,10 @@ int main(int argc, char** argv) {
         p << "direction" << c << " " << g.direction[c].x << " " << g.direction[c].y << " "
           << g.direction[c].z << "\n";
       // The voxels as the CT stores them (u16), the peers' native input.
-      std::vector<uint16_t> u16(size_t(g.voxel_count()));
+      const std::vector<float> voxels = r.anatomy->linear();
+      std::vector<uint16_t> u16(voxels.size());
       for (size_t i = 0; i < u16.size(); ++i)
-        u16[i] = uint16_t(std::clamp(std::lround(r.anatomy->data()[i]), 0L, 65535L));
+        u16[i] = uint16_t(std::clamp(std::lround(voxels[i]), 0L, 65535L));
       const std::string raw = (out / "anatomy.u16").string();
       std::ofstream(raw, std::ios::binary)
           .write(reinterpret_cast<const char*>(u16.data()), std::streamsize(u16.size() * 2));

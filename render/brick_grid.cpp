@@ -56,29 +56,6 @@ BrickGrid BrickGrid::build(const float* v, const glm::ivec3& dims) {
   return g;
 }
 
-void BrickGrid::update_slices(const float* v, const glm::ivec3& dims, int k_lo, int k_hi) {
-  // Brick layer bz reads slices bz*B .. bz*B + B: it is touched when that meets [k_lo, k_hi].
-  const int first = std::max(0, (k_lo - 1) / kBrickCells);
-  const int last = std::min(bricks.z - 1, k_hi / kBrickCells);
-  for (int bz = first; bz <= last; ++bz)
-    for (int by = 0; by < bricks.y; ++by)
-      for (int bx = 0; bx < bricks.x; ++bx) {
-        const glm::ivec3 blo = glm::ivec3(bx, by, bz) * kBrickCells;
-        const glm::ivec3 bhi = glm::min(blo + kBrickCells, dims - 1);
-        if (bhi.z < k_lo || blo.z > k_hi) continue;
-        const size_t b =
-            size_t(bx) + size_t(bricks.x) * (size_t(by) + size_t(bricks.y) * size_t(bz));
-        brick_range(v, dims, blo, bhi, &lo[b], &hi[b]);
-      }
-}
-
-void BrickGrid::update_brick(const float* v, const glm::ivec3& dims, size_t b) {
-  const int bx = int(b % size_t(bricks.x)), by = int(b / size_t(bricks.x) % size_t(bricks.y)),
-            bz = int(b / (size_t(bricks.x) * size_t(bricks.y)));
-  const glm::ivec3 blo = glm::ivec3(bx, by, bz) * kBrickCells;
-  brick_range(v, dims, blo, glm::min(blo + kBrickCells, dims - 1), &lo[b], &hi[b]);
-}
-
 LabelBricks LabelBricks::build(const uint32_t* bits, const glm::ivec3& dims) {
   LabelBricks g;
   g.bricks = brick_count(dims);

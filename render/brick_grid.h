@@ -16,13 +16,9 @@ struct BrickGrid {
   glm::ivec3 bricks{0};  // bricks per axis
   std::vector<float> lo, hi;
 
-  // From x-fastest voxels of dims (cells = dims - 1 per axis).
+  // From x-fastest voxels of dims (cells = dims - 1 per axis). RenderVolume takes the same
+  // ranges from its bricked copy.
   static BrickGrid build(const float* voxels, const glm::ivec3& dims);
-  // Recomputes only the bricks that read slices [k_lo, k_hi] (z index, inclusive): what a
-  // dose arriving slice by slice costs. Allocates nothing.
-  void update_slices(const float* voxels, const glm::ivec3& dims, int k_lo, int k_hi);
-  // Recomputes brick b (an index as index() gives) alone. Allocates nothing.
-  void update_brick(const float* voxels, const glm::ivec3& dims, size_t b);
   size_t index(const glm::ivec3& cell) const {
     return size_t(cell.x / kBrickCells) +
            size_t(bricks.x) *

@@ -3,8 +3,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <type_traits>
 
 #include "core/error.h"
+#include "render/simd_minmax.h"
 #include "render/trilinear.h"
 
 namespace vista {
@@ -42,40 +44,75 @@ void LabelVolume::validate(const std::string& where) const {
 }
 
 RenderVolume::RenderVolume(const ScalarVolume& source) : geometry_(source.geometry) {
-  voxels_.resize(source.size());
-  std::visit([&](const auto& v) { std::copy(v.begin(), v.end(), voxels_.begin()); }, source.voxels);
-  init();
+  std::visit(
+      [&](const auto& v) {
+        const size_t sy = size_t(geometry_.dims.x), sz = sy * size_t(geometry_.dims.y);
+        init([&](int i, int j, int k) {
+          return float(v[size_t(i) + size_t(j) * sy + size_t(k) * sz]);
+        });
+      },
+      source.voxels);
 }
 
-RenderVolume::RenderVolume(const GridGeometry& geometry, std::vector<float> voxels)
-    : geometry_(geometry), voxels_(std::move(voxels)) {
-  init();
+RenderVolume::RenderVolume(const GridGeometry& geometry, std::span<const float> voxels)
+    : geometry_(geometry) {
+  if (!voxels.empty() && int64_t(voxels.size()) != geometry_.voxel_count())
+    throw InputError("render volume", std::to_string(voxels.size()) + " voxels for a grid of " +
+                                          std::to_string(geometry_.voxel_count()));
+  if (voxels.empty()) {
+    init(nullptr);
+    return;
+  }
+  const size_t sy = size_t(geometry_.dims.x), sz = sy * size_t(geometry_.dims.y);
+  init([&](int i, int j, int k) { return voxels[size_t(i) + size_t(j) * sy + size_t(k) * sz]; });
 }
 
-void RenderVolume::init() {
+template <class Voxel>
+void RenderVolume::init(Voxel&& voxel) {
   T_index_patient_ = geometry_.T_index_patient();
   gradient_to_patient_ = glm::transpose(glm::dmat3(T_index_patient_));
   stride_y_ = geometry_.dims.x;
   stride_z_ = int64_t(geometry_.dims.x) * geometry_.dims.y;
-  for (int c = 0; c < 8; ++c)
-    corner_offset_[c] = (c & 1) + ((c >> 1) & 1) * stride_y_ + ((c >> 2) & 1) * stride_z_;
-  if (!voxels_.empty()) {
-    auto [lo, hi] = std::minmax_element(voxels_.begin(), voxels_.end());
-    min_ = *lo;
-    max_ = *hi;
-    bricks_ = BrickGrid::build(voxels_.data(), geometry_.dims);
-    build_bricked();
+  if constexpr (!std::is_same_v<std::decay_t<Voxel>, std::nullptr_t>) {
+    if (geometry_.voxel_count() <= 0) return;
+    const glm::ivec3 d = geometry_.dims;
+    bricks_.bricks = (d - 1 + kBrickCells - 1) / kBrickCells;
+    const glm::ivec3 nb = bricks_.bricks;
+    const size_t n = size_t(nb.x) * nb.y * nb.z;
+    bricks_.lo.assign(n, 0.0f);
+    bricks_.hi.assign(n, 0.0f);
+    bricked_.assign(n * size_t(kApron2 * kApron), 0.0f);
+    for (int bz = 0; bz < nb.z; ++bz)
+      for (int c = 0; c < kApron; ++c) fill_bricked_plane(bz, c, voxel);
+    for (size_t b = 0; b < n; ++b) update_range(b);
+    update_min_max();
   }
 }
 
-void RenderVolume::build_bricked() {
-  const glm::ivec3 nb = bricks_.bricks;
-  bricked_.assign(size_t(nb.x) * nb.y * nb.z * size_t(kApron2 * kApron), 0.0f);
-  for (int bz = 0; bz < nb.z; ++bz)
-    for (int c = 0; c < kApron; ++c) fill_bricked_plane(bz, c);
+std::vector<float> RenderVolume::linear() const {
+  std::vector<float> out(size_t(std::max<int64_t>(0, geometry_.voxel_count())));
+  if (bricked_.empty()) return out;
+  const glm::ivec3 d = geometry_.dims;
+  for (int k = 0; k < d.z; ++k)
+    for (int j = 0; j < d.y; ++j)
+      for (int i = 0; i < d.x; ++i) out[size_t(offset(i, j, k))] = at(i, j, k);
+  return out;
 }
 
-void RenderVolume::fill_bricked_plane(int bz, int c) {
+void RenderVolume::update_range(size_t b) {
+  // A block holds exactly the voxels its brick's cells read (the apron of a partial brick
+  // repeats the last one), so its range is the brick's.
+  minmax_run(bricked_.data() + b * size_t(kApron2 * kApron), size_t(kApron2 * kApron),
+             &bricks_.lo[b], &bricks_.hi[b]);
+}
+
+void RenderVolume::update_min_max() {
+  min_ = *std::min_element(bricks_.lo.begin(), bricks_.lo.end());
+  max_ = *std::max_element(bricks_.hi.begin(), bricks_.hi.end());
+}
+
+template <class Voxel>
+void RenderVolume::fill_bricked_plane(int bz, int c, Voxel&& voxel) {
   const glm::ivec3 nb = bricks_.bricks, d = geometry_.dims;
   // Past the volume's last voxel (partial bricks) the apron repeats it; no cell reads it.
   const int k = std::min(bz * kBrickCells + c, d.z - 1);
@@ -84,54 +121,81 @@ void RenderVolume::fill_bricked_plane(int bz, int c) {
       float* out = bricked_.data() + brick_base(bx, by, bz) + size_t(c) * kApron2;
       for (int b = 0; b < kApron; ++b)
         for (int a = 0; a < kApron; ++a)
-          out[a + b * kApron] = at(std::min(bx * kBrickCells + a, d.x - 1),
-                                   std::min(by * kBrickCells + b, d.y - 1), k);
+          out[a + b * kApron] = voxel(std::min(bx * kBrickCells + a, d.x - 1),
+                                      std::min(by * kBrickCells + b, d.y - 1), k);
     }
+}
+
+template <class Voxel>
+void RenderVolume::fill_brick(size_t b, Voxel&& voxel) {
+  const glm::ivec3 d = geometry_.dims, nb = bricks_.bricks;
+  const glm::ivec3 bc(int(b % size_t(nb.x)), int(b / size_t(nb.x) % size_t(nb.y)),
+                      int(b / (size_t(nb.x) * size_t(nb.y))));
+  const glm::ivec3 lo = bc * kBrickCells;
+  float* out = bricked_.data() + brick_base(bc.x, bc.y, bc.z);
+  for (int c = 0; c < kApron; ++c)
+    for (int bb = 0; bb < kApron; ++bb)
+      for (int a = 0; a < kApron; ++a)
+        out[size_t(c) * kApron2 + size_t(bb) * kApron + size_t(a)] = voxel(
+            std::min(lo.x + a, d.x - 1), std::min(lo.y + bb, d.y - 1), std::min(lo.z + c, d.z - 1));
+  update_range(b);
 }
 
 void RenderVolume::write_slices(int k0, int count, const float* slices) {
   const glm::ivec3 d = geometry_.dims;
   k0 = std::clamp(k0, 0, d.z);
   count = std::clamp(count, 0, d.z - k0);
-  if (count == 0 || voxels_.empty()) return;
-  std::copy(slices, slices + size_t(count) * size_t(stride_z_), voxels_.begin() + k0 * stride_z_);
+  if (count == 0 || bricked_.empty()) return;
   const int k_hi = k0 + count - 1;
-  bricks_.update_slices(voxels_.data(), d, k0, k_hi);
-  for (int bz = std::max(0, (k0 - 1) / kBrickCells);
-       bz < bricks_.bricks.z && bz * kBrickCells <= k_hi; ++bz)
+  const size_t sy = size_t(d.x), sz = sy * size_t(d.y);
+  auto voxel = [&](int i, int j, int k) {
+    return slices[size_t(i) + size_t(j) * sy + size_t(k - k0) * sz];
+  };
+  // Brick layer bz reads slices bz*B .. bz*B + B: the planes among [k0, k_hi] are rewritten.
+  const glm::ivec3 nb = bricks_.bricks;
+  const int first = std::max(0, (k0 - 1) / kBrickCells);
+  for (int bz = first; bz < nb.z && bz * kBrickCells <= k_hi; ++bz) {
+    bool touched = false;
     for (int c = 0; c < kApron; ++c) {
       const int k = std::min(bz * kBrickCells + c, d.z - 1);
-      if (k >= k0 && k <= k_hi) fill_bricked_plane(bz, c);
+      if (k < k0 || k > k_hi) continue;
+      fill_bricked_plane(bz, c, voxel);
+      touched = true;
     }
-  min_ = *std::min_element(bricks_.lo.begin(), bricks_.lo.end());
-  max_ = *std::max_element(bricks_.hi.begin(), bricks_.hi.end());
+    if (!touched) continue;
+    for (int by = 0; by < nb.y; ++by)
+      for (int bx = 0; bx < nb.x; ++bx)
+        update_range(size_t(bx) + size_t(nb.x) * (size_t(by) + size_t(nb.y) * size_t(bz)));
+  }
+  update_min_max();
 }
 
 void RenderVolume::write_bricks(std::span<const uint32_t> bricks, const float* source) {
-  if (voxels_.empty()) return;
-  const glm::ivec3 d = geometry_.dims, nb = bricks_.bricks;
-  for (const uint32_t b : bricks) {
-    if (size_t(b) >= bricks_.lo.size()) continue;
-    const glm::ivec3 bc(int(b % uint32_t(nb.x)), int(b / uint32_t(nb.x) % uint32_t(nb.y)),
-                        int(b / uint32_t(nb.x * nb.y)));
-    const glm::ivec3 lo = bc * kBrickCells, hi = glm::min(lo + kBrickCells, d - 1);
-    for (int k = lo.z; k <= hi.z; ++k)
-      for (int j = lo.y; j <= hi.y; ++j) {
-        const int64_t o = offset(lo.x, j, k);
-        std::copy(source + o, source + o + (hi.x - lo.x + 1), voxels_.begin() + o);
-      }
-    bricks_.update_brick(voxels_.data(), d, b);
-    // The brick's apron block, as fill_bricked_plane lays it out.
-    float* out = bricked_.data() + brick_base(bc.x, bc.y, bc.z);
-    for (int c = 0; c < kApron; ++c)
-      for (int bb = 0; bb < kApron; ++bb)
-        for (int a = 0; a < kApron; ++a)
-          out[size_t(c) * kApron2 + size_t(bb) * kApron + size_t(a)] =
-              at(std::min(lo.x + a, d.x - 1), std::min(lo.y + bb, d.y - 1),
-                 std::min(lo.z + c, d.z - 1));
-  }
-  min_ = *std::min_element(bricks_.lo.begin(), bricks_.lo.end());
-  max_ = *std::max_element(bricks_.hi.begin(), bricks_.hi.end());
+  if (bricked_.empty()) return;
+  const size_t sy = size_t(geometry_.dims.x), sz = sy * size_t(geometry_.dims.y);
+  auto voxel = [&](int i, int j, int k) {
+    return source[size_t(i) + size_t(j) * sy + size_t(k) * sz];
+  };
+  for (const uint32_t b : bricks)
+    if (size_t(b) < bricks_.lo.size()) fill_brick(b, voxel);
+  update_min_max();
+}
+
+void RenderVolume::read_slices(int k0, int count, float* out) const {
+  const glm::ivec3 d = geometry_.dims;
+  for (int k = std::max(0, k0); k < std::min(d.z, k0 + count); ++k)
+    for (int j = 0; j < d.y; ++j)
+      for (int i = 0; i < d.x; ++i) *out++ = at(i, j, k);
+}
+
+void RenderVolume::copy_voxels_from(const RenderVolume& other) {
+  if (other.geometry_.dims != geometry_.dims)
+    throw InputError("render volume", "copying voxels between grids of different dims");
+  bricked_ = other.bricked_;  // same sizes: no allocation
+  bricks_.lo = other.bricks_.lo;
+  bricks_.hi = other.bricks_.hi;
+  min_ = other.min_;
+  max_ = other.max_;
 }
 
 namespace {

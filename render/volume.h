@@ -1,6 +1,7 @@
 // Voxel volumes in patient space: typed scalar grids as loaded, and the render-side copies.
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
 #include <span>
 #include <string>
@@ -36,18 +37,28 @@ struct LabelVolume {
 };
 
 // The renderer's copy of a scalar grid: float voxels plus the transform from patient space
-// into index space, laid out so one cell's eight corners are fixed offsets apart.
+// into index space, held once, brick by brick, so one cell's eight corners are fixed offsets
+// apart. No x-fastest copy is kept (it would be 4 more bytes a voxel).
 class RenderVolume {
  public:
   RenderVolume() = default;
   explicit RenderVolume(const ScalarVolume& source);
-  RenderVolume(const GridGeometry& geometry, std::vector<float> voxels);
+  RenderVolume(const GridGeometry& geometry, std::span<const float> voxels);
 
   const GridGeometry& geometry() const { return geometry_; }
   const glm::dmat4& T_index_patient() const { return T_index_patient_; }
-  const float* data() const { return voxels_.data(); }
+  // The x-fastest index of voxel (i, j, k), for grids laid out beside this one.
   int64_t offset(int i, int j, int k) const { return i + j * stride_y_ + k * stride_z_; }
-  float at(int i, int j, int k) const { return voxels_[offset(i, j, k)]; }
+  float at(int i, int j, int k) const {
+    // A voxel on a brick face is in two blocks; the lower brick's apron holds the last one.
+    const int bi = std::min(i / kBrickCells, bricks_.bricks.x - 1),
+              bj = std::min(j / kBrickCells, bricks_.bricks.y - 1),
+              bk = std::min(k / kBrickCells, bricks_.bricks.z - 1);
+    return bricked_[brick_base(bi, bj, bk) + size_t(i - bi * kBrickCells) +
+                    size_t(j - bj * kBrickCells) * kApron + size_t(k - bk * kBrickCells) * kApron2];
+  }
+  // The voxels x-fastest, for the few that need them so (tests, other software).
+  std::vector<float> linear() const;
   // Corner c of cell (i,j,k): bit 0 of c steps in i, bit 1 in j, bit 2 in k. Read from the
   // bricked copy, where a cell's eight corners share one 9^3 block: a ray's corner loads stay
   // within a few kilobytes per brick instead of striding across slices (cache misses).
@@ -71,6 +82,10 @@ class RenderVolume {
   // those bricks' value ranges and bricked copies, and min and max, without allocating. The
   // caller lists every brick that reads a changed voxel (a freehand reconstruction's bricks).
   void write_bricks(std::span<const uint32_t> bricks, const float* source);
+  // Slices [k0, k0 + count) x-fastest into `out`, without allocating.
+  void read_slices(int k0, int count, float* out) const;
+  // Every voxel from a volume on the same dims, without allocating.
+  void copy_voxels_from(const RenderVolume& other);
 
   // Trilinear value at a patient-space point; false outside the voxel-centre box.
   bool sample(const glm::dvec3& p_patient, float* value) const;
@@ -78,20 +93,20 @@ class RenderVolume {
   bool sample_with_gradient(const glm::dvec3& p_patient, float* value, glm::dvec3* gradient) const;
 
  private:
-  void init();
+  // Lays out the bricks from voxel(i, j, k) and sets the ranges.
+  template <class Voxel>
+  void init(Voxel&& voxel);
   // The corners of the cell holding a patient-space point and the point's local coordinates.
   bool corners_at(const glm::dvec3& p_patient, float corners[8], glm::dvec3* local) const;
 
   GridGeometry geometry_;
   glm::dmat4 T_index_patient_{1.0};
   glm::dmat3 gradient_to_patient_{1.0};  // inverse transpose of the index->patient linear part
-  std::vector<float> voxels_;
   int64_t stride_y_ = 0, stride_z_ = 0;
-  int64_t corner_offset_[8] = {};
   float min_ = 0, max_ = 0;
   BrickGrid bricks_;
-  // The voxels again, brick by brick, each brick with the one-voxel apron its cells' corners
-  // need (9^3 values for 8^3 cells): 1.4 times the memory, for locality in the ray caster.
+  // The voxels brick by brick, each brick with the one-voxel apron its cells' corners need
+  // (9^3 values for 8^3 cells): 1.4 times the memory, for locality in the ray caster.
   static constexpr int kApron = kBrickCells + 1, kApron2 = kApron * kApron;
   static constexpr int kBrickCorner[8] = {
       0, 1, kApron, kApron + 1, kApron2, kApron2 + 1, kApron2 + kApron, kApron2 + kApron + 1};
@@ -101,9 +116,14 @@ class RenderVolume {
             size_t(bricks_.bricks.x) * (size_t(by) + size_t(bricks_.bricks.y) * size_t(bz))) *
            size_t(kApron2 * kApron);
   }
-  void build_bricked();
-  // Plane c of the apron copy of every brick in brick layer bz.
-  void fill_bricked_plane(int bz, int c);
+  // Plane c of the apron copy of every brick in brick layer bz, from voxel(i, j, k).
+  template <class Voxel>
+  void fill_bricked_plane(int bz, int c, Voxel&& voxel);
+  // Brick b's block, from voxel(i, j, k), and its range.
+  template <class Voxel>
+  void fill_brick(size_t b, Voxel&& voxel);
+  void update_range(size_t b);
+  void update_min_max();
 };
 
 }  // namespace vista

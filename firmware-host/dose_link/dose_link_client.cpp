@@ -196,7 +196,7 @@ void DoseLinkClient::carry_forward(const DoseRevision& shown) {
   if (!next.volume || !same_grid(next.volume->geometry(), g))
     next.volume = std::make_unique<RenderVolume>(*shown.volume);
   else
-    next.volume->write_slices(0, g.dims.z, shown.volume->data());
+    next.volume->copy_voxels_from(*shown.volume);
 }
 
 bool DoseLinkClient::on_slab(const igtl::Message& m) {
@@ -240,8 +240,7 @@ bool DoseLinkClient::on_slab(const igtl::Message& m) {
   const size_t plane = size_t(grid.dims.x) * size_t(grid.dims.y);
   staging_.resize(plane * size_t(nk));
   if (slab.image.subvolume_size[0] != grid.dims.x || slab.image.subvolume_size[1] != grid.dims.y)
-    std::copy(back.volume->data() + plane * size_t(k0),
-              back.volume->data() + plane * size_t(k0 + nk), staging_.begin());
+    back.volume->read_slices(k0, nk, staging_.data());
   igtl::DoseSlab local = slab;
   local.image.subvolume_offset[2] = 0;
   local.image.size[2] = uint16_t(nk);

@@ -37,7 +37,7 @@ void from_scene(const std::string& scene, DoseInputs* in) {
   LoadedScene s = load_scene(d);
   if (!s.anatomy) throw InputError(scene, "the scene has no anatomy to compute the dose in");
   in->ct.geometry = s.anatomy->geometry();
-  std::vector<float> hu(s.anatomy->data(), s.anatomy->data() + in->ct.geometry.voxel_count());
+  std::vector<float> hu = s.anatomy->linear();
   if (d.anatomy)
     for (float& v : hu) v -= float(d.anatomy->hu_offset);
   in->ct.voxels = std::move(hu);

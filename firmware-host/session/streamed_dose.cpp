@@ -21,7 +21,7 @@ std::unique_ptr<DoseServer> start_dose_engine(const DoseDescription& d, const Re
     if (beams.empty()) throw InputError(d.where, "the dose engine needs beams");
     ScalarVolume ct;
     ct.geometry = anatomy->geometry();
-    std::vector<float> hu(anatomy->data(), anatomy->data() + ct.geometry.voxel_count());
+    std::vector<float> hu = anatomy->linear();
     for (float& v : hu) v -= float(hu_offset);
     ct.voxels = std::move(hu);
     DoseEngineSettings es;

@@ -32,14 +32,14 @@ bool same_geometry(const Beam& a, const Beam& b) {
          a.mlc.boundaries_mm[size_t(a.mlc.pairs)] == b.mlc.boundaries_mm[size_t(b.mlc.pairs)];
 }
 
-RenderVolume density_volume(const ScalarVolume& ct, bool heterogeneity) {
+std::vector<float> density_values(const ScalarVolume& ct, bool heterogeneity) {
   std::vector<float> rho(ct.size());
   for (size_t n = 0; n < rho.size(); ++n) {
     const double hu = ct.at(int64_t(n));
     // Without heterogeneity the patient is water inside its outline.
     rho[n] = float(heterogeneity ? electron_density(hu) : (hu > -950.0 ? 1.0 : 0.0));
   }
-  return RenderVolume(ct.geometry, std::move(rho));
+  return rho;
 }
 
 // Points of the dose grid projected into a beam's frame.
@@ -193,7 +193,8 @@ DoseEngine::DoseEngine(const std::vector<PhotonBeamParameters>& models, const Sc
                        const GridGeometry& dose_grid, const DoseEngineSettings& settings)
     : models_(models),
       settings_(settings),
-      density_(density_volume(ct, settings.effects.heterogeneity)),
+      density_values_(density_values(ct, settings.effects.heterogeneity)),
+      density_(ct.geometry, density_values_),
       grid_(dose_grid),
       pool_(settings.threads),
       tables_(std::make_unique<Tables>()) {
@@ -243,7 +244,7 @@ DoseEngine::DoseEngine(const std::vector<PhotonBeamParameters>& models, const Sc
   body_hi_ = glm::dvec3(cd - 1);
   if (settings_.body_density > 0.0) {
     glm::ivec3 lo = cd, hi(-1);
-    const float* rho = density_.data();
+    const float* rho = density_values_.data();
     for (int k = 0, n = 0; k < cd.z; ++k)
       for (int j = 0; j < cd.y; ++j)
         for (int i = 0; i < cd.x; ++i, ++n)
@@ -456,7 +457,8 @@ std::unique_ptr<DoseEngine::DepthTable> DoseEngine::evaluate(const Beam& beam, f
         }
         // Traced straight into place for samples k0..k1; zero before, the last row after.
         float* traced = c + size_t(k0) * n;
-        trace_radiological_paths(density_.data(), dims, bundle, k0, k1, float(t.step), traced);
+        trace_radiological_paths(density_values_.data(), dims, bundle, k0, k1, float(t.step),
+                                 traced);
         std::fill(c, traced, 0.0f);
         const float* last_row = c + size_t(k1) * n;
         for (int k = k1 + 1; k < t.samples; ++k)

@@ -100,7 +100,10 @@ class DoseEngine {
   const PhotonBeamParameters& model_for(const Beam& beam) const;  // throws InputError
   std::vector<PhotonBeamParameters> models_;                      // one per energy
   DoseEngineSettings settings_;
-  RenderVolume density_;  // relative electron density on the CT grid
+  // Relative electron density on the CT grid: x-fastest for the path tracer, and bricked for
+  // sampling.
+  std::vector<float> density_values_;
+  RenderVolume density_;
   GridGeometry grid_;
   std::vector<Beam> beams_;
   std::vector<std::vector<float>> per_beam_;

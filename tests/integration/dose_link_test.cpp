@@ -97,7 +97,8 @@ std::vector<float> reference_dose(const std::vector<Beam>& beams) {
 
 float max_difference(const RenderVolume& v, const std::vector<float>& ref) {
   float worst = 0.0f;
-  for (size_t n = 0; n < ref.size(); ++n) worst = std::max(worst, std::abs(v.data()[n] - ref[n]));
+  const std::vector<float> got = v.linear();
+  for (size_t n = 0; n < ref.size(); ++n) worst = std::max(worst, std::abs(got[n] - ref[n]));
   return worst;
 }
 
@@ -283,7 +284,7 @@ TEST(DoseLink, PartialRevisionsShowSlicesAsTheyArriveOverThePreviousDose) {
       EXPECT_EQ(r->info.revision, id);
       EXPECT_EQ(r->slices_received, k + 1);
       EXPECT_EQ(r->partial, k + 1 < g.dims.z);
-      const float* v = r->volume->data();
+      const std::vector<float> v = r->volume->linear();
       const size_t split = size_t(k + 1) * plane;
       for (size_t i = 0; i < n; ++i) wrong += v[i] != (i < split ? dose[i] : before[i]);
       partials += r->partial;

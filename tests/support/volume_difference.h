@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <vector>
 
 #include "render/volume.h"
 
@@ -21,8 +22,9 @@ inline VolumeDifference volume_difference(const RenderVolume& offline, const Ren
   VolumeDifference d;
   size_t both = 0, flips = 0;
   double sum = 0;
-  for (int64_t i = 0; i < offline.geometry().voxel_count(); ++i) {
-    const float a = offline.data()[i], b = live.data()[i];
+  const std::vector<float> va = offline.linear(), vb = live.linear();
+  for (size_t i = 0; i < va.size() && i < vb.size(); ++i) {
+    const float a = va[i], b = vb[i];
     d.held += a != 0.0f;
     if ((a == 0.0f) != (b == 0.0f)) {
       ++flips;

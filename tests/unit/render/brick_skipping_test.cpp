@@ -50,22 +50,27 @@ TEST(RenderVolume, BrickedCornersAreTheVoxels) {
 }
 
 TEST(BrickGrid, SliceUpdateMatchesAFullRebuild) {
-  // A dose arriving slice by slice: after slices 9..12 change, updating only the bricks that
-  // read them gives exactly the grid a full rebuild gives.
+  // A dose arriving slice by slice: after slices 9..12 change, rewriting only the planes and
+  // bricks that read them gives exactly the volume a full rebuild gives, and brick ranges
+  // equal to those taken straight from the x-fastest voxels.
   const glm::ivec3 dims(21, 17, 30);
+  GridGeometry g;
+  g.dims = dims;
+  g.spacing = {1, 1, 1};
   std::vector<float> v(size_t(dims.x) * dims.y * dims.z);
   for (size_t i = 0; i < v.size(); ++i) v[i] = float((i * 2654435761u) % 1000u);
-  BrickGrid g = BrickGrid::build(v.data(), dims);
+  RenderVolume live(g, v);
   for (int k = 9; k <= 12; ++k)
     for (int j = 0; j < dims.y; ++j)
       for (int i = 0; i < dims.x; ++i)
         v[size_t(i + dims.x * (j + dims.y * k))] = k == 11 && i == 3 ? 5000.0f : -float(i + j);
-  const BrickGrid stale = g;
-  g.update_slices(v.data(), dims, 9, 12);
+  const BrickGrid stale = live.bricks();
+  live.write_slices(9, 4, v.data() + size_t(9) * dims.x * dims.y);
   const BrickGrid fresh = BrickGrid::build(v.data(), dims);
-  EXPECT_EQ(g.lo, fresh.lo);
-  EXPECT_EQ(g.hi, fresh.hi);
+  EXPECT_EQ(live.bricks().lo, fresh.lo);
+  EXPECT_EQ(live.bricks().hi, fresh.hi);
   EXPECT_NE(stale.hi, fresh.hi);  // the change did reach the bricks
+  EXPECT_EQ(live.linear(), v);
 }
 
 TEST(GridWalker, SkippingAlongABrickEdgeAlwaysMovesOn) {
@@ -153,8 +158,10 @@ namespace {
 void expect_same_volume(const RenderVolume& v, const RenderVolume& reference) {
   const glm::ivec3 d = v.geometry().dims;
   ASSERT_EQ(d, reference.geometry().dims);
-  for (int64_t n = 0; n < v.geometry().voxel_count(); ++n)
-    ASSERT_EQ(v.data()[n], reference.data()[n]);
+  EXPECT_EQ(v.linear(), reference.linear());
+  for (int k = 0; k < d.z; ++k)
+    for (int j = 0; j < d.y; ++j)
+      for (int i = 0; i < d.x; ++i) ASSERT_EQ(v.at(i, j, k), reference.at(i, j, k));
   EXPECT_EQ(v.bricks().lo, reference.bricks().lo);
   EXPECT_EQ(v.bricks().hi, reference.bricks().hi);
   EXPECT_EQ(v.min_value(), reference.min_value());
