@@ -71,7 +71,30 @@ glm::dvec3 decode_normal(uint16_t code) {
 NormalVolume NormalVolume::compute(const RenderVolume& v, int bits_per_axis, int threads) {
   const glm::ivec3 d = v.geometry().dims;
   const glm::dmat3 to_patient = glm::transpose(glm::dmat3(v.T_index_patient()));
-  std::vector<uint16_t> codes(size_t(v.geometry().voxel_count()));
+  NormalVolume out;
+  out.bricks_ = v.bricks().bricks;
+  const glm::ivec3 nb = out.bricks_;
+  // Past the last voxel (partial bricks) the apron stays unread.
+  out.codes_.assign(size_t(nb.x) * nb.y * nb.z * kApron * kApron * kApron, kNoNormal);
+  // Each voxel's code goes straight into every block that holds it (up to two per axis: the
+  // brick it starts and the apron of the brick below), with no x-fastest copy between.
+  auto store = [&](int i, int j, int k, uint16_t code) {
+    int bx[2], by[2], bz[2], nx = 0, ny = 0, nz = 0;
+    auto holders = [](int c, int n, int* out_b) {
+      const int b = std::min(c / kBrickCells, n - 1);
+      out_b[0] = b;
+      return (c == b * kBrickCells && b > 0) ? (out_b[1] = b - 1, 2) : 1;
+    };
+    nx = holders(i, nb.x, bx);
+    ny = holders(j, nb.y, by);
+    nz = holders(k, nb.z, bz);
+    for (int c = 0; c < nz; ++c)
+      for (int b = 0; b < ny; ++b)
+        for (int a = 0; a < nx; ++a)
+          out.codes_[out.block(bx[a], by[b], bz[c]) + size_t(i - bx[a] * kBrickCells) +
+                     size_t(j - by[b] * kBrickCells) * kApron +
+                     size_t(k - bz[c] * kBrickCells) * kApron * kApron] = code;
+  };
   WorkerPool pool(threads);
   // Slices in parallel: each voxel's code is its own.
   parallel_layers(pool, d.z, [&](int k) {
@@ -95,30 +118,11 @@ NormalVolume NormalVolume::compute(const RenderVolume& v, int bits_per_axis, int
         // Differences per voxel below this are numerical noise in a flat region (per voxel,
         // not per mm, so the grid's spacing does not move the threshold).
         const bool flat = !(glm::length(per_voxel) > 1e-6 * magnitude);
-        codes[size_t(v.offset(i, j, k))] = flat || !(len > 0.0) || !std::isfinite(len)
-                                               ? kNoNormal
-                                               : encode_normal(g / len, bits_per_axis);
+        store(i, j, k,
+              flat || !(len > 0.0) || !std::isfinite(len) ? kNoNormal
+                                                          : encode_normal(g / len, bits_per_axis));
       }
     }
-  });
-  NormalVolume out;
-  out.bricks_ = v.bricks().bricks;
-  out.codes_.assign(
-      size_t(out.bricks_.x) * out.bricks_.y * out.bricks_.z * kApron * kApron * kApron, kNoNormal);
-  // Past the last voxel (partial bricks) the apron stays unread. Brick layers in parallel.
-  parallel_layers(pool, out.bricks_.z, [&](int bk) {
-    for (int bj = 0; bj < out.bricks_.y; ++bj)
-      for (int bi = 0; bi < out.bricks_.x; ++bi) {
-        uint16_t* block = out.codes_.data() + out.block(bi, bj, bk);
-        for (int c = 0; c < kApron; ++c)
-          for (int b = 0; b < kApron; ++b)
-            for (int a = 0; a < kApron; ++a) {
-              const int i = bi * kBrickCells + a, j = bj * kBrickCells + b,
-                        k = bk * kBrickCells + c;
-              if (i < d.x && j < d.y && k < d.z)
-                block[a + kApron * (b + kApron * c)] = codes[size_t(v.offset(i, j, k))];
-            }
-      }
   });
   return out;
 }
