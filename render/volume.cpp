@@ -44,6 +44,7 @@ void LabelVolume::validate(const std::string& where) const {
 }
 
 RenderVolume::RenderVolume(const ScalarVolume& source) : geometry_(source.geometry) {
+  u16_ = source.type() != VoxelType::f32;
   std::visit(
       [&](const auto& v) {
         const size_t sy = size_t(geometry_.dims.x), sz = sy * size_t(geometry_.dims.y);
@@ -81,7 +82,10 @@ void RenderVolume::init(Voxel&& voxel) {
     const size_t n = size_t(nb.x) * nb.y * nb.z;
     bricks_.lo.assign(n, 0.0f);
     bricks_.hi.assign(n, 0.0f);
-    bricked_.assign(n * size_t(kApron2 * kApron), 0.0f);
+    if (holds_u16())
+      bricked16_.assign(n * size_t(kApron2 * kApron), 0);
+    else
+      bricked_.assign(n * size_t(kApron2 * kApron), 0.0f);
     for (int bz = 0; bz < nb.z; ++bz)
       for (int c = 0; c < kApron; ++c) fill_bricked_plane(bz, c, voxel);
     for (size_t b = 0; b < n; ++b) update_range(b);
@@ -91,7 +95,7 @@ void RenderVolume::init(Voxel&& voxel) {
 
 std::vector<float> RenderVolume::linear() const {
   std::vector<float> out(size_t(std::max<int64_t>(0, geometry_.voxel_count())));
-  if (bricked_.empty()) return out;
+  if (bricks_.lo.empty()) return out;
   const glm::ivec3 d = geometry_.dims;
   for (int k = 0; k < d.z; ++k)
     for (int j = 0; j < d.y; ++j)
@@ -99,11 +103,33 @@ std::vector<float> RenderVolume::linear() const {
   return out;
 }
 
+void RenderVolume::put(size_t index, float v) {
+  if (holds_u16())
+    bricked16_[index] = uint16_t(v);  // a u8 or u16 source's value: exact
+  else
+    bricked_[index] = v;
+}
+
+void RenderVolume::refuse_writes_to_u16() const {
+  if (holds_u16())
+    throw InputError("render volume",
+                     "voxel writes go to float volumes (a dose, a reconstruction), not to a "
+                     "16-bit one loaded from a u8 or u16 grid");
+}
+
 void RenderVolume::update_range(size_t b) {
   // A block holds exactly the voxels its brick's cells read (the apron of a partial brick
   // repeats the last one), so its range is the brick's.
-  minmax_run(bricked_.data() + b * size_t(kApron2 * kApron), size_t(kApron2 * kApron),
-             &bricks_.lo[b], &bricks_.hi[b]);
+  const size_t n = size_t(kApron2 * kApron), first = b * n;
+  if (holds_u16()) {
+    const uint16_t* p = bricked16_.data() + first;
+    uint16_t lo = p[0], hi = p[0];
+    for (size_t i = 1; i < n; ++i) lo = std::min(lo, p[i]), hi = std::max(hi, p[i]);
+    bricks_.lo[b] = float(lo);
+    bricks_.hi[b] = float(hi);
+  } else {
+    minmax_run(bricked_.data() + first, n, &bricks_.lo[b], &bricks_.hi[b]);
+  }
 }
 
 void RenderVolume::update_min_max() {
@@ -118,11 +144,11 @@ void RenderVolume::fill_bricked_plane(int bz, int c, Voxel&& voxel) {
   const int k = std::min(bz * kBrickCells + c, d.z - 1);
   for (int by = 0; by < nb.y; ++by)
     for (int bx = 0; bx < nb.x; ++bx) {
-      float* out = bricked_.data() + brick_base(bx, by, bz) + size_t(c) * kApron2;
+      const size_t out = brick_base(bx, by, bz) + size_t(c) * kApron2;
       for (int b = 0; b < kApron; ++b)
         for (int a = 0; a < kApron; ++a)
-          out[a + b * kApron] = voxel(std::min(bx * kBrickCells + a, d.x - 1),
-                                      std::min(by * kBrickCells + b, d.y - 1), k);
+          put(out + size_t(a + b * kApron), voxel(std::min(bx * kBrickCells + a, d.x - 1),
+                                                  std::min(by * kBrickCells + b, d.y - 1), k));
     }
 }
 
@@ -132,12 +158,13 @@ void RenderVolume::fill_brick(size_t b, Voxel&& voxel) {
   const glm::ivec3 bc(int(b % size_t(nb.x)), int(b / size_t(nb.x) % size_t(nb.y)),
                       int(b / (size_t(nb.x) * size_t(nb.y))));
   const glm::ivec3 lo = bc * kBrickCells;
-  float* out = bricked_.data() + brick_base(bc.x, bc.y, bc.z);
+  const size_t out = brick_base(bc.x, bc.y, bc.z);
   for (int c = 0; c < kApron; ++c)
     for (int bb = 0; bb < kApron; ++bb)
       for (int a = 0; a < kApron; ++a)
-        out[size_t(c) * kApron2 + size_t(bb) * kApron + size_t(a)] = voxel(
-            std::min(lo.x + a, d.x - 1), std::min(lo.y + bb, d.y - 1), std::min(lo.z + c, d.z - 1));
+        put(out + size_t(c) * kApron2 + size_t(bb) * kApron + size_t(a),
+            voxel(std::min(lo.x + a, d.x - 1), std::min(lo.y + bb, d.y - 1),
+                  std::min(lo.z + c, d.z - 1)));
   update_range(b);
 }
 
@@ -145,7 +172,8 @@ void RenderVolume::write_slices(int k0, int count, const float* slices) {
   const glm::ivec3 d = geometry_.dims;
   k0 = std::clamp(k0, 0, d.z);
   count = std::clamp(count, 0, d.z - k0);
-  if (count == 0 || bricked_.empty()) return;
+  if (count == 0 || bricks_.lo.empty()) return;
+  refuse_writes_to_u16();
   const int k_hi = k0 + count - 1;
   const size_t sy = size_t(d.x), sz = sy * size_t(d.y);
   auto voxel = [&](int i, int j, int k) {
@@ -171,7 +199,8 @@ void RenderVolume::write_slices(int k0, int count, const float* slices) {
 }
 
 void RenderVolume::write_bricks(std::span<const uint32_t> bricks, const float* source) {
-  if (bricked_.empty()) return;
+  if (bricks_.lo.empty()) return;
+  refuse_writes_to_u16();
   const size_t sy = size_t(geometry_.dims.x), sz = sy * size_t(geometry_.dims.y);
   auto voxel = [&](int i, int j, int k) {
     return source[size_t(i) + size_t(j) * sy + size_t(k) * sz];
@@ -192,6 +221,8 @@ void RenderVolume::copy_voxels_from(const RenderVolume& other) {
   if (other.geometry_.dims != geometry_.dims)
     throw InputError("render volume", "copying voxels between grids of different dims");
   bricked_ = other.bricked_;  // same sizes: no allocation
+  bricked16_ = other.bricked16_;
+  u16_ = other.u16_;
   bricks_.lo = other.bricks_.lo;
   bricks_.hi = other.bricks_.hi;
   min_ = other.min_;

@@ -36,9 +36,10 @@ struct LabelVolume {
   void validate(const std::string& where) const;
 };
 
-// The renderer's copy of a scalar grid: float voxels plus the transform from patient space
-// into index space, held once, brick by brick, so one cell's eight corners are fixed offsets
-// apart. No x-fastest copy is kept (it would be 4 more bytes a voxel).
+// The renderer's copy of a scalar grid: its voxels plus the transform from patient space into
+// index space, held once, brick by brick, so one cell's eight corners are fixed offsets apart.
+// No x-fastest copy is kept (it would be 4 more bytes a voxel), and a u8 or u16 grid stays 16
+// bits a voxel (every such value is exact in float, so what the caster reads is the same).
 class RenderVolume {
  public:
   RenderVolume() = default;
@@ -54,19 +55,27 @@ class RenderVolume {
     const int bi = std::min(i / kBrickCells, bricks_.bricks.x - 1),
               bj = std::min(j / kBrickCells, bricks_.bricks.y - 1),
               bk = std::min(k / kBrickCells, bricks_.bricks.z - 1);
-    return bricked_[brick_base(bi, bj, bk) + size_t(i - bi * kBrickCells) +
-                    size_t(j - bj * kBrickCells) * kApron + size_t(k - bk * kBrickCells) * kApron2];
+    return value(brick_base(bi, bj, bk) + size_t(i - bi * kBrickCells) +
+                 size_t(j - bj * kBrickCells) * kApron + size_t(k - bk * kBrickCells) * kApron2);
   }
+  // Whether the voxels are held as 16-bit whole numbers (a u8 or u16 source).
+  bool holds_u16() const { return u16_; }
   // The voxels x-fastest, for the few that need them so (tests, other software).
   std::vector<float> linear() const;
   // Corner c of cell (i,j,k): bit 0 of c steps in i, bit 1 in j, bit 2 in k. Read from the
   // bricked copy, where a cell's eight corners share one 9^3 block: a ray's corner loads stay
   // within a few kilobytes per brick instead of striding across slices (cache misses).
   void cell_corners(int i, int j, int k, float out[8]) const {
-    const float* p = bricked_.data() +
-                     brick_base(i / kBrickCells, j / kBrickCells, k / kBrickCells) +
-                     (i % kBrickCells) + (j % kBrickCells) * kApron + (k % kBrickCells) * kApron2;
-    for (int c = 0; c < 8; ++c) out[c] = p[kBrickCorner[c]];
+    const size_t base = brick_base(i / kBrickCells, j / kBrickCells, k / kBrickCells) +
+                        size_t(i % kBrickCells) + size_t(j % kBrickCells) * kApron +
+                        size_t(k % kBrickCells) * kApron2;
+    if (holds_u16()) {
+      const uint16_t* p = bricked16_.data() + base;
+      for (int c = 0; c < 8; ++c) out[c] = float(p[kBrickCorner[c]]);
+    } else {
+      const float* p = bricked_.data() + base;
+      for (int c = 0; c < 8; ++c) out[c] = p[kBrickCorner[c]];
+    }
   }
   float min_value() const { return min_; }
   // Value range per brick, rebuilt whenever the voxels are (re)set.
@@ -75,7 +84,8 @@ class RenderVolume {
 
   // Overwrites slices [k0, k0 + count) from x-fastest `slices` and refreshes what reads them
   // (value ranges of the touched bricks, the bricked copy, min and max) without allocating:
-  // a dose arriving slice by slice over the link.
+  // a dose arriving slice by slice over the link. Writes are for float volumes (a dose, an
+  // ultrasound reconstruction): a 16-bit volume refuses them (InputError).
   void write_slices(int k0, int count, const float* slices);
   // Overwrites every voxel the listed bricks read (BrickGrid indices; brick b reads voxels
   // [b*B, b*B + B] per axis) from the x-fastest grid `source` of the same dims, and refreshes
@@ -110,7 +120,12 @@ class RenderVolume {
   static constexpr int kApron = kBrickCells + 1, kApron2 = kApron * kApron;
   static constexpr int kBrickCorner[8] = {
       0, 1, kApron, kApron + 1, kApron2, kApron2 + 1, kApron2 + kApron, kApron2 + kApron + 1};
-  std::vector<float> bricked_;
+  std::vector<float> bricked_;       // float sources
+  std::vector<uint16_t> bricked16_;  // u8 and u16 sources, 2 bytes a voxel instead of 4
+  bool u16_ = false;                 // which of the two holds the voxels
+  float value(size_t index) const {
+    return holds_u16() ? float(bricked16_[index]) : bricked_[index];
+  }
   size_t brick_base(int bx, int by, int bz) const {
     return (size_t(bx) +
             size_t(bricks_.bricks.x) * (size_t(by) + size_t(bricks_.bricks.y) * size_t(bz))) *
@@ -123,6 +138,8 @@ class RenderVolume {
   template <class Voxel>
   void fill_brick(size_t b, Voxel&& voxel);
   void update_range(size_t b);
+  void put(size_t index, float v);
+  void refuse_writes_to_u16() const;
   void update_min_max();
 };
 

@@ -2,6 +2,7 @@
 // agree in every mode, on the full multimodal demo scene.
 #include <gtest/gtest.h>
 
+#include "core/error.h"
 #include "firmware-host/session/builtin_scenes.h"
 #include "firmware-host/session/scene_loader.h"
 #include "io/scene_file.h"
@@ -43,10 +44,62 @@ TEST(RenderVolume, BrickedCornersAreTheVoxels) {
       for (int i = 0; i + 1 < g.dims.x; ++i) {
         float c[8];
         vol.cell_corners(i, j, k, c);
-        for (int q = 0; q < 8; ++q)
-          ASSERT_EQ(c[q], vol.at(i + (q & 1), j + ((q >> 1) & 1), k + ((q >> 2) & 1)))
-              << i << "," << j << "," << k << " corner " << q;
+        for (int q = 0; q < 8; ++q) {
+          const int64_t n = vol.offset(i + (q & 1), j + ((q >> 1) & 1), k + ((q >> 2) & 1));
+          ASSERT_EQ(c[q], v[size_t(n)]) << i << "," << j << "," << k << " corner " << q;
+          ASSERT_EQ(c[q], vol.at(i + (q & 1), j + ((q >> 1) & 1), k + ((q >> 2) & 1)));
+        }
       }
+  EXPECT_EQ(vol.linear(), v);
+  EXPECT_FALSE(vol.holds_u16());
+}
+
+// A u8 or u16 grid is held at 16 bits a voxel: the same corners, ranges and samples as the
+// float copy of the same values, to the bit, over the whole u16 range; writes are refused.
+TEST(RenderVolume, SixteenBitGridsReadAsTheirFloatCopies) {
+  GridGeometry g;
+  g.dims = {19, 10, 13};
+  g.spacing = {0.7, 1.1, 2.0};
+  const size_t n = size_t(g.voxel_count());
+  std::vector<float> as_float(n);
+  std::vector<uint16_t> u16(n);
+  std::vector<uint8_t> u8(n);
+  for (size_t i = 0; i < n; ++i) {
+    u16[i] = uint16_t(i == 7 ? 65535u : (i * 2654435761u) % 65536u);
+    u8[i] = uint8_t(u16[i] >> 8);
+    as_float[i] = float(u16[i]);
+  }
+  ScalarVolume s16{g, u16}, s8{g, u8};
+  const RenderVolume a(s16), b(g, as_float), c(s8);
+  EXPECT_TRUE(a.holds_u16());
+  EXPECT_TRUE(c.holds_u16());
+  EXPECT_FALSE(b.holds_u16());
+  EXPECT_EQ(a.max_value(), 65535.0f);
+  EXPECT_EQ(a.bricks().lo, b.bricks().lo);
+  EXPECT_EQ(a.bricks().hi, b.bricks().hi);
+  const BrickGrid oracle = BrickGrid::build(as_float.data(), g.dims);
+  EXPECT_EQ(a.bricks().hi, oracle.hi);
+  EXPECT_EQ(a.linear(), as_float);
+  for (size_t i = 0; i < n; ++i) ASSERT_EQ(c.linear()[i], float(u8[i])) << i;
+  for (int k = 0; k + 1 < g.dims.z; ++k)
+    for (int j = 0; j + 1 < g.dims.y; ++j)
+      for (int i = 0; i + 1 < g.dims.x; ++i) {
+        float ca[8], cb[8];
+        a.cell_corners(i, j, k, ca);
+        b.cell_corners(i, j, k, cb);
+        for (int q = 0; q < 8; ++q) ASSERT_EQ(ca[q], cb[q]) << i << "," << j << "," << k;
+      }
+  float va = 0, vb = 0;
+  const glm::dvec3 p(5.3, 4.1, 11.7);
+  ASSERT_TRUE(a.sample(p, &va));
+  ASSERT_TRUE(b.sample(p, &vb));
+  EXPECT_EQ(va, vb);
+  RenderVolume w(s16);
+  const std::vector<float> slice(size_t(g.dims.x) * size_t(g.dims.y), 1.0f);
+  EXPECT_THROW(w.write_slices(2, 1, slice.data()), InputError);
+  const uint32_t brick = 0;
+  EXPECT_THROW(w.write_bricks(std::span<const uint32_t>(&brick, 1), as_float.data()), InputError);
+  EXPECT_EQ(w.linear(), as_float);  // nothing lost
 }
 
 TEST(BrickGrid, SliceUpdateMatchesAFullRebuild) {
