@@ -140,11 +140,13 @@ int run_bench_table(const std::string& scene_name, int width, int height, int fr
 }
 
 int run_bench_orbit(const std::string& scene_name, int views, int width, int height, bool stats,
-                    const std::vector<RenderMode>& modes, bool general) {
+                    const std::vector<RenderMode>& modes, bool general, int upsample) {
   SceneDescription desc = load_scene_description(scene_name);
+  if (desc.anatomy && upsample > 1) desc.anatomy->upsample = upsample;
   const int all = int(std::max(1u, std::thread::hardware_concurrency()));
-  std::printf("%s, %dx%d, every pixel, mean of %d orbit views (vista bench --orbit %d%s)\n\n",
-              desc.title.c_str(), width, height, views, views, general ? " --general" : "");
+  std::printf("%s, %dx%d, every pixel, mean of %d orbit views (vista bench --orbit %d%s%s)\n\n",
+              desc.title.c_str(), width, height, views, views, general ? " --general" : "",
+              upsample > 1 ? (" --upsample " + std::to_string(upsample)).c_str() : "");
   std::printf("| mode | 1 thread (ms/view) | %d threads (ms/view) | speed-up | rays/view |\n", all);
   std::printf("|---|---|---|---|---|\n");
   std::vector<std::pair<RenderMode, RayCounters>> counted;

@@ -18,8 +18,10 @@ int run_bench_table(const std::string& scene_name, int width, int height, int fr
 // Every-pixel frames of `views` views orbiting the scene's target in each mode (isosurface,
 // shaded DVR when the scene has a transfer function, MIP), on 1 thread and on all: mean time
 // per view; with `stats`, what the rays of a view cost on average. `modes` limits the modes (all
-// when empty); `general`: every ray takes the general walk, as before the specialised ones.
+// when empty); `general`: every ray takes the general walk, as before the specialised ones;
+// `upsample`: the anatomy that many times finer per axis (the cost-growth rows).
 int run_bench_orbit(const std::string& scene_name, int views, int width, int height, bool stats,
-                    const std::vector<RenderMode>& modes = {}, bool general = false);
+                    const std::vector<RenderMode>& modes = {}, bool general = false,
+                    int upsample = 1);
 
 }  // namespace vista

@@ -93,9 +93,10 @@ struct SamplingOptions {
 
 int run_render(const std::string& scene_name, const std::string& out_path, int width, int height,
                int threads, const FrameSettings& settings, const std::string& test_mode,
-               bool window, double window_timeout, const std::vector<int>& pick) {
+               bool window, double window_timeout, const std::vector<int>& pick, int upsample) {
   auto t0 = std::chrono::steady_clock::now();
   SceneDescription desc = load_scene_description(scene_name);
+  if (desc.anatomy && upsample > 1) desc.anatomy->upsample = upsample;
   std::fprintf(stderr, "scene: %s (%s)\n", desc.title.c_str(), desc.file.c_str());
   LoadedScene scene =
       load_scene(desc, [](const std::string& m) { std::fprintf(stderr, "  %s\n", m.c_str()); });
@@ -168,6 +169,9 @@ int main(int argc, char** argv) {
   render->add_flag("--window", window, "also show the image in a window when a display exists");
   render->add_option("--window-timeout", window_timeout, "close the window after this many s");
   render->add_option("--pick", pick, "report dose and tissue at pixel X Y")->expected(2);
+  int upsample = 1;
+  render->add_option("--upsample", upsample, "the anatomy N times finer per axis (trilinear)")
+      ->check(CLI::Range(1, 4));
   SamplingOptions render_sampling;
   render_sampling.add_to(render);
   std::string test_mode;
@@ -246,6 +250,8 @@ int main(int argc, char** argv) {
   bench->add_flag("--stats", bench_stats,
                   "with --table or --orbit: what the rays cost (bricks, cells, cubics, hits)");
   std::vector<RenderMode> orbit_modes;
+  bench->add_option("--upsample", upsample, "with --orbit: the anatomy N times finer per axis")
+      ->check(CLI::Range(1, 4));
   bench->add_option("--mode", orbit_modes, "with --orbit: only these modes (repeatable)")
       ->transform(CLI::CheckedTransformer(
           std::map<std::string, RenderMode>{{"isosurface", RenderMode::isosurface},
@@ -405,7 +411,7 @@ int main(int argc, char** argv) {
     }
     if (*render)
       return run_render(scene, out, width, height, threads, render_sampling.settings(), test_mode,
-                        window, window_timeout, pick);
+                        window, window_timeout, pick, upsample);
     if (*view) {
       vo.progressive.target_frame_s = view_target_ms / 1000.0;
       SceneDescription desc = load_scene_description(view_scene);
@@ -418,7 +424,7 @@ int main(int argc, char** argv) {
     }
     if (*bench && orbit > 0)
       return run_bench_orbit(bench_scene, orbit, width, height, bench_stats, orbit_modes,
-                             orbit_general);
+                             orbit_general, upsample);
     if (*bench && table) return run_bench_table(bench_scene, width, height, frames, bench_stats);
     if (*bench)
       return run_bench(bench_scene, width, height, threads, frames, bench_sampling.settings());

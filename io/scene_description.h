@@ -38,6 +38,9 @@ struct AnatomyDescription {
   // Subtracted from the anatomy's values to give Hounsfield units for the dose engine: the
   // phantom stores CT numbers (HU + 1024); DICOM is rescaled to HU already.
   double hu_offset = 0.0;
+  // Trilinearly upsampled this many times finer per axis after loading (1: as loaded): the
+  // benchmarks' larger volumes from the same data.
+  int upsample = 1;
   std::vector<SurfaceDescription> surfaces;
   std::string where;
 };

@@ -189,7 +189,7 @@ AnatomyDescription read_anatomy(Reader& r, const toml::table& t) {
   r.only(t, c,
          {"source", "path", "pattern", "first", "count", "width", "height", "type", "endian",
           "spacing", "origin", "direction", "surface", "series", "uneven_spacing", "structures",
-          "beams", "hu_offset"});
+          "beams", "hu_offset", "upsample"});
   AnatomyDescription a;
   a.where = r.where(t);
   const std::string src = r.string(t, c, "source", "phantom");
@@ -266,6 +266,9 @@ AnatomyDescription read_anatomy(Reader& r, const toml::table& t) {
            "expected \"phantom\", \"raw_slices\", \"dicom\" or \"volume_file\"");
   }
   a.hu_offset = r.number(t, c, "hu_offset", a.hu_offset);
+  a.upsample = r.integer(t, c, "upsample", 1);
+  if (a.upsample < 1 || a.upsample > 4)
+    r.fail(*t.get("upsample"), "anatomy.upsample", "must be a whole number from 1 to 4");
   r.tables(t, c, "surface", [&](const toml::table& s, const std::string& sc) {
     a.surfaces.push_back(read_surface(r, s, sc));
   });

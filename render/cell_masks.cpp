@@ -4,6 +4,7 @@
 #include <algorithm>
 
 #include "render/render_scene.h"
+#include "render/worker_pool.h"
 
 namespace vista {
 
@@ -15,7 +16,9 @@ CellMasks CellMasks::build(const RenderVolume& volume, const std::vector<float>&
   const glm::ivec3 nb = volume.bricks().bricks;
   const size_t n = isovalues.size();
   m.bits_.assign(size_t(nb.x) * nb.y * nb.z * n * 16, 0);
-  for (int bz = 0; bz < nb.z; ++bz)
+  WorkerPool pool;
+  // Brick layers in parallel: each brick's words are its own.
+  parallel_for(pool, nb.z, [&](int bz) {
     for (int by = 0; by < nb.y; ++by)
       for (int bx = 0; bx < nb.x; ++bx) {
         const glm::ivec3 first = glm::ivec3(bx, by, bz) * kBrickCells;
@@ -36,6 +39,7 @@ CellMasks CellMasks::build(const RenderVolume& volume, const std::vector<float>&
               }
             }
       }
+  });
   return m;
 }
 

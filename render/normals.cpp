@@ -19,15 +19,6 @@ int round_non_negative(double v) {
   return f + (v - double(f) >= 0.5 ? 1 : 0);
 }
 
-// Splits [0, n) among the pool's workers in contiguous runs.
-template <class Body>
-void parallel_layers(WorkerPool& pool, int n, Body&& body) {
-  auto job = [&](int worker) {
-    const int w = pool.threads();
-    for (int k = n * worker / w; k < n * (worker + 1) / w; ++k) body(k);
-  };
-  pool.run(job);
-}
 }  // namespace
 
 uint16_t encode_normal(const glm::dvec3& n, int bits_per_axis) {
@@ -45,7 +36,7 @@ uint16_t encode_normal(const glm::dvec3& n, int bits_per_axis) {
   auto quantise = [&](double u) {
     const int q =
         std::clamp(round_non_negative(std::max(0.0, (u * 0.5 + 0.5) * coarse)), 0, coarse);
-    return round_non_negative(double(q) * levels / coarse);
+    return coarse == levels ? q : round_non_negative(double(q) * levels / coarse);
   };
   const int qx = quantise(x), qy = quantise(y);
   uint16_t code = uint16_t(qx | (qy << kNormalCodeBits));
@@ -97,7 +88,7 @@ NormalVolume NormalVolume::compute(const RenderVolume& v, int bits_per_axis, int
   };
   WorkerPool pool(threads);
   // Slices in parallel: each voxel's code is its own.
-  parallel_layers(pool, d.z, [&](int k) {
+  parallel_for(pool, d.z, [&](int k) {
     for (int j = 0; j < d.y; ++j) {
       for (int i = 0; i < d.x; ++i) {
         // Relative to the values the differences are taken of, in double: a threshold scaled
@@ -113,6 +104,10 @@ NormalVolume NormalVolume::compute(const RenderVolume& v, int bits_per_axis, int
           return (vb - va) / double(b[axis] - a[axis]);
         };
         const glm::dvec3 per_voxel(diff(0), diff(1), diff(2));
+        if (per_voxel == glm::dvec3(0.0)) {  // flat (most of a CT's air): no normal
+          store(i, j, k, kNoNormal);
+          continue;
+        }
         const glm::dvec3 g = to_patient * per_voxel;
         const double len = glm::length(g);
         // Differences per voxel below this are numerical noise in a flat region (per voxel,

@@ -8,6 +8,7 @@
 #include "core/error.h"
 #include "render/simd_minmax.h"
 #include "render/trilinear.h"
+#include "render/worker_pool.h"
 
 namespace vista {
 
@@ -86,9 +87,19 @@ void RenderVolume::init(Voxel&& voxel) {
       bricked16_.assign(n * size_t(kApron2 * kApron), 0);
     else
       bricked_.assign(n * size_t(kApron2 * kApron), 0.0f);
-    for (int bz = 0; bz < nb.z; ++bz)
+    // Brick layers are independent: on every hardware thread for a large grid (a CT), on
+    // this one for a small one (a dose, where starting threads would cost more).
+    auto layer = [&](int bz) {
       for (int c = 0; c < kApron; ++c) fill_bricked_plane(bz, c, voxel);
-    for (size_t b = 0; b < n; ++b) update_range(b);
+      const size_t per_layer = size_t(nb.x) * size_t(nb.y);
+      for (size_t b = size_t(bz) * per_layer; b < size_t(bz + 1) * per_layer; ++b) update_range(b);
+    };
+    if (geometry_.voxel_count() >= (int64_t(1) << 22)) {
+      WorkerPool pool;
+      parallel_for(pool, nb.z, layer);
+    } else {
+      for (int bz = 0; bz < nb.z; ++bz) layer(bz);
+    }
     update_min_max();
   }
 }

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <atomic>
+#include <cstdint>
 #include <thread>
 #include <vector>
 
@@ -36,5 +37,16 @@ class WorkerPool {
   std::atomic<bool> stop_{false};
   std::vector<std::thread> workers_;
 };
+
+// Runs body(k) for every k in [0, n), split among the pool's workers in contiguous runs (for
+// work whose items are independent: slices, brick layers).
+template <class Body>
+void parallel_for(WorkerPool& pool, int n, Body&& body) {
+  auto job = [&](int worker) {
+    const int w = pool.threads();
+    for (int k = int(int64_t(n) * worker / w); k < int(int64_t(n) * (worker + 1) / w); ++k) body(k);
+  };
+  pool.run(job);
+}
 
 }  // namespace vista

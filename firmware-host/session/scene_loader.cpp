@@ -14,6 +14,7 @@
 #include "io/volume_file.h"
 #include "render/beam_outline.h"
 #include "render/legend.h"
+#include "render/volume_upsampling.h"
 #include "sim/dose/analytic_beam_dose.h"
 #include "sim/phantom/head_phantom.h"
 
@@ -120,6 +121,11 @@ LoadedScene load_scene(const SceneDescription& d, const Progress& progress,
       }
     }
     ct.validate(a.where);
+    if (a.upsample > 1) {
+      if (out.labels) throw InputError(a.where, "upsample is for anatomy without structures");
+      say("anatomy: upsampling " + std::to_string(a.upsample) + " times per axis");
+      ct = upsample_volume(ct, a.upsample);
+    }
     out.anatomy = std::make_unique<RenderVolume>(ct);
     say("anatomy: precomputing quantised normals for " + std::to_string(ct.geometry.voxel_count()) +
         " voxels");

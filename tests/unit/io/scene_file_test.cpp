@@ -90,6 +90,8 @@ TEST(SceneFile, ErrorsNameFileLineAndField) {
   expect_error("[anatomy]\nsource = \"dicom\"\npath = \"x\"\nuneven_spacing = \"guess\"\n", 4,
                "expected \"refuse\" or \"resample\"");
   expect_error("[anatomy]\nsource = \"raw_slices\"\n", 1, "'anatomy.path': is required");
+  expect_error("[anatomy]\nupsample = 5\n", 2, "'anatomy.upsample': must be a whole number");
+  expect_error("[anatomy]\nupsample = 1.5\n", 2, "'anatomy.upsample': expected an integer");
   expect_error("\n[anatomy]\n[[anatomy.surface]]\nopacity = 0.5\n", 3,
                "'anatomy.surface[0].value'");
   expect_error("[[anatomy.surface]]\nvalue = 1\nopacity = 1.5\n", 3, "must lie in [0, 1]");
