@@ -1,5 +1,9 @@
-// Cut-plane isocontours on linear dose fields lie within a tenth of a voxel of the exact line.
+// The cut plane: dose isocontours on linear fields within a tenth of a voxel of the exact line
+// (one level or seven at once, axial or oblique planes), the anatomy through its grey window,
+// and reconstructed ultrasound over it.
 #include <gtest/gtest.h>
+
+#include <algorithm>
 
 #include "render/frame_renderer.h"
 #include "tests/support/test_volumes.h"
@@ -14,29 +18,53 @@ struct ContourCase {
   Frame fb;
 };
 
-// Dose grid 41 x 41 x 5 voxels of 2 mm; an axial cut plane through z = 4 mm, seen from above
-// by an orthographic camera at 0.4 mm per pixel (a fifth of a voxel).
-void render_contour(ContourCase& c, const std::function<double(const glm::dvec3&)>& dose,
-                    float level) {
+// `plane` clipped to grid g's box as the scene's cut plane.
+void add_cut_plane(RenderScene& scene, const GridGeometry& g, const Plane& plane,
+                   float opacity = Polygon{}.opacity) {
+  Polygon p;
+  p.vertices = clip_plane_to_box(plane, g.T_patient_index(), g.dims);
+  ASSERT_GE(p.vertices.size(), 3u);
+  p.is_cut_plane = true;
+  p.color = glm::vec3(0.5f);
+  p.opacity = opacity;
+  p.finalize("test");
+  scene.polygons = {p};
+  scene.cut_plane.polygon_index = 0;
+}
+
+// Seen from above by an orthographic camera at 0.4 mm per pixel (a fifth of a 2 mm voxel).
+Camera top_view() {
+  return orthographic_camera({40, 40, 100}, {40, 40, 4}, {0, 1, 0}, 64.0, 160, 160);
+}
+
+void render_every_pixel(const RenderScene& scene, const Camera& cam, Frame& fb) {
+  FrameRenderer r(2, 16);
+  r.render(scene, cam, FrameSettings::every_pixel(), fb);
+}
+
+// Dose grid 41 x 41 x `nz` voxels of 2 mm, cut by `plane` with contours at `levels` in
+// `colors`, seen by `camera`.
+void render_contours(ContourCase& c, const std::function<double(const glm::dvec3&)>& dose, int nz,
+                     const Plane& plane, const std::vector<float>& levels,
+                     const std::vector<glm::vec3>& colors, const Camera& camera) {
   GridGeometry g = test::cube_grid(41, 2.0);
-  g.dims.z = 5;
+  g.dims.z = nz;
   c.dose = test::sampled_volume(g, dose);
   c.scene.dose = &c.dose;
   c.scene.lighting = test::flat_lighting();
-  Polygon p;
-  p.vertices = clip_plane_to_box({{0, 0, 4.0}, {0, 0, 1}}, g.T_patient_index(), g.dims);
-  ASSERT_EQ(p.vertices.size(), 4u);
-  p.is_cut_plane = true;
-  p.color = glm::vec3(0.5f);
-  p.finalize("test");
-  c.scene.polygons = {p};
-  c.scene.cut_plane.polygon_index = 0;
-  c.scene.cut_plane.contour_levels = {level};
-  c.scene.cut_plane.contour_colors = {{1.0f, 0.0f, 0.0f}};
+  add_cut_plane(c.scene, g, plane);
+  c.scene.cut_plane.contour_levels = levels;
+  c.scene.cut_plane.contour_colors = colors;
   c.scene.cut_plane.contour_width_px = 1.5f;
-  c.camera = orthographic_camera({40, 40, 100}, {40, 40, 4}, {0, 1, 0}, 64.0, 160, 160);
-  FrameRenderer r(2, 16);
-  r.render(c.scene, c.camera, FrameSettings::every_pixel(), c.fb);
+  c.camera = camera;
+  render_every_pixel(c.scene, c.camera, c.fb);
+}
+
+// An axial cut plane through z = 4 mm of a 5-slice grid, seen from above by an orthographic
+// camera at 0.4 mm per pixel (a fifth of a voxel), one red contour at `level`.
+void render_contour(ContourCase& c, const std::function<double(const glm::dvec3&)>& dose,
+                    float level) {
+  render_contours(c, dose, 5, {{0, 0, 4.0}, {0, 0, 1}}, {level}, {{1.0f, 0.0f, 0.0f}}, top_view());
 }
 
 // Coverage of the contour colour at a pixel: the plane grey 0.5 is blended towards red.
@@ -91,6 +119,103 @@ TEST(CutPlaneContours, ObliqueGradientLiesOnTheExactLine) {
   EXPECT_LT(worst, 0.3 + 0.2);            // fully covered pixels lie within the half width
 }
 
+// Seven levels at once (the most a cut plane takes), each in its own colour: every line lies
+// on its own exact position, in its own colour, none lost or swapped.
+TEST(CutPlaneContours, SevenLevelsAtOnceEachOnItsLineInItsColour) {
+  ContourCase c;
+  const std::vector<float> levels = {5, 10, 15, 20, 25, 30, 35};  // 0.5 Gy/mm: x = 2 level
+  const std::vector<glm::vec3> colors = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}, {1, 1, 0},
+                                         {1, 0, 1}, {0, 1, 1}, {1, 1, 1}};
+  render_contours(
+      c, [](const glm::dvec3& p) { return 0.5 * p.x; }, 5, {{0, 0, 4.0}, {0, 0, 1}}, levels, colors,
+      top_view());
+  for (size_t l = 0; l < levels.size(); ++l) {
+    const double want_x = 2.0 * levels[l];
+    const glm::dvec3 dir = glm::normalize(glm::dvec3(colors[l]) - 0.5);
+    for (int y = 20; y < 140; y += 10) {
+      double sw = 0.0, swx = 0.0;
+      for (int x = 0; x < 160; ++x) {
+        const glm::dvec3 px = pixel_point(c.camera, x, y);
+        if (std::abs(px.x - want_x) > 5.0) continue;  // the lines are 10 mm apart
+        const glm::dvec3 off = glm::dvec3(c.fb.lattice.at(x, y).color) - 0.5;
+        const double w = glm::length(off);
+        if (w <= 1e-6) continue;
+        // The blend moves the plane's grey towards this level's colour, no other.
+        EXPECT_GT(glm::dot(off / w, dir), 0.99) << "level " << levels[l] << " row " << y;
+        sw += w;
+        swx += w * px.x;
+      }
+      ASSERT_GT(sw, 0.0) << "level " << levels[l] << " missing in row " << y;
+      EXPECT_NEAR(swx / sw, want_x, 0.1 * 2.0) << "level " << levels[l] << " row " << y;
+    }
+  }
+}
+
+// A cut plane tilted out of every axis (normal (1, 1, 1)): the contour of a dose linear in x
+// is where the plane meets x = 2 level, seen head-on through the plane.
+TEST(CutPlaneContours, ObliquePlaneContourLiesOnThePlanesLine) {
+  ContourCase c;
+  const glm::dvec3 centre(40, 40, 40), n = glm::normalize(glm::dvec3(1, 1, 1));
+  render_contours(
+      c, [](const glm::dvec3& p) { return 0.5 * p.x; }, 41, {centre, n}, {21.3f},
+      {{1.0f, 0.0f, 0.0f}},
+      orthographic_camera(centre + n * 200.0, centre, {0, 0, 1}, 64.0, 160, 160));
+  double sw = 0.0, swx = 0.0;
+  int rows_with_line = 0;
+  for (int y = 0; y < 160; ++y) {
+    double row = 0.0;
+    for (int x = 0; x < 160; ++x) {
+      const double w = coverage(c.fb.lattice.at(x, y));
+      if (w <= 1e-6) continue;
+      const Ray r = c.camera.ray(x + 0.5, y + 0.5);
+      const glm::dvec3 p =
+          r.origin + r.direction * (glm::dot(centre - r.origin, n) / glm::dot(r.direction, n));
+      sw += w;
+      swx += w * p.x;
+      row += w;
+      if (w > 0.99) {
+        EXPECT_NEAR(p.x, 42.6, 0.6) << x << "," << y;  // within the half width
+      }
+    }
+    rows_with_line += row > 0.0;
+  }
+  EXPECT_GT(rows_with_line, 60);
+  EXPECT_NEAR(swx / sw, 42.6, 0.1 * 2.0);
+}
+
+// The anatomy on the plane through its grey window: a CT ramp of 25 units per mm along x with
+// window 400, level 1000 is black up to x = 32 mm, white from 48, linear between (exact for a
+// linear field), and the plane fades out below an eighth of the window (air shows the scene).
+TEST(CutPlaneAnatomy, GreyFollowsTheWindowAndLevelAndAirFadesOut) {
+  GridGeometry g = test::cube_grid(41, 2.0);
+  g.dims.z = 5;
+  test::IsoScene a(test::sampled_volume(g, [](const glm::dvec3& p) { return 25.0 * p.x; }), {});
+  RenderScene& scene = a.scene;
+  add_cut_plane(scene, g, {{0, 0, 4.0}, {0, 0, 1}}, 1.0f);
+  scene.cut_plane.window = 400.0f;
+  scene.cut_plane.level = 1000.0f;
+  const Camera cam = top_view();
+  Frame fb;
+  render_every_pixel(scene, cam, fb);
+  int grey_pixels = 0, air_pixels = 0;
+  for (int y = 10; y < 150; y += 7)
+    for (int x = 0; x < 160; ++x) {
+      const double px = pixel_point(cam, x, y).x;
+      const PixelResult& q = fb.lattice.at(x, y);
+      const double want = std::clamp((25.0 * px - 800.0) / 400.0, 0.0, 1.0);
+      if (want > 0.125) {
+        ASSERT_EQ(q.alpha, 1.0f) << x << "," << y;
+        ASSERT_NEAR(q.color.r, want, 2e-3) << "x = " << px << " mm";
+        ++grey_pixels;
+      } else if (want == 0.0) {
+        ASSERT_EQ(q.alpha, 0.0f) << "air at x = " << px << " mm hides the scene";
+        ++air_pixels;
+      }
+    }
+  EXPECT_GT(grey_pixels, 1000);
+  EXPECT_GT(air_pixels, 500);
+}
+
 // Reconstructed ultrasound on the cut plane: its grey through its own window, blended over the
 // plane by its opacity, only where the reconstruction holds a value (0: nothing pasted there).
 TEST(CutPlaneUltrasound, EchoesShowInTheirWindowWhereTheVolumeHasThem) {
@@ -102,28 +227,20 @@ TEST(CutPlaneUltrasound, EchoesShowInTheirWindowWhereTheVolumeHasThem) {
   RenderScene scene;
   scene.ultrasound = &us;
   scene.lighting = test::flat_lighting();
-  Polygon p;
-  p.vertices = clip_plane_to_box({{0, 0, 4.0}, {0, 0, 1}}, g.T_patient_index(), g.dims);
-  p.is_cut_plane = true;
-  p.color = glm::vec3(0.5f);
-  p.opacity = 1.0f;
-  p.finalize("test");
-  scene.polygons = {p};
-  scene.cut_plane.polygon_index = 0;
+  add_cut_plane(scene, g, {{0, 0, 4.0}, {0, 0, 1}}, 1.0f);
   scene.cut_plane.ultrasound_window = 255.0f;
   scene.cut_plane.ultrasound_level = 127.5f;
   scene.cut_plane.ultrasound_opacity = 0.8f;
-  const Camera cam = orthographic_camera({40, 40, 100}, {40, 40, 4}, {0, 1, 0}, 64.0, 160, 160);
-  FrameRenderer r(2, 16);
+  const Camera cam = top_view();
   Frame fb;
-  r.render(scene, cam, FrameSettings::every_pixel(), fb);
+  render_every_pixel(scene, cam, fb);
   // x = 20 mm (pixel 30): 0.5 grey blended 80 % towards 204/255 = 0.8 -> 0.74.
   EXPECT_NEAR(fb.lattice.at(30, 80).color.r, 0.5f + 0.8f * (0.8f - 0.5f), 1e-3);
   // x = 60 mm (pixel 130): no echoes there, the plane's own grey.
   EXPECT_NEAR(fb.lattice.at(130, 80).color.r, 0.5f, 1e-3);
   // Switched off, the echoes are gone.
   scene.cut_plane.show_ultrasound = false;
-  r.render(scene, cam, FrameSettings::every_pixel(), fb);
+  render_every_pixel(scene, cam, fb);
   EXPECT_NEAR(fb.lattice.at(30, 80).color.r, 0.5f, 1e-3);
 }
 
