@@ -22,6 +22,7 @@ vista_test(render_tests
   unit/render/anatomy_caster_test.cpp
   unit/render/entry_map_test.cpp
   unit/render/volume_upsampling_test.cpp
+  unit/render/legend_pick_test.cpp
   unit/render/ray_caster_structures_test.cpp
   unit/render/contour_raster_test.cpp unit/render/head_tracked_view_test.cpp unit/render/stereo_layout_test.cpp)
 vista_test(io_tests unit/io/scene_file_test.cpp unit/io/raw_slices_test.cpp
