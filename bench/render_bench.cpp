@@ -60,6 +60,33 @@ BENCHMARK(BM_Frame)
     ->UseRealTime()
     ->MinTime(0.5);
 
+// The seed's load balancing measured (its 10-20 %): the fully refined adaptive frame on all
+// threads with regions costliest first (0, the default), regions in index order (1) and scan
+// lines level by level (2). The frame before each timed one sets the costs the order uses.
+void BM_WorkOrder(benchmark::State& state) {
+  LoadedScene& scene = scene_for(RenderMode::isosurface);
+  const Camera cam = scene_cameras(scene, 640, 512)[0];
+  resolve_lights(scene, cam);
+  FrameRenderer renderer(0);
+  FrameSettings settings;
+  if (state.range(0) == 2) settings.scheme = WorkScheme::scan_lines;
+  renderer.set_costliest_first(state.range(0) == 0);
+  Frame frame;
+  renderer.render(scene.render, cam, settings, frame);
+  for (auto _ : state) {
+    renderer.render(scene.render, cam, settings, frame);
+    benchmark::DoNotOptimize(frame.image.rgba.data());
+  }
+}
+BENCHMARK(BM_WorkOrder)
+    ->Arg(0)
+    ->Arg(1)
+    ->Arg(2)
+    ->ArgName("order")
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->MinTime(1.0);
+
 // What an isovalue change costs: nothing is precomputed per isovalue (bricks keep their
 // min/max, tested against the isovalues as rays visit them), so the first frame after a
 // change costs the same as any other. What does get rebuilt is the bricked copy and its

@@ -148,10 +148,12 @@ void FrameRenderer::render_regions(Frame& frame, const AdaptiveSettings& samplin
   }
   // Most expensive first, so the cheap regions fill in at the end (ties in index order).
   for (int i = 0; i < n; ++i) region_order_[size_t(i)] = i;
-  std::sort(region_order_.begin(), region_order_.end(), [&](int a, int b) {
-    const double ca = region_seconds_[size_t(a)], cb = region_seconds_[size_t(b)];
-    return ca != cb ? ca > cb : a < b;
-  });
+  if (costliest_first_)
+    std::sort(region_order_.begin(), region_order_.end(), [&](int a, int b) {
+      const double ca = region_seconds_[size_t(a)], cb = region_seconds_[size_t(b)];
+      return ca != cb ? ca > cb : a < b;
+    });
+  stats_.region_order = region_order_;  // the same size each frame: no allocation
   next_.store(0);
   auto job = [&](int worker) {
     WorkerScratch& s = scratch_[size_t(worker)];
@@ -196,6 +198,7 @@ void FrameRenderer::render_regions(Frame& frame, const AdaptiveSettings& samplin
     }
   };
   pool_.run(job);
+  stats_.region_seconds = region_seconds_;
 }
 
 void FrameRenderer::render_scan_lines(Frame& frame, const AdaptiveSettings& sampling,

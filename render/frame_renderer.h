@@ -42,7 +42,9 @@ struct FrameStats {
   // Regions scheme: which worker rendered each region (row-major), for Fig. 15.
   int regions_x = 0, regions_y = 0, region_size = 0;
   std::vector<int> region_worker;
-  RayCounters counters;  // with counting on (FrameRenderer::set_counting), else zero
+  std::vector<int> region_order;       // the order regions were handed out this frame
+  std::vector<double> region_seconds;  // what each region cost this frame (row-major)
+  RayCounters counters;                // with counting on (FrameRenderer::set_counting), else zero
 };
 
 // The image of a frame and the samples behind it.
@@ -92,6 +94,9 @@ class FrameRenderer {
   void set_counting(bool on) { counting_ = on; }
   // Off: every ray takes the ray caster's general walk (RayCaster::set_specialised).
   void set_specialised(bool on) { caster_.set_specialised(on); }
+  // Regions scheme: the most expensive of the previous frame first (the default, so the
+  // cheap ones fill in at the end), or in index order (for measuring what that gains).
+  void set_costliest_first(bool on) { costliest_first_ = on; }
   const RayCaster& caster() const { return caster_; }
 
  private:
@@ -117,6 +122,7 @@ class FrameRenderer {
   std::atomic<int> next_{0};
   std::atomic<int64_t> rays_{0};
   bool counting_ = false;
+  bool costliest_first_ = true;
   SharedRayCounters counters_;
 };
 

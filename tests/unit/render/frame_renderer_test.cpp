@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cstring>
+#include <vector>
 
 #include "core/error.h"
 
@@ -51,6 +52,40 @@ TEST(FrameRenderer, EveryPixelBitIdenticalForAnyThreadCountAndRegionSize) {
       expect_same_image(f, reference,
                         std::to_string(threads) + " threads, region " + std::to_string(region));
     }
+}
+
+// Regions go out costliest first by the previous frame's costs (ties in index order), the
+// first frame in index order; switched off, always in index order. The images are the same.
+TEST(FrameRenderer, RegionsGoOutCostliestFirstByThePreviousFramesCosts) {
+  test::IsoScene s = two_surfaces();
+  const Camera cam = perspective_camera({12, 12, -40}, {12, 12, 12}, {0, 1, 0}, 40, 97, 61);
+  FrameRenderer r(2, 16);
+  Frame a, b, c;
+  r.render(s.scene, cam, FrameSettings{}, a);
+  const FrameStats first = r.stats();
+  const int n = first.regions_x * first.regions_y;
+  ASSERT_EQ(n, 6 * 4);  // 96 x 60 lattice spans of 16
+  ASSERT_EQ(int(first.region_order.size()), n);
+  for (int i = 0; i < n; ++i) EXPECT_EQ(first.region_order[size_t(i)], i);
+  r.render(s.scene, cam, FrameSettings{}, b);
+  const FrameStats second = r.stats();
+  std::vector<int> seen(size_t(n), 0);
+  for (int k = 0; k < n; ++k) {
+    const int i = second.region_order[size_t(k)];
+    ++seen[size_t(i)];
+    if (k == 0) continue;
+    const int prev = second.region_order[size_t(k - 1)];
+    const double cp = first.region_seconds[size_t(prev)], ci = first.region_seconds[size_t(i)];
+    EXPECT_TRUE(cp > ci || (cp == ci && prev < i)) << "place " << k;
+  }
+  for (int i = 0; i < n; ++i) EXPECT_EQ(seen[size_t(i)], 1) << "region " << i;
+  // The regions' costs differ (the surfaces fill some, others are empty), so the order moved.
+  EXPECT_NE(second.region_order, first.region_order);
+  r.set_costliest_first(false);
+  r.render(s.scene, cam, FrameSettings{}, c);
+  EXPECT_EQ(r.stats().region_order, first.region_order);
+  expect_same_image(b, a, "costliest first");
+  expect_same_image(c, a, "index order");
 }
 
 TEST(FrameRenderer, AdaptiveBitIdenticalAcrossThreadsRegionsAndSchemes) {
