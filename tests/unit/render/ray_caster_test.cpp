@@ -155,6 +155,85 @@ TEST(RayCasterCompositing, SurfacesInOneCellCompositeInDepthOrder) {
   EXPECT_NEAR(back.color.g, 0.125f, 1e-5);
 }
 
+// A [[polygon]] between two anatomy surfaces composites in depth order with them wherever it
+// lies: between, behind both, in front of the grid, and from the other side. A 3 x 2 x 2 grid
+// rising 50 a voxel along x: red at x = 0.5, green at 1.5, each at opacity 0.5, blue plane.
+TEST(RayCasterCompositing, APolygonBetweenTwoSurfacesCompositesInDepthOrder) {
+  GridGeometry g = cube_grid(2);
+  g.dims.x = 3;
+  IsoScene s(sampled_volume(g, [](const glm::dvec3& p) { return 50.0 * p.x; }),
+             {{25.0f, {1, 0, 0}, 0.5f}, {75.0f, {0, 1, 0}, 0.5f}});
+  s.scene.opacity_cutoff = 1.0f;
+  const Camera cam = any_camera();
+  struct Case {
+    double x;           // where the plane lies
+    glm::vec3 forward;  // the colour seen along +x
+    glm::vec3 back;     // and along -x
+  };
+  const Case cases[] = {{1.0, {0.5f, 0.125f, 0.25f}, {0.125f, 0.5f, 0.25f}},
+                        {1.8, {0.5f, 0.25f, 0.125f}, {0.125f, 0.25f, 0.5f}},
+                        {-0.5, {0.25f, 0.125f, 0.5f}, {0.25f, 0.5f, 0.125f}}};
+  for (const Case& c : cases) {
+    Polygon p;
+    p.vertices = {{c.x, -5, -5}, {c.x, 5, -5}, {c.x, 5, 5}, {c.x, -5, 5}};
+    p.color = {0, 0, 1};
+    p.opacity = 0.5f;
+    p.finalize("test");
+    s.scene.polygons = {p};
+    RayCaster caster;
+    caster.begin_frame(s.scene, cam);
+    const PixelResult f = caster.cast({{-1.0, 0.5, 0.5}, {1.0, 0.0, 0.0}});
+    const PixelResult b = caster.cast({{3.0, 0.5, 0.5}, {-1.0, 0.0, 0.0}});
+    for (int k = 0; k < 3; ++k) {
+      EXPECT_NEAR(f.color[k], c.forward[k], 1e-5) << "plane at x = " << c.x << ", channel " << k;
+      EXPECT_NEAR(b.color[k], c.back[k], 1e-5) << "plane at x = " << c.x << ", channel " << k;
+    }
+    EXPECT_NEAR(f.alpha, 0.875f, 1e-5);
+  }
+}
+
+// Cut-away (the seed's cut plane that removes what lies on the viewer's side): an opaque
+// sphere cut through its centre shows the plane, with the sphere's inside on it, where it
+// showed its near pole; the far half stays; off, the near pole is back.
+TEST(RayCasterCutAway, TheViewersSideOfTheCutPlaneIsRemoved) {
+  const glm::dvec3 c(20, 20, 20);
+  IsoScene s(
+      sampled_volume(cube_grid(41), [&](const glm::dvec3& p) { return 10.0 - glm::length(p - c); }),
+      {{0.0f, {1, 1, 1}, 1.0f}});
+  Polygon plane;
+  plane.vertices = {{0, 0, 20}, {40, 0, 20}, {40, 40, 20}, {0, 40, 20}};
+  plane.is_cut_plane = true;
+  plane.opacity = 1.0f;
+  plane.finalize("test");
+  s.scene.polygons = {plane};
+  s.scene.cut_plane.polygon_index = 0;
+  s.scene.cut_plane.window = 2.0f;  // inside the sphere (values > 1) the plane is white
+  s.scene.cut_plane.level = 1.0f;
+  const Camera cam = perspective_camera({20, 20, 80}, c, {0, 1, 0}, 30, 64, 64);
+  const Ray centre{{20, 20, 80}, {0, 0, -1}};
+  const Ray off_axis{{26, 20, 80}, {0, 0, -1}};  // meets the sphere at z = 20 + 8
+  const Ray outside{{33, 33, 80}, {0, 0, -1}};   // misses the sphere; air on the plane
+  for (bool cut : {false, true}) {
+    s.scene.cut_plane.cut_away_viewer_side = cut;
+    RayCaster caster;
+    caster.begin_frame(s.scene, cam);
+    const PixelResult a = caster.cast(centre), b = caster.cast(off_axis), o = caster.cast(outside);
+    EXPECT_NEAR(a.depth, cut ? 60.0 : 50.0, 0.05) << (cut ? "cut away" : "whole");
+    EXPECT_NEAR(b.depth, cut ? 60.0 : 52.0, 0.05) << (cut ? "cut away" : "whole");
+    EXPECT_NEAR(a.alpha, 1.0f, 1e-6);
+    EXPECT_FALSE(std::isfinite(o.depth)) << "air on the plane hides nothing";
+    if (cut) {
+      EXPECT_NEAR(a.color.r, 1.0f, 1e-6);  // the sphere's inside, white in the window
+    }
+  }
+  // Seen from the far side, the other half is the viewer's and is cut away instead.
+  s.scene.cut_plane.cut_away_viewer_side = true;
+  const Camera below = perspective_camera({20, 20, -40}, c, {0, 1, 0}, 30, 64, 64);
+  RayCaster caster;
+  caster.begin_frame(s.scene, below);
+  EXPECT_NEAR(caster.cast({{20, 20, -40}, {0, 0, 1}}).depth, 60.0, 0.05);
+}
+
 // The ultrasound grid is walked alongside the anatomy and dose grids: a sphere on its own
 // oblique grid (as a probe sweep lies) is hit within 0.05 voxels, and a dose surface in
 // front of it composites first.
