@@ -367,12 +367,10 @@ template <bool kCount>
     const double t = std::clamp(
         glm::dot(hint - ray.origin, ray.direction) / glm::dot(ray.direction, ray.direction), a.t_in,
         a.t_out);
-    const glm::dvec3 q = r.at(t);
-    const glm::ivec3 cell = glm::clamp(glm::ivec3(glm::floor(q)), glm::ivec3(0), a.cells - 1);
-    float c[8];
-    grid.cell_corners(cell.x, cell.y, cell.z, c);
-    const double v = trilinear(c, glm::clamp(q - glm::dvec3(cell), 0.0, 1.0));
-    if (std::isfinite(v)) floor = v - 1e-6 * (std::abs(v) + 1.0);
+    // The value's float rounding (6e-8 of it) lies well inside the margin.
+    float v;
+    if (grid.sample(ray.origin + ray.direction * t, &v) && std::isfinite(v))
+      floor = double(v) - 1e-6 * (std::abs(double(v)) + 1.0);
   }
   mip_max = floor;
   walk();

@@ -70,15 +70,13 @@ NormalVolume NormalVolume::compute(const RenderVolume& v, int bits_per_axis, int
   // Each voxel's code goes straight into every block that holds it (up to two per axis: the
   // brick it starts and the apron of the brick below), with no x-fastest copy between.
   auto store = [&](int i, int j, int k, uint16_t code) {
-    int bx[2], by[2], bz[2], nx = 0, ny = 0, nz = 0;
     auto holders = [](int c, int n, int* out_b) {
       const int b = std::min(c / kBrickCells, n - 1);
       out_b[0] = b;
       return (c == b * kBrickCells && b > 0) ? (out_b[1] = b - 1, 2) : 1;
     };
-    nx = holders(i, nb.x, bx);
-    ny = holders(j, nb.y, by);
-    nz = holders(k, nb.z, bz);
+    int bx[2], by[2], bz[2];
+    const int nx = holders(i, nb.x, bx), ny = holders(j, nb.y, by), nz = holders(k, nb.z, bz);
     for (int c = 0; c < nz; ++c)
       for (int b = 0; b < ny; ++b)
         for (int a = 0; a < nx; ++a)

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "core/error.h"
+#include "render/trilinear.h"
 #include "render/worker_pool.h"
 
 namespace vista {
@@ -24,42 +25,33 @@ ScalarVolume upsample_volume(const ScalarVolume& source, int factor, int threads
         using T = typename std::decay_t<decltype(in)>::value_type;
         std::vector<T> voxels(size_t(n.x) * size_t(n.y) * size_t(n.z));
         auto src = [&](int i, int j, int k) {
-          return double(in[size_t(i) + size_t(d.x) * (size_t(j) + size_t(d.y) * size_t(k))]);
+          return float(in[size_t(i) + size_t(d.x) * (size_t(j) + size_t(d.y) * size_t(k))]);
         };
         // Per axis: the source voxel below the fine one and the weight of the one above.
         auto split = [&](int fine, int axis, int* lo, double* w) {
-          *lo = std::min(fine / factor, d[axis] - 2 < 0 ? 0 : d[axis] - 2);
+          *lo = std::min(fine / factor, std::max(d[axis] - 2, 0));
           *w = double(fine) / factor - *lo;
         };
         WorkerPool pool(threads);
         parallel_for(pool, n.z, [&](int k) {
-          {
-            int k0;
-            double wz;
-            split(k, 2, &k0, &wz);
-            const int k1 = std::min(k0 + 1, d.z - 1);
-            for (int j = 0; j < n.y; ++j) {
-              int j0;
-              double wy;
-              split(j, 1, &j0, &wy);
-              const int j1 = std::min(j0 + 1, d.y - 1);
-              for (int i = 0; i < n.x; ++i) {
-                int i0;
-                double wx;
-                split(i, 0, &i0, &wx);
-                const int i1 = std::min(i0 + 1, d.x - 1);
-                auto along_x = [&](int jj, int kk) {
-                  return src(i0, jj, kk) + (src(i1, jj, kk) - src(i0, jj, kk)) * wx;
-                };
-                const double y0 = along_x(j0, k0) + (along_x(j1, k0) - along_x(j0, k0)) * wy;
-                const double y1 = along_x(j0, k1) + (along_x(j1, k1) - along_x(j0, k1)) * wy;
-                const double v = y0 + (y1 - y0) * wz;
-                T& o = voxels[size_t(i) + size_t(n.x) * (size_t(j) + size_t(n.y) * size_t(k))];
-                if constexpr (std::is_same_v<T, float>)
-                  o = float(v);
-                else
-                  o = T(v + 0.5);  // between two whole values >= 0: rounded, in range
-              }
+          int c0[3];
+          glm::dvec3 w;
+          split(k, 2, &c0[2], &w.z);
+          for (int j = 0; j < n.y; ++j) {
+            split(j, 1, &c0[1], &w.y);
+            for (int i = 0; i < n.x; ++i) {
+              split(i, 0, &c0[0], &w.x);
+              float corners[8];  // indexed as RenderVolume::cell_corners does
+              for (int q = 0; q < 8; ++q)
+                corners[q] = src(std::min(c0[0] + (q & 1), d.x - 1),
+                                 std::min(c0[1] + ((q >> 1) & 1), d.y - 1),
+                                 std::min(c0[2] + ((q >> 2) & 1), d.z - 1));
+              const double v = trilinear(corners, w);
+              T& o = voxels[size_t(i) + size_t(n.x) * (size_t(j) + size_t(n.y) * size_t(k))];
+              if constexpr (std::is_same_v<T, float>)
+                o = float(v);
+              else
+                o = T(v + 0.5);  // between two whole values >= 0: rounded, in range
             }
           }
         });
