@@ -55,14 +55,14 @@ glm::ivec3 last_of(const glm::ivec3& box, int per, const glm::ivec3& count) {
   return glm::min(box * per + (per - 1), count - 1);
 }
 
-// Walks the cells of the bricks a ray crosses where the anatomy may change the pixel, block
-// by block and brick by brick: a block or brick anatomy_range_is_empty passes over goes to
-// skipped(range, t, size, box) instead; cell(brick, cell, t, t_end) for the others' cells, with
-// empty stretches left out. Either returns false to end the ray.
-template <bool kCount, class Skipped, class Cell>
-void walk_active_cells(const AnatomyRay& a, const RenderScene& s,
-                       const std::vector<AnatomyRange>& block_ranges, const glm::ivec3& block_count,
-                       Tally<kCount>& count, Skipped&& skipped, Cell&& cell) {
+// Walks the bricks a ray crosses where the anatomy may change the pixel, block by block: a
+// block or brick anatomy_range_is_empty passes over goes to skipped(range, t, size, box)
+// instead; brick(b, box, t, t_end) for the others. Either returns false to end the ray.
+template <bool kCount, class Skipped, class Brick>
+void walk_active_bricks(const AnatomyRay& a, const RenderScene& s,
+                        const std::vector<AnatomyRange>& block_ranges,
+                        const glm::ivec3& block_count, Tally<kCount>& count, Skipped&& skipped,
+                        Brick&& brick) {
   const bool eye_inside = a.t_in <= 0.0;
   // Whether the box's range is passed over, counted as a brick test and maybe a skip.
   auto passed_over = [&](const AnatomyRange& range, double t) {
@@ -72,15 +72,12 @@ void walk_active_cells(const AnatomyRay& a, const RenderScene& s,
     count(&RayCounters::segments);
     return true;
   };
-  auto brick = [&](const glm::ivec3& bb, double t, double t_end) {
+  auto each_brick = [&](const glm::ivec3& bb, double t, double t_end) {
     if (!(t_end > t)) return true;
     const size_t b = linear(bb, a.bricks);
     const AnatomyRange range = brick_range(s, b);
     if (passed_over(range, t)) return skipped(range, t, kBrickCells, bb);
-    return walk_boxes(a.r, 1, bb * kBrickCells, last_of(bb, kBrickCells, a.cells), t, t_end,
-                      [&](const glm::ivec3& c, double t0, double t1) {
-                        return !(t1 > t0) || cell(b, c, t0, t1);
-                      });
+    return brick(b, bb, t, t_end);
   };
   if (!(a.t_out > a.t_start)) return;
   walk_boxes(a.r, kBlockCells, glm::ivec3(0), a.blocks - 1, a.t_start, a.t_out,
@@ -89,8 +86,24 @@ void walk_active_cells(const AnatomyRay& a, const RenderScene& s,
                const AnatomyRange& range = block_ranges[linear(B, block_count)];
                if (passed_over(range, t)) return skipped(range, t, kBlockCells, B);
                return walk_boxes(a.r, kBrickCells, B * kBlock, last_of(B, kBlock, a.bricks), t,
-                                 t_end, brick);
+                                 t_end, each_brick);
              });
+}
+
+// The same, on to the cells of the active bricks: cell(brick, cell, t, t_end), with empty
+// stretches left out.
+template <bool kCount, class Skipped, class Cell>
+void walk_active_cells(const AnatomyRay& a, const RenderScene& s,
+                       const std::vector<AnatomyRange>& block_ranges, const glm::ivec3& block_count,
+                       Tally<kCount>& count, Skipped&& skipped, Cell&& cell) {
+  walk_active_bricks(a, s, block_ranges, block_count, count, skipped,
+                     [&](size_t b, const glm::ivec3& bb, double t, double t_end) {
+                       return walk_boxes(a.r, 1, bb * kBrickCells,
+                                         last_of(bb, kBrickCells, a.cells), t, t_end,
+                                         [&](const glm::ivec3& c, double t0, double t1) {
+                                           return !(t1 > t0) || cell(b, c, t0, t1);
+                                         });
+                     });
 }
 
 }  // namespace
@@ -216,43 +229,35 @@ template <bool kCount>
   if (!clip_to_anatomy(grid, ray, 0.0, INFINITY, count, &a)) return result;
   a.t_start = std::max(a.t_in, entry_.entry(ray));
   const IndexRay& r = a.r;
-  // The steps are laid from where the ray enters the grid, wherever the walk begins.
-  const double origin = a.t_in, h = s.dvr_step_mm;
-  const bool shaded = s.mode == RenderMode::dvr_shaded;
-  // Each step's medium is sampled once per cell it crosses, at the middle of its span there,
-  // as the general walk does (so splitting a step at a cell face composes exactly).
-  auto cell_visit = [&](size_t, const glm::ivec3& cell, double t, double t_end) {
-    count(&RayCounters::segments);
-    float c[8];
-    grid.cell_corners(cell.x, cell.y, cell.z, c);
-    count(&RayCounters::cells_loaded);
-    float lo, hi;
-    corner_range_scalar(c, &lo, &hi);
-    if (s.transfer_function.transparent_over(lo, hi)) return true;
-    const glm::dvec3 p0 = r.at(t) - glm::dvec3(cell);
-    const RayCubic f = trilinear_along_ray(c, p0, r.d);
-    for (double cursor = t; cursor < t_end && acc.alpha < s.opacity_cutoff;) {
-      const double k = step_index(cursor, origin, h), step_end = origin + (k + 1.0) * h;
-      double piece_end = std::min(t_end, step_end);
-      if (!(piece_end > cursor)) piece_end = t_end;  // rounding at a step boundary
-      const double mid = 0.5 * (std::max(origin + k * h, t) + std::min(step_end, t_end)) - t;
-      glm::vec3 colour;
-      float ext;
-      s.transfer_function.lookup(float(f(mid)), &colour, &ext);
-      if (ext > 0.0f) {
-        if (shaded)
-          colour = lit(colour, table_shading(*table_, *s.anatomy_normals, cell, p0 + r.d * mid,
-                                             f.derivative(mid) > 0));
-        acc.add(piece_end, colour, 1.0f - std::exp(-ext * float(piece_end - cursor)));
+  const DvrSteps steps{a.t_in, a.t_out, s.dvr_step_mm};
+  // No cell walk: each active brick's stretch takes the samples of the steps whose middles it
+  // holds, each from the cell under it, skipped unread where the masks say transparent.
+  auto brick_visit = [&](size_t b, const glm::ivec3& bb, double t, double t_end) {
+    if (!transfer_masks_->any(b)) return true;
+    const uint64_t* shown = transfer_masks_->cells(b);
+    const glm::ivec3 lo = bb * kBrickCells, hi = last_of(bb, kBrickCells, a.cells);
+    for (double k = steps.first_from(t);; k += 1.0) {
+      const double mid = steps.mid(k);
+      if (!(mid < t_end)) return true;
+      count(&RayCounters::segments);
+      const glm::dvec3 p = r.at(mid);
+      const glm::ivec3 cell = glm::clamp(glm::ivec3(glm::floor(p)), lo, hi);
+      if (!CellMasks::test(shown, CellMasks::cell_bit(cell))) continue;
+      float c[8];
+      grid.cell_corners(cell.x, cell.y, cell.z, c);
+      count(&RayCounters::cells_loaded);
+      const DvrSample m = dvr_sample(s, *table_, c, cell, p - glm::dvec3(cell), r.d);
+      if (m.extinction > 0.0f) {
+        const double end = steps.end(k);
+        acc.add(end, m.color, 1.0f - std::exp(-m.extinction * float(end - steps.begin(k))));
         count(&RayCounters::dvr_pieces);
+        if (!(acc.alpha < s.opacity_cutoff)) return false;
       }
-      cursor = piece_end;
     }
-    return acc.alpha < s.opacity_cutoff;
   };
-  walk_active_cells(
+  walk_active_bricks(
       a, s, macro_.range, macro_.count, count,
-      [](const AnatomyRange&, double, int, const glm::ivec3&) { return true; }, cell_visit);
+      [](const AnatomyRange&, double, int, const glm::ivec3&) { return true; }, brick_visit);
   acc.finish();
   return result;
 }

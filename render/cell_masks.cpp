@@ -7,17 +7,15 @@
 #include "render/worker_pool.h"
 
 namespace vista {
+namespace {
 
-CellMasks CellMasks::build(const RenderVolume& volume, const std::vector<float>& isovalues) {
-  CellMasks m;
-  m.volume_ = &volume;
-  m.isovalues_ = isovalues;
+// Calls cell(brick, cell, lo, hi) with the corner range of every cell of the volume, brick
+// layers in parallel: each brick's words are its own.
+template <class Cell>
+void for_each_cell_range(const RenderVolume& volume, Cell&& cell) {
   const glm::ivec3 dims = volume.geometry().dims;
   const glm::ivec3 nb = volume.bricks().bricks;
-  const size_t n = isovalues.size();
-  m.bits_.assign(size_t(nb.x) * nb.y * nb.z * n * 16, 0);
   WorkerPool pool;
-  // Brick layers in parallel: each brick's words are its own.
   parallel_for(pool, nb.z, [&](int bz) {
     for (int by = 0; by < nb.y; ++by)
       for (int bx = 0; bx < nb.x; ++bx) {
@@ -29,18 +27,62 @@ CellMasks CellMasks::build(const RenderVolume& volume, const std::vector<float>&
             for (int i = first.x; i < last.x; ++i) {
               float c[8];
               volume.cell_corners(i, j, k, c);
-              const float lo = *std::min_element(c, c + 8), hi = *std::max_element(c, c + 8);
-              const int bit = cell_bit({i, j, k});
-              for (size_t s = 0; s < n; ++s) {
-                uint64_t* words = m.bits_.data() + (b * n + s) * 16;
-                const int8_t side = side_without_solving(lo, hi, isovalues[s]);
-                if (side == 0) words[bit >> 6] |= uint64_t(1) << (bit & 63);
-                if (side > 0) words[8 + (bit >> 6)] |= uint64_t(1) << (bit & 63);
-              }
+              cell(b, glm::ivec3(i, j, k), *std::min_element(c, c + 8),
+                   *std::max_element(c, c + 8));
             }
       }
   });
+}
+
+void set_bit(uint64_t* words, int bit) {
+  words[bit >> 6] |= uint64_t(1) << (bit & 63);
+}
+
+}  // namespace
+
+CellMasks CellMasks::build(const RenderVolume& volume, const std::vector<float>& isovalues) {
+  CellMasks m;
+  m.volume_ = &volume;
+  m.isovalues_ = isovalues;
+  const glm::ivec3 nb = volume.bricks().bricks;
+  const size_t n = isovalues.size();
+  m.bits_.assign(size_t(nb.x) * nb.y * nb.z * n * 16, 0);
+  for_each_cell_range(volume, [&](size_t b, const glm::ivec3& cell, float lo, float hi) {
+    const int bit = cell_bit(cell);
+    for (size_t s = 0; s < n; ++s) {
+      uint64_t* words = m.bits_.data() + (b * n + s) * 16;
+      const int8_t side = side_without_solving(lo, hi, isovalues[s]);
+      if (side == 0) set_bit(words, bit);
+      if (side > 0) set_bit(words + 8, bit);
+    }
+  });
   return m;
+}
+
+TransferMasks TransferMasks::build(const RenderVolume& volume, const TransferFunction& tf) {
+  TransferMasks m;
+  m.volume_ = &volume;
+  m.points_ = tf.points();
+  const glm::ivec3 nb = volume.bricks().bricks;
+  const size_t n = size_t(nb.x) * nb.y * nb.z;
+  m.bits_.assign(n * 8, 0);
+  m.any_.assign(n, 0);
+  for_each_cell_range(volume, [&](size_t b, const glm::ivec3& cell, float lo, float hi) {
+    if (tf.transparent_over(lo, hi)) return;
+    set_bit(m.bits_.data() + b * 8, CellMasks::cell_bit(cell));
+    m.any_[b] = 1;
+  });
+  return m;
+}
+
+bool TransferMasks::matches(const RenderVolume* volume, const TransferFunction& tf) const {
+  if (volume != volume_ || tf.points().size() != points_.size()) return false;
+  for (size_t i = 0; i < points_.size(); ++i) {
+    const TransferPoint &a = points_[i], &b = tf.points()[i];
+    if (a.value != b.value || a.color != b.color || a.extinction_per_mm != b.extinction_per_mm)
+      return false;
+  }
+  return true;
 }
 
 bool CellMasks::matches(const RenderVolume* volume, const std::vector<IsoSurface>& surfaces) const {

@@ -1,12 +1,14 @@
-// Per-cell occupancy of the anatomy's isosurfaces: for every 8^3-cell brick and isovalue, which
-// cells a surface may cross and which lie wholly inside, so rays step through the rest of an
-// active brick without reading a voxel.
+// Per-cell occupancy of the anatomy's isosurfaces and transfer function: for every 8^3-cell
+// brick, which cells a surface may cross and which lie wholly inside, or which cells the
+// transfer function may show, so rays step through the rest of an active brick without reading
+// a voxel.
 #pragma once
 
 #include <cstdint>
 #include <vector>
 
 #include "render/brick_grid.h"
+#include "render/transfer_function.h"
 #include "render/volume.h"
 
 namespace vista {
@@ -49,6 +51,27 @@ class CellMasks {
   const RenderVolume* volume_ = nullptr;
   std::vector<float> isovalues_;
   std::vector<uint64_t> bits_;
+};
+
+// Exact-safe like CellMasks: a cell whose bit is clear lies wholly in a transparent run of the
+// transfer function (TransferFunction::transparent_over its corners' range), so nothing along
+// any ray through it is shown.
+class TransferMasks {
+ public:
+  // For the volume's current voxels and this transfer function; rebuild after either changes.
+  static TransferMasks build(const RenderVolume& volume, const TransferFunction& tf);
+  bool matches(const RenderVolume* volume, const TransferFunction& tf) const;
+
+  // The brick's cell bits: 8 words, CellMasks::cell_bit.
+  const uint64_t* cells(size_t brick) const { return bits_.data() + brick * 8; }
+  // Whether the brick has a cell shown at all.
+  bool any(size_t brick) const { return any_[brick] != 0; }
+
+ private:
+  const RenderVolume* volume_ = nullptr;
+  std::vector<TransferPoint> points_;
+  std::vector<uint64_t> bits_;
+  std::vector<uint8_t> any_;
 };
 
 }  // namespace vista

@@ -117,6 +117,12 @@ bool RayCaster::begin_frame_deferred(const RenderScene& scene, const Camera& cam
                    scene.anatomy_masks->matches(scene.anatomy, scene.anatomy_surfaces)
                ? scene.anatomy_masks
                : nullptr;
+  const bool dvr = scene.mode == RenderMode::dvr || scene.mode == RenderMode::dvr_shaded;
+  transfer_masks_ =
+      dvr && scene.anatomy_transfer_masks &&
+              scene.anatomy_transfer_masks->matches(scene.anatomy, scene.transfer_function)
+          ? scene.anatomy_transfer_masks
+          : nullptr;
   visible_structures_ = 0;
   for (size_t k = 0; k < scene.structures.size(); ++k)
     if (scene.structures[k].visible && scene.structures[k].opacity > 0.0f)
@@ -143,7 +149,7 @@ bool RayCaster::begin_frame_deferred(const RenderScene& scene, const Camera& cam
       variant_ = Variant::anatomy_mip;
     else if (scene.mode == RenderMode::isosurface && masks_ && !others)
       variant_ = Variant::anatomy_iso;
-    else if ((scene.mode == RenderMode::dvr || scene.mode == RenderMode::dvr_shaded) && !others)
+    else if (dvr && transfer_masks_ && !others)
       variant_ = Variant::anatomy_dvr;
   }
   if (entry_map_on_ && (variant_ == Variant::anatomy_iso || variant_ == Variant::anatomy_dvr))
@@ -235,8 +241,14 @@ PixelResult RayCaster::cast_impl(const Ray& ray, RayCounters* counters) const {
 
   Event events[kMaxEvents];
   double mip_max = -INFINITY;
-  const double dvr_origin = anat.t_in;
-  const double h = s.dvr_step_mm;
+  const DvrSteps a_steps{anat.t_in, anat.t_out, s.dvr_step_mm};
+  // The sample of the anatomy step last asked for: a step split over several segments reads
+  // its sample once.
+  double a_sampled_step = -1.0;
+  DvrSample a_sample;
+  // Rays end at the cutoff only between anatomy steps, as for whole steps: a step whose first
+  // pieces pass it is composited to its end (a_hold).
+  double a_hold = -INFINITY;
   // The ultrasound's DVR steps from where the ray enters its grid, as the anatomy's do.
   const double us_origin = dyn[1].walker.t_in;
   const double h_us = s.ultrasound_step_mm;
@@ -252,10 +264,9 @@ PixelResult RayCaster::cast_impl(const Ray& ray, RayCounters* counters) const {
   const bool dyn_eye_inside[2] = {dyn[0].walker.t_in <= 0.0, dyn[1].walker.t_in <= 0.0};
   // Bricks already found to matter, so each is tested once per visit rather than per cell.
   size_t anat_brick = SIZE_MAX;
-  size_t anat_block = SIZE_MAX;        // the block of bricks last found to matter
-  AnatomyRange anat_skipped{};         // the range of the brick or block being skipped
-  double anat_cell_entry = anat.t_in;  // where the anatomy walker entered its current cell
-  while (acc.alpha < s.opacity_cutoff) {
+  size_t anat_block = SIZE_MAX;  // the block of bricks last found to matter
+  AnatomyRange anat_skipped{};   // the range of the brick or block being skipped
+  while (acc.alpha < s.opacity_cutoff || t < a_hold) {
     const bool anat_active = anat.entered && !anat.done;
     // The anatomy brick of the current cell, for skipping and the brick-level tests below
     // (skip_brick keeps the cell, so it stays valid for this segment).
@@ -313,6 +324,7 @@ PixelResult RayCaster::cast_impl(const Ray& ray, RayCounters* counters) const {
     RayCubic a_cubic;
     glm::dvec3 a_p0(0.0);
     bool have_a_cubic = false;
+    bool a_shown = false;  // DVR: the cell's corners are read and the transfer function shows them
     if (anat_active && len > 0.0) count(&RayCounters::segments);
     if (anat_active && len > 0.0 && anat.skipping) {
       // A skipped brick: every surface keeps one side throughout; only a side flip at the
@@ -374,8 +386,8 @@ PixelResult RayCaster::cast_impl(const Ray& ray, RayCounters* counters) const {
           for (int q = 0; q < m; ++q)
             events[n++] = {t + r[q], EventKind::anatomy, uint8_t(i), a_cubic.derivative(r[q]) > 0};
         }
-      } else if (dvr && !s.transfer_function.transparent_over(lo, hi)) {
-        cubic();
+      } else if (dvr) {
+        a_shown = !s.transfer_function.transparent_over(lo, hi);
       }
       if (s.labels && visible_structures_ && !mip) {
         uint32_t any = 0, all = ~0u;
@@ -471,37 +483,61 @@ PixelResult RayCaster::cast_impl(const Ray& ray, RayCounters* counters) const {
 
     // Composite in depth order, with DVR pieces between events.
     double cursor = t;
-    // Anatomy and ultrasound media between events: pieces end at either's step boundaries,
-    // and each medium is sampled once per its own step (at the middle of that step's span in
-    // its cell), so splitting a step composes exactly and neither changes the other's steps.
+    // The sample of anatomy step k, whose middle is `mid`: from this segment's cell when the
+    // middle lies in it, else from the cell under the middle (the step began in an earlier
+    // segment and goes on past this one).
+    auto anatomy_step = [&](double k, double mid) {
+      if (k == a_sampled_step) return a_sample;
+      a_sampled_step = k;
+      if (mid >= t && mid < t_end) {
+        a_sample =
+            a_shown ? dvr_sample(s, *table_, ac, anat.cell, anat.local(mid), anat.d) : DvrSample{};
+        return a_sample;
+      }
+      const glm::dvec3 p = anat.o + anat.d * mid;
+      const glm::ivec3 cell =
+          glm::clamp(glm::ivec3(glm::floor(p)), glm::ivec3(0), glm::max(anat.dims - 2, 0));
+      float c[8];
+      s.anatomy->cell_corners(cell.x, cell.y, cell.z, c);
+      float clo, chi;
+      corner_range_scalar(c, &clo, &chi);
+      a_sample = s.transfer_function.transparent_over(clo, chi)
+                     ? DvrSample{}
+                     : dvr_sample(s, *table_, c, cell, p - glm::dvec3(cell), anat.d);
+      return a_sample;
+    };
+    // Anatomy and ultrasound media between events. Anatomy pieces end at its step boundaries
+    // and take their step's sample (DvrSteps), so a step split at faces or events composes as
+    // the whole step; in a segment whose own cell shows nothing, the steps whose middles lie
+    // in it are passed over at once. The ultrasound is sampled once per its own step (at the
+    // middle of that step's span in its cell), and pieces end at its step boundaries too.
+    const bool a_quiet = !a_shown;
     auto integrate_dvr = [&](double until) {
-      const bool a_on = have_a_cubic && dvr;
+      const bool a_on = dvr && anat_active && len > 0.0;
       if (!a_on && !have_u_cubic) return;
-      while (cursor < until && acc.alpha < s.opacity_cutoff) {
-        double piece_end = until;
-        double ka = 0.0, ku = 0.0;
+      while (cursor < until && (acc.alpha < s.opacity_cutoff || cursor < a_hold)) {
+        double piece_end = until, tag = 0.0, ku = 0.0;
+        glm::vec3 c(0.0f);
+        float ext = 0.0f;
         if (a_on) {
-          ka = step_index(cursor, dvr_origin, h);
-          piece_end = std::min(piece_end, dvr_origin + (ka + 1.0) * h);
+          const double ka = step_index(cursor, a_steps.t_in, a_steps.h);
+          const double mid = a_steps.mid(ka);
+          if (a_quiet && mid >= t && mid < t_end) {
+            piece_end = std::min(piece_end, a_steps.begin(a_steps.first_from(t_end)));
+          } else {
+            const DvrSample m = anatomy_step(ka, mid);
+            piece_end = std::min(piece_end, a_steps.end(ka));
+            c = m.color;
+            ext = m.extinction;
+            tag = a_steps.end(ka);  // depth and knots at the step's end, as for the whole step
+            if (ext > 0.0f) a_hold = tag;
+          }
         }
         if (have_u_cubic) {
           ku = step_index(cursor, us_origin, h_us);
           piece_end = std::min(piece_end, us_origin + (ku + 1.0) * h_us);
         }
         if (!(piece_end > cursor)) piece_end = until;  // rounding at a step boundary
-        glm::vec3 c(0.0f);
-        float ext = 0.0f;
-        if (a_on) {
-          const double span_lo = std::max(dvr_origin + ka * h, anat_cell_entry);
-          const double span_hi = std::min(dvr_origin + (ka + 1.0) * h, anat.cell_exit());
-          const double mid = 0.5 * (span_lo + span_hi) - t;
-          s.transfer_function.lookup(float(a_cubic(mid)), &c, &ext);
-          if (ext > 0.0f && s.mode == RenderMode::dvr_shaded) {
-            const ShadeTerms st = table_shading(*table_, *s.anatomy_normals, anat.cell,
-                                                a_p0 + anat.d * mid, a_cubic.derivative(mid) > 0);
-            c = lit(c, st);
-          }
-        }
         if (have_u_cubic) {
           const double span_lo = std::max(us_origin + ku * h_us, us_cell_entry);
           const double span_hi = std::min(us_origin + (ku + 1.0) * h_us, dyn[1].walker.cell_exit());
@@ -510,12 +546,13 @@ PixelResult RayCaster::cast_impl(const Ray& ray, RayCounters* counters) const {
           s.ultrasound_transfer.lookup(float(u_cubic(0.5 * (span_lo + span_hi) - t)), &cu, &eu);
           // Two media in one piece: extinctions add, colours mix by extinction.
           if (eu > 0.0f) {
+            if (!(ext > 0.0f)) tag = piece_end;
             c = (c * ext + cu * eu) / (ext + eu);
             ext += eu;
           }
         }
         if (ext > 0.0f) {
-          acc.add(piece_end, c, 1.0f - std::exp(-ext * float(piece_end - cursor)));
+          acc.add(tag, c, 1.0f - std::exp(-ext * float(piece_end - cursor)));
           count(&RayCounters::dvr_pieces);
         }
         cursor = piece_end;
@@ -618,10 +655,7 @@ PixelResult RayCaster::cast_impl(const Ray& ray, RayCounters* counters) const {
     if (!grids_left) break;
     // Advance every grid whose boundary is here.
     const double tb = t_end;
-    if (anat.next_boundary() <= tb) {
-      anat.advance();
-      anat_cell_entry = tb;
-    }
+    if (anat.next_boundary() <= tb) anat.advance();
     if (dyn[1].walker.next_boundary() <= tb) us_cell_entry = tb;
     for (DynamicGrid& g : dyn)
       if (g.walker.next_boundary() <= tb) g.walker.advance();

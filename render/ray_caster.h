@@ -104,7 +104,8 @@ class RayCaster {
   bool entry_map_on_ = true;
 
   const RenderScene* scene_ = nullptr;
-  const CellMasks* masks_ = nullptr;  // the scene's, when they answer for this frame
+  const CellMasks* masks_ = nullptr;               // the scene's, when they answer for this frame
+  const TransferMasks* transfer_masks_ = nullptr;  // likewise
   const Camera* camera_ = nullptr;
   std::unique_ptr<ShadingTable> table_;
   uint32_t visible_structures_ = 0;

@@ -152,6 +152,41 @@ inline double step_index(double t, double origin, double h) {
   return k;
 }
 
+// The anatomy's DVR steps along a ray: step k covers [t_in + k h, t_in + (k + 1) h], cut at
+// t_out, and one sample at the middle of that span stands for the whole step, wherever cell or
+// brick faces, surfaces or other grids split it. So every walk composes the same steps, and a
+// walk that never visits cells (stepping through a brick sample by sample) needs no cell walk.
+struct DvrSteps {
+  double t_in, t_out, h;
+  double begin(double k) const { return t_in + k * h; }
+  double end(double k) const { return std::min(t_in + (k + 1.0) * h, t_out); }
+  double mid(double k) const { return 0.5 * (begin(k) + end(k)); }
+  // The first step whose middle is at t or after it.
+  double first_from(double t) const {
+    double k = std::max(0.0, std::floor((t - t_in) / h - 0.5));
+    while (mid(k) < t) k += 1.0;
+    while (k > 0.0 && mid(k - 1.0) >= t) k -= 1.0;
+    return k;
+  }
+};
+
+// A DVR step's medium, from the anatomy cell holding its sample: colour (lit in shaded DVR,
+// with the normal facing against the ray's direction d in index space) and extinction per mm.
+struct DvrSample {
+  glm::vec3 color{0.0f};
+  float extinction = 0.0f;
+};
+inline DvrSample dvr_sample(const RenderScene& s, const ShadingTable& table, const float c[8],
+                            const glm::ivec3& cell, const glm::dvec3& u_raw, const glm::dvec3& d) {
+  const glm::dvec3 u = glm::clamp(u_raw, 0.0, 1.0);
+  DvrSample out;
+  s.transfer_function.lookup(float(trilinear(c, u)), &out.color, &out.extinction);
+  if (out.extinction > 0.0f && s.mode == RenderMode::dvr_shaded)
+    out.color = lit(out.color, table_shading(table, *s.anatomy_normals, cell, u,
+                                             glm::dot(trilinear_gradient(c, u), d) > 0.0));
+  return out;
+}
+
 // A ray's maximum through the MIP window (nothing when the ray met no voxel).
 inline void show_mip(const RenderScene& s, double mip_max, PixelResult* result) {
   if (!(mip_max > -INFINITY)) return;

@@ -17,6 +17,7 @@ namespace vista {
 enum class RenderMode { isosurface, dvr, dvr_shaded, mip };
 
 class CellMasks;
+class TransferMasks;
 
 struct IsoSurface {
   float value = 0;
@@ -59,7 +60,9 @@ struct RenderScene {
   const CellMasks* anatomy_masks = nullptr;
   std::vector<IsoSurface> anatomy_surfaces;
   TransferFunction transfer_function;  // DVR modes
-  float dvr_step_mm = 1.0f;            // at least 1/kMinStepsPerVoxel of the smallest voxel spacing
+  // Per-cell masks of where the transfer function may show the anatomy; used while they match.
+  const TransferMasks* anatomy_transfer_masks = nullptr;
+  float dvr_step_mm = 1.0f;  // at least 1/kMinStepsPerVoxel of the smallest voxel spacing
   float mip_window = 2000.0f, mip_level = 1000.0f;
   const LabelVolume* labels = nullptr;
   const LabelBricks* label_bricks = nullptr;  // without it, bricks with visible labels are walked

@@ -215,6 +215,11 @@ LoadedScene load_scene(const SceneDescription& d, const Progress& progress,
       out.anatomy_masks = std::make_unique<CellMasks>(CellMasks::build(*out.anatomy, isovalues));
       rs.anatomy_masks = out.anatomy_masks.get();
     }
+    if (!rs.transfer_function.empty()) {
+      out.anatomy_transfer_masks =
+          std::make_unique<TransferMasks>(TransferMasks::build(*out.anatomy, rs.transfer_function));
+      rs.anatomy_transfer_masks = out.anatomy_transfer_masks.get();
+    }
   }
   rs.labels = out.labels.get();
   if (out.labels) {

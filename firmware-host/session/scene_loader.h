@@ -21,7 +21,8 @@ struct LoadedScene {
   SceneDescription description;
   std::unique_ptr<RenderVolume> anatomy;
   std::unique_ptr<NormalVolume> normals;
-  std::unique_ptr<CellMasks> anatomy_masks;  // for the anatomy surfaces as loaded
+  std::unique_ptr<CellMasks> anatomy_masks;               // for the anatomy surfaces as loaded
+  std::unique_ptr<TransferMasks> anatomy_transfer_masks;  // for the transfer function as loaded
   std::unique_ptr<LabelVolume> labels;
   std::unique_ptr<LabelBricks> label_bricks;
   std::unique_ptr<RenderVolume> dose;

@@ -45,6 +45,7 @@ struct IsoScene {
   std::unique_ptr<RenderVolume> volume;
   std::unique_ptr<NormalVolume> normals;
   std::unique_ptr<CellMasks> masks;
+  std::unique_ptr<TransferMasks> transfer_masks;
   RenderScene scene;
   IsoScene(RenderVolume v, std::vector<IsoSurface> surfaces)
       : volume(std::make_unique<RenderVolume>(std::move(v))),
@@ -55,12 +56,16 @@ struct IsoScene {
     scene.lighting = flat_lighting();
     rebuild_masks();
   }
-  // The per-cell masks for the surfaces as they are now (the caster ignores stale ones).
+  // The per-cell masks for the surfaces and transfer function as they are now (the caster
+  // ignores stale ones).
   void rebuild_masks() {
     std::vector<float> isovalues;
     for (const IsoSurface& s : scene.anatomy_surfaces) isovalues.push_back(s.value);
     masks = std::make_unique<CellMasks>(CellMasks::build(*volume, isovalues));
     scene.anatomy_masks = masks.get();
+    transfer_masks =
+        std::make_unique<TransferMasks>(TransferMasks::build(*volume, scene.transfer_function));
+    scene.anatomy_transfer_masks = transfer_masks.get();
   }
 };
 

@@ -199,6 +199,7 @@ TEST(AnatomyCaster, VolumeRenderingMatchesTheGeneralWalk) {
                                                 {14, {0.8f, 0.3f, 0.2f}, 0.08f},
                                                 {20, {0.2f, 0.3f, 0.8f}, 0.0f}},
                                                "test");
+  s.rebuild_masks();
   for (RenderMode mode : {RenderMode::dvr, RenderMode::dvr_shaded})
     for (float step : {0.37f, 1.6f}) {
       s.scene.mode = mode;

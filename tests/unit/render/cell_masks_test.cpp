@@ -1,10 +1,12 @@
-// Per-cell isosurface masks change nothing but the time: their bits equal each cell's own
-// corner test, and frames with and without them are identical on the multimodal demo.
+// Per-cell isosurface and transfer-function masks change nothing but the time: their bits
+// equal each cell's own corner test, and frames with and without them are identical on the
+// multimodal demo; stale masks are not used.
 #include "render/cell_masks.h"
 
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 
 #include "firmware-host/session/builtin_scenes.h"
 #include "firmware-host/session/scene_loader.h"
@@ -13,6 +15,20 @@
 
 namespace vista {
 namespace {
+
+// Calls f(brick, cell, lo, hi) for every cell of the volume with its corners' range.
+template <class F>
+void each_cell_range(const RenderVolume& vol, F&& f) {
+  const glm::ivec3 dims = vol.geometry().dims;
+  for (int k = 0; k + 1 < dims.z; ++k)
+    for (int j = 0; j + 1 < dims.y; ++j)
+      for (int i = 0; i + 1 < dims.x; ++i) {
+        float c[8];
+        vol.cell_corners(i, j, k, c);
+        f(vol.bricks().index({i, j, k}), glm::ivec3(i, j, k), *std::min_element(c, c + 8),
+          *std::max_element(c, c + 8));
+      }
+}
 
 TEST(CellMasks, BitsAreEachCellsOwnCornerTest) {
   // Dims that are not multiples of the brick size, integer values with plateaus at the isos.
@@ -24,25 +40,80 @@ TEST(CellMasks, BitsAreEachCellsOwnCornerTest) {
   const std::vector<float> isos = {3.0f, 0.0f, 6.5f};
   const CellMasks m = CellMasks::build(vol, isos);
   int solve = 0, inside = 0;
-  for (int k = 0; k + 1 < g.dims.z; ++k)
-    for (int j = 0; j + 1 < g.dims.y; ++j)
-      for (int i = 0; i + 1 < g.dims.x; ++i) {
-        float c[8];
-        vol.cell_corners(i, j, k, c);
-        const float lo = *std::min_element(c, c + 8), hi = *std::max_element(c, c + 8);
-        const size_t b = vol.bricks().index({i, j, k});
-        const int bit = CellMasks::cell_bit({i, j, k});
-        for (size_t s = 0; s < isos.size(); ++s) {
-          const bool want_solve = lo < isos[s] && hi >= isos[s];
-          const bool want_inside = lo >= isos[s];
-          ASSERT_EQ(CellMasks::test(m.solve(b, s), bit), want_solve) << i << "," << j << "," << k;
-          ASSERT_EQ(CellMasks::test(m.inside(b, s), bit), want_inside) << i << "," << j << "," << k;
-          solve += want_solve;
-          inside += want_inside;
-        }
-      }
+  each_cell_range(vol, [&](size_t b, const glm::ivec3& cell, float lo, float hi) {
+    const int bit = CellMasks::cell_bit(cell);
+    for (size_t s = 0; s < isos.size(); ++s) {
+      const bool want_solve = lo < isos[s] && hi >= isos[s];
+      const bool want_inside = lo >= isos[s];
+      ASSERT_EQ(CellMasks::test(m.solve(b, s), bit), want_solve)
+          << cell.x << "," << cell.y << "," << cell.z;
+      ASSERT_EQ(CellMasks::test(m.inside(b, s), bit), want_inside)
+          << cell.x << "," << cell.y << "," << cell.z;
+      solve += want_solve;
+      inside += want_inside;
+    }
+  });
   EXPECT_GT(solve, 100);
   EXPECT_GT(inside, 100);
+}
+
+TEST(TransferMasks, BitsAreEachCellsOwnTransparencyTest) {
+  GridGeometry g;
+  g.dims = {21, 11, 14};  // not whole bricks
+  // Slow ramps that wrap, so cells have narrow ranges on either side of every run's ends.
+  std::vector<float> v;
+  for (int k = 0; k < g.dims.z; ++k)
+    for (int j = 0; j < g.dims.y; ++j)
+      for (int i = 0; i < g.dims.x; ++i) v.push_back(float((i + 2 * j + 3 * k) % 25) * 10.0f);
+  const RenderVolume vol(g, v);
+  // Shown between 60 and 120 and above 200: ranges inside [0, 55] or [125, 195] are not.
+  const TransferFunction tf({{0, {1, 1, 1}, 0},
+                             {55, {1, 1, 1}, 0},
+                             {90, {1, 1, 1}, 0.5f},
+                             {125, {1, 1, 1}, 0},
+                             {195, {1, 1, 1}, 0},
+                             {230, {1, 1, 1}, 1}},
+                            "test");
+  const TransferMasks m = TransferMasks::build(vol, tf);
+  int shown = 0, hidden = 0;
+  std::vector<bool> any(size_t(vol.bricks().bricks.x) * vol.bricks().bricks.y *
+                        vol.bricks().bricks.z);
+  each_cell_range(vol, [&](size_t b, const glm::ivec3& cell, float lo, float hi) {
+    const bool want = !((lo >= 0 && hi <= 55) || (lo >= 125 && hi <= 195));
+    ASSERT_EQ(CellMasks::test(m.cells(b), CellMasks::cell_bit(cell)), want)
+        << cell.x << "," << cell.y << "," << cell.z;
+    if (want) any[b] = true;
+    shown += want;
+    hidden += !want;
+  });
+  for (size_t b = 0; b < any.size(); ++b) ASSERT_EQ(m.any(b), any[b]) << "brick " << b;
+  EXPECT_GT(shown, 100);
+  EXPECT_GT(hidden, 100);
+}
+
+TEST(TransferMasks, StaleMasksAreNotUsed) {
+  const GridGeometry g = test::cube_grid(10);
+  test::IsoScene s(test::sampled_volume(g, [](const glm::dvec3& p) { return p.x; }), {});
+  s.scene.mode = RenderMode::dvr;
+  s.scene.opacity_cutoff = 1.0f;
+  // Shown only at x >= 6: a ray along x meets 3 mm of it.
+  s.scene.transfer_function =
+      TransferFunction({{0, {1, 1, 1}, 0}, {5.5f, {1, 1, 1}, 0}, {6, {1, 1, 1}, 0.2f}}, "test");
+  s.rebuild_masks();
+  const Camera cam = perspective_camera({-20, 4.5, 4.5}, {4.5, 4.5, 4.5}, {0, 1, 0}, 30, 8, 8);
+  RayCaster caster;
+  caster.begin_frame(s.scene, cam);
+  EXPECT_EQ(caster.variant(), RayCaster::Variant::anatomy_dvr);
+  // Edited without a rebuild: now shown everywhere, which the old masks would hide.
+  s.scene.transfer_function = TransferFunction({{0, {1, 1, 1}, 0.2f}, {9, {1, 1, 1}, 0.2f}}, "t");
+  EXPECT_FALSE(s.transfer_masks->matches(s.volume.get(), s.scene.transfer_function));
+  caster.begin_frame(s.scene, cam);
+  EXPECT_EQ(caster.variant(), RayCaster::Variant::general);
+  const Ray along{{-20, 4.5, 4.5}, {1, 0, 0}};
+  EXPECT_NEAR(caster.cast(along).alpha, 1.0 - std::exp(-0.2 * 9.0), 1e-5);
+  // Another volume with the same transfer function is not this one either.
+  const RenderVolume other = test::sampled_volume(g, [](const glm::dvec3& p) { return p.x; });
+  EXPECT_FALSE(s.transfer_masks->matches(&other, s.scene.transfer_function));
 }
 
 TEST(CellMasks, StaleMasksAreNotUsed) {

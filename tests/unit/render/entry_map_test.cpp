@@ -140,6 +140,7 @@ TEST(EntryMap, ImagesAreTheSameWithAndWithoutIt) {
         {{0, {1, 1, 1}, 0}, {7, {1, 1, 1}, 0}, {9, {1, 0.8f, 0.6f}, 0.4f}, {11, {1, 1, 1}, 0}},
         "test");
     s.scene.dvr_step_mm = 0.7f;
+    s.rebuild_masks();
     for (const glm::dvec3 dir : {glm::dvec3(1, 0.2, 0), glm::dvec3(-0.4, 1, 0.7)}) {
       const Camera cam =
           perspective_camera(centre + glm::normalize(dir) * 80.0, centre, {0, 0, 1}, 40, 48, 40);
