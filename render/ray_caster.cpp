@@ -249,6 +249,19 @@ PixelResult RayCaster::cast_impl(const Ray& ray, RayCounters* counters) const {
   // Rays end at the cutoff only between anatomy steps, as for whole steps: a step whose first
   // pieces pass it is composited to its end (a_hold).
   double a_hold = -INFINITY;
+  // The pieces of the step whose middle lies ahead, held until the walk reaches its cell, so
+  // its sample is read from that cell rather than looked up here (a surface or the ultrasound
+  // that needs them composited first has the sample looked up then).
+  double held_step = -1.0, held_length = 0.0;
+  // The step holding the cursor, found from the last one without a division where it can be.
+  double a_step = 0.0;
+  auto anatomy_step_holding = [&](double cursor) {
+    if (a_steps.begin(a_step) <= cursor) {
+      if (cursor < a_steps.t_in + (a_step + 1.0) * a_steps.h) return a_step;
+      if (cursor < a_steps.t_in + (a_step + 2.0) * a_steps.h) return a_step += 1.0;
+    }
+    return a_step = step_index(cursor, a_steps.t_in, a_steps.h);
+  };
   // The ultrasound's DVR steps from where the ray enters its grid, as the anatomy's do.
   const double us_origin = dyn[1].walker.t_in;
   const double h_us = s.ultrasound_step_mm;
@@ -483,17 +496,23 @@ PixelResult RayCaster::cast_impl(const Ray& ray, RayCounters* counters) const {
 
     // Composite in depth order, with DVR pieces between events.
     double cursor = t;
-    // The sample of anatomy step k, whose middle is `mid`: from this segment's cell when the
-    // middle lies in it, else from the cell under the middle (the step began in an earlier
-    // segment and goes on past this one).
-    auto anatomy_step = [&](double k, double mid) {
-      if (k == a_sampled_step) return a_sample;
-      a_sampled_step = k;
-      if (mid >= t && mid < t_end) {
+    // The sample of anatomy step k, whose middle is `mid`, when this segment knows it: the
+    // one last taken, or from this segment's cell when the middle lies in it.
+    auto known_step = [&](double k, double mid, DvrSample* m) {
+      if (k != a_sampled_step) {
+        if (!(mid >= t && mid < t_end)) return false;
+        a_sampled_step = k;
         a_sample =
             a_shown ? dvr_sample(s, *table_, ac, anat.cell, anat.local(mid), anat.d) : DvrSample{};
-        return a_sample;
       }
+      *m = a_sample;
+      return true;
+    };
+    // The same from the cell under the middle, wherever it lies.
+    auto look_up_step = [&](double k) {
+      const double mid = a_steps.mid(k);
+      DvrSample m;
+      if (known_step(k, mid, &m)) return m;
       const glm::dvec3 p = anat.o + anat.d * mid;
       const glm::ivec3 cell =
           glm::clamp(glm::ivec3(glm::floor(p)), glm::ivec3(0), glm::max(anat.dims - 2, 0));
@@ -501,10 +520,22 @@ PixelResult RayCaster::cast_impl(const Ray& ray, RayCounters* counters) const {
       s.anatomy->cell_corners(cell.x, cell.y, cell.z, c);
       float clo, chi;
       corner_range_scalar(c, &clo, &chi);
+      a_sampled_step = k;
       a_sample = s.transfer_function.transparent_over(clo, chi)
                      ? DvrSample{}
                      : dvr_sample(s, *table_, c, cell, p - glm::dvec3(cell), anat.d);
       return a_sample;
+    };
+    // Composites the held pieces of a step with its sample.
+    auto release_held = [&](const DvrSample& m) {
+      if (held_length > 0.0 && m.extinction > 0.0f) {
+        acc.add(a_steps.end(held_step), m.color,
+                1.0f - std::exp(-m.extinction * float(held_length)));
+        a_hold = a_steps.end(held_step);
+        count(&RayCounters::dvr_pieces);
+      }
+      held_step = -1.0;
+      held_length = 0.0;
     };
     // Anatomy and ultrasound media between events. Anatomy pieces end at its step boundaries
     // and take their step's sample (DvrSteps), so a step split at faces or events composes as
@@ -516,21 +547,32 @@ PixelResult RayCaster::cast_impl(const Ray& ray, RayCounters* counters) const {
       const bool a_on = dvr && anat_active && len > 0.0;
       if (!a_on && !have_u_cubic) return;
       while (cursor < until && (acc.alpha < s.opacity_cutoff || cursor < a_hold)) {
-        double piece_end = until, tag = 0.0, ku = 0.0;
+        double piece_end = until, tag = 0.0, ku = 0.0, ka = -1.0;
+        bool hold = false;
         glm::vec3 c(0.0f);
         float ext = 0.0f;
         if (a_on) {
-          const double ka = step_index(cursor, a_steps.t_in, a_steps.h);
+          ka = anatomy_step_holding(cursor);
           const double mid = a_steps.mid(ka);
+          DvrSample m;
           if (a_quiet && mid >= t && mid < t_end) {
-            piece_end = std::min(piece_end, a_steps.begin(a_steps.first_from(t_end)));
-          } else {
-            const DvrSample m = anatomy_step(ka, mid);
+            // This step and the next ones with middles here show nothing.
+            if (held_step == ka) release_held(DvrSample{});
+            const double next = a_steps.first_after(ka, t_end);
+            piece_end = std::min(piece_end, a_steps.begin(next));
+            a_sampled_step = next - 1.0;
+            a_sample = DvrSample{};
+          } else if (known_step(ka, mid, &m) || have_u_cubic) {
+            if (have_u_cubic) m = look_up_step(ka);
+            if (held_step == ka) release_held(m);
             piece_end = std::min(piece_end, a_steps.end(ka));
             c = m.color;
             ext = m.extinction;
             tag = a_steps.end(ka);  // depth and knots at the step's end, as for the whole step
             if (ext > 0.0f) a_hold = tag;
+          } else {
+            piece_end = std::min(piece_end, a_steps.end(ka));
+            hold = true;
           }
         }
         if (have_u_cubic) {
@@ -538,6 +580,11 @@ PixelResult RayCaster::cast_impl(const Ray& ray, RayCounters* counters) const {
           piece_end = std::min(piece_end, us_origin + (ku + 1.0) * h_us);
         }
         if (!(piece_end > cursor)) piece_end = until;  // rounding at a step boundary
+        if (hold) {
+          if (held_step != ka) release_held(DvrSample{});  // cannot happen: one step is held
+          held_step = ka;
+          held_length += piece_end - cursor;
+        }
         if (have_u_cubic) {
           const double span_lo = std::max(us_origin + ku * h_us, us_cell_entry);
           const double span_hi = std::min(us_origin + (ku + 1.0) * h_us, dyn[1].walker.cell_exit());
@@ -563,6 +610,7 @@ PixelResult RayCaster::cast_impl(const Ray& ray, RayCounters* counters) const {
     for (int e = 0; e < n && acc.alpha < s.opacity_cutoff; ++e) {
       const Event& ev = events[e];
       integrate_dvr(ev.t);
+      if (held_step >= 0.0) release_held(look_up_step(held_step));  // before the event
       glm::vec3 color;
       float alpha;
       switch (ev.kind) {

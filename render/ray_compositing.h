@@ -161,6 +161,13 @@ struct DvrSteps {
   double begin(double k) const { return t_in + k * h; }
   double end(double k) const { return std::min(t_in + (k + 1.0) * h, t_out); }
   double mid(double k) const { return 0.5 * (begin(k) + end(k)); }
+  // The first step after k whose middle is at t or after it, with k's middle before t: a few
+  // steps on are counted, farther ones found by division.
+  double first_after(double k, double t) const {
+    for (int n = 0; n < 4; ++n)
+      if (!(mid(k += 1.0) < t)) return k;
+    return first_from(t);
+  }
   // The first step whose middle is at t or after it.
   double first_from(double t) const {
     double k = std::max(0.0, std::floor((t - t_in) / h - 0.5));
