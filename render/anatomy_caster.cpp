@@ -57,12 +57,14 @@ glm::ivec3 last_of(const glm::ivec3& box, int per, const glm::ivec3& count) {
 
 // Walks the bricks a ray crosses where the anatomy may change the pixel, block by block: a
 // block or brick anatomy_range_is_empty passes over goes to skipped(range, t, size, box)
-// instead; brick(b, box, t, t_end) for the others. Either returns false to end the ray.
+// instead; brick(b, box, t, t_end) for the others. Either returns false to end the ray. With
+// `shown`, a brick is passed over where no cell of it is shown (finer than its range, and one
+// load; `skipped` is then not called for bricks).
 template <bool kCount, class Skipped, class Brick>
 void walk_active_bricks(const AnatomyRay& a, const RenderScene& s,
                         const std::vector<AnatomyRange>& block_ranges,
-                        const glm::ivec3& block_count, Tally<kCount>& count, Skipped&& skipped,
-                        Brick&& brick) {
+                        const glm::ivec3& block_count, const TransferMasks* shown,
+                        Tally<kCount>& count, Skipped&& skipped, Brick&& brick) {
   const bool eye_inside = a.t_in <= 0.0;
   // Whether the box's range is passed over, counted as a brick test and maybe a skip.
   auto passed_over = [&](const AnatomyRange& range, double t) {
@@ -75,6 +77,13 @@ void walk_active_bricks(const AnatomyRay& a, const RenderScene& s,
   auto each_brick = [&](const glm::ivec3& bb, double t, double t_end) {
     if (!(t_end > t)) return true;
     const size_t b = linear(bb, a.bricks);
+    if (shown) {
+      count(&RayCounters::bricks_tested);
+      if (shown->any(b)) return brick(b, bb, t, t_end);
+      count(&RayCounters::bricks_skipped);
+      count(&RayCounters::segments);
+      return true;
+    }
     const AnatomyRange range = brick_range(s, b);
     if (passed_over(range, t)) return skipped(range, t, kBrickCells, bb);
     return brick(b, bb, t, t_end);
@@ -96,7 +105,7 @@ template <bool kCount, class Skipped, class Cell>
 void walk_active_cells(const AnatomyRay& a, const RenderScene& s,
                        const std::vector<AnatomyRange>& block_ranges, const glm::ivec3& block_count,
                        Tally<kCount>& count, Skipped&& skipped, Cell&& cell) {
-  walk_active_bricks(a, s, block_ranges, block_count, count, skipped,
+  walk_active_bricks(a, s, block_ranges, block_count, nullptr, count, skipped,
                      [&](size_t b, const glm::ivec3& bb, double t, double t_end) {
                        return walk_boxes(a.r, 1, bb * kBrickCells,
                                          last_of(bb, kBrickCells, a.cells), t, t_end,
@@ -230,14 +239,17 @@ template <bool kCount>
   a.t_start = std::max(a.t_in, entry_.entry(ray));
   const IndexRay& r = a.r;
   const DvrSteps steps{a.t_in, a.t_out, s.dvr_step_mm};
+  // The first step whose middle no brick has held yet: bricks come in order along the ray, so
+  // the next brick's first step is this one or a few on, found without a division.
+  double next_step = 0.0;
   // No cell walk: each active brick's stretch takes the samples of the steps whose middles it
   // holds, each from the cell under it, skipped unread where the masks say transparent.
   auto brick_visit = [&](size_t b, const glm::ivec3& bb, double t, double t_end) {
-    if (!transfer_masks_->any(b)) return true;
     const uint64_t* shown = transfer_masks_->cells(b);
     const glm::ivec3 lo = bb * kBrickCells, hi = last_of(bb, kBrickCells, a.cells);
-    for (double k = steps.first_from(t);; k += 1.0) {
-      const double mid = steps.mid(k);
+    if (steps.mid(next_step) < t) next_step = steps.first_after(next_step, t);
+    for (;; next_step += 1.0) {
+      const double k = next_step, mid = steps.mid(k);
       if (!(mid < t_end)) return true;
       count(&RayCounters::segments);
       const glm::dvec3 p = r.at(mid);
@@ -256,7 +268,7 @@ template <bool kCount>
     }
   };
   walk_active_bricks(
-      a, s, macro_.range, macro_.count, count,
+      a, s, macro_.range, macro_.count, transfer_masks_, count,
       [](const AnatomyRange&, double, int, const glm::ivec3&) { return true; }, brick_visit);
   acc.finish();
   return result;
