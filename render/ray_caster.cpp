@@ -542,7 +542,6 @@ PixelResult RayCaster::cast_impl(const Ray& ray, RayCounters* counters) const {
     // the whole step; in a segment whose own cell shows nothing, the steps whose middles lie
     // in it are passed over at once. The ultrasound is sampled once per its own step (at the
     // middle of that step's span in its cell), and pieces end at its step boundaries too.
-    const bool a_quiet = !a_shown;
     auto integrate_dvr = [&](double until) {
       const bool a_on = dvr && anat_active && len > 0.0;
       if (!a_on && !have_u_cubic) return;
@@ -555,24 +554,25 @@ PixelResult RayCaster::cast_impl(const Ray& ray, RayCounters* counters) const {
           ka = anatomy_step_holding(cursor);
           const double mid = a_steps.mid(ka);
           DvrSample m;
-          if (a_quiet && mid >= t && mid < t_end) {
+          if (!a_shown && mid >= t && mid < t_end) {
             // This step and the next ones with middles here show nothing.
             if (held_step == ka) release_held(DvrSample{});
             const double next = a_steps.first_after(ka, t_end);
             piece_end = std::min(piece_end, a_steps.begin(next));
             a_sampled_step = next - 1.0;
             a_sample = DvrSample{};
-          } else if (known_step(ka, mid, &m) || have_u_cubic) {
-            if (have_u_cubic) m = look_up_step(ka);
-            if (held_step == ka) release_held(m);
-            piece_end = std::min(piece_end, a_steps.end(ka));
-            c = m.color;
-            ext = m.extinction;
-            tag = a_steps.end(ka);  // depth and knots at the step's end, as for the whole step
-            if (ext > 0.0f) a_hold = tag;
           } else {
             piece_end = std::min(piece_end, a_steps.end(ka));
-            hold = true;
+            const bool known = known_step(ka, mid, &m);
+            hold = !known && !have_u_cubic;
+            if (!hold) {
+              if (!known) m = look_up_step(ka);
+              if (held_step == ka) release_held(m);
+              c = m.color;
+              ext = m.extinction;
+              tag = a_steps.end(ka);  // depth and knots at the step's end, as for the whole step
+              if (ext > 0.0f) a_hold = tag;
+            }
           }
         }
         if (have_u_cubic) {
