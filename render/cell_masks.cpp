@@ -10,26 +10,40 @@ namespace vista {
 namespace {
 
 // Calls cell(brick, cell, lo, hi) with the corner range of every cell of the volume, brick
-// layers in parallel: each brick's words are its own.
+// layers in parallel: each brick's words are its own. A brick's ranges come from its block by
+// pairs along x, then y, then z (three min and max a cell instead of eight), in loops the
+// compiler vectorises.
 template <class Cell>
 void for_each_cell_range(const RenderVolume& volume, Cell&& cell) {
+  constexpr int A = kBrickCells + 1, B = kBrickCells;
   const glm::ivec3 dims = volume.geometry().dims;
   const glm::ivec3 nb = volume.bricks().bricks;
   WorkerPool pool;
   parallel_for(pool, nb.z, [&](int bz) {
+    float v[A][A][A], lo_x[A][A][B], hi_x[A][A][B], lo_y[A][B][B], hi_y[A][B][B];
     for (int by = 0; by < nb.y; ++by)
       for (int bx = 0; bx < nb.x; ++bx) {
         const glm::ivec3 first = glm::ivec3(bx, by, bz) * kBrickCells;
         const size_t b = volume.bricks().index(first);
-        const glm::ivec3 last = glm::min(first + kBrickCells, dims - 1);
-        for (int k = first.z; k < last.z; ++k)
-          for (int j = first.y; j < last.y; ++j)
-            for (int i = first.x; i < last.x; ++i) {
-              float c[8];
-              volume.cell_corners(i, j, k, c);
-              cell(b, glm::ivec3(i, j, k), *std::min_element(c, c + 8),
-                   *std::max_element(c, c + 8));
+        volume.brick_block(bx, by, bz, &v[0][0][0]);
+        for (int z = 0; z < A; ++z)
+          for (int y = 0; y < A; ++y)
+            for (int x = 0; x < B; ++x) {
+              lo_x[z][y][x] = std::min(v[z][y][x], v[z][y][x + 1]);
+              hi_x[z][y][x] = std::max(v[z][y][x], v[z][y][x + 1]);
             }
+        for (int z = 0; z < A; ++z)
+          for (int y = 0; y < B; ++y)
+            for (int x = 0; x < B; ++x) {
+              lo_y[z][y][x] = std::min(lo_x[z][y][x], lo_x[z][y + 1][x]);
+              hi_y[z][y][x] = std::max(hi_x[z][y][x], hi_x[z][y + 1][x]);
+            }
+        const glm::ivec3 n = glm::min(first + kBrickCells, dims - 1) - first;
+        for (int z = 0; z < n.z; ++z)
+          for (int y = 0; y < n.y; ++y)
+            for (int x = 0; x < n.x; ++x)
+              cell(b, first + glm::ivec3(x, y, z), std::min(lo_y[z][y][x], lo_y[z + 1][y][x]),
+                   std::max(hi_y[z][y][x], hi_y[z + 1][y][x]));
       }
   });
 }

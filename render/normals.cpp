@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "render/normal_codes_simd.h"
 #include "render/worker_pool.h"
 
 namespace vista {
@@ -19,9 +20,12 @@ int round_non_negative(double v) {
   return f + (v - double(f) >= 0.5 ? 1 : 0);
 }
 
-}  // namespace
-
-uint16_t encode_normal(const glm::dvec3& n, int bits_per_axis) {
+// Inlined into the gradient pass, where it was a fifth of the load as a call. With `near_tie`,
+// any positive multiple of a direction may be given: the code is the same as the unit
+// vector's, except within rounding of a tie between two levels, which sets *near_tie (and the
+// caller codes the unit vector instead, so ties break as encode_normal breaks them).
+[[gnu::always_inline]] inline uint16_t encode_octahedral(const glm::dvec3& n, int bits_per_axis,
+                                                         bool* near_tie = nullptr) {
   const double l1 = std::abs(n.x) + std::abs(n.y) + std::abs(n.z);
   if (!(l1 > 0.0) || !std::isfinite(l1)) return kNoNormal;
   double x = n.x / l1, y = n.y / l1;
@@ -34,8 +38,11 @@ uint16_t encode_normal(const glm::dvec3& n, int bits_per_axis) {
   const int coarse = (1 << std::clamp(bits_per_axis, 1, kNormalCodeBits)) - 1;
   // Quantised to `coarse` levels, then placed in the full code space.
   auto quantise = [&](double u) {
-    const int q =
-        std::clamp(round_non_negative(std::max(0.0, (u * 0.5 + 0.5) * coarse)), 0, coarse);
+    const double level = std::max(0.0, (u * 0.5 + 0.5) * coarse);
+    // Far beyond the few ulps by which a multiple's rounding differs from the unit vector's.
+    // A zero (an axis-aligned gradient, the common tie) is zero in both, so it is no tie.
+    if (near_tie && u != 0.0 && std::abs(level - double(int(level)) - 0.5) < 1e-9) *near_tie = true;
+    const int q = std::clamp(round_non_negative(level), 0, coarse);
     return coarse == levels ? q : round_non_negative(double(q) * levels / coarse);
   };
   const int qx = quantise(x), qy = quantise(y);
@@ -43,6 +50,12 @@ uint16_t encode_normal(const glm::dvec3& n, int bits_per_axis) {
   // (0,0) is a -z corner; its neighbour on the other axis of the same corner set is (0,255).
   if (code == kNoNormal) code = uint16_t(levels << kNormalCodeBits);
   return code;
+}
+
+}  // namespace
+
+uint16_t encode_normal(const glm::dvec3& n, int bits_per_axis) {
+  return encode_octahedral(n, bits_per_axis);
 }
 
 glm::dvec3 decode_normal(uint16_t code) {
@@ -62,59 +75,131 @@ glm::dvec3 decode_normal(uint16_t code) {
 NormalVolume NormalVolume::compute(const RenderVolume& v, int bits_per_axis, int threads) {
   const glm::ivec3 d = v.geometry().dims;
   const glm::dmat3 to_patient = glm::transpose(glm::dmat3(v.T_index_patient()));
+  double patient_rows[9];  // to_patient row-major, for the lanes
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) patient_rows[3 * i + j] = to_patient[j][i];
   NormalVolume out;
   out.bricks_ = v.bricks().bricks;
   const glm::ivec3 nb = out.bricks_;
-  // Past the last voxel (partial bricks) the apron stays unread.
-  out.codes_.assign(size_t(nb.x) * nb.y * nb.z * kApron * kApron * kApron, kNoNormal);
-  // Each voxel's code goes straight into every block that holds it (up to two per axis: the
-  // brick it starts and the apron of the brick below), with no x-fastest copy between.
-  auto store = [&](int i, int j, int k, uint16_t code) {
-    auto holders = [](int c, int n, int* out_b) {
-      const int b = std::min(c / kBrickCells, n - 1);
-      out_b[0] = b;
-      return (c == b * kBrickCells && b > 0) ? (out_b[1] = b - 1, 2) : 1;
-    };
-    int bx[2], by[2], bz[2];
-    const int nx = holders(i, nb.x, bx), ny = holders(j, nb.y, by), nz = holders(k, nb.z, bz);
-    for (int c = 0; c < nz; ++c)
-      for (int b = 0; b < ny; ++b)
-        for (int a = 0; a < nx; ++a)
-          out.codes_[out.block(bx[a], by[b], bz[c]) + size_t(i - bx[a] * kBrickCells) +
-                     size_t(j - by[b] * kBrickCells) * kApron +
-                     size_t(k - bz[c] * kBrickCells) * kApron * kApron] = code;
+  constexpr int kBlock = kApron * kApron * kApron;
+  // Every code is written below, so the blocks need no zero fill first (a tenth of the load).
+  out.codes_.resize(size_t(nb.x) * nb.y * nb.z * kBlock);
+  // The voxels a brick owns, per axis from its first: kBrickCells, or up to the volume's end
+  // for the last brick (which also owns the voxel its apron would take from a next one).
+  auto owned = [&](int b, int axis) {
+    return b == nb[axis] - 1 ? d[axis] - b * kBrickCells : kBrickCells;
   };
   WorkerPool pool(threads);
-  // Slices in parallel: each voxel's code is its own.
-  parallel_for(pool, d.z, [&](int k) {
-    for (int j = 0; j < d.y; ++j) {
-      for (int i = 0; i < d.x; ++i) {
+  // First each brick's own voxels, from a tile of them with one more on each side: central
+  // differences, one-sided at the volume's faces (where the tile repeats the face voxel, and
+  // the two voxels differenced are 1 apart, or 0 on a one-voxel axis: NaN, no normal).
+  constexpr int kTile = kApron + 2;
+  parallel_for(pool, nb.y * nb.z, [&](int row) {
+    const glm::ivec3 b0(0, row % nb.y, row / nb.y);
+    float block[kBlock];
+    float tile[kTile][kTile][kTile];  // [z][y][x]: voxels o - 1 .. o + kApron, clamped
+    for (int bi = 0; bi < nb.x; ++bi) {
+      const glm::ivec3 b(bi, b0.y, b0.z), o = b * kBrickCells;
+      const glm::ivec3 e(owned(b.x, 0), owned(b.y, 1), owned(b.z, 2));
+      v.brick_block(b.x, b.y, b.z, block);  // voxels o .. o + kBrickCells, clamped
+      for (int z = 0; z < kApron; ++z)
+        for (int y = 0; y < kApron; ++y)
+          for (int x = 0; x < kApron; ++x)
+            tile[z + 1][y + 1][x + 1] = block[x + y * kApron + z * kApron * kApron];
+      // A voxel's differences step along one axis, so only the six faces of the tile beyond
+      // the block are read, never its edges. Beyond the block's far side lies the next brick's
+      // second voxel, read only by a last brick owning kApron voxels: the volume's face.
+      for (int p = 1; p < kTile - 1; ++p)
+        for (int q = 1; q < kTile - 1; ++q) {
+          const int qi = std::min(o.x + q - 1, d.x - 1), qj = std::min(o.y + q - 1, d.y - 1),
+                    pk = std::min(o.z + p - 1, d.z - 1);
+          tile[p][q][0] = v.at(std::max(o.x - 1, 0), qj, pk);
+          tile[p][0][q] = v.at(qi, std::max(o.y - 1, 0), pk);
+          tile[0][p][q] = v.at(qi, std::min(o.y + p - 1, d.y - 1), std::max(o.z - 1, 0));
+          tile[p][q][kTile - 1] = tile[p][q][kTile - 2];
+          tile[p][kTile - 1][q] = tile[p][kTile - 2][q];
+          tile[kTile - 1][p][q] = tile[kTile - 2][p][q];
+        }
+      double inv_span[3][kApron];
+      for (int a = 0; a < 3; ++a)
+        for (int q = 0; q < kApron; ++q) {
+          const int p = o[a] + q, span = std::min(p + 1, d[a] - 1) - std::max(p - 1, 0);
+          inv_span[a][q] = span > 0 ? 1.0 / double(span) : NAN;
+        }
+      uint16_t* codes = out.codes_.data() + out.block(b.x, b.y, b.z);
+      auto scalar_code = [&](int x, int y, int z) -> uint16_t {
+        const double v0[3] = {tile[z + 1][y + 1][x], tile[z + 1][y][x + 1], tile[z][y + 1][x + 1]};
+        const double v1[3] = {tile[z + 1][y + 1][x + 2], tile[z + 1][y + 2][x + 1],
+                              tile[z + 2][y + 1][x + 1]};
+        const glm::dvec3 per_voxel((v1[0] - v0[0]) * inv_span[0][x],
+                                   (v1[1] - v0[1]) * inv_span[1][y],
+                                   (v1[2] - v0[2]) * inv_span[2][z]);
+        if (per_voxel == glm::dvec3(0.0)) return kNoNormal;  // flat (most of a CT's air)
         // Relative to the values the differences are taken of, in double: a threshold scaled
         // by the whole volume's range would let one outlier (a NODATA -FLT_MAX) flatten every
         // normal, and that range can overflow a float.
         double magnitude = 1.0;
-        auto diff = [&](int axis) {
-          glm::ivec3 a(i, j, k), b(i, j, k);
-          a[axis] = std::max(a[axis] - 1, 0);
-          b[axis] = std::min(b[axis] + 1, d[axis] - 1);
-          const double va = v.at(a.x, a.y, a.z), vb = v.at(b.x, b.y, b.z);
-          magnitude = std::max({magnitude, std::abs(va), std::abs(vb)});
-          return (vb - va) / double(b[axis] - a[axis]);
-        };
-        const glm::dvec3 per_voxel(diff(0), diff(1), diff(2));
-        if (per_voxel == glm::dvec3(0.0)) {  // flat (most of a CT's air): no normal
-          store(i, j, k, kNoNormal);
-          continue;
-        }
-        const glm::dvec3 g = to_patient * per_voxel;
-        const double len = glm::length(g);
+        for (int a = 0; a < 3; ++a)
+          magnitude = std::max({magnitude, std::abs(v0[a]), std::abs(v1[a])});
         // Differences per voxel below this are numerical noise in a flat region (per voxel,
         // not per mm, so the grid's spacing does not move the threshold).
-        const bool flat = !(glm::length(per_voxel) > 1e-6 * magnitude);
-        store(i, j, k,
-              flat || !(len > 0.0) || !std::isfinite(len) ? kNoNormal
-                                                          : encode_normal(g / len, bits_per_axis));
-      }
+        const double noise = 1e-6 * magnitude;
+        if (!(glm::dot(per_voxel, per_voxel) > noise * noise)) return kNoNormal;
+        // Coded without being normalised (two square roots and three divisions less a voxel),
+        // but for the exact ties integer grids make, where the unit vector's rounding decides
+        // as in encode_normal.
+        const glm::dvec3 g = to_patient * per_voxel;
+        bool near_tie = false;
+        const uint16_t code = encode_octahedral(g, bits_per_axis, &near_tie);
+        if (!near_tie) return code;
+        const double len = glm::length(g);
+        return !(len > 0.0) || !std::isfinite(len) ? kNoNormal
+                                                   : encode_octahedral(g / len, bits_per_axis);
+      };
+      // Rows of eight in SIMD lanes (the same arithmetic, so the same codes); the ninth voxel
+      // of a last brick, partial rows and coarse codes by the scalar path.
+      const bool lanes = e.x >= kBrickCells && bits_per_axis >= kNormalCodeBits;
+      for (int z = 0; z < e.z; ++z)
+        for (int y = 0; y < e.y; ++y) {
+          uint16_t* row_codes = codes + y * kApron + z * kApron * kApron;
+          int x = 0;
+          if (lanes) {
+            const GradientRow gr{&tile[z + 1][y + 1][0],
+                                 &tile[z + 1][y + 1][2],
+                                 &tile[z + 1][y][1],
+                                 &tile[z + 1][y + 2][1],
+                                 &tile[z][y + 1][1],
+                                 &tile[z + 2][y + 1][1],
+                                 inv_span[0],
+                                 inv_span[1][y],
+                                 inv_span[2][z],
+                                 patient_rows};
+            bool redo[kBrickCells];
+            encode_gradient_row(gr, row_codes, redo);
+            for (int i = 0; i < kBrickCells; ++i)
+              if (redo[i]) row_codes[i] = scalar_code(i, y, z);
+            x = kBrickCells;
+          }
+          for (; x < e.x; ++x) row_codes[x] = scalar_code(x, y, z);
+        }
+    }
+  });
+  // Then the aprons: each block's last layer on each axis is the next brick's first, copied
+  // from it (computing them again would be 42 % more work); past the last voxel, no normal.
+  parallel_for(pool, nb.y * nb.z, [&](int row) {
+    const glm::ivec3 b0(0, row % nb.y, row / nb.y);
+    for (int bi = 0; bi < nb.x; ++bi) {
+      const glm::ivec3 b(bi, b0.y, b0.z), o = b * kBrickCells;
+      const glm::ivec3 e(owned(b.x, 0), owned(b.y, 1), owned(b.z, 2));
+      uint16_t* codes = out.codes_.data() + out.block(b.x, b.y, b.z);
+      for (int z = 0; z < kApron; ++z)
+        for (int y = 0; y < kApron; ++y)
+          for (int x = 0; x < kApron; ++x) {
+            if (x < e.x && y < e.y && z < e.z) continue;  // its own
+            const glm::ivec3 p = o + glm::ivec3(x, y, z);
+            codes[x + y * kApron + z * kApron * kApron] =
+                p.x < d.x && p.y < d.y && p.z < d.z ? out.at(p.x, p.y, p.z) : kNoNormal;
+          }
     }
   });
   return out;

@@ -6,6 +6,7 @@
 #include <glm/glm.hpp>
 #include <vector>
 
+#include "core/bulk_allocator.h"
 #include "render/volume.h"
 
 namespace vista {
@@ -57,7 +58,7 @@ class NormalVolume {
            size_t(kApron * kApron * kApron);
   }
   glm::ivec3 bricks_{0};
-  std::vector<uint16_t> codes_;
+  std::vector<uint16_t, BulkAllocator<uint16_t>> codes_;  // filled whole by compute
 };
 
 }  // namespace vista

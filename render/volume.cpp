@@ -84,9 +84,9 @@ void RenderVolume::init(Voxel&& voxel) {
     bricks_.lo.assign(n, 0.0f);
     bricks_.hi.assign(n, 0.0f);
     if (holds_u16())
-      bricked16_.assign(n * size_t(kApron2 * kApron), 0);
+      bricked16_.resize(n * size_t(kApron2 * kApron));
     else
-      bricked_.assign(n * size_t(kApron2 * kApron), 0.0f);
+      bricked_.resize(n * size_t(kApron2 * kApron));
     // Brick layers are independent: on every hardware thread for a large grid (a CT), on
     // this one for a small one (a dose, where starting threads would cost more).
     auto layer = [&](int bz) {

@@ -8,6 +8,7 @@
 #include <variant>
 #include <vector>
 
+#include "core/bulk_allocator.h"
 #include "core/grid_geometry.h"
 #include "render/brick_grid.h"
 
@@ -57,6 +58,12 @@ class RenderVolume {
               bk = std::min(k / kBrickCells, bricks_.bricks.z - 1);
     return value(brick_base(bi, bj, bk) + size_t(i - bi * kBrickCells) +
                  size_t(j - bj * kBrickCells) * kApron + size_t(k - bk * kBrickCells) * kApron2);
+  }
+  // The block of brick (bx, by, bz): the (kBrickCells + 1)^3 voxels its cells read, x fastest
+  // (past the last voxel of a partial brick, the last one repeated), as floats.
+  void brick_block(int bx, int by, int bz, float* out) const {
+    const size_t base = brick_base(bx, by, bz);
+    for (size_t n = 0; n < size_t(kApron2 * kApron); ++n) out[n] = value(base + n);
   }
   // Whether the voxels are held as 16-bit whole numbers (a u8 or u16 source).
   bool holds_u16() const { return u16_; }
@@ -120,9 +127,11 @@ class RenderVolume {
   static constexpr int kApron = kBrickCells + 1, kApron2 = kApron * kApron;
   static constexpr int kBrickCorner[8] = {
       0, 1, kApron, kApron + 1, kApron2, kApron2 + 1, kApron2 + kApron, kApron2 + kApron + 1};
-  std::vector<float> bricked_;       // float sources
-  std::vector<uint16_t> bricked16_;  // u8 and u16 sources, 2 bytes a voxel instead of 4
-  bool u16_ = false;                 // which of the two holds the voxels
+  // Filled whole by init's parallel layers: no zero fill first.
+  std::vector<float, BulkAllocator<float>> bricked_;          // float sources
+  std::vector<uint16_t, BulkAllocator<uint16_t>> bricked16_;  // u8 and u16 sources: 2 bytes
+                                                              // a voxel instead of 4
+  bool u16_ = false;                                          // which of the two holds the voxels
   float value(size_t index) const {
     return holds_u16() ? float(bricked16_[index]) : bricked_[index];
   }

@@ -127,8 +127,11 @@ LoadedScene load_scene(const SceneDescription& d, const Progress& progress,
       ct = upsample_volume(ct, a.upsample);
     }
     out.anatomy = std::make_unique<RenderVolume>(ct);
-    say("anatomy: precomputing quantised normals for " + std::to_string(ct.geometry.voxel_count()) +
-        " voxels");
+    // The bricked copy holds every voxel: the input goes before the normals come, so the two
+    // are never held with them at once (the load's peak memory).
+    ct = ScalarVolume();
+    say("anatomy: precomputing quantised normals for " +
+        std::to_string(out.anatomy->geometry().voxel_count()) + " voxels");
     out.normals = std::make_unique<NormalVolume>(NormalVolume::compute(*out.anatomy));
     for (const auto& s : a.surfaces) rs.anatomy_surfaces.push_back(s.style);
   }

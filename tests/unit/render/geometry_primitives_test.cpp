@@ -123,6 +123,53 @@ TEST(Normals, BrickedCodesAreEachVoxelsOwnAndCellsSeeTheirCorners) {
       }
 }
 
+// Whole-number voxels make exact ties between two code levels (gradients like (1, 1, -1) or
+// (-1, -1, 0.5)), where the gradient's rounding and its unit vector's pick different levels:
+// the gradient pass's SIMD lanes hand them back to the scalar path. On u16 grids with partial
+// bricks, axis-aligned (the ties) and oblique, every voxel's code is the one encode_normal gives
+// its unit gradient g / |g| in patient space.
+TEST(Normals, WholeNumberGridsCodeEachVoxelsUnitGradient) {
+  const double c = std::cos(0.4), n = std::sin(0.4);
+  for (const glm::dmat3& direction : {glm::dmat3(1.0), glm::dmat3(c, n, 0, -n, c, 0, 0, 0, 1)}) {
+    ScalarVolume s;
+    s.geometry.dims = {21, 18, 11};
+    s.geometry.spacing = {1.0, 1.0, 2.0};
+    s.geometry.direction = direction;
+    std::mt19937 rng(7);
+    std::uniform_int_distribution<int> step(0, 3);
+    std::vector<uint16_t> v(size_t(s.geometry.voxel_count()));
+    for (uint16_t& x : v) x = uint16_t(step(rng));
+    v[5] = 60000;  // a large value among small ones
+    s.voxels = v;
+    const RenderVolume vol(s);
+    const NormalVolume nv = NormalVolume::compute(vol);
+    const glm::dmat3 to_patient = glm::transpose(glm::dmat3(vol.T_index_patient()));
+    const glm::ivec3 d = s.geometry.dims;
+    int ties = 0;
+    for (int k = 0; k < d.z; ++k)
+      for (int j = 0; j < d.y; ++j)
+        for (int i = 0; i < d.x; ++i) {
+          glm::dvec3 grad;
+          for (int a = 0; a < 3; ++a) {
+            glm::ivec3 lo(i, j, k), hi(i, j, k);
+            lo[a] = std::max(lo[a] - 1, 0);
+            hi[a] = std::min(hi[a] + 1, d[a] - 1);
+            grad[a] =
+                (double(vol.at(hi.x, hi.y, hi.z)) - vol.at(lo.x, lo.y, lo.z)) / (hi[a] - lo[a]);
+          }
+          const glm::dvec3 g = to_patient * grad;
+          const uint16_t expected =
+              grad == glm::dvec3(0.0) ? kNoNormal : encode_normal(g / glm::length(g));
+          ASSERT_EQ(nv.at(i, j, k), expected) << i << "," << j << "," << k;
+          ties += grad != glm::dvec3(0.0) && encode_normal(g) != expected;
+        }
+    // The axis-aligned grid does hold the cases the test is for.
+    if (direction == glm::dmat3(1.0)) {
+      EXPECT_GT(ties, 10);
+    }
+  }
+}
+
 // One outlier voxel far away, even a NODATA sentinel at -FLT_MAX, leaves every other voxel's
 // normal as it was: the flat-region threshold is local to the voxel's neighbours.
 TEST(Normals, AnOutlierVoxelFarAwayLeavesTheOtherNormalsAlone) {
