@@ -189,17 +189,29 @@ NormalVolume NormalVolume::compute(const RenderVolume& v, int bits_per_axis, int
   parallel_for(pool, nb.y * nb.z, [&](int row) {
     const glm::ivec3 b0(0, row % nb.y, row / nb.y);
     for (int bi = 0; bi < nb.x; ++bi) {
-      const glm::ivec3 b(bi, b0.y, b0.z), o = b * kBrickCells;
+      const glm::ivec3 b(bi, b0.y, b0.z);
       const glm::ivec3 e(owned(b.x, 0), owned(b.y, 1), owned(b.z, 2));
       uint16_t* codes = out.codes_.data() + out.block(b.x, b.y, b.z);
+      // The blocks a step past the last owned layer lands in, by which axes it steps along
+      // (bit 0: x, 1: y, 2: z); null past the volume.
+      const uint16_t* next[8];
+      for (int s = 0; s < 8; ++s) {
+        const glm::ivec3 n = b + glm::ivec3(s & 1, (s >> 1) & 1, (s >> 2) & 1);
+        next[s] = n.x < nb.x && n.y < nb.y && n.z < nb.z
+                      ? out.codes_.data() + out.block(n.x, n.y, n.z)
+                      : nullptr;
+      }
       for (int z = 0; z < kApron; ++z)
-        for (int y = 0; y < kApron; ++y)
-          for (int x = 0; x < kApron; ++x) {
-            if (x < e.x && y < e.y && z < e.z) continue;  // its own
-            const glm::ivec3 p = o + glm::ivec3(x, y, z);
+        for (int y = 0; y < kApron; ++y) {
+          const bool own_row = y < e.y && z < e.z;
+          for (int x = own_row ? e.x : 0; x < kApron; ++x) {
+            const int s = (x >= e.x ? 1 : 0) | (y >= e.y ? 2 : 0) | (z >= e.z ? 4 : 0);
+            const glm::ivec3 l(s & 1 ? x - kBrickCells : x, s & 2 ? y - kBrickCells : y,
+                               s & 4 ? z - kBrickCells : z);
             codes[x + y * kApron + z * kApron * kApron] =
-                p.x < d.x && p.y < d.y && p.z < d.z ? out.at(p.x, p.y, p.z) : kNoNormal;
+                next[s] ? next[s][l.x + l.y * kApron + l.z * kApron * kApron] : kNoNormal;
           }
+        }
     }
   });
   return out;
