@@ -3,7 +3,9 @@
 
 #include <bit>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
+#include <type_traits>
 #include <vector>
 
 #include "core/error.h"
@@ -24,44 +26,56 @@ ScalarVolume read_raw_slices(const RawSliceStack& s) {
   ScalarVolume vol;
   vol.geometry = s.geometry;
   vol.geometry.dims = {s.width, s.height, s.count};
-  std::vector<uint8_t> raw(slice_bytes * s.count);
+  // Every file is found and sized before the volume is allocated: a stack that cannot be read
+  // costs no memory.
+  std::vector<std::filesystem::path> paths;
   for (int n = 0; n < s.count; ++n) {
     std::string name = s.pattern;
     name.replace(marker, 2, std::to_string(s.first + n));
-    const auto path = s.directory / name;
-    std::ifstream in(path, std::ios::binary | std::ios::ate);
-    if (!in) throw InputError(path.string(), "cannot open slice file");
-    const auto size = size_t(in.tellg());
+    paths.push_back(s.directory / name);
+    std::error_code error;
+    const auto size = std::filesystem::file_size(paths.back(), error);
+    if (error) throw InputError(paths.back().string(), "cannot open slice file");
     if (size != slice_bytes)
-      throw InputError(path.string(), "slice has " + std::to_string(size) + " bytes; expected " +
-                                          std::to_string(slice_bytes));
-    in.seekg(0);
-    in.read(reinterpret_cast<char*>(raw.data() + slice_bytes * n), std::streamsize(slice_bytes));
-    if (!in) throw InputError(path.string(), "read failed");
+      throw InputError(
+          paths.back().string(),
+          "slice has " + std::to_string(size) + " bytes; expected " + std::to_string(slice_bytes));
   }
   const bool swap = s.big_endian != (std::endian::native == std::endian::big);
   const size_t total = slice_voxels * s.count;
-  auto decode = [&](auto tag) {
+  // Read straight into the voxels and byte-swapped in place: one copy of the volume, not two.
+  auto read = [&](auto tag) {
     using T = decltype(tag);
+    using Word = std::conditional_t<sizeof(T) == 1, uint8_t,
+                                    std::conditional_t<sizeof(T) == 2, uint16_t, uint32_t>>;
     std::vector<T> v(total);
-    for (size_t i = 0; i < total; ++i) {
-      uint8_t b[sizeof(T)];
-      std::memcpy(b, raw.data() + i * sizeof(T), sizeof(T));
-      if (swap)
-        for (size_t k = 0; k < sizeof(T) / 2; ++k) std::swap(b[k], b[sizeof(T) - 1 - k]);
-      std::memcpy(&v[i], b, sizeof(T));
+    char* bytes = reinterpret_cast<char*>(v.data());
+    for (int n = 0; n < s.count; ++n) {
+      const std::string path = paths[size_t(n)].string();
+      std::ifstream in(paths[size_t(n)], std::ios::binary);
+      if (!in) throw InputError(path, "cannot open slice file");
+      in.read(bytes + slice_bytes * size_t(n), std::streamsize(slice_bytes));
+      if (!in) throw InputError(path, "read failed");
     }
+    if (swap && sizeof(T) > 1)
+      for (size_t i = 0; i < total; ++i) {
+        Word w;
+        std::memcpy(&w, &v[i], sizeof(T));
+        if constexpr (sizeof(T) == 2) w = __builtin_bswap16(w);
+        if constexpr (sizeof(T) == 4) w = __builtin_bswap32(w);
+        std::memcpy(&v[i], &w, sizeof(T));
+      }
     vol.voxels = std::move(v);
   };
   switch (s.type) {
     case VoxelType::u8:
-      decode(uint8_t{});
+      read(uint8_t{});
       break;
     case VoxelType::u16:
-      decode(uint16_t{});
+      read(uint16_t{});
       break;
     case VoxelType::f32:
-      decode(float{});
+      read(float{});
       break;
   }
   vol.validate(where);

@@ -75,6 +75,27 @@ TEST(RawSlices, MissingOrShortSliceNamesTheFile) {
   std::filesystem::remove_all(dir);
 }
 
+// A stack declaring far more than memory holds, whose files are not there, is refused for the
+// missing file before anything is allocated for it (allocating first would throw bad_alloc,
+// not name the file).
+TEST(RawSlices, AHugeStackWithMissingFilesIsRefusedBeforeItIsAllocated) {
+  const auto dir = temp_dir("huge");
+  RawSliceStack s;
+  s.directory = dir;
+  s.pattern = "s{}.raw";
+  s.count = 100000;
+  s.width = 100000;
+  s.height = 100000;
+  s.type = VoxelType::f32;
+  try {
+    read_raw_slices(s);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(e.where().find("s1.raw"), std::string::npos) << e.what();
+  }
+  std::filesystem::remove_all(dir);
+}
+
 // The real CT from UNC (Stanford archive), decoded against facts read off the files by an
 // independent reader (Python's struct module): slice 50's range is 0..2846.
 TEST(RawSlices, RealCtHead) {
