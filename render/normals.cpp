@@ -74,59 +74,65 @@ glm::dvec3 decode_normal(uint16_t code) {
 
 NormalVolume NormalVolume::compute(const RenderVolume& v, int bits_per_axis, int threads) {
   const glm::ivec3 d = v.geometry().dims;
+  static_assert(kSide == kBrickCells, "normal blocks align with the voxels' bricks");
   const glm::dmat3 to_patient = glm::transpose(glm::dmat3(v.T_index_patient()));
   double patient_rows[9];  // to_patient row-major, for the lanes
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j) patient_rows[3 * i + j] = to_patient[j][i];
   NormalVolume out;
-  out.bricks_ = v.bricks().bricks;
-  const glm::ivec3 nb = out.bricks_;
-  constexpr int kBlock = kApron * kApron * kApron;
+  const glm::ivec3 nb = v.bricks().bricks;  // the voxels' bricks, of 9^3 with their apron
+  const glm::ivec3 blocks = (d + int(kSide) - 1) / int(kSide);
+  out.stride_y_ = size_t(blocks.x) * kBlock;
+  out.stride_z_ = out.stride_y_ * size_t(blocks.y);
   // Every code is written below, so the blocks need no zero fill first (a tenth of the load).
-  out.codes_.resize(size_t(nb.x) * nb.y * nb.z * kBlock);
-  // The voxels a brick owns, per axis from its first: kBrickCells, or up to the volume's end
-  // for the last brick (which also owns the voxel its apron would take from a next one).
-  auto owned = [&](int b, int axis) {
-    return b == nb[axis] - 1 ? d[axis] - b * kBrickCells : kBrickCells;
-  };
+  out.codes_.resize(out.stride_z_ * size_t(blocks.z));
   WorkerPool pool(threads);
-  // First each brick's own voxels, from a tile of them with one more on each side: central
-  // differences, one-sided at the volume's faces (where the tile repeats the face voxel, and
-  // the two voxels differenced are 1 apart, or 0 on a one-voxel axis: NaN, no normal).
-  constexpr int kTile = kApron + 2;
-  parallel_for(pool, nb.y * nb.z, [&](int row) {
-    const glm::ivec3 b0(0, row % nb.y, row / nb.y);
-    float block[kBlock];
-    float tile[kTile][kTile][kTile];  // [z][y][x]: voxels o - 1 .. o + kApron, clamped
-    for (int bi = 0; bi < nb.x; ++bi) {
-      const glm::ivec3 b(bi, b0.y, b0.z), o = b * kBrickCells;
-      const glm::ivec3 e(owned(b.x, 0), owned(b.y, 1), owned(b.z, 2));
-      v.brick_block(b.x, b.y, b.z, block);  // voxels o .. o + kBrickCells, clamped
-      for (int z = 0; z < kApron; ++z)
-        for (int y = 0; y < kApron; ++y)
-          for (int x = 0; x < kApron; ++x)
-            tile[z + 1][y + 1][x + 1] = block[x + y * kApron + z * kApron * kApron];
-      // A voxel's differences step along one axis, so only the six faces of the tile beyond
-      // the block are read, never its edges. Beyond the block's far side lies the next brick's
-      // second voxel, read only by a last brick owning kApron voxels: the volume's face.
-      for (int p = 1; p < kTile - 1; ++p)
-        for (int q = 1; q < kTile - 1; ++q) {
-          const int qi = std::min(o.x + q - 1, d.x - 1), qj = std::min(o.y + q - 1, d.y - 1),
-                    pk = std::min(o.z + p - 1, d.z - 1);
-          tile[p][q][0] = v.at(std::max(o.x - 1, 0), qj, pk);
-          tile[p][0][q] = v.at(qi, std::max(o.y - 1, 0), pk);
-          tile[0][p][q] = v.at(qi, std::min(o.y + p - 1, d.y - 1), std::max(o.z - 1, 0));
-          tile[p][q][kTile - 1] = tile[p][q][kTile - 2];
-          tile[p][kTile - 1][q] = tile[p][kTile - 2][q];
-          tile[kTile - 1][p][q] = tile[kTile - 2][p][q];
-        }
-      double inv_span[3][kApron];
+  // Each block from a tile of its voxels with one more on each side: central differences,
+  // one-sided at the volume's faces (where the tile repeats the face voxel, and the two voxels
+  // differenced are 1 apart, or 0 on a one-voxel axis: NaN, no normal). Past the volume's last
+  // voxel (a partial block) the codes are never read, and are left as no normal.
+  constexpr int kTile = int(kSide) + 2;
+  parallel_for(pool, blocks.y * blocks.z, [&](int row) {
+    const glm::ivec3 b0(0, row % blocks.y, row / blocks.y);
+    float voxels[(kSide + 1) * (kSide + 1) * (kSide + 1)];
+    float tile[kTile][kTile][kTile];  // [z][y][x]: voxels o - 1 .. o + kSide, clamped
+    for (int bx = 0; bx < blocks.x; ++bx) {
+      const glm::ivec3 b(bx, b0.y, b0.z), o = b * int(kSide);
+      const glm::ivec3 e = glm::min(glm::ivec3(int(kSide)), d - o);  // voxels in the block
+      auto clamped = [&](int i, int j, int k) {
+        return v.at(std::clamp(i, 0, d.x - 1), std::clamp(j, 0, d.y - 1),
+                    std::clamp(k, 0, d.z - 1));
+      };
+      if (glm::all(glm::lessThan(b, nb))) {
+        // The voxels' own brick holds o .. o + kSide (clamped past the end); only the faces
+        // before it are read from the bricks below. A voxel's differences step along one
+        // axis, so the tile's edges are never read.
+        constexpr int A = int(kSide) + 1;
+        v.brick_block(b.x, b.y, b.z, voxels);
+        for (int z = 0; z < A; ++z)
+          for (int y = 0; y < A; ++y)
+            for (int x = 0; x < A; ++x) tile[z + 1][y + 1][x + 1] = voxels[x + A * (y + A * z)];
+        for (int p = 1; p < kTile; ++p)
+          for (int q = 1; q < kTile; ++q) {
+            tile[p][q][0] = clamped(o.x - 1, o.y + q - 1, o.z + p - 1);
+            tile[p][0][q] = clamped(o.x + q - 1, o.y - 1, o.z + p - 1);
+            tile[0][p][q] = clamped(o.x + q - 1, o.y + p - 1, o.z - 1);
+          }
+      } else {
+        // The last voxel layer alone past the bricks (a dimension of 8 n + 1): all looked up.
+        for (int z = 0; z < kTile; ++z)
+          for (int y = 0; y < kTile; ++y)
+            for (int x = 0; x < kTile; ++x)
+              tile[z][y][x] = clamped(o.x + x - 1, o.y + y - 1, o.z + z - 1);
+      }
+      double inv_span[3][kSide];
       for (int a = 0; a < 3; ++a)
-        for (int q = 0; q < kApron; ++q) {
+        for (int q = 0; q < int(kSide); ++q) {
           const int p = o[a] + q, span = std::min(p + 1, d[a] - 1) - std::max(p - 1, 0);
           inv_span[a][q] = span > 0 ? 1.0 / double(span) : NAN;
         }
-      uint16_t* codes = out.codes_.data() + out.block(b.x, b.y, b.z);
+      uint16_t* codes = out.codes_.data() + out.along_x(o.x) + out.along_y(o.y) + out.along_z(o.z);
+      if (e != glm::ivec3(int(kSide))) std::fill(codes, codes + kBlock, kNoNormal);
       auto scalar_code = [&](int x, int y, int z) -> uint16_t {
         const double v0[3] = {tile[z + 1][y + 1][x], tile[z + 1][y][x + 1], tile[z][y + 1][x + 1]};
         const double v1[3] = {tile[z + 1][y + 1][x + 2], tile[z + 1][y + 2][x + 1],
@@ -158,10 +164,10 @@ NormalVolume NormalVolume::compute(const RenderVolume& v, int bits_per_axis, int
       };
       // Rows of eight in SIMD lanes (the same arithmetic, so the same codes); the ninth voxel
       // of a last brick, partial rows and coarse codes by the scalar path.
-      const bool lanes = e.x >= kBrickCells && bits_per_axis >= kNormalCodeBits;
+      const bool lanes = e.x >= int(kSide) && bits_per_axis >= kNormalCodeBits;
       for (int z = 0; z < e.z; ++z)
         for (int y = 0; y < e.y; ++y) {
-          uint16_t* row_codes = codes + y * kApron + z * kApron * kApron;
+          uint16_t* row_codes = codes + (y + int(kSide) * z) * int(kSide);
           int x = 0;
           if (lanes) {
             const GradientRow gr{&tile[z + 1][y + 1][0],
@@ -174,43 +180,13 @@ NormalVolume NormalVolume::compute(const RenderVolume& v, int bits_per_axis, int
                                  inv_span[1][y],
                                  inv_span[2][z],
                                  patient_rows};
-            bool redo[kBrickCells];
+            bool redo[int(kSide)];
             encode_gradient_row(gr, row_codes, redo);
-            for (int i = 0; i < kBrickCells; ++i)
+            for (int i = 0; i < int(kSide); ++i)
               if (redo[i]) row_codes[i] = scalar_code(i, y, z);
-            x = kBrickCells;
+            x = int(kSide);
           }
           for (; x < e.x; ++x) row_codes[x] = scalar_code(x, y, z);
-        }
-    }
-  });
-  // Then the aprons: each block's last layer on each axis is the next brick's first, copied
-  // from it (computing them again would be 42 % more work); past the last voxel, no normal.
-  parallel_for(pool, nb.y * nb.z, [&](int row) {
-    const glm::ivec3 b0(0, row % nb.y, row / nb.y);
-    for (int bi = 0; bi < nb.x; ++bi) {
-      const glm::ivec3 b(bi, b0.y, b0.z);
-      const glm::ivec3 e(owned(b.x, 0), owned(b.y, 1), owned(b.z, 2));
-      uint16_t* codes = out.codes_.data() + out.block(b.x, b.y, b.z);
-      // The blocks a step past the last owned layer lands in, by which axes it steps along
-      // (bit 0: x, 1: y, 2: z); null past the volume.
-      const uint16_t* next[8];
-      for (int s = 0; s < 8; ++s) {
-        const glm::ivec3 n = b + glm::ivec3(s & 1, (s >> 1) & 1, (s >> 2) & 1);
-        next[s] = n.x < nb.x && n.y < nb.y && n.z < nb.z
-                      ? out.codes_.data() + out.block(n.x, n.y, n.z)
-                      : nullptr;
-      }
-      for (int z = 0; z < kApron; ++z)
-        for (int y = 0; y < kApron; ++y) {
-          const bool own_row = y < e.y && z < e.z;
-          for (int x = own_row ? e.x : 0; x < kApron; ++x) {
-            const int s = (x >= e.x ? 1 : 0) | (y >= e.y ? 2 : 0) | (z >= e.z ? 4 : 0);
-            const glm::ivec3 l(s & 1 ? x - kBrickCells : x, s & 2 ? y - kBrickCells : y,
-                               s & 4 ? z - kBrickCells : z);
-            codes[x + y * kApron + z * kApron * kApron] =
-                next[s] ? next[s][l.x + l.y * kApron + l.z * kApron * kApron] : kNoNormal;
-          }
         }
     }
   });

@@ -23,41 +23,36 @@ uint16_t encode_normal(const glm::dvec3& unit_direction, int bits_per_axis = kNo
 glm::dvec3 decode_normal(uint16_t code);
 
 // Gradient directions of the anatomy at every voxel (central differences, one-sided at the
-// faces), in patient space, pointing towards increasing value. Stored brick by brick with the
-// one-voxel apron the anatomy's bricked voxels have (9^3 codes per 8^3-cell brick), so the
-// eight codes a crossing's shading reads share one block, as the cell's corners do, instead
-// of lying in four cache lines a slice apart.
+// faces), in patient space, pointing towards increasing value. Stored in blocks of 8^3 voxels,
+// so the eight codes a crossing's shading reads lie in one block (seven cells in eight per
+// axis) or a neighbour's, instead of in four cache lines a slice apart; without the apron the
+// anatomy's voxels have, 2 bytes a voxel rather than 2.85 (the apron bought nothing here, as
+// a corner's offset is a sum of one term per axis either way).
 class NormalVolume {
  public:
   // On `threads` threads (0: one per hardware thread); the codes do not depend on how many.
   static NormalVolume compute(const RenderVolume& volume, int bits_per_axis = kNormalCodeBits,
                               int threads = 0);
-  uint16_t at(int i, int j, int k) const {
-    // A voxel on a brick face is in two blocks; the lower brick's apron holds the last one.
-    const int bi = std::min(i / kBrickCells, bricks_.x - 1),
-              bj = std::min(j / kBrickCells, bricks_.y - 1),
-              bk = std::min(k / kBrickCells, bricks_.z - 1);
-    return codes_[block(bi, bj, bk) + size_t(i - bi * kBrickCells) +
-                  size_t(j - bj * kBrickCells) * kApron +
-                  size_t(k - bk * kBrickCells) * kApron * kApron];
-  }
+  uint16_t at(int i, int j, int k) const { return codes_[along_x(i) + along_y(j) + along_z(k)]; }
   // The codes of cell (i, j, k)'s corners, indexed as RenderVolume::cell_corners does.
   void cell_codes(const glm::ivec3& cell, uint16_t out[8]) const {
-    const uint16_t* p = codes_.data() +
-                        block(cell.x / kBrickCells, cell.y / kBrickCells, cell.z / kBrickCells) +
-                        size_t(cell.x % kBrickCells) + size_t(cell.y % kBrickCells) * kApron +
-                        size_t(cell.z % kBrickCells) * kApron * kApron;
-    for (int c = 0; c < 8; ++c)
-      out[c] = p[(c & 1) + ((c >> 1) & 1) * kApron + ((c >> 2) & 1) * kApron * kApron];
+    const size_t x[2] = {along_x(cell.x), along_x(cell.x + 1)};
+    const size_t y[2] = {along_y(cell.y), along_y(cell.y + 1)};
+    const size_t z[2] = {along_z(cell.z), along_z(cell.z + 1)};
+    for (int c = 0; c < 8; ++c) out[c] = codes_[x[c & 1] + y[(c >> 1) & 1] + z[(c >> 2) & 1]];
   }
 
  private:
-  static constexpr int kApron = kBrickCells + 1;
-  size_t block(int bi, int bj, int bk) const {
-    return (size_t(bi) + size_t(bricks_.x) * (size_t(bj) + size_t(bricks_.y) * size_t(bk))) *
-           size_t(kApron * kApron * kApron);
+  static constexpr unsigned kSide = kBrickCells, kBlock = kSide * kSide * kSide;
+  // A voxel's offset is the sum of one term per axis: its block's and its place in the block.
+  size_t along_x(int i) const { return size_t(unsigned(i) / kSide) * kBlock + unsigned(i) % kSide; }
+  size_t along_y(int j) const {
+    return size_t(unsigned(j) / kSide) * stride_y_ + (unsigned(j) % kSide) * kSide;
   }
-  glm::ivec3 bricks_{0};
+  size_t along_z(int k) const {
+    return size_t(unsigned(k) / kSide) * stride_z_ + (unsigned(k) % kSide) * kSide * kSide;
+  }
+  size_t stride_y_ = 0, stride_z_ = 0;
   std::vector<uint16_t, BulkAllocator<uint16_t>> codes_;  // filled whole by compute
 };
 
