@@ -310,6 +310,18 @@ template <bool kCount>
   Stretch stretches[kStretches];
   int n_stretches = 0;
 
+  // For 16-bit voxels, the largest whole number at or below the maximum: a cell whose corners
+  // are all at or below it cannot raise the maximum.
+  const bool u16 = grid.holds_u16();
+  int whole_max = -1;
+  auto set_max = [&](double m) {
+    mip_max = m;
+    whole_max = m >= 65535.0 ? 65535 : (m >= 0.0 ? int(m) : -1);
+  };
+  auto raise = [&](double m, double at) {
+    set_max(m);
+    t_at_max = at;
+  };
   auto walk_block = [&](const Stretch& st) {
     walk_boxes(r, kBrickCells, st.block * kBlock, last_of(st.block, kBlock, a.bricks), st.t0, st.t1,
                [&](const glm::ivec3& bb, double t, double t_end) {
@@ -321,26 +333,28 @@ template <bool kCount>
                    count(&RayCounters::segments);
                    return true;
                  }
-                 walk_boxes(r, 1, bb * kBrickCells, last_of(bb, kBrickCells, a.cells), t, t_end,
-                            [&](const glm::ivec3& cell, double t0, double t1) {
-                              const double len = t1 - t0;
-                              if (!(len > 0.0)) return true;
-                              count(&RayCounters::segments);
-                              float c[8];
-                              grid.cell_corners(cell.x, cell.y, cell.z, c);
-                              count(&RayCounters::cells_loaded);
-                              float lo, hi;
-                              corner_range_scalar(c, &lo, &hi);
-                              // A trilinear cell stays within its corners' range.
-                              if (double(hi) <= mip_max) return true;
-                              const RayCubic f =
-                                  trilinear_along_ray(c, r.at(t0) - glm::dvec3(cell), r.d);
-                              double at;
-                              const double m = ray_cubic_max(f, len, &at);
-                              if (m > mip_max) mip_max = m, t_at_max = t0 + at;
-                              count(&RayCounters::cubics_solved);
-                              return true;
-                            });
+                 walk_boxes(
+                     r, 1, bb * kBrickCells, last_of(bb, kBrickCells, a.cells), t, t_end,
+                     [&](const glm::ivec3& cell, double t0, double t1) {
+                       const double len = t1 - t0;
+                       if (!(len > 0.0)) return true;
+                       count(&RayCounters::segments);
+                       count(&RayCounters::cells_loaded);
+                       // A trilinear cell stays within its corners' range.
+                       if (u16 && int(grid.cell_max_u16(cell.x, cell.y, cell.z)) <= whole_max)
+                         return true;
+                       float c[8];
+                       grid.cell_corners(cell.x, cell.y, cell.z, c);
+                       float lo, hi;
+                       corner_range_scalar(c, &lo, &hi);
+                       if (double(hi) <= mip_max) return true;
+                       const RayCubic f = trilinear_along_ray(c, r.at(t0) - glm::dvec3(cell), r.d);
+                       double at;
+                       const double m = ray_cubic_max(f, len, &at);
+                       if (m > mip_max) raise(m, t0 + at);
+                       count(&RayCounters::cubics_solved);
+                       return true;
+                     });
                  return true;
                });
   };
@@ -389,12 +403,12 @@ template <bool kCount>
     if (grid.sample(ray.origin + ray.direction * t, &v) && std::isfinite(v))
       floor = double(v) - 1e-6 * (std::abs(double(v)) + 1.0);
   }
-  mip_max = floor;
+  set_max(floor);
   walk();
   // Nothing rose above the floor (only if the volume's values are too large for the margin):
   // again without it.
   if (mip_max == floor && floor > -INFINITY) {
-    mip_max = -INFINITY;
+    set_max(-INFINITY);
     walk();
   }
   if (mip_max > -INFINITY) {

@@ -84,6 +84,18 @@ class RenderVolume {
       for (int c = 0; c < 8; ++c) out[c] = p[kBrickCorner[c]];
     }
   }
+  // The largest of cell (i, j, k)'s corners in a 16-bit volume (holds_u16()), compared as
+  // whole numbers: a MIP walk's test of a cell against its maximum so far, without converting
+  // eight corners to float.
+  uint16_t cell_max_u16(int i, int j, int k) const {
+    const uint16_t* p = bricked16_.data() +
+                        brick_base(i / kBrickCells, j / kBrickCells, k / kBrickCells) +
+                        size_t(i % kBrickCells) + size_t(j % kBrickCells) * kApron +
+                        size_t(k % kBrickCells) * kApron2;
+    uint16_t hi = p[0];
+    for (int c = 1; c < 8; ++c) hi = std::max(hi, p[kBrickCorner[c]]);
+    return hi;
+  }
   float min_value() const { return min_; }
   // Value range per brick, rebuilt whenever the voxels are (re)set.
   const BrickGrid& bricks() const { return bricks_; }
