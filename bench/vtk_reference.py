@@ -3,7 +3,9 @@
 image size that bench/vtk_comparison wrote (params.txt), every mode timed on 1 and 2 threads,
 one frame per view as Vista's; PSNR of VTK's and Vista's images against Vista's supersampled
 reference on every checked view. Prints the Markdown table. Run under Xvfb (xvfb-run)."""
+import json
 import math
+import subprocess
 import sys
 import time
 
@@ -142,10 +144,22 @@ def render_mode(p, image, mode, threads, folder):
     return 1e3 * total / len(p["view"])
 
 
+def time_mode(folder, mode):
+    """VTK's times for one mode, in a process of its own: in one process for all modes, the
+    MIP views drawn after the isosurface's and DVR's windows came out 1.25 times too wide (the
+    aspect of a square view) in some runs, so their PSNR said nothing about VTK's MIP."""
+    out = subprocess.run([sys.executable, __file__, folder, "--mode", mode], check=True,
+                         capture_output=True, text=True).stdout
+    return {int(k): v for k, v in json.loads(out.strip().splitlines()[-1]).items()}
+
+
 def main():
     folder = sys.argv[1]
     p = read_params(folder + "/params.txt")
-    image = volume_image(p)
+    if len(sys.argv) == 4 and sys.argv[2] == "--mode":
+        image = volume_image(p)
+        print(json.dumps({t: render_mode(p, image, sys.argv[3], t, folder) for t in (1, 2)}))
+        return
     views = len(p["view"])
     every = int(p["checked_every"][0])
     checked = list(range(0, views, every))
@@ -158,7 +172,7 @@ def main():
           "Vista 2 threads (ms) | VTK time / Vista time (1, 2 threads) | PSNR VTK | PSNR Vista |")
     print("|---|---|---|---|---|---|---|---|")
     for mode in ("iso", "dvr", "mip"):
-        vtk_ms = {t: render_mode(p, image, mode, t, folder) for t in (1, 2)}
+        vtk_ms = time_mode(folder, mode)
         vista_ms = {t: p["vista_ms_%s_%d" % (mode, t)][0] for t in (1, 2)}
         pv, pt = [], []
         for v in checked:
