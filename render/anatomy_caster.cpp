@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "render/box_walk.h"
+#include "render/dvr_step_scan.h"
 #include "render/grid_walker.h"
 #include "render/ray_caster.h"
 #include "render/ray_compositing.h"
@@ -243,28 +244,42 @@ template <bool kCount>
   // the next brick's first step is this one or a few on, found without a division.
   double next_step = 0.0;
   // No cell walk: each active brick's stretch takes the samples of the steps whose middles it
-  // holds, each from the cell under it, skipped unread where the masks say transparent.
+  // holds, each from the cell under it, skipped unread where the masks say transparent. The
+  // steps are scanned for shown cells in SIMD lanes first, so the transparent ones (most of a
+  // brick's) cost no branch each.
+  DvrStepRun run{steps.t_in, steps.t_out, steps.h, {r.o.x, r.o.y, r.o.z}, {r.d.x, r.d.y, r.d.z},
+                 {},         {},          nullptr};
   auto brick_visit = [&](size_t b, const glm::ivec3& bb, double t, double t_end) {
     const uint64_t* shown = transfer_masks_->cells(b);
     const glm::ivec3 lo = bb * kBrickCells, hi = last_of(bb, kBrickCells, a.cells);
+    for (int axis = 0; axis < 3; ++axis) run.lo[axis] = lo[axis], run.hi[axis] = hi[axis];
+    run.shown = shown;
     if (steps.mid(next_step) < t) next_step = steps.first_after(next_step, t);
-    for (;; next_step += 1.0) {
-      const double k = next_step, mid = steps.mid(k);
-      if (!(mid < t_end)) return true;
-      count(&RayCounters::segments);
-      const glm::dvec3 p = r.at(mid);
-      const glm::ivec3 cell = glm::clamp(glm::ivec3(glm::floor(p)), lo, hi);
-      if (!CellMasks::test(shown, CellMasks::cell_bit(cell))) continue;
-      float c[8];
-      grid.cell_corners(cell.x, cell.y, cell.z, c);
-      count(&RayCounters::cells_loaded);
-      const DvrSample m = dvr_sample(s, *table_, c, cell, p - glm::dvec3(cell), r.d);
-      if (m.extinction > 0.0f) {
-        const double end = steps.end(k);
-        acc.add(end, m.color, 1.0f - std::exp(-m.extinction * float(end - steps.begin(k))));
-        count(&RayCounters::dvr_pieces);
-        if (!(acc.alpha < s.opacity_cutoff)) return false;
+    for (;;) {
+      uint8_t offsets[kDvrStepScan];
+      int n_shown = 0;
+      const int n = scan_dvr_steps(run, next_step, t_end, offsets, &n_shown);
+      for (int j = 0; j < n_shown; ++j) {
+        const double k = next_step + offsets[j], mid = steps.mid(k);
+        const glm::dvec3 p = r.at(mid);
+        const glm::ivec3 cell = glm::clamp(glm::ivec3(glm::floor(p)), lo, hi);
+        float c[8];
+        grid.cell_corners(cell.x, cell.y, cell.z, c);
+        count(&RayCounters::cells_loaded);
+        const DvrSample m = dvr_sample(s, *table_, c, cell, p - glm::dvec3(cell), r.d);
+        if (m.extinction > 0.0f) {
+          const double end = steps.end(k);
+          acc.add(end, m.color, 1.0f - std::exp(-m.extinction * float(end - steps.begin(k))));
+          count(&RayCounters::dvr_pieces);
+          if (!(acc.alpha < s.opacity_cutoff)) {
+            count(&RayCounters::segments, offsets[j] + 1);  // the steps up to this one
+            return false;
+          }
+        }
       }
+      count(&RayCounters::segments, n);
+      next_step += double(n);
+      if (n < kDvrStepScan) return true;
     }
   };
   walk_active_bricks(
