@@ -48,30 +48,39 @@ TEST(RawSlices, BigAndLittleEndianRoundTrip) {
   std::filesystem::remove_all(dir);
 }
 
+// A stack s1.raw, s2.raw, ... in `dir` of `count` slices of width x height.
+RawSliceStack numbered_stack(const std::filesystem::path& dir, int count, int width, int height) {
+  RawSliceStack s;
+  s.directory = dir;
+  s.pattern = "s{}.raw";
+  s.count = count;
+  s.width = width;
+  s.height = height;
+  return s;
+}
+
+// The InputError reading `s` throws (a test failure if it reads).
+InputError read_error(const RawSliceStack& s) {
+  try {
+    read_raw_slices(s);
+  } catch (const InputError& e) {
+    return e;
+  }
+  ADD_FAILURE() << "read without an error";
+  return InputError("", "");
+}
+
 TEST(RawSlices, MissingOrShortSliceNamesTheFile) {
   const auto dir = temp_dir("short");
   { std::ofstream(dir / "s1.raw", std::ios::binary) << std::string(16, 'x'); }
   { std::ofstream(dir / "s2.raw", std::ios::binary) << std::string(15, 'x'); }
-  RawSliceStack s;
-  s.directory = dir;
-  s.pattern = "s{}.raw";
-  s.count = 3;
-  s.width = 4;
-  s.height = 2;
-  try {
-    read_raw_slices(s);
-    FAIL();
-  } catch (const InputError& e) {
-    EXPECT_NE(e.where().find("s2.raw"), std::string::npos) << e.what();
-    EXPECT_NE(std::string(e.what()).find("15 bytes"), std::string::npos);
-  }
+  const RawSliceStack s = numbered_stack(dir, 3, 4, 2);
+  const InputError short_slice = read_error(s);
+  EXPECT_NE(short_slice.where().find("s2.raw"), std::string::npos) << short_slice.what();
+  EXPECT_NE(std::string(short_slice.what()).find("15 bytes"), std::string::npos);
   { std::ofstream(dir / "s2.raw", std::ios::binary) << std::string(16, 'x'); }
-  try {
-    read_raw_slices(s);
-    FAIL();
-  } catch (const InputError& e) {
-    EXPECT_NE(e.where().find("s3.raw"), std::string::npos) << e.what();
-  }
+  const InputError missing = read_error(s);
+  EXPECT_NE(missing.where().find("s3.raw"), std::string::npos) << missing.what();
   std::filesystem::remove_all(dir);
 }
 
@@ -80,19 +89,10 @@ TEST(RawSlices, MissingOrShortSliceNamesTheFile) {
 // not name the file).
 TEST(RawSlices, AHugeStackWithMissingFilesIsRefusedBeforeItIsAllocated) {
   const auto dir = temp_dir("huge");
-  RawSliceStack s;
-  s.directory = dir;
-  s.pattern = "s{}.raw";
-  s.count = 100000;
-  s.width = 100000;
-  s.height = 100000;
+  RawSliceStack s = numbered_stack(dir, 100000, 100000, 100000);
   s.type = VoxelType::f32;
-  try {
-    read_raw_slices(s);
-    FAIL();
-  } catch (const InputError& e) {
-    EXPECT_NE(e.where().find("s1.raw"), std::string::npos) << e.what();
-  }
+  const InputError e = read_error(s);
+  EXPECT_NE(e.where().find("s1.raw"), std::string::npos) << e.what();
   std::filesystem::remove_all(dir);
 }
 
