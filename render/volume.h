@@ -73,9 +73,7 @@ class RenderVolume {
   // bricked copy, where a cell's eight corners share one 9^3 block: a ray's corner loads stay
   // within a few kilobytes per brick instead of striding across slices (cache misses).
   void cell_corners(int i, int j, int k, float out[8]) const {
-    const size_t base = brick_base(i / kBrickCells, j / kBrickCells, k / kBrickCells) +
-                        size_t(i % kBrickCells) + size_t(j % kBrickCells) * kApron +
-                        size_t(k % kBrickCells) * kApron2;
+    const size_t base = cell_base(i, j, k);
     if (holds_u16()) {
       const uint16_t* p = bricked16_.data() + base;
       for (int c = 0; c < 8; ++c) out[c] = float(p[kBrickCorner[c]]);
@@ -88,10 +86,7 @@ class RenderVolume {
   // whole numbers: a MIP walk's test of a cell against its maximum so far, without converting
   // eight corners to float.
   uint16_t cell_max_u16(int i, int j, int k) const {
-    const uint16_t* p = bricked16_.data() +
-                        brick_base(i / kBrickCells, j / kBrickCells, k / kBrickCells) +
-                        size_t(i % kBrickCells) + size_t(j % kBrickCells) * kApron +
-                        size_t(k % kBrickCells) * kApron2;
+    const uint16_t* p = bricked16_.data() + cell_base(i, j, k);
     uint16_t hi = p[0];
     for (int c = 1; c < 8; ++c) hi = std::max(hi, p[kBrickCorner[c]]);
     return hi;
@@ -151,6 +146,11 @@ class RenderVolume {
     return (size_t(bx) +
             size_t(bricks_.bricks.x) * (size_t(by) + size_t(bricks_.bricks.y) * size_t(bz))) *
            size_t(kApron2 * kApron);
+  }
+  // Where cell (i, j, k)'s first corner lies in its brick's block.
+  size_t cell_base(int i, int j, int k) const {
+    return brick_base(i / kBrickCells, j / kBrickCells, k / kBrickCells) + size_t(i % kBrickCells) +
+           size_t(j % kBrickCells) * kApron + size_t(k % kBrickCells) * kApron2;
   }
   // Plane c of the apron copy of every brick in brick layer bz, from voxel(i, j, k).
   template <class Voxel>
