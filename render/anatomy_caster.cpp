@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "render/box_walk.h"
+#include "render/dvr_sample_lanes.h"
 #include "render/dvr_step_scan.h"
 #include "render/grid_walker.h"
 #include "render/ray_caster.h"
@@ -249,6 +250,31 @@ template <bool kCount>
   // brick's) cost no branch each.
   DvrStepRun run{steps.t_in, steps.t_out, steps.h, {r.o.x, r.o.y, r.o.z}, {r.d.x, r.d.y, r.d.z},
                  {},         {},          nullptr};
+  const DvrSampleSource samples{&grid, &s.transfer_function,
+                                s.mode == RenderMode::dvr_shaded ? s.anatomy_normals : nullptr,
+                                table_.get()};
+  // The shown steps wait in a queue, across bricks (a brick shows only one or two), and are
+  // sampled a batch at a time in lanes, then composited in order. So the walk may go a few
+  // shown steps past where the ray turns opaque, never compositing them.
+  DvrQueuedStep queue[kDvrSampleBatch];
+  int queued = 0;
+  auto drain = [&] {
+    DvrSampleBatch batch;
+    sample_dvr_steps(samples, run, queue, queued, &batch);
+    count(&RayCounters::cells_loaded, queued);
+    const int n = queued;
+    queued = 0;
+    for (int j = 0; j < n; ++j) {
+      const float extinction = batch.extinction[j];
+      if (!(extinction > 0.0f)) continue;
+      const double k = queue[j].k, end = steps.end(k);
+      acc.add(end, {batch.r[j], batch.g[j], batch.b[j]},
+              1.0f - std::exp(-extinction * float(end - steps.begin(k))));
+      count(&RayCounters::dvr_pieces);
+      if (!(acc.alpha < s.opacity_cutoff)) return false;
+    }
+    return true;
+  };
   auto brick_visit = [&](size_t b, const glm::ivec3& bb, double t, double t_end) {
     const uint64_t* shown = transfer_masks_->cells(b);
     const glm::ivec3 lo = bb * kBrickCells, hi = last_of(bb, kBrickCells, a.cells);
@@ -257,27 +283,16 @@ template <bool kCount>
     if (steps.mid(next_step) < t) next_step = steps.first_after(next_step, t);
     for (;;) {
       uint8_t offsets[kDvrStepScan];
+      uint16_t cells[kDvrStepScan];
       int n_shown = 0;
-      const int n = scan_dvr_steps(run, next_step, t_end, offsets, &n_shown);
-      for (int j = 0; j < n_shown; ++j) {
-        const double k = next_step + offsets[j], mid = steps.mid(k);
-        const glm::dvec3 p = r.at(mid);
-        const glm::ivec3 cell = glm::clamp(glm::ivec3(glm::floor(p)), lo, hi);
-        float c[8];
-        grid.cell_corners(cell.x, cell.y, cell.z, c);
-        count(&RayCounters::cells_loaded);
-        const DvrSample m = dvr_sample(s, *table_, c, cell, p - glm::dvec3(cell), r.d);
-        if (m.extinction > 0.0f) {
-          const double end = steps.end(k);
-          acc.add(end, m.color, 1.0f - std::exp(-m.extinction * float(end - steps.begin(k))));
-          count(&RayCounters::dvr_pieces);
-          if (!(acc.alpha < s.opacity_cutoff)) {
-            count(&RayCounters::segments, offsets[j] + 1);  // the steps up to this one
-            return false;
-          }
-        }
-      }
+      const int n = scan_dvr_steps(run, next_step, t_end, offsets, cells, &n_shown);
       count(&RayCounters::segments, n);
+      for (int j = 0; j < n_shown; ++j) {
+        const int bit = cells[j];
+        queue[queued++] = {next_step + offsets[j],
+                           {lo.x + (bit & 7), lo.y + ((bit >> 3) & 7), lo.z + (bit >> 6)}};
+        if (queued == kDvrSampleBatch && !drain()) return false;
+      }
       next_step += double(n);
       if (n < kDvrStepScan) return true;
     }
@@ -285,6 +300,7 @@ template <bool kCount>
   walk_active_bricks(
       a, s, macro_.range, macro_.count, transfer_masks_, count,
       [](const AnatomyRange&, double, int, const glm::ivec3&) { return true; }, brick_visit);
+  if (queued > 0 && acc.alpha < s.opacity_cutoff) drain();
   acc.finish();
   return result;
 }

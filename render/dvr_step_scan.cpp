@@ -12,7 +12,7 @@ namespace HWY_NAMESPACE {
 namespace hn = hwy::HWY_NAMESPACE;
 
 int ScanDvrSteps(const DvrStepRun& r, double k0, double t_end, uint8_t* shown_offsets,
-                 int* n_shown) {
+                 uint16_t* shown_cells, int* n_shown) {
   const hn::ScalableTag<double> d;
   const hn::Rebind<int32_t, decltype(d)> di;
   const size_t lanes = hn::Lanes(d);
@@ -39,6 +39,7 @@ int ScanDvrSteps(const DvrStepRun& r, double k0, double t_end, uint8_t* shown_of
     hn::Store(bit, di, bits);
     for (int i = 0; i < valid; ++i) {
       shown_offsets[n] = uint8_t(base + i);
+      shown_cells[n] = uint16_t(bits[i]);
       n += int((r.shown[bits[i] >> 6] >> (bits[i] & 63)) & 1u);
     }
     steps += valid;
@@ -58,8 +59,9 @@ namespace vista {
 HWY_EXPORT(ScanDvrSteps);
 
 int scan_dvr_steps(const DvrStepRun& run, double k0, double t_end,
-                   uint8_t shown_offsets[kDvrStepScan], int* n_shown) {
-  return HWY_DYNAMIC_DISPATCH(ScanDvrSteps)(run, k0, t_end, shown_offsets, n_shown);
+                   uint8_t shown_offsets[kDvrStepScan], uint16_t shown_cells[kDvrStepScan],
+                   int* n_shown) {
+  return HWY_DYNAMIC_DISPATCH(ScanDvrSteps)(run, k0, t_end, shown_offsets, shown_cells, n_shown);
 }
 
 }  // namespace vista

@@ -42,6 +42,7 @@ class ShadingTable {
     ShadeTerms along;     // normal = decoded gradient direction
     ShadeTerms opposite;  // normal = minus it
   };
+  static_assert(sizeof(Entry) == 4 * sizeof(float), "terms() reads entries as four floats");
   ShadingTable() : entries_(kNormalTableSize) {}
   void rebuild(const Lighting& lighting, const glm::dvec3& view_dir);
   // The same in parts, so a frame's workers can share it: prepare, then every part once.
@@ -49,6 +50,9 @@ class ShadingTable {
   bool prepare(const Lighting& lighting, const glm::dvec3& view_dir);
   void rebuild_part(int part, int parts);
   const Entry& operator[](uint16_t code) const { return entries_[code]; }
+  // Entry `code` as four floats (along's diffuse and specular, then opposite's), for SIMD
+  // gathers.
+  const float* terms() const { return &entries_[0].along.diffuse; }
 
  private:
   std::vector<Entry> entries_;

@@ -33,6 +33,16 @@ class TransferFunction {
     *color = a.color + (b.color - a.color) * f;
     *extinction = a.extinction + (b.extinction - a.extinction) * f;
   }
+  // The table lookup reads, for code that does the same lookup in SIMD lanes: kLutSize entries
+  // of four floats (red, green, blue, extinction), and the map from value to entry.
+  struct LutView {
+    const float* entries;
+    float lo, inv_step;
+    int size;
+  };
+  LutView lut() const {
+    return {lut_.empty() ? nullptr : &lut_[0].color.x, lo_, inv_step_, int(lut_.size())};
+  }
   // Is the transfer function transparent over the whole value range [lo, hi]?
   bool transparent_over(float lo, float hi) const;
   const std::vector<TransferPoint>& points() const { return points_; }
@@ -43,6 +53,7 @@ class TransferFunction {
     glm::vec3 color;
     float extinction;
   };
+  static_assert(sizeof(Entry) == 4 * sizeof(float), "LutView reads entries as four floats");
   std::vector<TransferPoint> points_;
   std::vector<Entry> lut_;
   float lo_ = 0, inv_step_ = 1;

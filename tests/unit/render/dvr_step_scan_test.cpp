@@ -16,6 +16,7 @@ namespace {
 struct Expected {
   int steps = 0;
   std::vector<int> shown;
+  std::vector<int> cells;  // their cell bits
 };
 Expected scalar_scan(const DvrStepRun& r, double k0, double t_end) {
   const cast_detail::DvrSteps steps{r.t_in, r.t_out, r.h};
@@ -27,7 +28,10 @@ Expected scalar_scan(const DvrStepRun& r, double k0, double t_end) {
     if (!(mid < t_end)) break;
     ++e.steps;
     const glm::ivec3 cell = glm::clamp(glm::ivec3(glm::floor(o + d * mid)), lo, hi);
-    if (CellMasks::test(r.shown, CellMasks::cell_bit(cell))) e.shown.push_back(j);
+    if (CellMasks::test(r.shown, CellMasks::cell_bit(cell))) {
+      e.shown.push_back(j);
+      e.cells.push_back(CellMasks::cell_bit(cell));
+    }
   }
   return e;
 }
@@ -74,13 +78,16 @@ TEST(DvrStepScan, ListsTheStepsTheScalarWalkWouldSample) {
       r.t_in = -0.5;
     }
     uint8_t offsets[kDvrStepScan];
+    uint16_t cells[kDvrStepScan];
     int n_shown = -1;
-    const int n = scan_dvr_steps(r, k0, t_end, offsets, &n_shown);
+    const int n = scan_dvr_steps(r, k0, t_end, offsets, cells, &n_shown);
     const Expected e = scalar_scan(r, k0, t_end);
     ASSERT_EQ(n, e.steps) << "trial " << trial;
     ASSERT_EQ(n_shown, int(e.shown.size())) << "trial " << trial;
-    for (int j = 0; j < n_shown; ++j)
+    for (int j = 0; j < n_shown; ++j) {
       ASSERT_EQ(offsets[j], e.shown[size_t(j)]) << "trial " << trial;
+      ASSERT_EQ(cells[j], e.cells[size_t(j)]) << "trial " << trial;
+    }
     ++compared;
     shown_total += n_shown;
     long_runs += n == kDvrStepScan;
