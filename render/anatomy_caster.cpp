@@ -314,6 +314,7 @@ struct MipHint {
   bool valid;
 };
 thread_local MipHint mip_hint = {{0.0, 0.0, 0.0}, false};
+
 }  // namespace
 
 template <bool kCount>
@@ -353,19 +354,43 @@ template <bool kCount>
     set_max(m);
     t_at_max = at;
   };
+  // The columns along the axis the ray travels most: the ray's cells in a brick lie within
+  // the floors of its other two coordinates at the stretch's ends (widened by far more than
+  // their rounding, so a cell the walk would enter on a rounded face time is never left out).
+  const MipColumns* columns = u16 ? mip_columns_ : nullptr;
+  const glm::dvec3 ad = glm::abs(r.d);
+  const int along = ad.x >= ad.y && ad.x >= ad.z ? 0 : (ad.y >= ad.z ? 1 : 2);
+  const int across[2] = {along == 0 ? 1 : 0, along == 2 ? 1 : 2};
+  auto columns_below = [&](size_t b, const glm::ivec3& bb, double t, double t_end) {
+    const uint16_t* col = columns->along(b, along);
+    int first[2], last[2];
+    for (int i = 0; i < 2; ++i) {
+      const int axis = across[i];
+      const double p0 = r.o[axis] + r.d[axis] * t, p1 = r.o[axis] + r.d[axis] * t_end;
+      const double margin = 1e-6 * (1.0 + std::abs(p0) + std::abs(p1));
+      const int base = bb[axis] * kBrickCells,
+                top = std::min(kBrickCells, a.cells[axis] - base) - 1;
+      first[i] = std::clamp(int(std::floor(std::min(p0, p1) - margin)) - base, 0, top);
+      last[i] = std::clamp(int(std::floor(std::max(p0, p1) + margin)) - base, 0, top);
+    }
+    int m = 0;
+    for (int v = first[1]; v <= last[1]; ++v)
+      for (int u = first[0]; u <= last[0]; ++u) m = std::max(m, int(col[u + kBrickCells * v]));
+    return m <= whole_max;
+  };
   auto walk_block = [&](const Stretch& st) {
-    walk_boxes(r, kBrickCells, st.block * kBlock, last_of(st.block, kBlock, a.bricks), st.t0, st.t1,
-               [&](const glm::ivec3& bb, double t, double t_end) {
-                 if (!(t_end > t)) return true;
-                 const size_t b = linear(bb, a.bricks);
-                 count(&RayCounters::bricks_tested);
-                 if (double(bricks.hi[b]) <= mip_max) {
-                   count(&RayCounters::bricks_skipped);
-                   count(&RayCounters::segments);
-                   return true;
-                 }
-                 walk_boxes(
-                     r, 1, bb * kBrickCells, last_of(bb, kBrickCells, a.cells), t, t_end,
+    walk_boxes(
+        r, kBrickCells, st.block * kBlock, last_of(st.block, kBlock, a.bricks), st.t0, st.t1,
+        [&](const glm::ivec3& bb, double t, double t_end) {
+          if (!(t_end > t)) return true;
+          const size_t b = linear(bb, a.bricks);
+          count(&RayCounters::bricks_tested);
+          if (double(bricks.hi[b]) <= mip_max || (columns && columns_below(b, bb, t, t_end))) {
+            count(&RayCounters::bricks_skipped);
+            count(&RayCounters::segments);
+            return true;
+          }
+          walk_boxes(r, 1, bb * kBrickCells, last_of(bb, kBrickCells, a.cells), t, t_end,
                      [&](const glm::ivec3& cell, double t0, double t1) {
                        const double len = t1 - t0;
                        if (!(len > 0.0)) return true;
@@ -380,14 +405,15 @@ template <bool kCount>
                        corner_range_scalar(c, &lo, &hi);
                        if (double(hi) <= mip_max) return true;
                        const RayCubic f = trilinear_along_ray(c, r.at(t0) - glm::dvec3(cell), r.d);
+                       if (ray_cubic_stays_below(f, len, mip_max)) return true;
                        double at;
                        const double m = ray_cubic_max(f, len, &at);
                        if (m > mip_max) raise(m, t0 + at);
                        count(&RayCounters::cubics_solved);
                        return true;
                      });
-                 return true;
-               });
+          return true;
+        });
   };
   // Highest first among the gathered blocks that may still raise the maximum.
   auto drain = [&] {

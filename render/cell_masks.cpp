@@ -3,6 +3,7 @@
 
 #include <algorithm>
 
+#include "core/error.h"
 #include "render/render_scene.h"
 #include "render/worker_pool.h"
 
@@ -85,6 +86,22 @@ TransferMasks TransferMasks::build(const RenderVolume& volume, const TransferFun
     if (tf.transparent_over(lo, hi)) return;
     set_bit(m.bits_.data() + b * 8, CellMasks::cell_bit(cell));
     m.any_[b] = 1;
+  });
+  return m;
+}
+
+MipColumns MipColumns::build(const RenderVolume& volume) {
+  if (!volume.holds_u16()) throw InputError("MIP columns", "the volume is not 16-bit");
+  MipColumns m;
+  m.volume_ = &volume;
+  const glm::ivec3 nb = volume.bricks().bricks;
+  m.max_.assign(size_t(nb.x) * nb.y * nb.z * 3 * 64, 0);
+  for_each_cell_range(volume, [&](size_t b, const glm::ivec3& cell, float, float hi) {
+    const glm::ivec3 c = cell % kBrickCells;
+    const uint16_t h = uint16_t(hi);  // a 16-bit voxel, exact in float
+    uint16_t* col = m.max_.data() + b * 3 * 64;
+    const int at[3] = {c.y + 8 * c.z, 64 + c.x + 8 * c.z, 128 + c.x + 8 * c.y};
+    for (int i : at) col[i] = std::max(col[i], h);
   });
   return m;
 }

@@ -74,4 +74,24 @@ class TransferMasks {
   std::vector<uint8_t> any_;
 };
 
+// Exact-safe for MIP on a 16-bit volume: per brick, the largest corner of its cells in each
+// column of cells along each axis (three 8 x 8 projections). A ray crosses a brick within a
+// few columns along the axis it travels most, so where those lie at or below the maximum it
+// has found, the brick is passed over though it holds higher values elsewhere (bone beside
+// the ray). Built only for scenes that show MIP: 0.75 bytes a voxel.
+class MipColumns {
+ public:
+  static MipColumns build(const RenderVolume& volume);  // a 16-bit volume (holds_u16)
+  bool matches(const RenderVolume* volume) const { return volume == volume_; }
+  // Brick b's columns along `axis`, indexed u + 8 v by the cell's place in the brick along the
+  // other two axes in order (x: y, z; y: x, z; z: x, y).
+  const uint16_t* along(size_t brick, int axis) const {
+    return max_.data() + (brick * 3 + size_t(axis)) * 64;
+  }
+
+ private:
+  const RenderVolume* volume_ = nullptr;
+  std::vector<uint16_t> max_;
+};
+
 }  // namespace vista

@@ -123,6 +123,10 @@ bool RayCaster::begin_frame_deferred(const RenderScene& scene, const Camera& cam
               scene.anatomy_transfer_masks->matches(scene.anatomy, scene.transfer_function)
           ? scene.anatomy_transfer_masks
           : nullptr;
+  mip_columns_ = scene.mode == RenderMode::mip && scene.anatomy_mip_columns &&
+                         scene.anatomy_mip_columns->matches(scene.anatomy)
+                     ? scene.anatomy_mip_columns
+                     : nullptr;
   visible_structures_ = 0;
   for (size_t k = 0; k < scene.structures.size(); ++k)
     if (scene.structures[k].visible && scene.structures[k].opacity > 0.0f)

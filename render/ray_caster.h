@@ -106,6 +106,7 @@ class RayCaster {
   const RenderScene* scene_ = nullptr;
   const CellMasks* masks_ = nullptr;               // the scene's, when they answer for this frame
   const TransferMasks* transfer_masks_ = nullptr;  // likewise
+  const MipColumns* mip_columns_ = nullptr;        // likewise
   const Camera* camera_ = nullptr;
   std::unique_ptr<ShadingTable> table_;
   uint32_t visible_structures_ = 0;

@@ -18,6 +18,7 @@ enum class RenderMode { isosurface, dvr, dvr_shaded, mip };
 
 class CellMasks;
 class TransferMasks;
+class MipColumns;
 
 struct IsoSurface {
   float value = 0;
@@ -62,6 +63,8 @@ struct RenderScene {
   TransferFunction transfer_function;  // DVR modes
   // Per-cell masks of where the transfer function may show the anatomy; used while they match.
   const TransferMasks* anatomy_transfer_masks = nullptr;
+  // Per-brick column maxima of a 16-bit anatomy for MIP; used while they match it.
+  const MipColumns* anatomy_mip_columns = nullptr;
   float dvr_step_mm = 1.0f;  // at least 1/kMinStepsPerVoxel of the smallest voxel spacing
   float mip_window = 2000.0f, mip_level = 1000.0f;
   const LabelVolume* labels = nullptr;

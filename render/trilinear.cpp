@@ -142,4 +142,12 @@ double ray_cubic_max(const RayCubic& f, double s_end, double* at) {
   return m;
 }
 
+bool ray_cubic_stays_below(const RayCubic& f, double s_end, double floor) {
+  // f(s_end x) = a0 + c1 x + c2 x^2 + c3 x^3 on x in [0, 1].
+  const double c1 = f.a1 * s_end, c2 = f.a2 * s_end * s_end, c3 = f.a3 * s_end * s_end * s_end;
+  const double b1 = f.a0 + c1 / 3.0, b2 = f.a0 + (2.0 * c1 + c2) / 3.0, b3 = f.a0 + c1 + c2 + c3;
+  const double margin = 1e-9 * (std::abs(f.a0) + std::abs(c1) + std::abs(c2) + std::abs(c3) + 1.0);
+  return std::max(std::max(f.a0, b1), std::max(b2, b3)) + margin <= floor;
+}
+
 }  // namespace vista

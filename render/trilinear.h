@@ -59,5 +59,10 @@ inline double crossing_tolerance(double magnitude, double iso) {
 // The exact maximum of f on [0, s_end] (endpoints and interior critical points); `at`, if
 // given, receives an s where it is reached.
 double ray_cubic_max(const RayCubic& f, double s_end, double* at = nullptr);
+// Whether f stays below `floor` on [0, s_end] by far more than the rounding of evaluating it
+// (1e-9 of its terms), found without solving for critical points: on an interval a cubic lies
+// within the range of its Bernstein coefficients. Where it holds, ray_cubic_max would not
+// reach the floor either, so a MIP walk can pass the cell over and keep its maximum to the bit.
+bool ray_cubic_stays_below(const RayCubic& f, double s_end, double floor);
 
 }  // namespace vista

@@ -223,6 +223,10 @@ LoadedScene load_scene(const SceneDescription& d, const Progress& progress,
           std::make_unique<TransferMasks>(TransferMasks::build(*out.anatomy, rs.transfer_function));
       rs.anatomy_transfer_masks = out.anatomy_transfer_masks.get();
     }
+    if (rs.mode == RenderMode::mip && out.anatomy->holds_u16()) {
+      out.anatomy_mip_columns = std::make_unique<MipColumns>(MipColumns::build(*out.anatomy));
+      rs.anatomy_mip_columns = out.anatomy_mip_columns.get();
+    }
   }
   rs.labels = out.labels.get();
   if (out.labels) {

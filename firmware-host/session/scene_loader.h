@@ -23,6 +23,7 @@ struct LoadedScene {
   std::unique_ptr<NormalVolume> normals;
   std::unique_ptr<CellMasks> anatomy_masks;               // for the anatomy surfaces as loaded
   std::unique_ptr<TransferMasks> anatomy_transfer_masks;  // for the transfer function as loaded
+  std::unique_ptr<MipColumns> anatomy_mip_columns;        // a 16-bit anatomy shown as MIP
   std::unique_ptr<LabelVolume> labels;
   std::unique_ptr<LabelBricks> label_bricks;
   std::unique_ptr<RenderVolume> dose;

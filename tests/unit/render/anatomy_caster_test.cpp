@@ -12,6 +12,7 @@
 #include "firmware-host/session/scene_loader.h"
 #include "io/data_directory.h"
 #include "io/scene_file.h"
+#include "render/cell_masks.h"
 #include "render/ray_caster.h"
 #include "tests/support/test_volumes.h"
 
@@ -236,6 +237,9 @@ TEST(AnatomyCaster, CtheadOrbitViewsMatchTheGeneralWalk) {
   LoadedScene scene =
       load_scene(read_scene_file(std::filesystem::path(VISTA_SOURCE_DIR) / "scenes/orbit.toml"));
   const std::vector<Camera> cams = orbit_cameras(scene, 24, 80, 64);
+  // The scene opens as an isosurface, so its MIP columns are made here.
+  ASSERT_EQ(scene.render.anatomy_mip_columns, nullptr);
+  const MipColumns columns = MipColumns::build(*scene.render.anatomy);
   for (size_t v = 0; v < cams.size(); ++v) {
     resolve_lights(scene, cams[v]);
     scene.render.mode = RenderMode::isosurface;
@@ -243,6 +247,21 @@ TEST(AnatomyCaster, CtheadOrbitViewsMatchTheGeneralWalk) {
     expect_same(compare_walks(scene.render, cams[v], RayCaster::Variant::anatomy_iso), 800);
     scene.render.mode = RenderMode::mip;
     expect_same(compare_walks(scene.render, cams[v], RayCaster::Variant::anatomy_mip), 1000);
+    // Passing bricks over by their columns changes no maximum, to the bit.
+    RenderScene with_columns = scene.render;
+    with_columns.anatomy_mip_columns = &columns;
+    expect_same(compare_walks(with_columns, cams[v], RayCaster::Variant::anatomy_mip), 1000);
+    RayCaster plain, fast;
+    plain.begin_frame(scene.render, cams[v]);
+    fast.begin_frame(with_columns, cams[v]);
+    RayCounters by_columns, by_bricks;
+    for (int y = 0; y < cams[v].height; y += 3)
+      for (int x = 0; x < cams[v].width; ++x) {
+        const Ray ray = cams[v].ray(x + 0.5, y + 0.5);
+        ASSERT_EQ(fast.cast(ray, by_columns).mip_value, plain.cast(ray, by_bricks).mip_value)
+            << x << ", " << y;
+      }
+    EXPECT_GT(by_columns.bricks_skipped, by_bricks.bricks_skipped);
     scene.render.mode = RenderMode::dvr_shaded;
     expect_same(compare_walks(scene.render, cams[v], RayCaster::Variant::anatomy_dvr), 1000);
   }

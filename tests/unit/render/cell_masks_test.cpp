@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/error.h"
 #include "firmware-host/session/builtin_scenes.h"
 #include "firmware-host/session/scene_loader.h"
 #include "io/scene_file.h"
@@ -89,6 +90,43 @@ TEST(TransferMasks, BitsAreEachCellsOwnTransparencyTest) {
   for (size_t b = 0; b < any.size(); ++b) ASSERT_EQ(m.any(b), any[b]) << "brick " << b;
   EXPECT_GT(shown, 100);
   EXPECT_GT(hidden, 100);
+}
+
+// Each column's value is the largest corner of the brick's cells in it, found here cell by
+// cell; a float volume is refused (the MIP walk compares them as whole numbers).
+TEST(MipColumns, EachColumnIsItsCellsLargestCorner) {
+  GridGeometry g;
+  g.dims = {19, 10, 13};  // bricks cut short on every axis
+  ScalarVolume sv;
+  sv.geometry = g;
+  std::vector<uint16_t> w(size_t(g.voxel_count()));
+  for (size_t i = 0; i < w.size(); ++i) w[i] = uint16_t((i * 7919u) % 4099u);
+  sv.voxels = w;
+  const RenderVolume vol(sv);
+  const MipColumns cols = MipColumns::build(vol);
+  EXPECT_TRUE(cols.matches(&vol));
+  const glm::ivec3 nb = vol.bricks().bricks;
+  std::vector<int> want(size_t(nb.x) * nb.y * nb.z * 192, 0);
+  each_cell_range(vol, [&](size_t b, const glm::ivec3& cell, float, float hi) {
+    const glm::ivec3 c = cell % kBrickCells;
+    const int at[3] = {c.y + 8 * c.z, c.x + 8 * c.z, c.x + 8 * c.y};
+    for (int axis = 0; axis < 3; ++axis) {
+      int& v = want[b * 192 + size_t(axis) * 64 + size_t(at[axis])];
+      v = std::max(v, int(hi));
+    }
+  });
+  int nonzero = 0;
+  for (size_t b = 0; b < size_t(nb.x) * nb.y * nb.z; ++b)
+    for (int axis = 0; axis < 3; ++axis)
+      for (int i = 0; i < 64; ++i) {
+        const int got = cols.along(b, axis)[i];
+        ASSERT_EQ(got, want[b * 192 + size_t(axis) * 64 + size_t(i)])
+            << "brick " << b << " axis " << axis << " column " << i;
+        nonzero += got > 0;
+      }
+  EXPECT_GT(nonzero, 1000);
+  const RenderVolume floats(g, std::vector<float>(size_t(g.voxel_count()), 1.0f));
+  EXPECT_THROW(MipColumns::build(floats), InputError);
 }
 
 TEST(TransferMasks, StaleMasksAreNotUsed) {

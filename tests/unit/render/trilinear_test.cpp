@@ -109,6 +109,34 @@ TEST(RayCubic, MaxIsExact) {
   }
 }
 
+// The Bernstein bound never passes over a cubic that reaches the floor (dense samples and
+// ray_cubic_max both stay below it), and it spares most cubics that do stay below.
+TEST(RayCubic, StaysBelowOnlyWhereTheMaximumDoes) {
+  std::mt19937 rng(9);
+  std::uniform_real_distribution<float> val(0, 3000);
+  std::uniform_real_distribution<double> u(0, 1), d(-1.5, 1.5), len(0.0, 1.8);
+  int below = 0, spared = 0;
+  for (int it = 0; it < 4000; ++it) {
+    float c[8];
+    for (float& x : c) x = val(rng);
+    const RayCubic f = trilinear_along_ray(c, {u(rng), u(rng), u(rng)}, {d(rng), d(rng), d(rng)});
+    const double s_end = it % 10 == 0 ? 1e-12 : len(rng);
+    const double m = ray_cubic_max(f, s_end);
+    double brute = -1e30;
+    for (int i = 0; i <= 2000; ++i) brute = std::max(brute, f(s_end * i / 2000.0));
+    // Floors around the maximum, down to a hair above it and exactly at it.
+    for (const double floor : {m - 50.0, m - 1e-3, m, m + 1e-6, m + 1e-3, m + 5.0, m + 200.0}) {
+      if (ray_cubic_stays_below(f, s_end, floor)) {
+        ASSERT_LT(m, floor) << "it " << it;
+        ASSERT_LT(brute, floor) << "it " << it;
+        ++spared;
+      }
+      below += m < floor;
+    }
+  }
+  EXPECT_GT(spared, below / 3);  // the test passes over a good share of what it could
+}
+
 TEST(RayCubic, DegenerateCubicsAreStable) {
   double r[kMaxCubicCrossings];
   int8_t side = 0;
