@@ -65,6 +65,61 @@ void FrameRenderer::refine(const RenderScene& scene, const Camera& camera,
   render_frame(scene, camera, settings, frame, can ? frame.spacing : 0);
 }
 
+bool FrameRenderer::complete(const RenderScene& scene, const Camera& camera,
+                             const FrameSettings& settings, Frame& frame, int rows) {
+  SampleLattice& lattice = frame.lattice;
+  if (frame.spacing != 1 || lattice.image_width() != camera.width ||
+      lattice.image_height() != camera.height) {
+    FrameSettings all = settings;
+    all.sampling.start_spacing = all.sampling.final_spacing = 1;
+    render_frame(scene, camera, all, frame, 0);
+    frame.completed_rows = lattice.points_y();
+    return true;
+  }
+  const int y0 = frame.completed_rows, y1 = std::min(lattice.points_y(), y0 + std::max(1, rows));
+  if (y0 >= y1) return true;
+  if (caster_.begin_frame_deferred(scene, camera)) {
+    const int parts = pool_.threads();
+    auto build = [&](int worker) { caster_.build_table_part(worker, parts); };
+    pool_.run(build);
+  }
+  std::fill(stats_.worker_seconds.begin(), stats_.worker_seconds.end(), 0.0);
+  std::fill(stats_.worker_rays.begin(), stats_.worker_rays.end(), int64_t(0));
+  rays_.store(0);
+  if (counting_) counters_.clear();
+  const CameraSource source(caster_, camera, counting_ ? &counters_ : nullptr);
+  next_.store(y0);
+  auto job = [&](int worker) {
+    const auto t0 = std::chrono::steady_clock::now();
+    int64_t rays = 0;
+    for (;;) {
+      const int y = next_.fetch_add(1);
+      if (y >= y1) break;
+      for (int x = 0; x < lattice.points_x(); ++x) {
+        if (lattice.state(x, y) != PointState::filled) continue;
+        lattice.at(x, y) = source.sample(x, y);
+        lattice.state(x, y) = PointState::sampled;
+        ++rays;
+      }
+    }
+    stats_.worker_seconds[size_t(worker)] += seconds_since(t0);
+    stats_.worker_rays[size_t(worker)] += rays;
+    rays_.fetch_add(rays, std::memory_order_relaxed);
+  };
+  pool_.run(job);
+  // The whole image again, not only the new rows: callers draw over it (lines) each frame.
+  const int parts = pool_.threads(), H = frame.image.height;
+  auto copy = [&](int part) {
+    copy_sample_rows(lattice, frame.image, int(int64_t(H) * part / parts),
+                     int(int64_t(H) * (part + 1) / parts));
+  };
+  pool_.run(copy);
+  stats_.rays = rays_.load();
+  if (counting_) stats_.counters = counters_.load();
+  frame.completed_rows = y1;
+  return y1 >= lattice.points_y();
+}
+
 void FrameRenderer::render_frame(const RenderScene& scene, const Camera& camera,
                                  const FrameSettings& settings, Frame& frame, int resume_spacing) {
   const AdaptiveSettings& sampling = settings.sampling;
@@ -96,6 +151,7 @@ void FrameRenderer::render_frame(const RenderScene& scene, const Camera& camera,
   stats_.rays = rays_.load();
   if (counting_) stats_.counters = counters_.load();
   frame.spacing = sampling.final_spacing;
+  frame.completed_rows = sampling.start_spacing == 1 ? frame.lattice.points_y() : 0;
   frame.scheme = settings.scheme;
   frame.threshold = sampling.threshold;
   frame.subdivision = sampling.subdivision;

@@ -60,6 +60,7 @@ struct Frame {
   WorkScheme scheme = WorkScheme::regions;
   float threshold = 0.0f;
   Subdivision subdivision = Subdivision::partial;
+  int completed_rows = 0;  // lattice rows FrameRenderer::complete has cast every point of
 };
 
 class FrameRenderer {
@@ -79,6 +80,14 @@ class FrameRenderer {
   // spacing, or already as fine).
   void refine(const RenderScene& scene, const Camera& camera, const FrameSettings& settings,
               Frame& frame);
+
+  // Completes a frame refined to spacing 1 into render()'s every-pixel frame, bit for bit:
+  // casts the points refinement filled in from their neighbours (never the sampled ones again),
+  // `rows` lattice rows a call, so a still session shows the picture sharpen and stays ready
+  // to move between calls. Returns true once every row is done. A frame that is not at
+  // spacing 1 for this camera's size is rendered every pixel at once instead.
+  bool complete(const RenderScene& scene, const Camera& camera, const FrameSettings& settings,
+                Frame& frame, int rows);
 
   // The frame's image over the background as 8-bit RGB, shared among the workers. `out` is
   // resized only when the size changes.

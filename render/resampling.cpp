@@ -83,6 +83,13 @@ void resample(const SampleLattice& lattice, int spacing, ResamplingFilter filter
     resample_part(lattice, spacing, filter, image, scratch, pass, 0, 1);
 }
 
+void copy_sample_rows(const SampleLattice& lattice, ColorImage& image, int y0, int y1) {
+  const int W = lattice.image_width();
+  y1 = std::min(y1, lattice.image_height());
+  for (int y = std::max(0, y0); y < y1; ++y)
+    for (int x = 0; x < W; ++x) image.at(x, y) = rgba(lattice.at(x, y));
+}
+
 void resample_part(const SampleLattice& lattice, int spacing, ResamplingFilter filter,
                    ColorImage& image, std::vector<glm::vec4>& scratch, int pass, int part,
                    int parts) {
@@ -95,8 +102,7 @@ void resample_part(const SampleLattice& lattice, int spacing, ResamplingFilter f
   if (spacing == 1) {
     if (pass == 1) return;
     slice(H, &lo, &hi);
-    for (int y = lo; y < hi; ++y)
-      for (int x = 0; x < W; ++x) image.at(x, y) = rgba(lattice.at(x, y));
+    copy_sample_rows(lattice, image, lo, hi);
     return;
   }
   const int nx = (lattice.points_x() - 1) / spacing + 1;

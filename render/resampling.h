@@ -34,6 +34,10 @@ double resampling_weight(ResamplingFilter f, double d);
 void resample(const SampleLattice& lattice, int spacing, ResamplingFilter filter, ColorImage& image,
               std::vector<glm::vec4>& scratch);
 
+// Rows [y0, y1) of the image (clipped to it) from a lattice sampled at spacing 1: the samples
+// themselves.
+void copy_sample_rows(const SampleLattice& lattice, ColorImage& image, int y0, int y1);
+
 // The same shared among workers: every part of pass 0, then every part of pass 1. The image
 // must already have the lattice's image size, and scratch at least image width x lattice
 // rows at `spacing`.

@@ -165,6 +165,50 @@ TEST(FrameRenderer, RefiningThePreviousFrameEqualsRenderingFromScratch) {
     }
 }
 
+// A still session's last step: the points an adaptive frame filled in are cast a few rows at
+// a time until the frame is the every-pixel frame, with no sampled point cast again.
+TEST(FrameRenderer, CompletingARefinedFrameGivesTheEveryPixelFrame) {
+  test::IsoScene s = two_surfaces();
+  const Camera cam = perspective_camera({12, 12, -40}, {12, 12, 12}, {0, 1, 0}, 40, 97, 61);
+  for (WorkScheme scheme : {WorkScheme::scan_lines, WorkScheme::regions})
+    for (int threads : {1, 3}) {
+      const std::string what = std::string(scheme == WorkScheme::regions ? "regions" : "lines") +
+                               ", " + std::to_string(threads) + " threads";
+      FrameRenderer r(threads, 32);
+      Frame exact, still;
+      r.render(s.scene, cam, FrameSettings::every_pixel(), exact);
+      FrameSettings settings;
+      settings.scheme = scheme;
+      r.render(s.scene, cam, settings, still);
+      int64_t filled = 0;
+      for (int y = 0; y < still.lattice.points_y(); ++y)
+        for (int x = 0; x < still.lattice.points_x(); ++x)
+          filled += still.lattice.state(x, y) == PointState::filled;
+      ASSERT_GT(filled, 1000) << what;  // the adaptive frame did interpolate
+      int64_t rays = 0;
+      int calls = 0;
+      bool done = false;
+      while (!done) {
+        done = r.complete(s.scene, cam, settings, still, 7);
+        rays += r.stats().rays;
+        ASSERT_LT(++calls, 100) << what;
+      }
+      EXPECT_EQ(calls, (still.lattice.points_y() + 6) / 7) << what;
+      EXPECT_EQ(rays, filled) << what;
+      expect_same_image(still, exact, what);
+      EXPECT_TRUE(r.complete(s.scene, cam, settings, still, 7)) << what;  // nothing left
+    }
+  // A frame not refined to every pixel's spacing is rendered every pixel at once.
+  FrameRenderer r(2);
+  Frame exact, coarse;
+  r.render(s.scene, cam, FrameSettings::every_pixel(), exact);
+  FrameSettings settings;
+  settings.sampling.final_spacing = 2;
+  r.render(s.scene, cam, settings, coarse);
+  EXPECT_TRUE(r.complete(s.scene, cam, settings, coarse, 7));
+  expect_same_image(coarse, exact, "from spacing 2");
+}
+
 TEST(FrameRenderer, AdaptiveFrameCloseToEveryPixelFrame) {
   test::IsoScene s = two_surfaces();
   const Camera cam = perspective_camera({12, 12, -40}, {12, 12, 12}, {0, 1, 0}, 40, 128, 96);
