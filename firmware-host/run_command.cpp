@@ -64,6 +64,9 @@ int run_session(const RunOptions& ro) {
   o.moving.sampling.final_spacing = 2;
   o.still.sampling.start_spacing = 8;
   o.still.sampling.final_spacing = 1;
+  // Still: refined adaptively at once, then every pixel its own ray, 32 rows a frame (a DVR
+  // band of the default session costs about as much as a moving frame).
+  o.complete_rows = 32;
 
   std::unique_ptr<DoseServer> engine;
   if (desc.dose && (desc.dose->source == DoseDescription::Source::engine ||

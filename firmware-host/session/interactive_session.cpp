@@ -216,7 +216,9 @@ struct InteractiveSession::Impl {
   uint64_t last_version = ~0ull;
   int outlined_selection = 0;
   uint64_t last_publication = ~0ull;
-  bool last_was_still = false;
+  // After a moving frame: refine once, then complete a band of rows a frame, then rest.
+  enum class Still : uint8_t { moving, refined, resting };
+  Still still = Still::moving;
   bool last_link_up = false;
   int64_t last_frame_ns = 0;
   SessionFrame last_info;
@@ -642,7 +644,9 @@ struct InteractiveSession::Impl {
   int64_t shown_dose_ns = 0;
 
   // One eye into `target` (its image, or the pre-distortion buffer for an HMD).
-  void render_eye(int eye, const SteeringState& s, bool moving, SessionFrame& info, RgbImage& out) {
+  enum class Pass : uint8_t { moving, refine, complete };
+  // Returns false while a `complete` pass leaves rows to cast.
+  bool render_eye(int eye, const SteeringState& s, Pass pass, SessionFrame& info, RgbImage& out) {
     Frame& frame = frames[size_t(std::max(eye, 0))];
     const bool see_through = video != nullptr;
     const Camera cam =
@@ -652,11 +656,16 @@ struct InteractiveSession::Impl {
     fast.sampling.final_spacing = moving_spacing.load(std::memory_order_relaxed);
     fast.sampling.start_spacing =
         std::max(fast.sampling.start_spacing, fast.sampling.final_spacing);
+    const bool moving = pass == Pass::moving;
+    bool done = true;
     if (moving)
       renderer.render(rs, cam, fast, frame);
-    else
+    else if (pass == Pass::refine)
       renderer.refine(rs, cam, o.still, frame);
-    info.spacing = (moving ? fast : o.still).sampling.final_spacing;
+    else
+      done = renderer.complete(rs, cam, o.still, frame, o.complete_rows);
+    info.spacing = frame.spacing;
+    info.every_pixel = frame.completed_rows >= frame.lattice.points_y();
     draw_lines(lines, cam, frame.lattice, frame.spacing, frame.image, frame.line_depth);
     if (see_through && have_background)
       renderer.resolve(frame, background, frame.display);
@@ -671,6 +680,33 @@ struct InteractiveSession::Impl {
     } else {
       compose_eye(layout, std::max(eye, 0), frame.display, out);
     }
+    return done;
+  }
+
+  // Whether the head moves: its newest pose is away from the one 100 ms before it, or from the
+  // one the last rendered frame used (so slow drift adds up), by more than a tracker's jitter at
+  // rest (0.05 mm, 0.006 degrees). A head held still lets the picture refine; one in motion
+  // does not, even between two of its samples (the view moves with the prediction).
+  Pose last_rendered_head;
+  bool head_rendered = false;
+  static bool poses_differ(const Pose& a, const Pose& b) {
+    return glm::distance(a.position, b.position) > 0.05 ||
+           std::abs(glm::dot(a.orientation, b.orientation)) < std::cos(0.5e-4);
+  }
+  bool head_moved() {
+    rt::PoseSample newest;
+    if (!head_history.latest(&newest)) return false;  // no tracker yet: the orbit view
+    Pose before;
+    // A tracker not yet 100 ms old counts as moving.
+    const bool in_motion =
+        head_history.at(newest.t_ns - 100'000'000, &before) != rt::PoseLookup::ok ||
+        poses_differ(before, newest.pose);
+    const bool moved = in_motion || !head_rendered || poses_differ(newest.pose, last_rendered_head);
+    if (moved) {
+      last_rendered_head = newest.pose;
+      head_rendered = true;
+    }
+    return moved;
   }
 
   void render_loop() {
@@ -694,12 +730,14 @@ struct InteractiveSession::Impl {
       const bool new_video = poll_video();
       const UltrasoundGeneration* us = recon ? recon->latest() : nullptr;
       const uint64_t us_publication = us ? us->publication : 0;
-      // Something moved: a coarse frame now. Nothing did: refine the last one once, then rest.
+      // Something moved: a coarse frame now. Nothing did: refine the last one once, complete
+      // it a band of rows a frame (if asked), then rest.
       const bool changed = s.version != last_version || publication != last_publication ||
-                           tracked || layout == StereoLayout::frame_sequential || new_video ||
-                           us_publication != last_us_publication;
+                           (tracked && head_moved()) || layout == StereoLayout::frame_sequential ||
+                           new_video || us_publication != last_us_publication;
       const bool link_up = link && link->stats().connected.load(std::memory_order_relaxed);
-      const bool idle = !changed && last_was_still && link_up == last_link_up;
+      const bool resting = still == Still::resting;
+      const bool idle = !changed && resting && link_up == last_link_up;
       if (idle && monotonic_ns() - last_frame_ns < kIdleRefreshNs) {
         sleep_ns(2'000'000);  // nothing new to show: the last frame stands
         continue;
@@ -712,7 +750,7 @@ struct InteractiveSession::Impl {
       }
       Slot& slot = slots[k];
       SessionFrame& info = slot.info;
-      if (idle || (!changed && last_was_still)) {
+      if (idle || (!changed && resting)) {
         // The picture stands; only the status line (dose age, link and device states) moves.
         info = last_info;
         info.index = index++;
@@ -730,16 +768,25 @@ struct InteractiveSession::Impl {
       info.render_start_ns = monotonic_ns();
       if (dose && publication != last_publication) shown_dose_ns = dose->received_ns;
       update_scene(s, dose, us);
+      const Pass pass = changed                  ? Pass::moving
+                        : still == Still::moving ? Pass::refine
+                                                 : Pass::complete;
+      bool done = true;
       if (layout == StereoLayout::frame_sequential) {
         info.eye = int(index % 2);
-        render_eye(info.eye, s, true, info, slot.image);
+        render_eye(info.eye, s, Pass::moving, info, slot.image);
       } else if (eyes_per_frame(layout) == 1) {
-        render_eye(-1, s, changed, info, slot.image);
+        done = render_eye(-1, s, pass, info, slot.image);
       } else {
-        render_eye(0, s, changed, info, slot.image);
-        render_eye(1, s, changed, info, slot.image);
+        done = render_eye(0, s, pass, info, slot.image);
+        done = render_eye(1, s, pass, info, slot.image) && done;
       }
-      last_was_still = !changed;
+      if (changed)
+        still = Still::moving;
+      else if (pass == Pass::refine)
+        still = o.complete_rows > 0 ? Still::refined : Still::resting;
+      else
+        still = done ? Still::resting : Still::refined;
       last_version = s.version;
       last_publication = publication;
       last_us_publication = us_publication;

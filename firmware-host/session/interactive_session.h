@@ -74,6 +74,10 @@ struct SessionOptions {
   double settle_s = 1.0;
   int threads = 0;  // render workers (0: one per core)
   FrameSettings moving, still;
+  // Once still and refined, lattice rows cast per frame until every pixel has its own ray
+  // (FrameRenderer::complete): the picture sharpens a band at a time and the session can move
+  // between bands. 0: the refined frame stands.
+  int complete_rows = 0;
   double max_fps = 0;  // 0: as fast as frames render
   bool quiet = false;
   // Called on the render and control threads when their start-up is over (steady = true) and
@@ -97,10 +101,11 @@ struct SessionFrame {
   bool dose_partial = false;  // the revision shown is still arriving (partial_dose)
   uint64_t ultrasound_publication = 0, ultrasound_frames = 0;  // the generation shown
   int dose_slices = 0, dose_slices_received = 0;
-  bool link_up = false;   // the dose link, when the frame was rendered
-  bool repeated = false;  // the last picture again with a fresh status line (nothing moved)
-  int spacing = 1;        // final ray spacing (refinement level)
-  double gantry_deg = 0;  // the selected beam's, as drawn
+  bool link_up = false;      // the dose link, when the frame was rendered
+  bool repeated = false;     // the last picture again with a fresh status line (nothing moved)
+  int spacing = 1;           // final ray spacing (refinement level)
+  bool every_pixel = false;  // every pixel of the picture has its own ray
+  double gantry_deg = 0;     // the selected beam's, as drawn
   int selected_beam = 0;
   double camera_yaw_deg = 0, camera_distance_mm = 0;  // the orbit, as drawn
 };

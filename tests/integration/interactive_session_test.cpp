@@ -269,6 +269,79 @@ TEST_F(InteractiveSessionTest, SixDofControllerOrbitsAndZoomsTheCamera) {
   EXPECT_GT(distance, distance0 * 1.05) << "pulling the cap did not zoom out";
 }
 
+// Still, the session refines the picture once, then casts the rays refinement left out a band
+// of lattice rows a frame until every pixel has its own, then rests on that picture.
+TEST_F(InteractiveSessionTest, AStillPictureIsCompletedToEveryPixelThenStands) {
+  auto engine = test::start_engine(*scene_);
+  SessionOptions o = test::small_session(*engine);
+  o.dose_engine.reset();  // no dose arriving: nothing changes after the first frame
+  o.complete_rows = 32;
+  o.seconds = 1.5;
+  std::vector<SessionFrame> frames;
+  o.on_frame = [&](const SessionFrame& f, const RgbImage&) { frames.push_back(f); };
+  InteractiveSession session(scene_->scene, o, SessionDevices{});
+  session.run();
+  std::vector<SessionFrame> rendered;
+  for (const SessionFrame& f : frames)
+    if (!f.repeated) rendered.push_back(f);
+  // 160 rows at a start spacing of 4: a lattice of 161 rows, 6 bands of 32.
+  ASSERT_EQ(rendered.size(), 2u + 6u);
+  EXPECT_EQ(rendered[0].spacing, 2);  // moving (the first frame)
+  EXPECT_EQ(rendered[1].spacing, 1);  // refined
+  for (size_t k = 0; k + 1 < rendered.size(); ++k)
+    EXPECT_FALSE(rendered[k].every_pixel) << "frame " << k;
+  EXPECT_TRUE(rendered.back().every_pixel);
+  EXPECT_EQ(rendered.back().spacing, 1);
+  ASSERT_GT(frames.size(), rendered.size());  // then the picture stands
+  EXPECT_TRUE(frames.back().repeated);
+  EXPECT_TRUE(frames.back().every_pixel);
+}
+
+// A head-tracked view renders only moving frames while the head moves, even between two of
+// the tracker's samples; a head held still lets the picture refine and complete, once.
+TEST_F(InteractiveSessionTest, AHeadHeldStillLetsTheTrackedViewComplete) {
+  auto engine = test::start_engine(*scene_);
+  for (const bool still : {false, true}) {
+    SessionOptions o = test::small_session(*engine, 192, 96);
+    o.dose_engine.reset();
+    o.view.view = SessionDescription::View::screen;
+    o.view.screen_lower_left = {-260, -130, 0};
+    o.view.screen_lower_right = {260, -130, 0};
+    o.view.screen_upper_left = {-260, 130, 0};
+    o.complete_rows = 32;
+    o.seconds = 1.5;
+    mocks::HeadMotion motion;
+    if (still) motion.sway_mm = motion.yaw_deg = motion.pitch_deg = 0.0;
+    SessionDevices d;
+    const int64_t start = monotonic_ns();
+    d.head_tracker = [start, motion]() -> std::unique_ptr<hid::HidTransport> {
+      return std::make_unique<mocks::SimulatedHeadTracker>(motion, mocks::Pacing::recorded, start);
+    };
+    int tracked = 0, fine = 0, completed = 0;
+    SessionFrame last;
+    o.on_frame = [&](const SessionFrame& f, const RgbImage&) {
+      if (f.head_sample_ns > 0 && !f.repeated) {
+        ++tracked;
+        fine += f.spacing == 1;
+        completed += f.every_pixel;
+      }
+      last = f;
+    };
+    InteractiveSession session(scene_->scene, o, d);
+    session.run();
+    SCOPED_TRACE(still ? "held still" : "moving");
+    if (!still) {
+      EXPECT_GT(tracked, 20);
+      EXPECT_EQ(fine, 0);  // never refined while the head moves
+      EXPECT_EQ(completed, 0);
+    } else {
+      EXPECT_EQ(completed, 1);
+      EXPECT_TRUE(last.every_pixel);
+      EXPECT_TRUE(last.repeated);
+    }
+  }
+}
+
 TEST_F(InteractiveSessionTest, HeadlessSinksHoldEveryFramePresented) {
   auto engine = test::start_engine(*scene_);
   SessionOptions o = test::small_session(*engine, 96, 64);

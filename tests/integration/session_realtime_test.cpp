@@ -59,5 +59,32 @@ TEST(SessionRealtime, RenderAndControlThreadsNeitherAllocateNorLock) {
   EXPECT_EQ(control.locks, 0);
 }
 
+// Still, the render thread refines and then completes the picture band by band: that too
+// after start-up without allocating or locking.
+TEST(SessionRealtime, CompletingAStillPictureNeitherAllocatesNorLocks) {
+  auto scene = test::load_session_scene();
+  auto engine = test::start_engine(*scene);
+  SessionOptions o = test::small_session(*engine, 192, 96);
+  o.dose_engine.reset();  // nothing arrives: the picture stays still
+  o.complete_rows = 8;    // 97 lattice rows: 13 bands, most after the steady state is declared
+  o.seconds = 1.5;
+  test::ThreadTrapRecord render;
+  o.realtime_hook = [&](const char* thread, bool steady) {
+    if (std::string_view(thread) == "render") render.hook(steady);
+  };
+  int completed = 0, bands = 0;
+  o.on_frame = [&](const SessionFrame& f, const RgbImage&) {
+    completed += f.every_pixel && !f.repeated;
+    bands += !f.repeated && f.index >= 3;
+  };
+  InteractiveSession session(scene->scene, o, SessionDevices{});
+  session.run();
+  ASSERT_TRUE(render.armed && render.disarmed);
+  EXPECT_EQ(completed, 1);
+  EXPECT_GE(bands, 10);  // bands cast while armed
+  EXPECT_EQ(render.allocations, 0);
+  EXPECT_EQ(render.locks, 0);
+}
+
 }  // namespace
 }  // namespace vista
