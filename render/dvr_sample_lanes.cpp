@@ -21,6 +21,18 @@ void SampleDvrSteps(const DvrSampleSource& src, const DvrStepRun& r, const DvrQu
   const TransferFunction::LutView lut = src.transfer->lut();
   const auto zero = hn::Zero(d), one = hn::Set(d, 1.0), half = hn::Set(d, 0.5);
   const auto h = hn::Set(d, r.h), t_in = hn::Set(d, r.t_in), t_out = hn::Set(d, r.t_out);
+  // Two neighbouring floats (at an even index) for each lane with one 8-byte gather, rather
+  // than a gather each: the transfer table's colour pairs and the shading table's terms.
+  const hn::RebindToUnsigned<decltype(d)> du64;
+  const hn::Rebind<int64_t, decltype(d)> di64;
+  const hn::Rebind<uint32_t, decltype(d)> du32;
+  auto pair_at = [&](const float* base, hn::Vec<decltype(di)> even, hn::Vec<decltype(df)>* lo,
+                     hn::Vec<decltype(df)>* hi) {
+    const auto v = hn::BitCast(du64, hn::GatherIndex(d, reinterpret_cast<const double*>(base),
+                                                     hn::ShiftRight<1>(hn::PromoteTo(di64, even))));
+    *lo = hn::BitCast(df, hn::TruncateTo(du32, v));
+    *hi = hn::BitCast(df, hn::TruncateTo(du32, hn::ShiftRight<32>(v)));
+  };
   for (int base = 0; base < n; base += lanes) {
     // Lanes past the last sample repeat it, so every lane reads memory that exists.
     HWY_ALIGN double k_lanes[kMaxLanes];
@@ -61,13 +73,13 @@ void SampleDvrSteps(const DvrSampleSource& src, const DvrStepRun& r, const DvrQu
     const auto i1 = hn::Min(hn::Add(i0, hn::Set(di, 1)), hn::Set(di, lut.size - 1));
     const auto f = hn::Sub(x, hn::ConvertTo(df, i0));
     const auto e0 = hn::ShiftLeft<2>(i0), e1 = hn::ShiftLeft<2>(i1);
-    auto channel = [&](int ch) {
-      const auto add = hn::Set(di, ch);
-      return lerp(hn::GatherIndex(df, lut.entries, hn::Add(e0, add)),
-                  hn::GatherIndex(df, lut.entries, hn::Add(e1, add)), f);
-    };
-    auto red = channel(0), green = channel(1), blue = channel(2);
-    const auto extinction = channel(3);
+    hn::Vec<decltype(df)> a[4], b[4];
+    pair_at(lut.entries, e0, &a[0], &a[1]);
+    pair_at(lut.entries, hn::Add(e0, hn::Set(di, 2)), &a[2], &a[3]);
+    pair_at(lut.entries, e1, &b[0], &b[1]);
+    pair_at(lut.entries, hn::Add(e1, hn::Set(di, 2)), &b[2], &b[3]);
+    auto red = lerp(a[0], b[0], f), green = lerp(a[1], b[1], f), blue = lerp(a[2], b[2], f);
+    const auto extinction = lerp(a[3], b[3], f);
     const auto lit = hn::Gt(extinction, hn::Zero(df));
     if (src.normals && !hn::AllFalse(df, lit)) {
       // trilinear_gradient(), then its side against the ray (glm::dot's order of sums).
@@ -106,10 +118,10 @@ void SampleDvrSteps(const DvrSampleSource& src, const DvrStepRun& r, const DvrQu
       for (int q = 0; q < 8; ++q) {
         const auto w = hn::DemoteTo(df, hn::Mul(hn::Mul(w_axis[0][q & 1], w_axis[1][(q >> 1) & 1]),
                                                 w_axis[2][(q >> 2) & 1]));
-        const auto at = hn::Add(hn::Load(di, code[q]), side);
-        diffuse = hn::Add(diffuse, hn::Mul(w, hn::GatherIndex(df, terms, at)));
-        specular =
-            hn::Add(specular, hn::Mul(w, hn::GatherIndex(df, terms, hn::Add(at, hn::Set(di, 1)))));
+        hn::Vec<decltype(df)> corner_diffuse, corner_specular;
+        pair_at(terms, hn::Add(hn::Load(di, code[q]), side), &corner_diffuse, &corner_specular);
+        diffuse = hn::Add(diffuse, hn::Mul(w, corner_diffuse));
+        specular = hn::Add(specular, hn::Mul(w, corner_specular));
       }
       // lit()
       red = hn::IfThenElse(lit, hn::Add(hn::Mul(red, diffuse), specular), red);
