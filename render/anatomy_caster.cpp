@@ -314,7 +314,6 @@ struct MipHint {
   bool valid;
 };
 thread_local MipHint mip_hint = {{0.0, 0.0, 0.0}, false};
-
 }  // namespace
 
 template <bool kCount>
@@ -367,7 +366,10 @@ template <bool kCount>
     for (int i = 0; i < 2; ++i) {
       const int axis = across[i];
       const double p0 = r.o[axis] + r.d[axis] * t, p1 = r.o[axis] + r.d[axis] * t_end;
-      const double margin = 1e-6 * (1.0 + std::abs(p0) + std::abs(p1));
+      // Rounding of o + d t scales with its terms, not its result (an eye 1e12 mm away).
+      const double margin =
+          1e-6 + 1e-9 * (std::abs(r.o[axis]) +
+                         std::abs(r.d[axis]) * std::max(std::abs(t), std::abs(t_end)));
       const int base = bb[axis] * kBrickCells,
                 top = std::min(kBrickCells, a.cells[axis] - base) - 1;
       first[i] = std::clamp(int(std::floor(std::min(p0, p1) - margin)) - base, 0, top);

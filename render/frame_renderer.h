@@ -81,7 +81,8 @@ class FrameRenderer {
   void refine(const RenderScene& scene, const Camera& camera, const FrameSettings& settings,
               Frame& frame);
 
-  // Completes a frame refined to spacing 1 into render()'s every-pixel frame, bit for bit:
+  // Completes a frame refined to spacing 1 (from the same scene and camera, unchanged since)
+  // into render()'s every-pixel frame, bit for bit:
   // casts the points refinement filled in from their neighbours (never the sampled ones again),
   // `rows` lattice rows a call, so a still session shows the picture sharpen and stays ready
   // to move between calls. Returns true once every row is done. A frame that is not at

@@ -262,6 +262,16 @@ TEST(AnatomyCaster, CtheadOrbitViewsMatchTheGeneralWalk) {
             << x << ", " << y;
       }
     EXPECT_GT(by_columns.bricks_skipped, by_bricks.bricks_skipped);
+    // The same rays from 1e12 mm back along themselves: o + d t then rounds to 1e-4 voxel, and
+    // the columns crossed must still hold every cell the walk enters.
+    if (v == 0)
+      for (int y = 0; y < cams[v].height; y += 5)
+        for (int x = 0; x < cams[v].width; x += 2) {
+          Ray ray = cams[v].ray(x + 0.5, y + 0.5);
+          ray.origin -= ray.direction * 1e12;
+          ASSERT_EQ(fast.cast(ray).mip_value, plain.cast(ray).mip_value)
+              << "far " << x << ", " << y;
+        }
     scene.render.mode = RenderMode::dvr_shaded;
     expect_same(compare_walks(scene.render, cams[v], RayCaster::Variant::anatomy_dvr), 1000);
   }
