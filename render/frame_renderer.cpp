@@ -78,15 +78,7 @@ bool FrameRenderer::complete(const RenderScene& scene, const Camera& camera,
   }
   const int y0 = frame.completed_rows, y1 = std::min(lattice.points_y(), y0 + std::max(1, rows));
   if (y0 >= y1) return true;
-  if (caster_.begin_frame_deferred(scene, camera)) {
-    const int parts = pool_.threads();
-    auto build = [&](int worker) { caster_.build_table_part(worker, parts); };
-    pool_.run(build);
-  }
-  std::fill(stats_.worker_seconds.begin(), stats_.worker_seconds.end(), 0.0);
-  std::fill(stats_.worker_rays.begin(), stats_.worker_rays.end(), int64_t(0));
-  rays_.store(0);
-  if (counting_) counters_.clear();
+  begin_casting(scene, camera);
   const CameraSource source(caster_, camera, counting_ ? &counters_ : nullptr);
   next_.store(y0);
   auto job = [&](int worker) {
@@ -107,15 +99,9 @@ bool FrameRenderer::complete(const RenderScene& scene, const Camera& camera,
     rays_.fetch_add(rays, std::memory_order_relaxed);
   };
   pool_.run(job);
+  end_casting();
   // The whole image again, not only the new rows: callers draw over it (lines) each frame.
-  const int parts = pool_.threads(), H = frame.image.height;
-  auto copy = [&](int part) {
-    copy_sample_rows(lattice, frame.image, int(int64_t(H) * part / parts),
-                     int(int64_t(H) * (part + 1) / parts));
-  };
-  pool_.run(copy);
-  stats_.rays = rays_.load();
-  if (counting_) stats_.counters = counters_.load();
+  resample_image(frame, settings.filter);
   frame.completed_rows = y1;
   return y1 >= lattice.points_y();
 }
@@ -128,38 +114,50 @@ void FrameRenderer::render_frame(const RenderScene& scene, const Camera& camera,
     throw InputError("frame renderer", "start spacing " + std::to_string(sampling.start_spacing) +
                                            " is larger than the " + std::to_string(region_size_) +
                                            "-pixel regions");
-  if (caster_.begin_frame_deferred(scene, camera)) {
-    const int parts = pool_.threads();
-    auto build = [&](int worker) { caster_.build_table_part(worker, parts); };
-    pool_.run(build);
-  }
+  begin_casting(scene, camera);
   frame.lattice.reset(camera.width, camera.height, sampling.start_spacing);
   // The resampling scratch for the finest spacing that needs it, so that no later frame of
   // this size allocates.
   const size_t scratch = size_t(camera.width) * size_t((frame.lattice.points_y() - 1) / 2 + 1);
   if (frame.scratch.size() < scratch) frame.scratch.resize(scratch);
   frame.image.resize(camera.width, camera.height);
-  std::fill(stats_.worker_seconds.begin(), stats_.worker_seconds.end(), 0.0);
-  std::fill(stats_.worker_rays.begin(), stats_.worker_rays.end(), int64_t(0));
-  rays_.store(0);
-  if (counting_) counters_.clear();
   const CameraSource source(caster_, camera, counting_ ? &counters_ : nullptr);
   if (settings.scheme == WorkScheme::regions)
     render_regions(frame, sampling, source, resume_spacing);
   else
     render_scan_lines(frame, sampling, source, resume_spacing);
-  stats_.rays = rays_.load();
-  if (counting_) stats_.counters = counters_.load();
+  end_casting();
   frame.spacing = sampling.final_spacing;
   frame.completed_rows = sampling.start_spacing == 1 ? frame.lattice.points_y() : 0;
   frame.scheme = settings.scheme;
   frame.threshold = sampling.threshold;
   frame.subdivision = sampling.subdivision;
+  resample_image(frame, settings.filter);
+}
+
+void FrameRenderer::begin_casting(const RenderScene& scene, const Camera& camera) {
+  if (caster_.begin_frame_deferred(scene, camera)) {
+    const int parts = pool_.threads();
+    auto build = [&](int worker) { caster_.build_table_part(worker, parts); };
+    pool_.run(build);
+  }
+  std::fill(stats_.worker_seconds.begin(), stats_.worker_seconds.end(), 0.0);
+  std::fill(stats_.worker_rays.begin(), stats_.worker_rays.end(), int64_t(0));
+  rays_.store(0);
+  if (counting_) counters_.clear();
+}
+
+void FrameRenderer::end_casting() {
+  stats_.rays = rays_.load();
+  if (counting_) stats_.counters = counters_.load();
+}
+
+void FrameRenderer::resample_image(Frame& frame, ResamplingFilter filter) {
   for (int pass = 0; pass < 2; ++pass) {
     const int parts = pool_.threads();
     auto job = [&](int worker) {
-      resample_part(frame.lattice, frame.spacing, settings.filter, frame.image, frame.scratch, pass,
-                    worker, parts);
+      resample_part(frame.lattice, frame.spacing, filter, frame.image, frame.scratch, pass, worker,
+                    parts);
     };
     pool_.run(job);
   }

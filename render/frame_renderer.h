@@ -117,6 +117,12 @@ class FrameRenderer {
   };
   void render_frame(const RenderScene& scene, const Camera& camera, const FrameSettings& settings,
                     Frame& frame, int resume_spacing);
+  // Around the casting of render_frame and complete: the frame's caster set-up (its shading
+  // table built by the workers) and counters reset, then the counts collected.
+  void begin_casting(const RenderScene& scene, const Camera& camera);
+  void end_casting();
+  // The frame's image from its lattice at the frame's spacing, among the workers.
+  void resample_image(Frame& frame, ResamplingFilter filter);
   void render_regions(Frame& frame, const AdaptiveSettings& sampling, const SampleSource& source,
                       int resume_spacing);
   void render_scan_lines(Frame& frame, const AdaptiveSettings& sampling, const SampleSource& source,
