@@ -101,19 +101,30 @@ void walk_active_bricks(const AnatomyRay& a, const RenderScene& s,
              });
 }
 
+// Which of an active brick's cells a ray must visit: all, only the first (to carry a side),
+// or none.
+enum class BrickCells { all, first, none };
+
 // The same, on to the cells of the active bricks: cell(brick, cell, t, t_end), with empty
-// stretches left out.
-template <bool kCount, class Skipped, class Cell>
+// stretches left out, and of each active brick only the cells needed(brick, box, t, t_end)
+// asks for.
+template <bool kCount, class Skipped, class Needed, class Cell>
 void walk_active_cells(const AnatomyRay& a, const RenderScene& s,
                        const std::vector<AnatomyRange>& block_ranges, const glm::ivec3& block_count,
-                       Tally<kCount>& count, Skipped&& skipped, Cell&& cell) {
+                       Tally<kCount>& count, Skipped&& skipped, Needed&& needed, Cell&& cell) {
   walk_active_bricks(a, s, block_ranges, block_count, nullptr, count, skipped,
                      [&](size_t b, const glm::ivec3& bb, double t, double t_end) {
-                       return walk_boxes(a.r, 1, bb * kBrickCells,
-                                         last_of(bb, kBrickCells, a.cells), t, t_end,
-                                         [&](const glm::ivec3& c, double t0, double t1) {
-                                           return !(t1 > t0) || cell(b, c, t0, t1);
-                                         });
+                       const BrickCells which = needed(b, bb, t, t_end);
+                       if (which == BrickCells::none) return true;
+                       bool go = true;
+                       const bool walked =
+                           walk_boxes(a.r, 1, bb * kBrickCells, last_of(bb, kBrickCells, a.cells),
+                                      t, t_end, [&](const glm::ivec3& c, double t0, double t1) {
+                                        if (!(t1 > t0)) return true;
+                                        go = cell(b, c, t0, t1);
+                                        return go && which == BrickCells::all;
+                                      });
+                       return walked || go;
                      });
 }
 
@@ -224,7 +235,19 @@ template <bool kCount>
     return n == 0 || composite(n, cell);
   };
 
-  walk_active_cells(a, s, macro_.range, macro_.count, count, carry_box, cell_visit);
+  // An active brick whose cells along the ray hold none any surface may cross is passed over,
+  // but for its first cell where a side is still to be carried (cell_visit does the same for
+  // each of its cells). The eye's cell is always solved.
+  const int along = main_axis(r.d);
+  auto cells_needed = [&](size_t b, const glm::ivec3& bb, double t, double t_end) {
+    if (eye_inside && t == a.t_in) return BrickCells::all;
+    const BrickColumns span = brick_columns(r, along, kBrickCells, bb, a.cells, t, t_end);
+    if (masks_->solve_columns(b, along) & span.bits()) return BrickCells::all;
+    count(&RayCounters::bricks_skipped);
+    return sides_settled ? BrickCells::none : BrickCells::first;
+  };
+
+  walk_active_cells(a, s, macro_.range, macro_.count, count, carry_box, cells_needed, cell_visit);
   acc.finish();
   return result;
 }
@@ -354,30 +377,16 @@ template <bool kCount>
     t_at_max = at;
   };
   // The columns along the axis the ray travels most: the ray's cells in a brick lie within
-  // the floors of its other two coordinates at the stretch's ends (widened by far more than
-  // their rounding, so a cell the walk would enter on a rounded face time is never left out).
+  // brick_columns.
   const MipColumns* columns = u16 ? mip_columns_ : nullptr;
-  const glm::dvec3 ad = glm::abs(r.d);
-  const int along = ad.x >= ad.y && ad.x >= ad.z ? 0 : (ad.y >= ad.z ? 1 : 2);
-  const int across[2] = {along == 0 ? 1 : 0, along == 2 ? 1 : 2};
+  const int along = main_axis(r.d);
   auto columns_below = [&](size_t b, const glm::ivec3& bb, double t, double t_end) {
     const uint16_t* col = columns->along(b, along);
-    int first[2], last[2];
-    for (int i = 0; i < 2; ++i) {
-      const int axis = across[i];
-      const double p0 = r.o[axis] + r.d[axis] * t, p1 = r.o[axis] + r.d[axis] * t_end;
-      // Rounding of o + d t scales with its terms, not its result (an eye 1e12 mm away).
-      const double margin =
-          1e-6 + 1e-9 * (std::abs(r.o[axis]) +
-                         std::abs(r.d[axis]) * std::max(std::abs(t), std::abs(t_end)));
-      const int base = bb[axis] * kBrickCells,
-                top = std::min(kBrickCells, a.cells[axis] - base) - 1;
-      first[i] = std::clamp(int(std::floor(std::min(p0, p1) - margin)) - base, 0, top);
-      last[i] = std::clamp(int(std::floor(std::max(p0, p1) + margin)) - base, 0, top);
-    }
+    const BrickColumns span = brick_columns(r, along, kBrickCells, bb, a.cells, t, t_end);
     int m = 0;
-    for (int v = first[1]; v <= last[1]; ++v)
-      for (int u = first[0]; u <= last[0]; ++u) m = std::max(m, int(col[u + kBrickCells * v]));
+    for (int v = span.first[1]; v <= span.last[1]; ++v)
+      for (int u = span.first[0]; u <= span.last[0]; ++u)
+        m = std::max(m, int(col[u + kBrickCells * v]));
     return m <= whole_max;
   };
   auto walk_block = [&](const Stretch& st) {

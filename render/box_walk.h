@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <glm/glm.hpp>
 
 namespace vista {
@@ -71,6 +72,43 @@ bool walk_boxes(const IndexRay& r, int size, const glm::ivec3& lo, const glm::iv
     }
     t = t_exit;
   }
+}
+
+// The columns of cells along `along` (the axis the ray travels most) that a ray crosses in
+// brick `brick` of `size`-cell bricks over [t, t_end]: the floors of its other two coordinates
+// at the stretch's ends, widened by far more than their rounding (which scales with o and d t,
+// not with their result: an eye 1e12 mm away), so a cell walk_boxes enters on a rounded face
+// time is never left out, and clamped to the brick's cells among `cells` per axis. Across axes
+// in order (x: y, z; y: x, z; z: x, y); a column is u + size v.
+struct BrickColumns {
+  int first[2], last[2];
+  // The columns as bits u + 8 v of an 8 x 8 projection (size 8).
+  uint64_t bits() const {
+    const uint64_t row = (uint64_t(2) << last[0]) - (uint64_t(1) << first[0]);
+    const uint64_t rows =
+        last[1] == 7 ? ~uint64_t(0) << (8 * first[1])
+                     : (uint64_t(1) << (8 * (last[1] + 1))) - (uint64_t(1) << (8 * first[1]));
+    return row * 0x0101010101010101u & rows;
+  }
+};
+inline int main_axis(const glm::dvec3& d) {
+  const glm::dvec3 ad = glm::abs(d);
+  return ad.x >= ad.y && ad.x >= ad.z ? 0 : (ad.y >= ad.z ? 1 : 2);
+}
+inline BrickColumns brick_columns(const IndexRay& r, int along, int size, const glm::ivec3& brick,
+                                  const glm::ivec3& cells, double t, double t_end) {
+  BrickColumns c;
+  for (int i = 0; i < 2; ++i) {
+    const int axis = i == 0 ? (along == 0 ? 1 : 0) : (along == 2 ? 1 : 2);
+    const double p0 = r.o[axis] + r.d[axis] * t, p1 = r.o[axis] + r.d[axis] * t_end;
+    const double margin =
+        1e-6 +
+        1e-9 * (std::abs(r.o[axis]) + std::abs(r.d[axis]) * std::max(std::abs(t), std::abs(t_end)));
+    const int base = brick[axis] * size, top = std::min(size, cells[axis] - base) - 1;
+    c.first[i] = std::clamp(int(std::floor(std::min(p0, p1) - margin)) - base, 0, top);
+    c.last[i] = std::clamp(int(std::floor(std::max(p0, p1) + margin)) - base, 0, top);
+  }
+  return c;
 }
 
 }  // namespace vista

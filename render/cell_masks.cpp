@@ -71,6 +71,23 @@ CellMasks CellMasks::build(const RenderVolume& volume, const std::vector<float>&
       if (side > 0) set_bit(words + 8, bit);
     }
   });
+  // Word z of a brick's mask is its slice z, bit x + 8 y: the projection along z ORs the
+  // words, along y ORs each word's bytes into byte z, along x marks byte y of word z.
+  const size_t bricks = size_t(nb.x) * nb.y * nb.z;
+  m.columns_.assign(bricks * 3, 0);
+  for (size_t b = 0; b < bricks; ++b) {
+    uint64_t* col = m.columns_.data() + b * 3;
+    for (int z = 0; z < kBrickCells; ++z) {
+      uint64_t w = 0;
+      for (size_t s = 0; s < n; ++s) w |= m.bits_[(b * n + s) * 16 + size_t(z)];
+      col[2] |= w;
+      for (int y = 0; y < kBrickCells; ++y) {
+        const uint64_t row = (w >> (8 * y)) & 0xffu;
+        col[1] |= row << (8 * z);
+        if (row != 0) col[0] |= uint64_t(1) << (y + 8 * z);
+      }
+    }
+  }
   return m;
 }
 

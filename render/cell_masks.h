@@ -46,11 +46,17 @@ class CellMasks {
            kBrickCells * kBrickCells * (cell.z % kBrickCells);
   }
   static bool test(const uint64_t* words, int bit) { return (words[bit >> 6] >> (bit & 63)) & 1u; }
+  // The brick's columns of cells along `axis` that hold a cell some surface may cross, as bits
+  // u + 8 v (BrickColumns): a ray whose columns miss them solves nothing in the brick.
+  uint64_t solve_columns(size_t brick, int axis) const {
+    return columns_[brick * 3 + size_t(axis)];
+  }
 
  private:
   const RenderVolume* volume_ = nullptr;
   std::vector<float> isovalues_;
   std::vector<uint64_t> bits_;
+  std::vector<uint64_t> columns_;
 };
 
 // Exact-safe like CellMasks: a cell whose bit is clear lies wholly in a transparent run of the

@@ -58,6 +58,43 @@ TEST(CellMasks, BitsAreEachCellsOwnCornerTest) {
   EXPECT_GT(inside, 100);
 }
 
+TEST(CellMasks, SolveColumnsAreTheProjectionsOfEverySurfacesSolveCells) {
+  // Two spheres' shells on a grid that is not whole bricks: sparse cells to solve, so most
+  // columns are clear and a wrong axis or bit order shows.
+  GridGeometry g;
+  g.dims = {29, 21, 26};
+  const glm::dvec3 c(13.3, 9.6, 12.2);
+  std::vector<float> v;
+  for (int k = 0; k < g.dims.z; ++k)
+    for (int j = 0; j < g.dims.y; ++j)
+      for (int i = 0; i < g.dims.x; ++i) v.push_back(float(glm::length(glm::dvec3(i, j, k) - c)));
+  const RenderVolume vol(g, v);
+  const std::vector<float> isos = {4.5f, 9.0f};
+  const CellMasks m = CellMasks::build(vol, isos);
+  const glm::ivec3 nb = vol.bricks().bricks;
+  std::vector<uint64_t> want(size_t(nb.x) * nb.y * nb.z * 3, 0);
+  each_cell_range(vol, [&](size_t b, const glm::ivec3& cell, float lo, float hi) {
+    bool solve = false;
+    for (float iso : isos) solve = solve || (lo < iso && hi >= iso);
+    if (!solve) return;
+    const glm::ivec3 q = cell % kBrickCells;
+    want[b * 3 + 0] |= uint64_t(1) << (q.y + 8 * q.z);
+    want[b * 3 + 1] |= uint64_t(1) << (q.x + 8 * q.z);
+    want[b * 3 + 2] |= uint64_t(1) << (q.x + 8 * q.y);
+  });
+  int set = 0, clear = 0;
+  for (size_t b = 0; b < want.size() / 3; ++b)
+    for (int axis = 0; axis < 3; ++axis) {
+      ASSERT_EQ(m.solve_columns(b, axis), want[b * 3 + size_t(axis)])
+          << "brick " << b << ", axis " << axis;
+      const int bits = __builtin_popcountll(want[b * 3 + size_t(axis)]);
+      set += bits;
+      clear += 64 - bits;
+    }
+  EXPECT_GT(set, 200);
+  EXPECT_GT(clear, 200);
+}
+
 TEST(TransferMasks, BitsAreEachCellsOwnTransparencyTest) {
   GridGeometry g;
   g.dims = {21, 11, 14};  // not whole bricks
