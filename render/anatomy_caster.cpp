@@ -137,9 +137,13 @@ template <bool kCount>
   const RenderVolume& grid = *s.anatomy;
   PixelResult result;
   Accumulator acc(&result);
+  // A ray no brick that matters projects onto is done before it is even clipped (most of
+  // the image's rays: past the silhouette, or through the box's empty corners).
+  const double entry = entry_.entry(ray);
+  if (entry == INFINITY) return result;
   AnatomyRay a;
   if (!clip_to_anatomy(grid, ray, 0.0, INFINITY, count, &a)) return result;
-  a.t_start = std::max(a.t_in, entry_.entry(ray));
+  a.t_start = std::max(a.t_in, entry);
   const IndexRay& r = a.r;
   const bool eye_inside = a.t_in <= 0.0;
   const size_t n_surfaces = s.anatomy_surfaces.size();
@@ -259,9 +263,11 @@ template <bool kCount>
   const RenderVolume& grid = *s.anatomy;
   PixelResult result;
   Accumulator acc(&result);
+  const double entry = entry_.entry(ray);  // as for the isosurface
+  if (entry == INFINITY) return result;
   AnatomyRay a;
   if (!clip_to_anatomy(grid, ray, 0.0, INFINITY, count, &a)) return result;
-  a.t_start = std::max(a.t_in, entry_.entry(ray));
+  a.t_start = std::max(a.t_in, entry);
   const IndexRay& r = a.r;
   const DvrSteps steps{a.t_in, a.t_out, s.dvr_step_mm};
   // The first step whose middle no brick has held yet: bricks come in order along the ray, so
