@@ -242,11 +242,11 @@ template <bool kCount>
   // An active brick whose cells along the ray hold none any surface may cross is passed over,
   // but for its first cell where a side is still to be carried (cell_visit does the same for
   // each of its cells). The eye's cell is always solved.
-  const int along = main_axis(r.d);
+  const RayColumns columns(r, kBrickCells, a.cells, std::max(std::abs(a.t_in), std::abs(a.t_out)));
   auto cells_needed = [&](size_t b, const glm::ivec3& bb, double t, double t_end) {
     if (eye_inside && t == a.t_in) return BrickCells::all;
-    const BrickColumns span = brick_columns(r, along, kBrickCells, bb, a.cells, t, t_end);
-    if (masks_->solve_columns(b, along) & span.bits()) return BrickCells::all;
+    if (masks_->solve_columns(b, columns.along()) & columns.in(bb, t, t_end).bits())
+      return BrickCells::all;
     count(&RayCounters::bricks_skipped);
     return sides_settled ? BrickCells::none : BrickCells::first;
   };
@@ -383,12 +383,13 @@ template <bool kCount>
     t_at_max = at;
   };
   // The columns along the axis the ray travels most: the ray's cells in a brick lie within
-  // brick_columns.
+  // RayColumns.
   const MipColumns* columns = u16 ? mip_columns_ : nullptr;
-  const int along = main_axis(r.d);
+  const RayColumns ray_columns(r, kBrickCells, a.cells,
+                               std::max(std::abs(a.t_in), std::abs(a.t_out)));
   auto columns_below = [&](size_t b, const glm::ivec3& bb, double t, double t_end) {
-    const uint16_t* col = columns->along(b, along);
-    const BrickColumns span = brick_columns(r, along, kBrickCells, bb, a.cells, t, t_end);
+    const uint16_t* col = columns->along(b, ray_columns.along());
+    const BrickColumns span = ray_columns.in(bb, t, t_end);
     int m = 0;
     for (int v = span.first[1]; v <= span.last[1]; ++v)
       for (int u = span.first[0]; u <= span.last[0]; ++u)

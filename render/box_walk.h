@@ -74,12 +74,12 @@ bool walk_boxes(const IndexRay& r, int size, const glm::ivec3& lo, const glm::iv
   }
 }
 
-// The columns of cells along `along` (the axis the ray travels most) that a ray crosses in
-// brick `brick` of `size`-cell bricks over [t, t_end]: the floors of its other two coordinates
+// The columns of cells along the axis a ray travels most that it crosses in a brick of
+// `size`-cell bricks over [t, t_end] (RayColumns::in): the floors of its other two coordinates
 // at the stretch's ends, widened by far more than their rounding (which scales with o and d t,
 // not with their result: an eye 1e12 mm away), so a cell walk_boxes enters on a rounded face
-// time is never left out, and clamped to the brick's cells among `cells` per axis. Across axes
-// in order (x: y, z; y: x, z; z: x, y); a column is u + size v.
+// time is never left out, and clamped to the brick's cells. Across axes in order (x: y, z;
+// y: x, z; z: x, y); a column is u + size v.
 struct BrickColumns {
   int first[2], last[2];
   // The columns as bits u + 8 v of an 8 x 8 projection (size 8).
@@ -95,20 +95,40 @@ inline int main_axis(const glm::dvec3& d) {
   const glm::dvec3 ad = glm::abs(d);
   return ad.x >= ad.y && ad.x >= ad.z ? 0 : (ad.y >= ad.z ? 1 : 2);
 }
-inline BrickColumns brick_columns(const IndexRay& r, int along, int size, const glm::ivec3& brick,
-                                  const glm::ivec3& cells, double t, double t_end) {
-  BrickColumns c;
-  for (int i = 0; i < 2; ++i) {
-    const int axis = i == 0 ? (along == 0 ? 1 : 0) : (along == 2 ? 1 : 2);
-    const double p0 = r.o[axis] + r.d[axis] * t, p1 = r.o[axis] + r.d[axis] * t_end;
-    const double margin =
-        1e-6 +
-        1e-9 * (std::abs(r.o[axis]) + std::abs(r.d[axis]) * std::max(std::abs(t), std::abs(t_end)));
-    const int base = brick[axis] * size, top = std::min(size, cells[axis] - base) - 1;
-    c.first[i] = std::clamp(int(std::floor(std::min(p0, p1) - margin)) - base, 0, top);
-    c.last[i] = std::clamp(int(std::floor(std::max(p0, p1) + margin)) - base, 0, top);
+
+// One ray's BrickColumns, brick after brick: what depends only on the ray is found once.
+class RayColumns {
+ public:
+  // For stretches within t in [-t_reach, t_reach].
+  RayColumns(const IndexRay& r, int size, const glm::ivec3& cells, double t_reach)
+      : along_(main_axis(r.d)), size_(size) {
+    for (int i = 0; i < 2; ++i) {
+      const int axis = i == 0 ? (along_ == 0 ? 1 : 0) : (along_ == 2 ? 1 : 2);
+      o_[i] = r.o[axis];
+      d_[i] = r.d[axis];
+      cells_[i] = cells[axis];
+      axis_[i] = axis;
+      margin_[i] = 1e-6 + 1e-9 * (std::abs(r.o[axis]) + std::abs(r.d[axis]) * t_reach);
+    }
   }
-  return c;
-}
+  int along() const { return along_; }
+  BrickColumns in(const glm::ivec3& brick, double t, double t_end) const {
+    BrickColumns c;
+    for (int i = 0; i < 2; ++i) {
+      // o + d t rounds monotonically in t, so the ends are the extremes.
+      const double p0 = o_[i] + d_[i] * t, p1 = o_[i] + d_[i] * t_end;
+      const double lo = d_[i] >= 0.0 ? p0 : p1, hi = d_[i] >= 0.0 ? p1 : p0;
+      const int base = brick[axis_[i]] * size_, top = std::min(size_, cells_[i] - base) - 1;
+      c.first[i] = std::clamp(int(std::floor(lo - margin_[i])) - base, 0, top);
+      c.last[i] = std::clamp(int(std::floor(hi + margin_[i])) - base, 0, top);
+    }
+    return c;
+  }
+
+ private:
+  int along_, size_;
+  double o_[2], d_[2], margin_[2];
+  int cells_[2], axis_[2];
+};
 
 }  // namespace vista

@@ -1,4 +1,4 @@
-// The nested box walk's column footprint: the columns brick_columns gives a ray in a brick
+// The nested box walk's column footprint: the columns RayColumns gives a ray in a brick
 // hold every cell the cell walk enters there, from near and from 1e12 mm away, on axis and
 // grazing rays, and their bits are the rectangle they name.
 #include "render/box_walk.h"
@@ -42,10 +42,11 @@ TEST(BrickColumns, HoldEveryCellTheWalkEnters) {
     const double back = n % 3 == 0 ? 1e12 : 60.0;
     const IndexRay r(p - d * back, d);
     const int along = main_axis(d);
+    const RayColumns columns(r, 8, cells, back + 80.0);
     walk_boxes(r, 8, glm::ivec3(0), bricks - 1, back - 80.0, back + 80.0,
                [&](const glm::ivec3& bb, double t, double t_end) {
                  if (!(t_end > t)) return true;
-                 const BrickColumns span = brick_columns(r, along, 8, bb, cells, t, t_end);
+                 const BrickColumns span = columns.in(bb, t, t_end);
                  const int across[2] = {along == 0 ? 1 : 0, along == 2 ? 1 : 2};
                  walk_boxes(r, 1, bb * 8, glm::min(bb * 8 + 7, cells - 1), t, t_end,
                             [&](const glm::ivec3& c, double t0, double t1) {
