@@ -4,10 +4,12 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <memory>
 #include <thread>
 #include <vector>
 
 #include "firmware-host/session/scene_loader.h"
+#include "render/cell_masks.h"
 #include "render/lines.h"
 
 namespace vista {
@@ -139,6 +141,59 @@ int run_bench_table(const std::string& scene_name, int width, int height, int fr
   return 0;
 }
 
+namespace {
+
+struct EditTiming {
+  const char* what;
+  double frame_ms, masks_ms, after_ms;
+};
+
+double ms_since(std::chrono::steady_clock::time_point a) {
+  return 1e3 * std::chrono::duration<double>(std::chrono::steady_clock::now() - a).count();
+}
+
+// An isosurface's value or the transfer function's values moved by one unit (and back, on
+// alternate tries, so every try does the same work): the masks they outdate are rebuilt, as
+// an editor must, before the frame that shows the edit.
+EditTiming time_edit(LoadedScene& scene, const Camera& cam, int threads) {
+  RenderScene& rs = scene.render;
+  const bool iso = rs.mode == RenderMode::isosurface;
+  FrameRenderer renderer(threads);
+  Frame frame;
+  const FrameSettings settings = FrameSettings::every_pixel();
+  resolve_lights(scene, cam);
+  renderer.render(rs, cam, settings, frame);
+  std::vector<double> plain, masks, after;
+  for (int k = 0; k < 3; ++k) {
+    auto a = std::chrono::steady_clock::now();
+    renderer.render(rs, cam, settings, frame);
+    plain.push_back(ms_since(a));
+    const float shift = k % 2 == 0 ? 1.0f : -1.0f;
+    if (iso) {
+      std::vector<float> values;
+      for (IsoSurface& surface : rs.anatomy_surfaces) values.push_back(surface.value += shift);
+      a = std::chrono::steady_clock::now();
+      scene.anatomy_masks = std::make_unique<CellMasks>(CellMasks::build(*rs.anatomy, values));
+      rs.anatomy_masks = scene.anatomy_masks.get();
+    } else {
+      std::vector<TransferPoint> points = rs.transfer_function.points();
+      for (TransferPoint& p : points) p.value += shift;
+      rs.transfer_function = TransferFunction(points, "bench edit");
+      a = std::chrono::steady_clock::now();
+      scene.anatomy_transfer_masks =
+          std::make_unique<TransferMasks>(TransferMasks::build(*rs.anatomy, rs.transfer_function));
+      rs.anatomy_transfer_masks = scene.anatomy_transfer_masks.get();
+    }
+    masks.push_back(ms_since(a));
+    renderer.render(rs, cam, settings, frame);
+    after.push_back(ms_since(a));
+  }
+  for (auto* v : {&plain, &masks, &after}) std::sort(v->begin(), v->end());
+  return {iso ? "isovalue" : "transfer function", plain[1], masks[1], after[1]};
+}
+
+}  // namespace
+
 int run_bench_orbit(const std::string& scene_name, int views, int width, int height, bool stats,
                     const std::vector<RenderMode>& modes, bool general, int upsample) {
   SceneDescription desc = load_scene_description(scene_name);
@@ -150,6 +205,7 @@ int run_bench_orbit(const std::string& scene_name, int views, int width, int hei
   std::printf("| mode | 1 thread (ms/view) | %d threads (ms/view) | speed-up | rays/view |\n", all);
   std::printf("|---|---|---|---|---|\n");
   std::vector<std::pair<RenderMode, RayCounters>> counted;
+  std::vector<EditTiming> edits;
   for (RenderMode mode : {RenderMode::isosurface, RenderMode::dvr_shaded, RenderMode::mip}) {
     SceneDescription d = desc;
     d.mode = mode;
@@ -179,6 +235,7 @@ int run_bench_orbit(const std::string& scene_name, int views, int width, int hei
     std::printf("| %s | %.1f | %.1f | %.2f | %lld |\n", mode_name(mode), ms[0], ms[1],
                 ms[0] / ms[1], static_cast<long long>(rays / views));
     std::fflush(stdout);
+    if (mode != RenderMode::mip) edits.push_back(time_edit(scene, cams[0], all));
     if (stats) {
       FrameRenderer renderer(all);
       renderer.set_counting(true);
@@ -192,6 +249,18 @@ int run_bench_orbit(const std::string& scene_name, int views, int width, int hei
       }
       counted.emplace_back(mode, sum);
     }
+  }
+  if (!edits.empty()) {
+    std::printf(
+        "\nThe first frame after an edit (view 0, %d threads, median of 3): the masks the edit "
+        "outdates rebuilt, then the frame:\n\n",
+        all);
+    std::printf(
+        "| edit | a frame (ms) | masks rebuilt (ms) | first frame after (ms) | beyond a frame "
+        "(ms) |\n|---|---|---|---|---|\n");
+    for (const EditTiming& e : edits)
+      std::printf("| %s | %.1f | %.1f | %.1f | %.1f |\n", e.what, e.frame_ms, e.masks_ms,
+                  e.after_ms, e.after_ms - e.frame_ms);
   }
   if (stats) {
     std::printf("\nWhat the rays of one view cost, mean of %d (vista bench --stats):\n\n", views);

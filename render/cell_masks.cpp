@@ -14,8 +14,10 @@ namespace {
 // layers in parallel: each brick's words are its own. A brick's ranges come from its block by
 // pairs along x, then y, then z (three min and max a cell instead of eight), in loops the
 // compiler vectorises.
-template <class Cell>
-void for_each_cell_range(const RenderVolume& volume, Cell&& cell) {
+// Bricks for which needs(brick) is false are passed over: the caller settles them from the
+// brick's range alone.
+template <class Needs, class Cell>
+void for_each_cell_range(const RenderVolume& volume, Needs&& needs, Cell&& cell) {
   constexpr int A = kBrickCells + 1, B = kBrickCells;
   const glm::ivec3 dims = volume.geometry().dims;
   const glm::ivec3 nb = volume.bricks().bricks;
@@ -26,6 +28,7 @@ void for_each_cell_range(const RenderVolume& volume, Cell&& cell) {
       for (int bx = 0; bx < nb.x; ++bx) {
         const glm::ivec3 first = glm::ivec3(bx, by, bz) * kBrickCells;
         const size_t b = volume.bricks().index(first);
+        if (!needs(b)) continue;
         volume.brick_block(bx, by, bz, &v[0][0][0]);
         for (int z = 0; z < A; ++z)
           for (int y = 0; y < A; ++y)
@@ -62,7 +65,35 @@ CellMasks CellMasks::build(const RenderVolume& volume, const std::vector<float>&
   const glm::ivec3 nb = volume.bricks().bricks;
   const size_t n = isovalues.size();
   m.bits_.assign(size_t(nb.x) * nb.y * nb.z * n * 16, 0);
-  for_each_cell_range(volume, [&](size_t b, const glm::ivec3& cell, float lo, float hi) {
+  // A cell's range lies within its brick's: where the brick's lies on one side of every
+  // surface, so does each of its cells (most bricks: an edit rebuilds only the others' cells).
+  const BrickGrid& bricks = volume.bricks();
+  const glm::ivec3 dims = volume.geometry().dims;
+  auto straddles = [&](size_t b) {
+    for (size_t s = 0; s < n; ++s)
+      if (side_without_solving(bricks.lo[b], bricks.hi[b], isovalues[s]) == 0) return true;
+    return false;
+  };
+  for (int bz = 0; bz < nb.z; ++bz)
+    for (int by = 0; by < nb.y; ++by)
+      for (int bx = 0; bx < nb.x; ++bx) {
+        const glm::ivec3 first = glm::ivec3(bx, by, bz) * kBrickCells;
+        const size_t b = bricks.index(first);
+        if (straddles(b)) continue;
+        const glm::ivec3 last = glm::min(first + kBrickCells, dims - 1) - 1;
+        for (size_t s = 0; s < n; ++s) {
+          if (side_without_solving(bricks.lo[b], bricks.hi[b], isovalues[s]) < 0) continue;
+          uint64_t* inside = m.bits_.data() + (b * n + s) * 16 + 8;
+          if (last - first == glm::ivec3(kBrickCells - 1)) {
+            std::fill(inside, inside + 8, ~uint64_t(0));
+            continue;
+          }
+          for (int z = first.z; z <= last.z; ++z)
+            for (int y = first.y; y <= last.y; ++y)
+              for (int x = first.x; x <= last.x; ++x) set_bit(inside, cell_bit({x, y, z}));
+        }
+      }
+  for_each_cell_range(volume, straddles, [&](size_t b, const glm::ivec3& cell, float lo, float hi) {
     const int bit = cell_bit(cell);
     for (size_t s = 0; s < n; ++s) {
       uint64_t* words = m.bits_.data() + (b * n + s) * 16;
@@ -73,9 +104,9 @@ CellMasks CellMasks::build(const RenderVolume& volume, const std::vector<float>&
   });
   // Word z of a brick's mask is its slice z, bit x + 8 y: the projection along z ORs the
   // words, along y ORs each word's bytes into byte z, along x marks byte y of word z.
-  const size_t bricks = size_t(nb.x) * nb.y * nb.z;
-  m.columns_.assign(bricks * 3, 0);
-  for (size_t b = 0; b < bricks; ++b) {
+  const size_t brick_count = size_t(nb.x) * nb.y * nb.z;
+  m.columns_.assign(brick_count * 3, 0);
+  for (size_t b = 0; b < brick_count; ++b) {
     uint64_t* col = m.columns_.data() + b * 3;
     for (int z = 0; z < kBrickCells; ++z) {
       uint64_t w = 0;
@@ -99,7 +130,9 @@ TransferMasks TransferMasks::build(const RenderVolume& volume, const TransferFun
   const size_t n = size_t(nb.x) * nb.y * nb.z;
   m.bits_.assign(n * 8, 0);
   m.any_.assign(n, 0);
-  for_each_cell_range(volume, [&](size_t b, const glm::ivec3& cell, float lo, float hi) {
+  const BrickGrid& bricks = volume.bricks();
+  auto may_show = [&](size_t b) { return !tf.transparent_over(bricks.lo[b], bricks.hi[b]); };
+  for_each_cell_range(volume, may_show, [&](size_t b, const glm::ivec3& cell, float lo, float hi) {
     if (tf.transparent_over(lo, hi)) return;
     set_bit(m.bits_.data() + b * 8, CellMasks::cell_bit(cell));
     m.any_[b] = 1;
@@ -113,13 +146,15 @@ MipColumns MipColumns::build(const RenderVolume& volume) {
   m.volume_ = &volume;
   const glm::ivec3 nb = volume.bricks().bricks;
   m.max_.assign(size_t(nb.x) * nb.y * nb.z * 3 * 64, 0);
-  for_each_cell_range(volume, [&](size_t b, const glm::ivec3& cell, float, float hi) {
-    const glm::ivec3 c = cell % kBrickCells;
-    const uint16_t h = uint16_t(hi);  // a 16-bit voxel, exact in float
-    uint16_t* col = m.max_.data() + b * 3 * 64;
-    const int at[3] = {c.y + 8 * c.z, 64 + c.x + 8 * c.z, 128 + c.x + 8 * c.y};
-    for (int i : at) col[i] = std::max(col[i], h);
-  });
+  for_each_cell_range(
+      volume, [](size_t) { return true; },
+      [&](size_t b, const glm::ivec3& cell, float, float hi) {
+        const glm::ivec3 c = cell % kBrickCells;
+        const uint16_t h = uint16_t(hi);  // a 16-bit voxel, exact in float
+        uint16_t* col = m.max_.data() + b * 3 * 64;
+        const int at[3] = {c.y + 8 * c.z, 64 + c.x + 8 * c.z, 128 + c.x + 8 * c.y};
+        for (int i : at) col[i] = std::max(col[i], h);
+      });
   return m;
 }
 

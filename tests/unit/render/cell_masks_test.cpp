@@ -60,9 +60,13 @@ TEST(CellMasks, BitsAreEachCellsOwnCornerTest) {
 
 TEST(CellMasks, SolveColumnsAreTheProjectionsOfEverySurfacesSolveCells) {
   // Two spheres' shells on a grid that is not whole bricks: sparse cells to solve, so most
-  // columns are clear and a wrong axis or bit order shows.
+  // columns are clear and a wrong axis or bit order shows; whole and partial bricks far from
+  // the shells lie wholly inside both.
   GridGeometry g;
-  g.dims = {29, 21, 26};
+  g.dims = {45, 37, 41};
+  auto at = [](const glm::ivec3& c) {
+    return std::to_string(c.x) + "," + std::to_string(c.y) + "," + std::to_string(c.z);
+  };
   const glm::dvec3 c(13.3, 9.6, 12.2);
   std::vector<float> v;
   for (int k = 0; k < g.dims.z; ++k)
@@ -73,9 +77,23 @@ TEST(CellMasks, SolveColumnsAreTheProjectionsOfEverySurfacesSolveCells) {
   const CellMasks m = CellMasks::build(vol, isos);
   const glm::ivec3 nb = vol.bricks().bricks;
   std::vector<uint64_t> want(size_t(nb.x) * nb.y * nb.z * 3, 0);
+  // Shown only around the inner shell: most bricks are transparent as a whole.
+  const TransferFunction tf(
+      {{0, {1, 1, 1}, 0}, {4.0f, {1, 1, 1}, 0}, {4.5f, {1, 1, 1}, 1}, {5.0f, {1, 1, 1}, 0}},
+      "test");
+  const TransferMasks shown = TransferMasks::build(vol, tf);
   each_cell_range(vol, [&](size_t b, const glm::ivec3& cell, float lo, float hi) {
+    // Bricks wholly on one side are settled from their range: each cell's bits still equal
+    // its own corner test.
+    const int bit = CellMasks::cell_bit(cell);
     bool solve = false;
-    for (float iso : isos) solve = solve || (lo < iso && hi >= iso);
+    for (size_t s = 0; s < isos.size(); ++s) {
+      const bool want_solve = lo < isos[s] && hi >= isos[s];
+      ASSERT_EQ(CellMasks::test(m.solve(b, s), bit), want_solve) << at(cell);
+      ASSERT_EQ(CellMasks::test(m.inside(b, s), bit), lo >= isos[s]) << at(cell);
+      solve = solve || want_solve;
+    }
+    ASSERT_EQ(CellMasks::test(shown.cells(b), bit), !tf.transparent_over(lo, hi)) << at(cell);
     if (!solve) return;
     const glm::ivec3 q = cell % kBrickCells;
     want[b * 3 + 0] |= uint64_t(1) << (q.y + 8 * q.z);
