@@ -20,6 +20,20 @@ if [ -d ../shared/data/ct/cthead ] || [ -n "${VISTA_DATA_DIR:-}" ]; then have_ct
 if [ $have_cthead -eq 1 ]; then
   echo "== vista bench --orbit: the peers' scene, 24 views, every pixel, with what the rays cost"
   ./build/firmware-host/vista bench scenes/orbit.toml --orbit 24 --stats | tee "$out/orbit_bench.md"
+  echo "== cost growth: the isosurface on 8 views, then on the anatomy 2x finer per axis (8x voxels)"
+  {
+    ./build/firmware-host/vista bench scenes/orbit.toml --orbit 8 --mode isosurface
+    ./build/firmware-host/vista bench scenes/orbit.toml --orbit 8 --mode isosurface --upsample 2
+  } | tee "$out/orbit_growth.md"
+  echo "== load and peak memory of the 8x volume (the orbit scene with upsample = 2)"
+  mkdir -p build/bench_tmp
+  awk '{print} /^\[anatomy\]/{print "upsample = 2"}' scenes/orbit.toml >build/bench_tmp/orbit_8x.toml
+  /usr/bin/time -f "peak_kb %M" -o build/bench_tmp/peak.txt ./build/firmware-host/vista render \
+    build/bench_tmp/orbit_8x.toml -o build/bench_tmp/orbit_8x.png --width 64 --height 64 \
+    | tee build/bench_tmp/render.txt
+  load=$(sed -n 's/.*load \([0-9.]*\) s.*/\1/p' build/bench_tmp/render.txt)
+  echo "$(cat build/bench_tmp/peak.txt) voxels $((511 * 511 * 225)) load_s $load" \
+    | tee "$out/memory_load.txt"
   echo "== the same with every ray on the general walk (no anatomy-only variants): what they gain"
   ./build/firmware-host/vista bench scenes/orbit.toml --orbit 24 --stats --general \
     | tee "$out/orbit_bench_general.md"
@@ -39,6 +53,12 @@ echo "== device threads: per-report decoding, fusion, pose history, V4L2 frames"
 
 echo "== the interactive session: frame rate, motion-to-photon, joystick and dose latency"
 ./build/bench/session_bench | tee "$out/session_bench.md"
+
+echo "== the default session writing PNGs (--frames-dir): presentation must not wait for the sink"
+rm -rf build/bench_tmp/frames && mkdir -p build/bench_tmp/frames
+./build/firmware-host/vista run --headless --quiet --frames-dir build/bench_tmp/frames \
+  | tee "$out/session_frames_dir.txt"
+rm -rf build/bench_tmp/frames
 
 echo "== freehand ultrasound reconstruction: frames per second, 820 x 616 into 0.5 mm"
 ./build/bench/recon_bench | tee "$out/recon_bench.txt"
@@ -60,4 +80,6 @@ if [ $have_cthead -eq 1 ]; then
 else
   echo "== VTK 9.1 comparison skipped: it needs CThead (../shared/data/ct/cthead or VISTA_DATA_DIR)"
 fi
+echo "== issue 17's targets from this run's tables"
+python3 bench/targets.py "$out"
 echo "results in $out/"

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Installs every Debian package Vista needs to build, test and run; safe to re-run.
-# --bench adds what the benchmarks' VTK comparison needs (VTK 9.1's Python bindings, NumPy).
+# --bench adds what the benchmarks need: the VTK comparison (VTK 9.1's Python bindings, NumPy)
+# and GNU time for peak memory.
 set -euo pipefail
 
 packages=(
@@ -13,7 +14,7 @@ packages=(
   libhidapi-dev libusb-1.0-0-dev libv4l-dev
   qemu-system-x86 busybox-static kmod
 )
-if [ "${1:-}" = "--bench" ]; then packages+=(python3-vtk9 python3-numpy); fi
+if [ "${1:-}" = "--bench" ]; then packages+=(python3-vtk9 python3-numpy time); fi
 
 missing=()
 for p in "${packages[@]}"; do
