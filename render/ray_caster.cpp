@@ -162,6 +162,31 @@ bool RayCaster::begin_frame_deferred(const RenderScene& scene, const Camera& cam
     });
   else
     entry_.disable();
+  // The general walk of an isosurface scene starts where the first brick of any grid that
+  // matters, or the first polygon, may lie. Not for DVR, whose steps count from where the ray
+  // enters the grid, nor with an ultrasound grid (likewise).
+  general_entry_ = false;
+  dose_entry_.disable();
+  if (entry_map_on_ && variant_ == Variant::general && scene.mode == RenderMode::isosurface &&
+      scene.empty_space_skipping && !scene.ultrasound && (scene.anatomy || scene.dose)) {
+    general_entry_ = true;
+    if (scene.anatomy)
+      entry_.build(*scene.anatomy, camera, [&](size_t b) {
+        return !anatomy_range_is_empty(scene, brick_range(scene, b), -INFINITY, visible_structures_,
+                                       false);
+      });
+    if (scene.dose && !scene.dose_surfaces.empty()) {
+      const BrickGrid& bricks = scene.dose->bricks();
+      dose_entry_.build(*scene.dose, camera, [&](size_t b) {
+        for (const IsoSurface& iso : scene.dose_surfaces)
+          if (side_without_solving(bricks.lo[b], bricks.hi[b], iso.value) == 0) return true;
+        return false;
+      });
+    }
+    // A grid whose bound cannot be had bounds nothing.
+    general_entry_ = (!scene.anatomy || entry_.enabled()) &&
+                     (!scene.dose || scene.dose_surfaces.empty() || dose_entry_.enabled());
+  }
   return rebuild;
 }
 
@@ -197,6 +222,35 @@ PixelResult RayCaster::cast_impl(const Ray& ray, RayCounters* counters) const {
 
   const bool mip = s.mode == RenderMode::mip;
   const bool dvr = s.mode == RenderMode::dvr || s.mode == RenderMode::dvr_shaded;
+  // Polygon hits, found once at ray set-up and sorted by depth.
+  double poly_t[kMaxPolygons];
+  uint8_t poly_i[kMaxPolygons];
+  int n_poly = 0;
+  if (!mip) {
+    for (size_t p = 0; p < s.polygons.size(); ++p) {
+      const double t = s.polygons[p].intersect(ray);
+      if (t < 0.0) continue;
+      int j = n_poly++;
+      while (j > 0 && poly_t[j - 1] > t) {
+        poly_t[j] = poly_t[j - 1];
+        poly_i[j] = poly_i[j - 1];
+        --j;
+      }
+      poly_t[j] = t;
+      poly_i[j] = uint8_t(p);
+    }
+  }
+  int next_poly = 0;
+
+  if (general_entry_) {
+    // Nothing that matters lies nearer than the grids' bounds and the first polygon: the walk
+    // starts there, and a ray meeting none of them is done.
+    double entry = s.anatomy ? entry_.entry(ray) : INFINITY;
+    if (s.dose && !s.dose_surfaces.empty()) entry = std::min(entry, dose_entry_.entry(ray));
+    if (n_poly > 0) entry = std::min(entry, poly_t[0]);
+    if (entry == INFINITY) return result;
+    t_min = std::max(t_min, entry);
+  }
   GridWalker anat;
   glm::dmat3 anat_to_patient(1.0);
   bool entering = false;
@@ -222,26 +276,6 @@ PixelResult RayCaster::cast_impl(const Ray& ray, RayCounters* counters) const {
   }
 
   if (entering) count(&RayCounters::rays_entering);
-
-  // Polygon hits, found once at ray set-up and sorted by depth.
-  double poly_t[kMaxPolygons];
-  uint8_t poly_i[kMaxPolygons];
-  int n_poly = 0;
-  if (!mip) {
-    for (size_t p = 0; p < s.polygons.size(); ++p) {
-      const double t = s.polygons[p].intersect(ray);
-      if (t < 0.0) continue;
-      int j = n_poly++;
-      while (j > 0 && poly_t[j - 1] > t) {
-        poly_t[j] = poly_t[j - 1];
-        poly_i[j] = poly_i[j - 1];
-        --j;
-      }
-      poly_t[j] = t;
-      poly_i[j] = uint8_t(p);
-    }
-  }
-  int next_poly = 0;
 
   Event events[kMaxEvents];
   double mip_max = -INFINITY;

@@ -49,8 +49,9 @@ class RayCaster {
   // ultrasound, visible structures or polygons) take a walk made for them, chosen at begin_frame.
   // Off, every ray takes the general walk: the oracle the specialised ones are tested against.
   void set_specialised(bool on) { specialised_ = on; }
-  // Anatomy-only walks start each ray at its screen tile's entry bound (EntryMap); off, they
-  // start where the ray enters the grid, as the oracle the bound is tested against.
+  // Anatomy-only walks, and the general walk of isosurface scenes, start each ray at its
+  // screen tile's entry bound (EntryMap); off, they start where the ray enters the grid, as
+  // the oracle the bound is tested against.
   void set_entry_map(bool on) { entry_map_on_ = on; }
   const EntryMap& entry_map() const { return entry_; }
   // Which walk this frame's rays take.
@@ -100,8 +101,10 @@ class RayCaster {
     }
   };
   BrickBlocks macro_;
-  EntryMap entry_;
+  EntryMap entry_;       // the anatomy's
+  EntryMap dose_entry_;  // the dose grid's, for the general walk
   bool entry_map_on_ = true;
+  bool general_entry_ = false;  // the general walk starts at the grids' entry bounds
 
   const RenderScene* scene_ = nullptr;
   const CellMasks* masks_ = nullptr;               // the scene's, when they answer for this frame

@@ -6,9 +6,15 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
 #include <random>
 
+#include "firmware-host/session/builtin_scenes.h"
+#include "firmware-host/session/scene_loader.h"
+#include "io/data_directory.h"
+#include "io/scene_file.h"
 #include "render/brick_grid.h"
+#include "render/polygon.h"
 #include "render/ray_caster.h"
 #include "tests/support/test_volumes.h"
 
@@ -164,6 +170,63 @@ TEST(EntryMap, ImagesAreTheSameWithAndWithoutIt) {
       EXPECT_GT(shown, 100);
     }
   }
+}
+
+// The general walk with and without the bound: bit-identical, and fewer segments walked.
+void expect_general_walk_unchanged(const RenderScene& scene, const Camera& cam) {
+  RayCaster with, without;
+  without.set_entry_map(false);
+  with.begin_frame(scene, cam);
+  without.begin_frame(scene, cam);
+  ASSERT_EQ(with.variant(), RayCaster::Variant::general);
+  ASSERT_TRUE(with.entry_map().enabled());
+  RayCounters a_count, b_count;
+  int shown = 0;
+  for (int y = 0; y < cam.height; ++y)
+    for (int x = 0; x < cam.width; ++x) {
+      const Ray ray = cam.ray(x + 0.5, y + 0.5);
+      const PixelResult a = with.cast(ray, a_count), b = without.cast(ray, b_count);
+      shown += b.alpha > 0.0f;
+      ASSERT_EQ(a.color, b.color) << x << "," << y;
+      ASSERT_EQ(a.alpha, b.alpha) << x << "," << y;
+      ASSERT_TRUE(a.depth == b.depth || (std::isinf(a.depth) && std::isinf(b.depth)))
+          << x << "," << y;
+      ASSERT_EQ(a.surfaces, b.surfaces) << x << "," << y;
+      ASSERT_EQ(a.knot_count, b.knot_count) << x << "," << y;
+    }
+  EXPECT_GT(shown, 500);
+  EXPECT_LT(a_count.segments, b_count.segments);
+}
+
+// The general walk of scenes with anatomy surfaces, structures, dose surfaces, a cut plane
+// with cut-away and beams starts at the nearest of the anatomy's bound, the dose grid's and
+// the first polygon; a translucent polygon in the empty space before a sphere must still be
+// met.
+TEST(EntryMap, TheGeneralWalkIsTheSameWithAndWithoutIt) {
+  std::vector<std::string> scenes = {"demo"};
+  if (find_data_directory(VISTA_SOURCE_DIR))
+    scenes.push_back((std::filesystem::path(VISTA_SOURCE_DIR) / "scenes/cthead.toml").string());
+  for (const std::string& name : scenes) {
+    SCOPED_TRACE(name);
+    LoadedScene scene = load_scene(load_scene_description(name));
+    ASSERT_FALSE(scene.render.dose_surfaces.empty());
+    ASSERT_FALSE(scene.render.polygons.empty());
+    const Camera cam = scene_cameras(scene, 112, 90)[0];
+    resolve_lights(scene, cam);
+    expect_general_walk_unchanged(scene.render, cam);
+  }
+  test::IsoScene s = sphere_scene();
+  const glm::dvec3 centre = s.volume->geometry().patient_from_index({17.3, 26.1, 22.7});
+  const glm::dvec3 eye = centre + glm::dvec3(80, 0, 0);
+  Polygon quad;
+  for (const glm::dvec2 q :
+       {glm::dvec2(-1, -1), glm::dvec2(1, -1), glm::dvec2(1, 1), glm::dvec2(-1, 1)})
+    quad.vertices.push_back(centre + glm::dvec3(45, 12 * q.x, 12 * q.y));
+  quad.opacity = 0.5f;
+  quad.color = {0.2f, 0.4f, 1.0f};
+  quad.finalize("test quad");
+  s.scene.polygons.push_back(quad);
+  expect_general_walk_unchanged(s.scene, perspective_camera(eye, centre, {0, 0, 1}, 40, 48, 40));
 }
 
 }  // namespace
