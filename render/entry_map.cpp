@@ -18,6 +18,7 @@ bool EntryMap::begin(const RenderVolume& grid, const Camera& camera) {
       glm::all(glm::lessThanEqual(e, top + 1.0)))
     return false;
   camera_ = camera;
+  T_patient_index_ = grid.geometry().T_patient_index();  // once, not per brick
   tiles_x_ = (camera.width + kTile - 1) / kTile;
   tiles_y_ = (camera.height + kTile - 1) / kTile;
   t_.assign(size_t(tiles_x_) * size_t(tiles_y_), INFINITY);
@@ -32,7 +33,7 @@ bool EntryMap::add_brick(const RenderVolume& grid, const glm::ivec3& brick) {
   glm::dvec3 corner[8], centre(0.0);
   for (int q = 0; q < 8; ++q) {
     const glm::dvec3 ijk((q & 1) ? hi.x : lo.x, (q & 2) ? hi.y : lo.y, (q & 4) ? hi.z : lo.z);
-    corner[q] = g.patient_from_index(ijk);
+    corner[q] = glm::dvec3(T_patient_index_ * glm::dvec4(ijk, 1.0));
     centre += corner[q] * 0.125;
   }
   double radius = 0.0;

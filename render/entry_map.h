@@ -37,6 +37,7 @@ class EntryMap {
 
   bool enabled_ = false;
   Camera camera_;
+  glm::dmat4 T_patient_index_{1.0};
   int tiles_x_ = 0, tiles_y_ = 0;
   std::vector<double> t_;  // per tile, row-major
 };

@@ -78,7 +78,7 @@ bool FrameRenderer::complete(const RenderScene& scene, const Camera& camera,
   }
   const int y0 = frame.completed_rows, y1 = std::min(lattice.points_y(), y0 + std::max(1, rows));
   if (y0 >= y1) return true;
-  begin_casting(scene, camera);
+  begin_casting(scene, camera, false);
   const CameraSource source(caster_, camera, counting_ ? &counters_ : nullptr);
   next_.store(y0);
   auto job = [&](int worker) {
@@ -114,7 +114,8 @@ void FrameRenderer::render_frame(const RenderScene& scene, const Camera& camera,
     throw InputError("frame renderer", "start spacing " + std::to_string(sampling.start_spacing) +
                                            " is larger than the " + std::to_string(region_size_) +
                                            "-pixel regions");
-  begin_casting(scene, camera);
+  // Frames that stop at a spacing of 4 or more cast at most a sixteenth of the pixels.
+  begin_casting(scene, camera, sampling.final_spacing >= 4);
   frame.lattice.reset(camera.width, camera.height, sampling.start_spacing);
   // The resampling scratch for the finest spacing that needs it, so that no later frame of
   // this size allocates.
@@ -135,8 +136,8 @@ void FrameRenderer::render_frame(const RenderScene& scene, const Camera& camera,
   resample_image(frame, settings.filter);
 }
 
-void FrameRenderer::begin_casting(const RenderScene& scene, const Camera& camera) {
-  if (caster_.begin_frame_deferred(scene, camera)) {
+void FrameRenderer::begin_casting(const RenderScene& scene, const Camera& camera, bool few_rays) {
+  if (caster_.begin_frame_deferred(scene, camera, few_rays)) {
     const int parts = pool_.threads();
     auto build = [&](int worker) { caster_.build_table_part(worker, parts); };
     pool_.run(build);

@@ -119,7 +119,7 @@ class FrameRenderer {
                     Frame& frame, int resume_spacing);
   // Around the casting of render_frame and complete: the frame's caster set-up (its shading
   // table built by the workers) and counters reset, then the counts collected.
-  void begin_casting(const RenderScene& scene, const Camera& camera);
+  void begin_casting(const RenderScene& scene, const Camera& camera, bool few_rays);
   void end_casting();
   // The frame's image from its lattice at the frame's spacing, among the workers.
   void resample_image(Frame& frame, ResamplingFilter filter);

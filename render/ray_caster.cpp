@@ -107,7 +107,8 @@ void RayCaster::begin_frame(const RenderScene& scene, const Camera& camera) {
   if (begin_frame_deferred(scene, camera)) build_table_part(0, 1);
 }
 
-bool RayCaster::begin_frame_deferred(const RenderScene& scene, const Camera& camera) {
+bool RayCaster::begin_frame_deferred(const RenderScene& scene, const Camera& camera,
+                                     bool few_rays) {
   validate_render_scene(scene);
   scene_ = &scene;
   camera_ = &camera;
@@ -167,8 +168,9 @@ bool RayCaster::begin_frame_deferred(const RenderScene& scene, const Camera& cam
   // enters the grid, nor with an ultrasound grid (likewise).
   general_entry_ = false;
   dose_entry_.disable();
-  if (entry_map_on_ && variant_ == Variant::general && scene.mode == RenderMode::isosurface &&
-      scene.empty_space_skipping && !scene.ultrasound && (scene.anatomy || scene.dose)) {
+  if (entry_map_on_ && !few_rays && variant_ == Variant::general &&
+      scene.mode == RenderMode::isosurface && scene.empty_space_skipping && !scene.ultrasound &&
+      (scene.anatomy || scene.dose)) {
     general_entry_ = true;
     if (scene.anatomy)
       entry_.build(*scene.anatomy, camera, [&](size_t b) {

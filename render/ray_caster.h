@@ -33,7 +33,9 @@ class RayCaster {
   void begin_frame(const RenderScene& scene, const Camera& camera);
   // The same, leaving the shading table to the caller's workers: returns true when the table
   // must be rebuilt, by calling build_table_part(p, n) for every p in [0, n) before casting.
-  bool begin_frame_deferred(const RenderScene& scene, const Camera& camera);
+  // `few_rays`: the frame casts too few rays for the general walk's entry bounds to repay
+  // their building (a millisecond on CThead; a coarse moving frame casts 5 000 rays).
+  bool begin_frame_deferred(const RenderScene& scene, const Camera& camera, bool few_rays = false);
   void build_table_part(int part, int parts) { table_->rebuild_part(part, parts); }
   // Thread-safe after begin_frame; allocates nothing.
   PixelResult cast(const Ray& ray) const { return cast_impl<false>(ray, nullptr); }
