@@ -29,7 +29,7 @@ if [ $have_cthead -eq 1 ]; then
   mkdir -p build/bench_tmp
   awk '{print} /^\[anatomy\]/{print "upsample = 2"}' scenes/orbit.toml >build/bench_tmp/orbit_8x.toml
   /usr/bin/time -f "peak_kb %M" -o build/bench_tmp/peak.txt ./build/firmware-host/vista render \
-    build/bench_tmp/orbit_8x.toml -o build/bench_tmp/orbit_8x.png --width 64 --height 64 \
+    build/bench_tmp/orbit_8x.toml -o build/bench_tmp/orbit_8x.png --width 64 --height 64 2>&1 \
     | tee build/bench_tmp/render.txt
   load=$(sed -n 's/.*load \([0-9.]*\) s.*/\1/p' build/bench_tmp/render.txt)
   echo "$(cat build/bench_tmp/peak.txt) voxels $((511 * 511 * 225)) load_s $load" \
