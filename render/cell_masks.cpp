@@ -10,20 +10,24 @@
 namespace vista {
 namespace {
 
-// Calls cell(brick, cell, lo, hi) with the corner range of every cell of the volume, brick
-// layers in parallel: each brick's words are its own. A brick's ranges come from its block by
-// pairs along x, then y, then z (three min and max a cell instead of eight), in loops the
-// compiler vectorises.
-// Bricks for which needs(brick) is false are passed over: the caller settles them from the
+constexpr int kB = kBrickCells;
+using BrickRanges = float[kB][kB][kB];  // [z][y][x] of a brick's cells
+
+// Calls brick(b, first, n, lo, hi) with the corner ranges of every cell of each brick b (the
+// first n per axis are the volume's; first is its first cell), brick layers in parallel: each
+// brick's words are its own. A brick's ranges come from its block by pairs along x, then y,
+// then z (three min and max a cell instead of eight), in loops the compiler vectorises.
+// Bricks for which needs(b) is false are passed over: the caller settles them from the
 // brick's range alone.
-template <class Needs, class Cell>
-void for_each_cell_range(const RenderVolume& volume, Needs&& needs, Cell&& cell) {
-  constexpr int A = kBrickCells + 1, B = kBrickCells;
+template <class Needs, class Brick>
+void for_each_brick_ranges(const RenderVolume& volume, Needs&& needs, Brick&& brick) {
+  constexpr int A = kB + 1, B = kB;
   const glm::ivec3 dims = volume.geometry().dims;
   const glm::ivec3 nb = volume.bricks().bricks;
   WorkerPool pool;
   parallel_for(pool, nb.z, [&](int bz) {
     float v[A][A][A], lo_x[A][A][B], hi_x[A][A][B], lo_y[A][B][B], hi_y[A][B][B];
+    BrickRanges lo, hi;
     for (int by = 0; by < nb.y; ++by)
       for (int bx = 0; bx < nb.x; ++bx) {
         const glm::ivec3 first = glm::ivec3(bx, by, bz) * kBrickCells;
@@ -42,14 +46,28 @@ void for_each_cell_range(const RenderVolume& volume, Needs&& needs, Cell&& cell)
               lo_y[z][y][x] = std::min(lo_x[z][y][x], lo_x[z][y + 1][x]);
               hi_y[z][y][x] = std::max(hi_x[z][y][x], hi_x[z][y + 1][x]);
             }
-        const glm::ivec3 n = glm::min(first + kBrickCells, dims - 1) - first;
-        for (int z = 0; z < n.z; ++z)
-          for (int y = 0; y < n.y; ++y)
-            for (int x = 0; x < n.x; ++x)
-              cell(b, first + glm::ivec3(x, y, z), std::min(lo_y[z][y][x], lo_y[z + 1][y][x]),
-                   std::max(hi_y[z][y][x], hi_y[z + 1][y][x]));
+        for (int z = 0; z < B; ++z)
+          for (int y = 0; y < B; ++y)
+            for (int x = 0; x < B; ++x) {
+              lo[z][y][x] = std::min(lo_y[z][y][x], lo_y[z + 1][y][x]);
+              hi[z][y][x] = std::max(hi_y[z][y][x], hi_y[z + 1][y][x]);
+            }
+        brick(b, first, glm::min(first + kBrickCells, dims - 1) - first, lo, hi);
       }
   });
+}
+
+// The same, cell by cell: cell(brick, cell, lo, hi) for each of the volume's cells.
+template <class Needs, class Cell>
+void for_each_cell_range(const RenderVolume& volume, Needs&& needs, Cell&& cell) {
+  for_each_brick_ranges(volume, needs,
+                        [&](size_t b, const glm::ivec3& first, const glm::ivec3& n,
+                            const BrickRanges& lo, const BrickRanges& hi) {
+                          for (int z = 0; z < n.z; ++z)
+                            for (int y = 0; y < n.y; ++y)
+                              for (int x = 0; x < n.x; ++x)
+                                cell(b, first + glm::ivec3(x, y, z), lo[z][y][x], hi[z][y][x]);
+                        });
 }
 
 void set_bit(uint64_t* words, int bit) {
@@ -93,20 +111,38 @@ CellMasks CellMasks::build(const RenderVolume& volume, const std::vector<float>&
               for (int x = first.x; x <= last.x; ++x) set_bit(inside, cell_bit({x, y, z}));
         }
       }
-  for_each_cell_range(volume, straddles, [&](size_t b, const glm::ivec3& cell, float lo, float hi) {
-    const int bit = cell_bit(cell);
-    for (size_t s = 0; s < n; ++s) {
-      uint64_t* words = m.bits_.data() + (b * n + s) * 16;
-      const int8_t side = side_without_solving(lo, hi, isovalues[s]);
-      if (side == 0) set_bit(words, bit);
-      if (side > 0) set_bit(words + 8, bit);
-    }
-  });
+  // Each slice's 64 cells at once, as side_without_solving decides one (NaN included): inside
+  // where lo >= iso, to solve where neither that nor hi < iso holds.
+  for_each_brick_ranges(volume, straddles,
+                        [&](size_t b, const glm::ivec3&, const glm::ivec3& cells,
+                            const BrickRanges& lo, const BrickRanges& hi) {
+                          const uint64_t row = (uint64_t(1) << cells.x) - 1;
+                          for (size_t s = 0; s < n; ++s) {
+                            const float iso = isovalues[s];
+                            uint64_t* words = m.bits_.data() + (b * n + s) * 16;
+                            for (int z = 0; z < cells.z; ++z) {
+                              uint64_t solve = 0, inside = 0;
+                              for (int y = 0; y < cells.y; ++y) {
+                                uint64_t sy = 0, iy = 0;
+                                for (int x = 0; x < kB; ++x) {
+                                  const bool in = lo[z][y][x] >= iso;
+                                  iy |= uint64_t(in) << x;
+                                  sy |= uint64_t(!in && !(hi[z][y][x] < iso)) << x;
+                                }
+                                solve |= (sy & row) << (8 * y);
+                                inside |= (iy & row) << (8 * y);
+                              }
+                              words[z] = solve;
+                              words[8 + z] = inside;
+                            }
+                          }
+                        });
   // Word z of a brick's mask is its slice z, bit x + 8 y: the projection along z ORs the
   // words, along y ORs each word's bytes into byte z, along x marks byte y of word z.
   const size_t brick_count = size_t(nb.x) * nb.y * nb.z;
   m.columns_.assign(brick_count * 3, 0);
   for (size_t b = 0; b < brick_count; ++b) {
+    if (!straddles(b)) continue;  // nothing to solve: no columns
     uint64_t* col = m.columns_.data() + b * 3;
     for (int z = 0; z < kBrickCells; ++z) {
       uint64_t w = 0;
