@@ -31,6 +31,20 @@ namespace {
 // Critical points of f in (0, s_end), sorted; returns the count (0..2).
 int critical_points(const RayCubic& f, double s_end, double out[2]) {
   const double a = 3.0 * f.a3, b = 2.0 * f.a2, c = f.a1;
+  // Most cells: f' keeps one sign over [0, s_end] (its values at both ends of one sign and far
+  // from zero, its vertex -b / 2a outside), so it has no root there, found without the square
+  // root and divisions. The margin is far beyond the rounding of the roots below, which near a
+  // double root grows to the square root of the precision, so where it holds they too would
+  // all fall outside.
+  const double d0 = c, d1 = (a * s_end + b) * s_end + c;
+  const double margin = 1e-8 * ((std::abs(a) * s_end + std::abs(b)) * s_end + std::abs(c));
+  if (std::min(std::abs(d0), std::abs(d1)) > margin && (d0 > 0.0) == (d1 > 0.0)) {
+    const double two_a_vertex = -b;  // 2a times the vertex
+    const bool vertex_out =
+        a == 0.0 || (a > 0.0 ? two_a_vertex <= 0.0 || two_a_vertex >= 2.0 * a * s_end
+                             : two_a_vertex >= 0.0 || two_a_vertex <= 2.0 * a * s_end);
+    if (vertex_out) return 0;
+  }
   double r[2];
   int n = 0;
   if (a == 0.0) {

@@ -109,6 +109,44 @@ TEST(RayCubic, MaxIsExact) {
   }
 }
 
+// Critical points a hair inside or outside the segment's ends, single or nearly double: the
+// quick test for cubics without one must never drop one that lies inside. The maximum is
+// known exactly: the largest of the ends and the critical points inside.
+TEST(RayCubic, CriticalPointsNearTheEndsAreNotLost) {
+  int inside = 0;
+  for (double vertex :
+       {-1e-6, -1e-9, 1e-9, 1e-6, 0.5, 1.0 - 1e-6, 1.0 - 1e-9, 1.0 + 1e-9, 1.0 + 1e-6})
+    for (double half_gap : {0.0, 1e-9, 1e-7, 1e-4, 0.3})
+      for (double a3 : {1.0, -1.0, 1e-6}) {
+        // f'(s) = 3 a3 (s - r1) (s - r2), f(0) = 0.25
+        const double r1 = vertex - half_gap, r2 = vertex + half_gap;
+        RayCubic f;
+        f.a3 = a3;
+        f.a2 = -1.5 * a3 * (r1 + r2);
+        f.a1 = 3.0 * a3 * r1 * r2;
+        f.a0 = 0.25;
+        double want = std::max(f(0.0), f(1.0));
+        for (double r : {r1, r2})
+          if (r > 0.0 && r < 1.0) {
+            want = std::max(want, f(r));
+            ++inside;
+          }
+        const double m = ray_cubic_max(f, 1.0);
+        EXPECT_NEAR(m, want, 1e-12 * (1.0 + std::abs(want)))
+            << "vertex " << vertex << ", gap " << half_gap << ", a3 " << a3;
+        // A surface just below a maximum inside is crossed twice near it (once if the maximum
+        // is too close to an end for the second), never missed.
+        if (a3 > 0.0 && half_gap >= 1e-4 && r1 > 0.0 && r1 < 0.5) {
+          const double iso = f(r1) - 1e-12;
+          int8_t side = 0;
+          double roots[kMaxCubicCrossings];
+          EXPECT_GE(ray_cubic_crossings(f, iso, 1.0, &side, roots, 0.0), 1)
+              << "vertex " << vertex << ", gap " << half_gap;
+        }
+      }
+  EXPECT_GT(inside, 20);
+}
+
 // The Bernstein bound never passes over a cubic that reaches the floor (dense samples and
 // ray_cubic_max both stay below it), and it spares most cubics that do stay below.
 TEST(RayCubic, StaysBelowOnlyWhereTheMaximumDoes) {
