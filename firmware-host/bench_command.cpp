@@ -163,31 +163,37 @@ EditTiming time_edit(LoadedScene& scene, const Camera& cam, int threads) {
   const FrameSettings settings = FrameSettings::every_pixel();
   resolve_lights(scene, cam);
   renderer.render(rs, cam, settings, frame);
+  // Moves the values by `shift`, then rebuilds the masks they outdate: returns when the
+  // rebuild began.
+  auto edit = [&](float shift) {
+    if (iso) {
+      std::vector<float> values;
+      for (IsoSurface& surface : rs.anatomy_surfaces) values.push_back(surface.value += shift);
+      const auto a = std::chrono::steady_clock::now();
+      scene.anatomy_masks = std::make_unique<CellMasks>(CellMasks::build(*rs.anatomy, values));
+      rs.anatomy_masks = scene.anatomy_masks.get();
+      return a;
+    }
+    std::vector<TransferPoint> points = rs.transfer_function.points();
+    for (TransferPoint& p : points) p.value += shift;
+    rs.transfer_function = TransferFunction(points, "bench edit");
+    const auto a = std::chrono::steady_clock::now();
+    scene.anatomy_transfer_masks =
+        std::make_unique<TransferMasks>(TransferMasks::build(*rs.anatomy, rs.transfer_function));
+    rs.anatomy_transfer_masks = scene.anatomy_transfer_masks.get();
+    return a;
+  };
   std::vector<double> plain, masks, after;
   for (int k = 0; k < 3; ++k) {
     auto a = std::chrono::steady_clock::now();
     renderer.render(rs, cam, settings, frame);
     plain.push_back(ms_since(a));
-    const float shift = k % 2 == 0 ? 1.0f : -1.0f;
-    if (iso) {
-      std::vector<float> values;
-      for (IsoSurface& surface : rs.anatomy_surfaces) values.push_back(surface.value += shift);
-      a = std::chrono::steady_clock::now();
-      scene.anatomy_masks = std::make_unique<CellMasks>(CellMasks::build(*rs.anatomy, values));
-      rs.anatomy_masks = scene.anatomy_masks.get();
-    } else {
-      std::vector<TransferPoint> points = rs.transfer_function.points();
-      for (TransferPoint& p : points) p.value += shift;
-      rs.transfer_function = TransferFunction(points, "bench edit");
-      a = std::chrono::steady_clock::now();
-      scene.anatomy_transfer_masks =
-          std::make_unique<TransferMasks>(TransferMasks::build(*rs.anatomy, rs.transfer_function));
-      rs.anatomy_transfer_masks = scene.anatomy_transfer_masks.get();
-    }
+    a = edit(k % 2 == 0 ? 1.0f : -1.0f);
     masks.push_back(ms_since(a));
     renderer.render(rs, cam, settings, frame);
     after.push_back(ms_since(a));
   }
+  edit(-1.0f);  // back to the values as loaded, for what is timed after
   for (auto* v : {&plain, &masks, &after}) std::sort(v->begin(), v->end());
   return {iso ? "isovalue" : "transfer function", plain[1], masks[1], after[1]};
 }

@@ -13,7 +13,7 @@ namespace vista {
 
 class EntryMap {
  public:
-  static constexpr int kTile = 8;  // pixels a side
+  static constexpr int kTile = 4;  // pixels a side
 
   // For this camera, over the grid's bricks for which matters(b) holds. Perspective views from
   // outside the grid's box only: for others (orthographic, an eye inside the box, a brick
