@@ -57,15 +57,17 @@ glm::ivec3 last_of(const glm::ivec3& box, int per, const glm::ivec3& count) {
   return glm::min(box * per + (per - 1), count - 1);
 }
 
-// Walks the bricks a ray crosses where the anatomy may change the pixel, block by block: a
-// block or brick anatomy_range_is_empty passes over goes to skipped(range, t, size, box)
-// instead; brick(b, box, t, t_end) for the others. Either returns false to end the ray. With
-// `shown`, a brick is passed over where no cell of it is shown (finer than its range, and one
-// load; `skipped` is then not called for bricks).
+// Walks the bricks a ray crosses where the anatomy may change the pixel, block by block
+// (`by_blocks`) or brick by brick: a block or brick anatomy_range_is_empty passes over goes to
+// skipped(range, t, size, box) instead; brick(b, box, t, t_end) for the others. Either returns
+// false to end the ray. With `shown`, a brick is passed over where no cell of it is shown
+// (finer than its range, and one load; `skipped` is then not called for bricks). Blocks pay
+// where a ray crosses much empty space; a ray that starts at its entry bound meets its first
+// brick that matters within a few bricks, and blocks then cost more than they pass over.
 template <bool kCount, class Skipped, class Brick>
 void walk_active_bricks(const AnatomyRay& a, const RenderScene& s,
                         const std::vector<AnatomyRange>& block_ranges,
-                        const glm::ivec3& block_count, const TransferMasks* shown,
+                        const glm::ivec3& block_count, const TransferMasks* shown, bool by_blocks,
                         Tally<kCount>& count, Skipped&& skipped, Brick&& brick) {
   const bool eye_inside = a.t_in <= 0.0;
   // Whether the box's range is passed over, counted as a brick test and maybe a skip.
@@ -91,6 +93,10 @@ void walk_active_bricks(const AnatomyRay& a, const RenderScene& s,
     return brick(b, bb, t, t_end);
   };
   if (!(a.t_out > a.t_start)) return;
+  if (!by_blocks) {
+    walk_boxes(a.r, kBrickCells, glm::ivec3(0), a.bricks - 1, a.t_start, a.t_out, each_brick);
+    return;
+  }
   walk_boxes(a.r, kBlockCells, glm::ivec3(0), a.blocks - 1, a.t_start, a.t_out,
              [&](const glm::ivec3& B, double t, double t_end) {
                if (!(t_end > t)) return true;
@@ -111,8 +117,9 @@ enum class BrickCells { all, first, none };
 template <bool kCount, class Skipped, class Needed, class Cell>
 void walk_active_cells(const AnatomyRay& a, const RenderScene& s,
                        const std::vector<AnatomyRange>& block_ranges, const glm::ivec3& block_count,
-                       Tally<kCount>& count, Skipped&& skipped, Needed&& needed, Cell&& cell) {
-  walk_active_bricks(a, s, block_ranges, block_count, nullptr, count, skipped,
+                       bool by_blocks, Tally<kCount>& count, Skipped&& skipped, Needed&& needed,
+                       Cell&& cell) {
+  walk_active_bricks(a, s, block_ranges, block_count, nullptr, by_blocks, count, skipped,
                      [&](size_t b, const glm::ivec3& bb, double t, double t_end) {
                        const BrickCells which = needed(b, bb, t, t_end);
                        if (which == BrickCells::none) return true;
@@ -251,7 +258,8 @@ template <bool kCount>
     return sides_settled ? BrickCells::none : BrickCells::first;
   };
 
-  walk_active_cells(a, s, macro_.range, macro_.count, count, carry_box, cells_needed, cell_visit);
+  walk_active_cells(a, s, macro_.range, macro_.count, !entry_.enabled(), count, carry_box,
+                    cells_needed, cell_visit);
   acc.finish();
   return result;
 }
@@ -327,7 +335,7 @@ template <bool kCount>
     }
   };
   walk_active_bricks(
-      a, s, macro_.range, macro_.count, transfer_masks_, count,
+      a, s, macro_.range, macro_.count, transfer_masks_, !entry_.enabled(), count,
       [](const AnatomyRange&, double, int, const glm::ivec3&) { return true; }, brick_visit);
   if (queued > 0 && acc.alpha < s.opacity_cutoff) drain();
   acc.finish();
