@@ -26,8 +26,9 @@ void set_basis(Camera& c, const glm::dvec3& eye, const glm::dvec3& target, const
 Ray Camera::ray(double px, double py) const {
   const double sx = left + (px / width) * (right_edge - left);
   const double sy = top - (py / height) * (top - bottom);
-  if (projection == Projection::orthographic) return {eye + right * sx + up * sy, forward};
-  return {eye, glm::normalize(forward * focal + right * sx + up * sy)};
+  if (projection == Projection::orthographic)
+    return {eye + right * sx + up * sy, forward, {px, py}};
+  return {eye, glm::normalize(forward * focal + right * sx + up * sy), {px, py}};
 }
 
 bool Camera::project(const glm::dvec3& p, glm::dvec2* pixel) const {

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <array>
+#include <cmath>
 #include <glm/glm.hpp>
 
 namespace vista {
@@ -9,6 +10,9 @@ namespace vista {
 struct Ray {
   glm::dvec3 origin;
   glm::dvec3 direction;  // unit
+  // The image point (pixels) a camera made this ray for, NaN for a ray made otherwise: what
+  // looks rays up by screen tile need not project them back.
+  glm::dvec2 pixel{NAN, NAN};
 };
 
 // The image is a window on a plane `focal` mm ahead of the eye, spanning [left, right] x

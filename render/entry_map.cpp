@@ -65,8 +65,11 @@ bool EntryMap::add_brick(const RenderVolume& grid, const glm::ivec3& brick) {
 double EntryMap::entry(const Ray& ray) const {
   // Bounds hold for rays from the eye the map was built for.
   if (!enabled_ || ray.origin != camera_.eye) return 0.0;
-  glm::dvec2 px;
-  if (!camera_.project(ray.origin + ray.direction, &px)) return 0.0;
+  // The camera's rays carry their pixel; any other is projected back (within a pixel of it,
+  // the slack every brick's tiles were given).
+  glm::dvec2 px = ray.pixel;
+  if (!std::isfinite(px.x) || !std::isfinite(px.y))
+    if (!camera_.project(ray.origin + ray.direction, &px)) return 0.0;
   // Outside the image no brick was recorded: unknown.
   if (!(px.x >= 0.0 && px.y >= 0.0 && px.x < camera_.width && px.y < camera_.height)) return 0.0;
   const int x = std::min(tiles_x_ - 1, int(px.x) / kTile);

@@ -86,6 +86,10 @@ TEST(EntryMap, NeverBeyondTheFirstBrickThatMattersAndNotTriviallyZero) {
       ASSERT_TRUE(map.enabled());
       for (int k = 0; k < 4000; ++k) {
         const Ray ray = cam.ray(u(rng) * cam.width, u(rng) * cam.height);
+        // The same ray without its pixel is projected back to its tile, or one next to it.
+        Ray bare = ray;
+        bare.pixel = glm::dvec2(NAN);
+        ASSERT_LE(map.entry(bare), first_brick(v, bare, 9.0f)) << "ray " << k;
         const double truth = first_brick(v, ray, 9.0f), bound = map.entry(ray);
         if (std::isinf(truth)) {
           ++missed_all;
