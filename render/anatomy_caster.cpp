@@ -2,6 +2,7 @@
 // each level walked only where its parent matters, with no other grid's faces to merge.
 #include <algorithm>
 #include <cmath>
+#include <type_traits>
 
 #include "render/box_walk.h"
 #include "render/dvr_sample_lanes.h"
@@ -9,6 +10,7 @@
 #include "render/grid_walker.h"
 #include "render/ray_caster.h"
 #include "render/ray_compositing.h"
+#include "render/secondary_events.h"
 #include "render/simd_minmax.h"
 
 namespace vista {
@@ -67,13 +69,14 @@ glm::ivec3 last_of(const glm::ivec3& box, int per, const glm::ivec3& count) {
 template <bool kCount, class Skipped, class Brick>
 void walk_active_bricks(const AnatomyRay& a, const RenderScene& s,
                         const std::vector<AnatomyRange>& block_ranges,
-                        const glm::ivec3& block_count, const TransferMasks* shown, bool by_blocks,
-                        Tally<kCount>& count, Skipped&& skipped, Brick&& brick) {
+                        const glm::ivec3& block_count, const TransferMasks* shown, uint32_t visible,
+                        bool by_blocks, Tally<kCount>& count, Skipped&& skipped, Brick&& brick) {
   const bool eye_inside = a.t_in <= 0.0;
   // Whether the box's range is passed over, counted as a brick test and maybe a skip.
   auto passed_over = [&](const AnatomyRange& range, double t) {
     count(&RayCounters::bricks_tested);
-    if (!anatomy_range_is_empty(s, range, -INFINITY, 0u, eye_inside && t == a.t_in)) return false;
+    if (!anatomy_range_is_empty(s, range, -INFINITY, visible, eye_inside && t == a.t_in))
+      return false;
     count(&RayCounters::bricks_skipped);
     count(&RayCounters::segments);
     return true;
@@ -117,9 +120,9 @@ enum class BrickCells { all, first, none };
 template <bool kCount, class Skipped, class Needed, class Cell>
 void walk_active_cells(const AnatomyRay& a, const RenderScene& s,
                        const std::vector<AnatomyRange>& block_ranges, const glm::ivec3& block_count,
-                       bool by_blocks, Tally<kCount>& count, Skipped&& skipped, Needed&& needed,
-                       Cell&& cell) {
-  walk_active_bricks(a, s, block_ranges, block_count, nullptr, by_blocks, count, skipped,
+                       uint32_t visible, bool by_blocks, Tally<kCount>& count, Skipped&& skipped,
+                       Needed&& needed, Cell&& cell) {
+  walk_active_bricks(a, s, block_ranges, block_count, nullptr, visible, by_blocks, count, skipped,
                      [&](size_t b, const glm::ivec3& bb, double t, double t_end) {
                        const BrickCells which = needed(b, bb, t, t_end);
                        if (which == BrickCells::none) return true;
@@ -137,56 +140,81 @@ void walk_active_cells(const AnatomyRay& a, const RenderScene& s,
 
 }  // namespace
 
-template <bool kCount>
-[[gnu::flatten]] PixelResult RayCaster::cast_anatomy_iso(const Ray& ray,
-                                                         Tally<kCount>& count) const {
+template <bool kCount, bool kMerged>
+[[gnu::flatten]] PixelResult RayCaster::cast_iso(const Ray& ray, Tally<kCount>& count) const {
   const RenderScene& s = *scene_;
   const RenderVolume& grid = *s.anatomy;
   PixelResult result;
   Accumulator acc(&result);
+  // Structures, the dose grid and polygons are the merged walk's alone.
+  const uint32_t visible = kMerged && s.labels ? visible_structures_ : 0u;
+  double t_min = 0.0, t_max = INFINITY;
+  if (kMerged && cut_away_) cut_away_range(ray, &t_min, &t_max);
+  using Secondary = std::conditional_t<kMerged, SecondaryEvents, NoSecondaryEvents>;
+  Secondary others(s, *camera_, ray, t_min, t_max, kMerged ? dose_entry_.entry(ray) : 0.0);
+  auto finish = [&] {
+    others.composite_before(INFINITY, acc, &result, count);
+    acc.finish();
+    return result;
+  };
   // A ray no brick that matters projects onto is done before it is even clipped (most of
   // the image's rays: past the silhouette, or through the box's empty corners).
   const double entry = entry_.entry(ray);
-  if (entry == INFINITY) return result;
   AnatomyRay a;
-  if (!clip_to_anatomy(grid, ray, 0.0, INFINITY, count, &a)) return result;
+  if (entry == INFINITY || !clip_to_anatomy(grid, ray, t_min, t_max, count, &a)) return finish();
   a.t_start = std::max(a.t_in, entry);
   const IndexRay& r = a.r;
   const bool eye_inside = a.t_in <= 0.0;
   const size_t n_surfaces = s.anatomy_surfaces.size();
   int8_t side[kMaxAnatomySurfaces] = {};  // carried from stretch to stretch; 0: not yet known
-  Event events[kMaxCubicCrossings * kMaxAnatomySurfaces];
+  uint32_t struct_inside = 0, struct_known = 0;  // likewise for the structures
+  Event events[kMaxCubicCrossings * (kMaxAnatomySurfaces + (kMerged ? kMaxStructures : 0))];
+  const glm::dmat3 to_patient =
+      kMerged ? glm::transpose(glm::dmat3(grid.T_index_patient())) : glm::dmat3(1.0);
 
-  // Composites a stretch's crossings in depth order, shaded in `cell` (the stretch's first);
-  // false once the ray is opaque.
-  auto composite = [&](int n, const glm::ivec3& cell) {
+  // Composites a stretch's crossings in depth order, after the other grids' and polygons' events
+  // before each, shaded in `cell` (the stretch's first; `labels`, its corners' label bits, for
+  // structures); false once the ray is opaque.
+  auto composite = [&](int n, const glm::ivec3& cell, const uint32_t* labels) {
     sort_events(events, n);
-    for (int e = 0; e < n && acc.alpha < s.opacity_cutoff; ++e) {
+    for (int e = 0; e < n; ++e) {
       const Event& ev = events[e];
-      const IsoSurface& surf = s.anatomy_surfaces[ev.index];
+      if (!others.composite_before(ev.t, acc, &result, count) || !(acc.alpha < s.opacity_cutoff))
+        return false;
       const glm::dvec3 u = glm::clamp(r.at(ev.t) - glm::dvec3(cell), 0.0, 1.0);
-      acc.add(ev.t, lit(surf.color, table_shading(*table_, *s.anatomy_normals, cell, u, ev.rising)),
-              surf.opacity);
-      if (surf.opacity > 0.0f) {
-        result.surfaces =
-            add_surface(result.surfaces, uint32_t(EventKind::anatomy) << 8 | ev.index);
-        count(&RayCounters::hits);
-        if (surf.opacity < 1.0f) count(&RayCounters::translucent);
+      if (kMerged && ev.kind == EventKind::structure) {
+        const StructureStyle& st = s.structures[ev.index];
+        float ind[8];
+        for (int c = 0; c < 8; ++c) ind[c] = float((labels[c] >> ev.index) & 1u);
+        composite_event(
+            acc, &result, count, ev.t, ev.kind, ev.index,
+            lit(st.color, shade_gradient(s.lighting, to_patient, trilinear_gradient(ind, u),
+                                         ev.rising, ray.direction)),
+            st.opacity);
+      } else {
+        const IsoSurface& surf = s.anatomy_surfaces[ev.index];
+        composite_event(
+            acc, &result, count, ev.t, EventKind::anatomy, ev.index,
+            lit(surf.color, table_shading(*table_, *s.anatomy_normals, cell, u, ev.rising)),
+            surf.opacity);
       }
     }
     return acc.alpha < s.opacity_cutoff;
   };
   // A box every surface stays on one side of: only a side flip at its entry face (rounding in
   // the previous stretch) is a crossing, shaded in the box's first cell.
+  const uint32_t no_labels[8] = {};
   auto carry_box = [&](const AnatomyRange& range, double t, int size, const glm::ivec3& box) {
     int n = 0;
     for (size_t i = 0; i < n_surfaces; ++i)
       carry_known_side(&side[i],
                        side_without_solving(range.lo, range.hi, s.anatomy_surfaces[i].value), t,
                        EventKind::anatomy, i, events, &n);
+    if (visible)
+      carry_known_structures(visible, range.all, t, &struct_inside, &struct_known, events, &n);
     if (n == 0) return true;
     const glm::ivec3 lo = box * size, hi = glm::min(lo + (size - 1), a.cells - 1);
-    return composite(n, box_at(r, t, 1, lo, hi));
+    return composite(n, box_at(r, t, 1, lo, hi), no_labels);
   };
 
   size_t solve_brick = SIZE_MAX;
@@ -194,8 +222,9 @@ template <bool kCount>
   uint64_t solve_union[8];
   // Two cells that no surface crosses and that share a corner lie on the same side of every
   // surface (the corner cannot be both >= and < an isovalue), so of a run of such cells only
-  // the first, after a solved cell or at the start, can move a carried side.
-  bool sides_settled = false;
+  // the first, after a solved cell or at the start, can move a carried side. Likewise the
+  // structures over a run of bricks without a visible structure's boundary.
+  bool sides_settled = false, structures_settled = false;
   auto cell_visit = [&](size_t b, const glm::ivec3& cell, double t, double t_end) {
     const double len = t_end - t;
     count(&RayCounters::segments);
@@ -213,11 +242,11 @@ template <bool kCount>
       }
     }
     if (!at_eye && !CellMasks::test(solve_any, bit)) {
-      if (sides_settled) return true;
+      if (!sides_settled)
+        for (size_t i = 0; i < n_surfaces; ++i)
+          carry_known_side(&side[i], CellMasks::test(masks_->inside(b, i), bit) ? 1 : -1, t,
+                           EventKind::anatomy, i, events, &n);
       sides_settled = true;
-      for (size_t i = 0; i < n_surfaces; ++i)
-        carry_known_side(&side[i], CellMasks::test(masks_->inside(b, i), bit) ? 1 : -1, t,
-                         EventKind::anatomy, i, events, &n);
     } else {
       sides_settled = false;
       float c[8];
@@ -227,41 +256,50 @@ template <bool kCount>
       corner_range_scalar(c, &lo, &hi);
       RayCubic f;
       bool have = false;
-      for (size_t i = 0; i < n_surfaces; ++i) {
-        const float iso = s.anatomy_surfaces[i].value;
-        if (const int8_t known = side_without_solving(lo, hi, iso, at_eye && side[i] == 0)) {
-          carry_known_side(&side[i], known, t, EventKind::anatomy, i, events, &n);
-          continue;
-        }
-        if (!have) f = trilinear_along_ray(c, r.at(t) - glm::dvec3(cell), r.d);
-        have = true;
-        double roots[kMaxCubicCrossings];
-        const int m = ray_cubic_crossings(f, iso, len, &side[i], roots,
-                                          crossing_tolerance(std::max(-lo, hi), iso));
-        count(&RayCounters::cubics_solved);
-        for (int q = 0; q < m; ++q)
-          events[n++] = {t + roots[q], EventKind::anatomy, uint8_t(i), f.derivative(roots[q]) > 0};
+      surface_events(
+          s.anatomy_surfaces, lo, hi, at_eye, t, len, EventKind::anatomy, side,
+          [&]() -> const RayCubic& {
+            if (!have) f = trilinear_along_ray(c, r.at(t) - glm::dvec3(cell), r.d);
+            have = true;
+            return f;
+          },
+          events, &n, count);
+    }
+    uint32_t labels[8] = {};
+    if (kMerged && visible) {
+      if (!boundary_in_brick(b)) {
+        // No visible structure's boundary in the brick: its cells are inside or outside each
+        // as the brick is, without reading their labels.
+        if (!structures_settled)
+          carry_known_structures(visible, s.label_bricks->all[b], t, &struct_inside, &struct_known,
+                                 events, &n);
+        structures_settled = true;
+      } else {
+        structures_settled = false;
+        label_corners(*s.labels, grid, cell, labels);
+        structure_events(labels, visible, r.at(t) - glm::dvec3(cell), r.d, t, len, &struct_inside,
+                         &struct_known, events, &n, count);
       }
     }
-    return n == 0 || composite(n, cell);
+    return n == 0 || composite(n, cell, labels);
   };
 
-  // An active brick whose cells along the ray hold none any surface may cross is passed over,
-  // but for its first cell where a side is still to be carried (cell_visit does the same for
-  // each of its cells). The eye's cell is always solved.
+  // An active brick whose cells along the ray hold none any surface may cross (nor a visible
+  // structure's boundary) is passed over, but for its first cell where a side is still to be
+  // carried (cell_visit does the same for each of its cells). The eye's cell is always solved.
   const RayColumns columns(r, kBrickCells, a.cells, std::max(std::abs(a.t_in), std::abs(a.t_out)));
   auto cells_needed = [&](size_t b, const glm::ivec3& bb, double t, double t_end) {
     if (eye_inside && t == a.t_in) return BrickCells::all;
+    if (kMerged && visible && boundary_in_brick(b)) return BrickCells::all;
     if (masks_->solve_columns(b, columns.along()) & columns.in(bb, t, t_end).bits())
       return BrickCells::all;
     count(&RayCounters::bricks_skipped);
-    return sides_settled ? BrickCells::none : BrickCells::first;
+    return sides_settled && (!visible || structures_settled) ? BrickCells::none : BrickCells::first;
   };
 
-  walk_active_cells(a, s, macro_.range, macro_.count, !entry_.enabled(), count, carry_box,
+  walk_active_cells(a, s, macro_.range, macro_.count, visible, !entry_.enabled(), count, carry_box,
                     cells_needed, cell_visit);
-  acc.finish();
-  return result;
+  return finish();
 }
 
 template <bool kCount>
@@ -335,7 +373,7 @@ template <bool kCount>
     }
   };
   walk_active_bricks(
-      a, s, macro_.range, macro_.count, transfer_masks_, !entry_.enabled(), count,
+      a, s, macro_.range, macro_.count, transfer_masks_, 0u, !entry_.enabled(), count,
       [](const AnatomyRange&, double, int, const glm::ivec3&) { return true; }, brick_visit);
   if (queued > 0 && acc.alpha < s.opacity_cutoff) drain();
   acc.finish();
@@ -503,8 +541,10 @@ template <bool kCount>
   return result;
 }
 
-template PixelResult RayCaster::cast_anatomy_iso<false>(const Ray&, Tally<false>&) const;
-template PixelResult RayCaster::cast_anatomy_iso<true>(const Ray&, Tally<true>&) const;
+template PixelResult RayCaster::cast_iso<false, false>(const Ray&, Tally<false>&) const;
+template PixelResult RayCaster::cast_iso<true, false>(const Ray&, Tally<true>&) const;
+template PixelResult RayCaster::cast_iso<false, true>(const Ray&, Tally<false>&) const;
+template PixelResult RayCaster::cast_iso<true, true>(const Ray&, Tally<true>&) const;
 template PixelResult RayCaster::cast_anatomy_dvr<false>(const Ray&, Tally<false>&) const;
 template PixelResult RayCaster::cast_anatomy_dvr<true>(const Ray&, Tally<true>&) const;
 template PixelResult RayCaster::cast_anatomy_mip<false>(const Ray&, Tally<false>&) const;

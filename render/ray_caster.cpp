@@ -8,6 +8,7 @@
 #include "render/cell_masks.h"
 #include "render/grid_walker.h"
 #include "render/ray_compositing.h"
+#include "render/secondary_events.h"
 #include "render/simd_minmax.h"
 #include "render/trilinear.h"
 
@@ -31,37 +32,6 @@ struct DynamicGrid {
   float corners[8] = {};    // of the current cell, for the gradients at its crossings
   bool active() const { return walker.entered && !walker.done; }
 };
-
-// The same for structures: those in `mask` lie wholly inside (their bit set in `all`) or
-// wholly outside over a stretch starting at t; a carried side that differs is a crossing there.
-void carry_known_structures(uint32_t mask, uint32_t all, double t, uint32_t* inside,
-                            uint32_t* known, Event* events, int* n) {
-  uint32_t flipped = (mask & *known) & (*inside ^ all);
-  while (flipped) {
-    const int k = __builtin_ctz(flipped);
-    flipped &= flipped - 1;
-    events[(*n)++] = {t, EventKind::structure, uint8_t(k), ((all >> k) & 1u) != 0};
-  }
-  *inside = (*inside & ~mask) | (all & mask);
-  *known |= mask;
-}
-
-// The label bits at the eight corners of an anatomy cell.
-void label_corners(const LabelVolume& labels, const RenderVolume& grid, const glm::ivec3& cell,
-                   uint32_t out[8]) {
-  const uint32_t* bits = labels.bits.data() + grid.offset(cell.x, cell.y, cell.z);
-  const int64_t sy = grid.geometry().dims.x, sz = sy * grid.geometry().dims.y;
-  for (int c = 0; c < 8; ++c) out[c] = bits[(c & 1) + ((c >> 1) & 1) * sy + ((c >> 2) & 1) * sz];
-}
-
-// Shading from a gradient computed on the fly (dose, structures): the normal faces the eye.
-ShadeTerms shade_gradient(const Lighting& lighting, const glm::dmat3& to_patient,
-                          const glm::dvec3& grad_index, bool rising, const glm::dvec3& dir) {
-  glm::dvec3 g = to_patient * grad_index;
-  const double len = glm::length(g);
-  const glm::dvec3 n = (len > 0.0 && std::isfinite(len)) ? (rising ? -g : g) / len : -dir;
-  return shade(lighting, n, dir);
-}
 
 }  // namespace cast_detail
 
@@ -145,33 +115,36 @@ bool RayCaster::begin_frame_deferred(const RenderScene& scene, const Camera& cam
   variant_ = Variant::general;
   const bool mip = scene.mode == RenderMode::mip;
   // What the general walk would merge besides the anatomy (MIP ignores all but the anatomy).
-  const bool others = (scene.dose && !scene.dose_surfaces.empty()) ||
-                      (scene.ultrasound && (!scene.ultrasound_surfaces.empty() ||
-                                            !scene.ultrasound_transfer.empty())) ||
+  const bool ultrasound = scene.ultrasound && (!scene.ultrasound_surfaces.empty() ||
+                                               !scene.ultrasound_transfer.empty());
+  const bool others = (scene.dose && !scene.dose_surfaces.empty()) || ultrasound ||
                       (scene.labels && visible_structures_) || !scene.polygons.empty();
   if (specialised_ && scene.anatomy && scene.empty_space_skipping) {
     if (mip)
       variant_ = Variant::anatomy_mip;
     else if (scene.mode == RenderMode::isosurface && masks_ && !others)
       variant_ = Variant::anatomy_iso;
+    else if (scene.mode == RenderMode::isosurface && masks_ && !ultrasound)
+      variant_ = Variant::merged_iso;
     else if (dvr && transfer_masks_ && !others)
       variant_ = Variant::anatomy_dvr;
   }
+  // Rays start at their tile's entry bound: the first brick that matters, of the anatomy and
+  // (for the merged walk and the general walk of an isosurface scene) of the dose grid. Not
+  // for DVR in the general walk, whose steps count from where the ray enters the grid, nor with
+  // an ultrasound grid (likewise); not in frames of too few rays to repay the bounds.
+  entry_.disable();
+  dose_entry_.disable();
+  general_entry_ = false;
+  const bool general_iso = variant_ == Variant::general && scene.mode == RenderMode::isosurface &&
+                           scene.empty_space_skipping && !scene.ultrasound &&
+                           (scene.anatomy || scene.dose);
+  const bool merged = variant_ == Variant::merged_iso || general_iso;
   if (entry_map_on_ && (variant_ == Variant::anatomy_iso || variant_ == Variant::anatomy_dvr))
     entry_.build(*scene.anatomy, camera, [&](size_t b) {
       return !anatomy_range_is_empty(scene, brick_range(scene, b), -INFINITY, 0u, false);
     });
-  else
-    entry_.disable();
-  // The general walk of an isosurface scene starts where the first brick of any grid that
-  // matters, or the first polygon, may lie. Not for DVR, whose steps count from where the ray
-  // enters the grid, nor with an ultrasound grid (likewise).
-  general_entry_ = false;
-  dose_entry_.disable();
-  if (entry_map_on_ && !few_rays && variant_ == Variant::general &&
-      scene.mode == RenderMode::isosurface && scene.empty_space_skipping && !scene.ultrasound &&
-      (scene.anatomy || scene.dose)) {
-    general_entry_ = true;
+  if (entry_map_on_ && !few_rays && merged) {
     if (scene.anatomy)
       entry_.build(*scene.anatomy, camera, [&](size_t b) {
         return !anatomy_range_is_empty(scene, brick_range(scene, b), -INFINITY, visible_structures_,
@@ -185,8 +158,9 @@ bool RayCaster::begin_frame_deferred(const RenderScene& scene, const Camera& cam
         return false;
       });
     }
-    // A grid whose bound cannot be had bounds nothing.
-    general_entry_ = (!scene.anatomy || entry_.enabled()) &&
+    // The general walk starts at the nearest bound, so a grid whose bound cannot be had bounds
+    // nothing. (The merged walk takes each grid's own: 0 where it has none.)
+    general_entry_ = general_iso && (!scene.anatomy || entry_.enabled()) &&
                      (!scene.dose || scene.dose_surfaces.empty() || dose_entry_.enabled());
   }
   return rebuild;
@@ -215,7 +189,8 @@ PixelResult RayCaster::cast_impl(const Ray& ray, RayCounters* counters) const {
   const glm::dvec3 dir = ray.direction;
   for (int a = 0; a < 3; ++a)
     if (!std::isfinite(ray.origin[a]) || !std::isfinite(dir[a])) return result;
-  if (variant_ == Variant::anatomy_iso) return cast_anatomy_iso(ray, count);
+  if (variant_ == Variant::anatomy_iso) return cast_iso<kCount, false>(ray, count);
+  if (variant_ == Variant::merged_iso) return cast_iso<kCount, true>(ray, count);
   if (variant_ == Variant::anatomy_mip) return cast_anatomy_mip(ray, count);
   if (variant_ == Variant::anatomy_dvr) return cast_anatomy_dvr(ray, count);
 
@@ -225,23 +200,11 @@ PixelResult RayCaster::cast_impl(const Ray& ray, RayCounters* counters) const {
   const bool mip = s.mode == RenderMode::mip;
   const bool dvr = s.mode == RenderMode::dvr || s.mode == RenderMode::dvr_shaded;
   // Polygon hits, found once at ray set-up and sorted by depth.
-  double poly_t[kMaxPolygons];
-  uint8_t poly_i[kMaxPolygons];
-  int n_poly = 0;
-  if (!mip) {
-    for (size_t p = 0; p < s.polygons.size(); ++p) {
-      const double t = s.polygons[p].intersect(ray);
-      if (t < 0.0) continue;
-      int j = n_poly++;
-      while (j > 0 && poly_t[j - 1] > t) {
-        poly_t[j] = poly_t[j - 1];
-        poly_i[j] = poly_i[j - 1];
-        --j;
-      }
-      poly_t[j] = t;
-      poly_i[j] = uint8_t(p);
-    }
-  }
+  PolygonHits polys;
+  if (!mip) polys.find(s, ray);
+  const double* poly_t = polys.t;
+  const uint8_t* poly_i = polys.index;
+  const int n_poly = polys.n;
   int next_poly = 0;
 
   if (general_entry_) {
@@ -424,57 +387,23 @@ PixelResult RayCaster::cast_impl(const Ray& ray, RayCounters* counters) const {
         mip_max = std::max(mip_max, ray_cubic_max(cubic(), len));
         count(&RayCounters::cubics_solved);
       } else if (s.mode == RenderMode::isosurface) {
-        for (size_t i = 0; i < s.anatomy_surfaces.size(); ++i) {
-          const float iso = s.anatomy_surfaces[i].value;
-          // Threshold test: with every corner on one side, the cell holds no crossing.
-          if (const int8_t known =
-                  side_without_solving(lo, hi, iso, anat_eye_inside && anat_side[i] == 0)) {
-            carry_known_side(&anat_side[i], known, t, EventKind::anatomy, i, events, &n);
-            continue;
-          }
-          double r[kMaxCubicCrossings];
-          const int m = ray_cubic_crossings(cubic(), iso, len, &anat_side[i], r,
-                                            crossing_tolerance(std::max(-lo, hi), iso));
-          count(&RayCounters::cubics_solved);
-          for (int q = 0; q < m; ++q)
-            events[n++] = {t + r[q], EventKind::anatomy, uint8_t(i), a_cubic.derivative(r[q]) > 0};
-        }
+        surface_events(s.anatomy_surfaces, lo, hi, anat_eye_inside, t, len, EventKind::anatomy,
+                       anat_side, cubic, events, &n, count);
       } else if (dvr) {
         a_shown = !s.transfer_function.transparent_over(lo, hi);
       }
       if (s.labels && visible_structures_ && !mip) {
-        uint32_t any = 0, all = ~0u;
-        const size_t b = anat_b;
-        if (!boundary_in_brick(b)) {
+        if (!boundary_in_brick(anat_b)) {
           // No visible structure boundary in this brick: its cells are all inside or all
           // outside, as the brick is, without reading their corners.
-          any = all = s.label_bricks->all[b];
+          const uint32_t all = s.label_bricks->all[anat_b];
           for (int c = 0; c < 8; ++c) cb[c] = all;
+          carry_known_structures(visible_structures_, all, t, &struct_inside, &struct_known, events,
+                                 &n);
         } else {
           label_corners(*s.labels, *s.anatomy, anat.cell, cb);
-          for (int c = 0; c < 8; ++c) {
-            any |= cb[c];
-            all &= cb[c];
-          }
-        }
-        // Cells wholly inside or outside a structure only update which side the ray is on.
-        carry_known_structures(~(any & ~all) & visible_structures_, all, t, &struct_inside,
-                               &struct_known, events, &n);
-        uint32_t boundary = (any & ~all) & visible_structures_;
-        while (boundary) {
-          const int k = __builtin_ctz(boundary);
-          boundary &= boundary - 1;
-          float ind[8];
-          for (int c = 0; c < 8; ++c) ind[c] = float((cb[c] >> k) & 1u);
-          const RayCubic f = trilinear_along_ray(ind, a_p0, anat.d);
-          int8_t side = (struct_known >> k) & 1u ? (((struct_inside >> k) & 1u) ? 1 : -1) : 0;
-          double r[kMaxCubicCrossings];
-          const int m = ray_cubic_crossings(f, 0.5, len, &side, r, crossing_tolerance(1.0, 0.5));
-          count(&RayCounters::cubics_solved);
-          for (int q = 0; q < m; ++q)
-            events[n++] = {t + r[q], EventKind::structure, uint8_t(k), f.derivative(r[q]) > 0};
-          struct_known |= 1u << k;
-          struct_inside = side > 0 ? (struct_inside | (1u << k)) : (struct_inside & ~(1u << k));
+          structure_events(cb, visible_structures_, a_p0, anat.d, t, len, &struct_inside,
+                           &struct_known, events, &n, count);
         }
       }
     }
@@ -508,22 +437,14 @@ PixelResult RayCaster::cast_impl(const Ray& ray, RayCounters* counters) const {
         have = have_u_cubic = true;
         u_cubic = f;
       }
-      for (size_t i = 0; i < surfaces.size(); ++i) {
-        const float iso = surfaces[i].value;
-        if (const int8_t known =
-                side_without_solving(lo, hi, iso, dyn_eye_inside[&g - dyn] && g.side[i] == 0)) {
-          carry_known_side(&g.side[i], known, t, g.kind, i, events, &n);
-          continue;
-        }
-        if (!have) f = trilinear_along_ray(g.corners, p0, g.walker.d);
-        have = true;
-        double r[kMaxCubicCrossings];
-        const int m = ray_cubic_crossings(f, iso, len, &g.side[i], r,
-                                          crossing_tolerance(std::max(-lo, hi), iso));
-        count(&RayCounters::cubics_solved);
-        for (int q = 0; q < m; ++q)
-          events[n++] = {t + r[q], g.kind, uint8_t(i), f.derivative(r[q]) > 0};
-      }
+      surface_events(
+          surfaces, lo, hi, dyn_eye_inside[&g - dyn], t, len, g.kind, g.side,
+          [&]() -> const RayCubic& {
+            if (!have) f = trilinear_along_ray(g.corners, p0, g.walker.d);
+            have = true;
+            return f;
+          },
+          events, &n, count);
     }
 
     // Polygons whose hit lies in this segment (the first segment includes its start).
@@ -683,60 +604,11 @@ PixelResult RayCaster::cast_impl(const Ray& ray, RayCounters* counters) const {
           break;
         }
         case EventKind::polygon:
-        default: {
-          const Polygon& poly = s.polygons[ev.index];
-          const glm::dvec3 p = ray.origin + dir * ev.t;
-          alpha = poly.opacity;
-          if (poly.is_cut_plane) {
-            color = poly.color;
-            float v;
-            if (s.anatomy && s.anatomy->sample(p, &v)) {
-              const float lo = s.cut_plane.level - 0.5f * s.cut_plane.window;
-              const float grey = std::clamp((v - lo) / s.cut_plane.window, 0.0f, 1.0f);
-              color = glm::vec3(grey);
-              // Below the window (air) the plane fades out, so it does not hide the scene
-              // behind it with a black sheet.
-              alpha *= std::min(1.0f, grey * 8.0f);
-            }
-            if (s.ultrasound && s.cut_plane.show_ultrasound && s.ultrasound->sample(p, &v) &&
-                v > 0.0f) {
-              // The reconstructed echoes over the anatomy, in their own grey window.
-              const float lo = s.cut_plane.ultrasound_level - 0.5f * s.cut_plane.ultrasound_window;
-              const float grey = std::clamp((v - lo) / s.cut_plane.ultrasound_window, 0.0f, 1.0f);
-              color = glm::mix(color, glm::vec3(grey), s.cut_plane.ultrasound_opacity);
-              alpha = std::max(alpha, s.cut_plane.ultrasound_opacity);
-            }
-            glm::dvec3 g;
-            if (s.dose && !s.cut_plane.contour_levels.empty() &&
-                s.dose->sample_with_gradient(p, &v, &g)) {
-              // Distance to each isocontour from the in-plane gradient: exact for linear
-              // dose, and independent of how the plane is oriented.
-              const glm::dvec3 gp = g - poly.plane.normal * glm::dot(g, poly.plane.normal);
-              const double gl = glm::length(gp);
-              const double foot = camera_->pixel_footprint(ev.t);
-              const double half = 0.5 * s.cut_plane.contour_width_px * foot;
-              for (size_t L = 0; L < s.cut_plane.contour_levels.size(); ++L) {
-                const double diff = std::abs(double(v) - s.cut_plane.contour_levels[L]);
-                const double dist = gl > 0.0 ? diff / gl : (diff == 0.0 ? 0.0 : INFINITY);
-                const float cov = float(std::clamp((half - dist) / foot + 0.5, 0.0, 1.0));
-                color += (s.cut_plane.contour_colors[L] - color) * cov;
-                alpha = std::max(alpha, cov);  // isocontours stay opaque on a translucent plane
-              }
-            }
-          } else {
-            const glm::dvec3 facing =
-                glm::dot(poly.plane.normal, dir) < 0.0 ? poly.plane.normal : -poly.plane.normal;
-            color = lit(poly.color, shade(s.lighting, facing, dir));
-          }
+        default:
+          shade_polygon(s, *camera_, s.polygons[ev.index], ray, ev.t, &color, &alpha);
           break;
-        }
       }
-      acc.add(ev.t, color, alpha);
-      if (alpha > 0.0f) {
-        result.surfaces = add_surface(result.surfaces, uint32_t(ev.kind) << 8 | ev.index);
-        count(&RayCounters::hits);
-        if (alpha < 1.0f) count(&RayCounters::translucent);
-      }
+      composite_event(acc, &result, count, ev.t, ev.kind, ev.index, color, alpha);
     }
     if (t_end != INFINITY) integrate_dvr(t_end);
 

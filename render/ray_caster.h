@@ -56,8 +56,10 @@ class RayCaster {
   // the oracle the bound is tested against.
   void set_entry_map(bool on) { entry_map_on_ = on; }
   const EntryMap& entry_map() const { return entry_; }
-  // Which walk this frame's rays take.
-  enum class Variant { general, anatomy_iso, anatomy_dvr, anatomy_mip };
+  // Which walk this frame's rays take. Isosurface scenes with structures, dose surfaces or
+  // polygons (merged_iso) take the anatomy's walk with the dose grid walked on its own, only as
+  // far as the ray stays visible, and polygons and dose crossings merged in by depth.
+  enum class Variant { general, anatomy_iso, anatomy_dvr, anatomy_mip, merged_iso };
   Variant variant() const { return variant_; }
   // The side, in cells, of the blocks of bricks that empty space is crossed in.
   static constexpr int kBlockCells = 4 * kBrickCells;
@@ -67,8 +69,9 @@ class RayCaster {
   template <bool kCount>
   PixelResult cast_impl(const Ray& ray, RayCounters* counters) const;
   // The specialised walks (anatomy_caster.cpp), for a ray already found finite.
-  template <bool kCount>
-  PixelResult cast_anatomy_iso(const Ray& ray, cast_detail::Tally<kCount>& count) const;
+  // kMerged: with the structures, the dose grid's surfaces and the polygons merged in.
+  template <bool kCount, bool kMerged>
+  PixelResult cast_iso(const Ray& ray, cast_detail::Tally<kCount>& count) const;
   template <bool kCount>
   PixelResult cast_anatomy_dvr(const Ray& ray, cast_detail::Tally<kCount>& count) const;
   template <bool kCount>

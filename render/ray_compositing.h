@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdint>
 #include <glm/glm.hpp>
+#include <vector>
 
 #include "render/cell_masks.h"
 #include "render/pixel_result.h"
@@ -89,6 +90,91 @@ inline void sort_events(Event* e, int n) {
       --j;
     }
     e[j + 1] = x;
+  }
+}
+
+// The same for structures: those in `mask` lie wholly inside (their bit set in `all`) or
+// wholly outside over a stretch starting at t; a carried side that differs is a crossing there.
+inline void carry_known_structures(uint32_t mask, uint32_t all, double t, uint32_t* inside,
+                                   uint32_t* known, Event* events, int* n) {
+  uint32_t flipped = (mask & *known) & (*inside ^ all);
+  while (flipped) {
+    const int k = __builtin_ctz(flipped);
+    flipped &= flipped - 1;
+    events[(*n)++] = {t, EventKind::structure, uint8_t(k), ((all >> k) & 1u) != 0};
+  }
+  *inside = (*inside & ~mask) | (all & mask);
+  *known |= mask;
+}
+
+// The label bits at the eight corners of an anatomy cell.
+inline void label_corners(const LabelVolume& labels, const RenderVolume& grid,
+                          const glm::ivec3& cell, uint32_t out[8]) {
+  const uint32_t* bits = labels.bits.data() + grid.offset(cell.x, cell.y, cell.z);
+  const int64_t sy = grid.geometry().dims.x, sz = sy * grid.geometry().dims.y;
+  for (int c = 0; c < 8; ++c) out[c] = bits[(c & 1) + ((c >> 1) & 1) * sy + ((c >> 2) & 1) * sz];
+}
+
+// Shading from a gradient computed on the fly (dose, structures): the normal faces the eye.
+inline ShadeTerms shade_gradient(const Lighting& lighting, const glm::dmat3& to_patient,
+                                 const glm::dvec3& grad_index, bool rising, const glm::dvec3& dir) {
+  glm::dvec3 g = to_patient * grad_index;
+  const double len = glm::length(g);
+  const glm::dvec3 n = (len > 0.0 && std::isfinite(len)) ? (rising ? -g : g) / len : -dir;
+  return shade(lighting, n, dir);
+}
+
+// Each isosurface's crossings of a cell over [t, t + len], from its corners' range lo..hi: the
+// cubic along the ray (cubic(), made on first need) is solved only for a surface the range
+// straddles, and the others' sides are carried. `eye`: the ray starts at the eye inside the
+// grid, where a side not yet known is not taken from the range.
+template <bool kCount, class Cubic>
+inline void surface_events(const std::vector<IsoSurface>& surfaces, float lo, float hi, bool eye,
+                           double t, double len, EventKind kind, int8_t* side, Cubic&& cubic,
+                           Event* events, int* n, Tally<kCount>& count) {
+  for (size_t i = 0; i < surfaces.size(); ++i) {
+    const float iso = surfaces[i].value;
+    if (const int8_t known = side_without_solving(lo, hi, iso, eye && side[i] == 0)) {
+      carry_known_side(&side[i], known, t, kind, i, events, n);
+      continue;
+    }
+    const RayCubic& f = cubic();
+    double roots[kMaxCubicCrossings];
+    const int m = ray_cubic_crossings(f, iso, len, &side[i], roots,
+                                      crossing_tolerance(std::max(-lo, hi), iso));
+    count(&RayCounters::cubics_solved);
+    for (int q = 0; q < m; ++q)
+      events[(*n)++] = {t + roots[q], kind, uint8_t(i), f.derivative(roots[q]) > 0};
+  }
+}
+
+// The crossings of the visible structures whose boundary passes through an anatomy cell, from
+// its corners' label bits, and the others' sides carried: p0 is where the stretch [t, t + len]
+// starts in the cell, d the ray's direction, both in index space.
+template <bool kCount>
+inline void structure_events(const uint32_t labels[8], uint32_t visible, const glm::dvec3& p0,
+                             const glm::dvec3& d, double t, double len, uint32_t* inside,
+                             uint32_t* known, Event* events, int* n, Tally<kCount>& count) {
+  uint32_t any = 0, all = ~0u;
+  for (int c = 0; c < 8; ++c) {
+    any |= labels[c];
+    all &= labels[c];
+  }
+  // Cells wholly inside or outside a structure only move the side the ray is on.
+  carry_known_structures(~(any & ~all) & visible, all, t, inside, known, events, n);
+  for (uint32_t boundary = (any & ~all) & visible; boundary; boundary &= boundary - 1) {
+    const int k = __builtin_ctz(boundary);
+    float ind[8];
+    for (int c = 0; c < 8; ++c) ind[c] = float((labels[c] >> k) & 1u);
+    const RayCubic f = trilinear_along_ray(ind, p0, d);
+    int8_t side = (*known >> k) & 1u ? (((*inside >> k) & 1u) ? 1 : -1) : 0;
+    double roots[kMaxCubicCrossings];
+    const int m = ray_cubic_crossings(f, 0.5, len, &side, roots, crossing_tolerance(1.0, 0.5));
+    count(&RayCounters::cubics_solved);
+    for (int q = 0; q < m; ++q)
+      events[(*n)++] = {t + roots[q], EventKind::structure, uint8_t(k), f.derivative(roots[q]) > 0};
+    *known |= 1u << k;
+    *inside = side > 0 ? (*inside | (1u << k)) : (*inside & ~(1u << k));
   }
 }
 

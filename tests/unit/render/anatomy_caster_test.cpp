@@ -26,9 +26,11 @@ struct Differences {
 };
 
 // Casts every pixel of `camera` with the specialised walk `want` and with the general one.
-Differences compare_walks(const RenderScene& scene, const Camera& camera, RayCaster::Variant want) {
+Differences compare_walks(const RenderScene& scene, const Camera& camera, RayCaster::Variant want,
+                          bool entry_map = true) {
   RayCaster fast, general;
   general.set_specialised(false);
+  fast.set_entry_map(entry_map);
   fast.begin_frame(scene, camera);
   general.begin_frame(scene, camera);
   EXPECT_EQ(fast.variant(), want);
@@ -212,7 +214,7 @@ TEST(AnatomyCaster, VolumeRenderingMatchesTheGeneralWalk) {
     }
 }
 
-TEST(AnatomyCaster, ScenesWithMoreThanAnatomyTakeTheGeneralWalk) {
+TEST(AnatomyCaster, ScenesWithMoreThanAnatomyTakeTheMergedOrTheGeneralWalk) {
   test::IsoScene s = nested_spheres(20);
   const Camera cam = perspective_camera({60, 10, 10}, {10, 10, 10}, {0, 0, 1}, 30, 8, 8);
   RayCaster caster;
@@ -222,11 +224,71 @@ TEST(AnatomyCaster, ScenesWithMoreThanAnatomyTakeTheGeneralWalk) {
   s.scene.polygons.back().vertices = {{0, 0, 5}, {20, 0, 5}, {20, 20, 5}};
   s.scene.polygons.back().finalize("test");
   caster.begin_frame(s.scene, cam);
+  EXPECT_EQ(caster.variant(), RayCaster::Variant::merged_iso);
+  s.scene.mode = RenderMode::dvr;  // DVR with a polygon: the general walk
+  s.scene.transfer_function =
+      TransferFunction({{0, {1, 1, 1}, 0.0f}, {9, {1, 1, 1}, 0.5f}}, "test");
+  s.rebuild_masks();
+  caster.begin_frame(s.scene, cam);
   EXPECT_EQ(caster.variant(), RayCaster::Variant::general);
+  s.scene.mode = RenderMode::isosurface;
   s.scene.polygons.clear();
   s.scene.anatomy_surfaces[0].value += 1.0f;  // masks now stale: the general walk, exact
   caster.begin_frame(s.scene, cam);
   EXPECT_EQ(caster.variant(), RayCaster::Variant::general);
+}
+
+// Polygons before, through and behind a translucent skin over an opaque core: each merged into
+// the anatomy's crossings by depth, with the eye outside and inside the grid.
+TEST(AnatomyCaster, MergedWalkMatchesTheGeneralWalkWithPolygons) {
+  test::IsoScene s = nested_spheres(45);
+  auto quad = [&](double x, float opacity, const glm::vec3& color) {
+    Polygon p;
+    for (const glm::dvec2 q :
+         {glm::dvec2(-1, -1), glm::dvec2(1, -1), glm::dvec2(1, 1), glm::dvec2(-1, 1)})
+      p.vertices.push_back({x + 3.0 * q.y, 22.0 + 15.0 * q.x, 22.0 + 15.0 * q.y});
+    p.opacity = opacity;
+    p.color = color;
+    p.finalize("test quad");
+    s.scene.polygons.push_back(p);
+  };
+  quad(60.0, 0.4f, {0.2f, 0.4f, 1.0f});  // in the empty space before the grid, seen from +x
+  quad(25.0, 0.6f, {1.0f, 0.9f, 0.1f});  // through both spheres, tilted
+  quad(4.0, 1.0f, {0.3f, 1.0f, 0.3f});   // behind the core from +x, before it from -x
+  for (bool entry_map : {true, false}) {
+    for (const Camera& cam : cameras_around({22, 22, 22}, 90, 48))
+      expect_same(compare_walks(s.scene, cam, RayCaster::Variant::merged_iso, entry_map), 500);
+    for (const Camera& cam : cameras_around({21.2, 23.4, 22.5}, 12, 32))
+      expect_same(compare_walks(s.scene, cam, RayCaster::Variant::merged_iso, entry_map), 300);
+  }
+}
+
+// The demo and CThead scenes (anatomy surfaces, labelled structures, dose surfaces, a cut plane
+// with cut-away and isocontours, beams) from their own cameras, an orbit, and from inside.
+TEST(AnatomyCaster, MergedWalkMatchesTheGeneralWalkOnTheDemoAndCthead) {
+  std::vector<std::string> scenes = {"demo"};
+  if (find_data_directory(VISTA_SOURCE_DIR))
+    scenes.push_back((std::filesystem::path(VISTA_SOURCE_DIR) / "scenes/cthead.toml").string());
+  for (const std::string& name : scenes) {
+    SCOPED_TRACE(name);
+    LoadedScene scene = load_scene(load_scene_description(name));
+    ASSERT_FALSE(scene.render.dose_surfaces.empty());
+    ASSERT_FALSE(scene.render.polygons.empty());
+    ASSERT_NE(scene.render.labels, nullptr);
+    std::vector<Camera> cams = scene_cameras(scene, 96, 80);
+    for (const Camera& c : orbit_cameras(scene, 6, 96, 80)) cams.push_back(c);
+    const GridGeometry& g = scene.render.anatomy->geometry();
+    const glm::dvec3 centre = g.patient_from_index(glm::dvec3(g.dims - 1) * 0.5);
+    for (const Camera& c : cameras_around(centre + glm::dvec3(7.3, -4.1, 2.2), 25, 40))
+      cams.push_back(c);
+    for (size_t v = 0; v < cams.size(); ++v) {
+      SCOPED_TRACE("camera " + std::to_string(v));
+      resolve_lights(scene, cams[v]);
+      for (bool entry_map : {true, false})
+        expect_same(compare_walks(scene.render, cams[v], RayCaster::Variant::merged_iso, entry_map),
+                    200);
+    }
+  }
 }
 
 // The 24 peer views of CThead (scenes/orbit.toml), at a reduced size, for the bone surface,

@@ -234,6 +234,7 @@ TEST(CellMasks, FramesWithAndWithoutMasksAreIdentical) {
   resolve_lights(scene, cams[0]);
   FrameRenderer r(2);
   r.set_counting(true);
+  r.set_specialised(false);  // the general walk, which reads the masks where they are
   Frame with, without;
   r.render(scene.render, cams[0], FrameSettings::every_pixel(), with);
   const RayCounters masked = r.stats().counters;

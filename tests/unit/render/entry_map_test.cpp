@@ -180,6 +180,8 @@ TEST(EntryMap, ImagesAreTheSameWithAndWithoutIt) {
 void expect_general_walk_unchanged(const RenderScene& scene, const Camera& cam) {
   RayCaster with, without;
   without.set_entry_map(false);
+  with.set_specialised(false);
+  without.set_specialised(false);
   with.begin_frame(scene, cam);
   without.begin_frame(scene, cam);
   ASSERT_EQ(with.variant(), RayCaster::Variant::general);
