@@ -11,6 +11,7 @@
 #include "firmware-host/session/scene_loader.h"
 #include "render/cell_masks.h"
 #include "render/lines.h"
+#include "render/ray_caster.h"
 
 namespace vista {
 
@@ -66,6 +67,29 @@ void print_counters_row(const char* mode, const char* frame, const RayCounters& 
   std::printf("\n");
 }
 
+// The median time of display-ready frames (ray casting, lines, resolved to RGB) after one
+// untimed frame (allocation); `moving`: the camera turns a little each frame, as when dragged.
+double median_frame_ms(const LoadedScene& scene, const Camera& base, const FrameSettings& settings,
+                       int threads, int frames, bool moving, int64_t* rays) {
+  const glm::dvec3 pivot = point_on_view_axis(base, glm::dvec3(0.0));
+  FrameRenderer renderer(threads);
+  Frame frame;
+  std::vector<float> line_depth;
+  std::vector<double> t;
+  for (int f = 0; f <= frames; ++f) {
+    const Camera cam = moving ? rotated_about(base, pivot, base.up, 0.003 * f) : base;
+    const auto a = std::chrono::steady_clock::now();
+    renderer.render(scene.render, cam, settings, frame);
+    draw_lines(scene.lines, cam, frame.lattice, frame.spacing, frame.image, line_depth);
+    renderer.resolve(frame, scene.render.background, frame.display);
+    if (f > 0)
+      t.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - a).count());
+  }
+  std::sort(t.begin(), t.end());
+  if (rays) *rays = renderer.stats().rays;
+  return 1e3 * t[t.size() / 2];
+}
+
 }  // namespace
 
 int run_bench_table(const std::string& scene_name, int width, int height, int frames, bool stats) {
@@ -91,33 +115,15 @@ int run_bench_table(const std::string& scene_name, int width, int height, int fr
     LoadedScene scene = load_scene(d);
     const Camera base = scene_cameras(scene, width, height)[0];
     resolve_lights(scene, base);
-    const glm::dvec3 pivot = point_on_view_axis(base, glm::dvec3(0.0));
     for (int kind = 0; kind < 4; ++kind) {
       FrameSettings settings = kind == 2 ? FrameSettings::every_pixel() : FrameSettings{};
       if (kind == 0) settings.sampling.final_spacing = 4;
       if (kind == 3) settings.sampling.final_spacing = 16;
       double ms[2];
       int64_t rays = 0;
-      for (int k = 0; k < 2; ++k) {
-        FrameRenderer renderer(k == 0 ? 1 : all);
-        Frame frame;
-        std::vector<float> line_depth;
-        std::vector<double> t;
-        for (int f = 0; f <= frames; ++f) {
-          const Camera cam =
-              (kind == 0 || kind == 3) ? rotated_about(base, pivot, base.up, 0.003 * f) : base;
-          const auto a = std::chrono::steady_clock::now();
-          renderer.render(scene.render, cam, settings, frame);
-          draw_lines(scene.lines, cam, frame.lattice, frame.spacing, frame.image, line_depth);
-          renderer.resolve(frame, scene.render.background, frame.display);
-          if (f > 0)  // the first frame pays for allocation
-            t.push_back(
-                std::chrono::duration<double>(std::chrono::steady_clock::now() - a).count());
-        }
-        std::sort(t.begin(), t.end());
-        ms[k] = 1e3 * t[t.size() / 2];
-        rays = renderer.stats().rays;
-      }
+      for (int k = 0; k < 2; ++k)
+        ms[k] = median_frame_ms(scene, base, settings, k == 0 ? 1 : all, frames,
+                                kind == 0 || kind == 3, &rays);
       std::printf("| %s | %s | %lld | %.1f | %.1f | %.2f |\n", mode_name(mode), kKind[kind],
                   static_cast<long long>(rays), ms[0], ms[1], ms[0] / ms[1]);
       std::fflush(stdout);
@@ -137,6 +143,57 @@ int run_bench_table(const std::string& scene_name, int width, int height, int fr
     print_counters_header();
     for (const CountedRow& r : counted)
       print_counters_row(mode_name(r.mode), kKind[r.kind], r.counters, 1);
+  }
+  return 0;
+}
+
+const char* walk_name(RayCaster::Variant v) {
+  static const char* kWalk[] = {"general", "anatomy isosurface", "anatomy DVR", "anatomy MIP",
+                                "merged isosurface"};
+  return kWalk[int(v)];
+}
+
+int run_bench_features(const std::string& scene_name, int width, int height, int frames) {
+  const SceneDescription desc = load_scene_description(scene_name);
+  const int all = int(std::max(1u, std::thread::hardware_concurrency()));
+  std::printf("%s, %dx%d, median of %d frames, each feature switched off in turn (%s)\n\n",
+              desc.title.c_str(), width, height, frames, "vista bench --features");
+  std::printf(
+      "| scene | walk | coarse, moving (16 -> 4), %d threads (ms) | refined (16 -> 1), %d "
+      "threads (ms) | every pixel, 1 thread (ms) |\n|---|---|---|---|---|\n",
+      all, all);
+  // What each row leaves out: the scene's description edited before loading, or what was
+  // loaded (structures a phantom brings along; the beams' outlines, kept as their dose is).
+  struct Row {
+    const char* name;
+    bool dose, cut_plane, structures, lines;
+  };
+  static const Row kRows[] = {
+      {"as described", true, true, true, true},      {"no dose grid", false, true, true, true},
+      {"no cut plane", true, false, true, true},     {"no structures", true, true, false, true},
+      {"no beam outlines", true, true, true, false}, {"anatomy alone", false, false, false, false}};
+  for (const Row& row : kRows) {
+    SceneDescription d = desc;
+    if (!row.dose) d.dose.reset();
+    if (!row.cut_plane) d.cut_plane.reset();
+    LoadedScene scene = load_scene(d);
+    if (!row.structures)
+      for (StructureStyle& st : scene.render.structures) st.visible = false;
+    if (!row.lines) scene.lines.clear();
+    const Camera base = scene_cameras(scene, width, height)[0];
+    resolve_lights(scene, base);
+    RayCaster caster;
+    caster.begin_frame(scene.render, base);
+    FrameSettings coarse;
+    coarse.sampling.final_spacing = 4;
+    const double moving = median_frame_ms(scene, base, coarse, all, frames, true, nullptr);
+    const double refined =
+        median_frame_ms(scene, base, FrameSettings{}, all, frames, false, nullptr);
+    const double every =
+        median_frame_ms(scene, base, FrameSettings::every_pixel(), 1, frames, false, nullptr);
+    std::printf("| %s | %s | %.1f | %.1f | %.1f |\n", row.name, walk_name(caster.variant()), moving,
+                refined, every);
+    std::fflush(stdout);
   }
   return 0;
 }

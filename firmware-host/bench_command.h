@@ -15,6 +15,11 @@ int run_bench(const std::string& scene_name, int width, int height, int threads,
 // then what the rays of each frame cost (RayCounters), counted in untimed frames.
 int run_bench_table(const std::string& scene_name, int width, int height, int frames,
                     bool stats = false);
+// The scene as described, then with each feature it has switched off in turn (the dose grid,
+// the cut plane, structures, beam outlines, all of them): which walk its rays take and its
+// coarse moving, refined and every-pixel frame times, to show that what a scene does not ask
+// for costs nothing.
+int run_bench_features(const std::string& scene_name, int width, int height, int frames);
 // Every-pixel frames of `views` views orbiting the scene's target in each mode (isosurface,
 // shaded DVR when the scene has a transfer function, MIP), on 1 thread and on all: mean time
 // per view; with `stats`, what the rays of a view cost on average. `modes` limits the modes (all

@@ -257,6 +257,10 @@ int main(int argc, char** argv) {
           std::map<std::string, RenderMode>{{"isosurface", RenderMode::isosurface},
                                             {"dvr_shaded", RenderMode::dvr_shaded},
                                             {"mip", RenderMode::mip}}));
+  bool features = false;
+  bench->add_flag("--features", features,
+                  "the scene with each feature (dose, cut plane, structures, beams) switched off "
+                  "in turn: walks and frame times");
   bool orbit_general = false;
   bench->add_flag("--general", orbit_general,
                   "with --orbit: every ray takes the general walk (no per-scene variants)");
@@ -425,6 +429,7 @@ int main(int argc, char** argv) {
     if (*bench && orbit > 0)
       return run_bench_orbit(bench_scene, orbit, width, height, bench_stats, orbit_modes,
                              orbit_general, upsample);
+    if (*bench && features) return run_bench_features(bench_scene, width, height, frames);
     if (*bench && table) return run_bench_table(bench_scene, width, height, frames, bench_stats);
     if (*bench)
       return run_bench(bench_scene, width, height, threads, frames, bench_sampling.settings());

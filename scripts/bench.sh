@@ -14,6 +14,8 @@ echo "== vista bench (CThead when ../shared/data has it, else the demo)"
 scene=demo
 if [ -d ../shared/data/ct/cthead ] || [ -n "${VISTA_DATA_DIR:-}" ]; then scene=scenes/cthead.toml; fi
 ./build/firmware-host/vista bench "$scene" --table --stats --frames 5 | tee "$out/vista_bench.md"
+echo "== the same scene with each feature switched off in turn: what a scene does not ask for costs"
+./build/firmware-host/vista bench "$scene" --features --frames 5 | tee "$out/features.md"
 
 have_cthead=0
 if [ -d ../shared/data/ct/cthead ] || [ -n "${VISTA_DATA_DIR:-}" ]; then have_cthead=1; fi
