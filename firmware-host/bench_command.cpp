@@ -148,8 +148,8 @@ int run_bench_table(const std::string& scene_name, int width, int height, int fr
 }
 
 const char* walk_name(RayCaster::Variant v) {
-  static const char* kWalk[] = {"general", "anatomy isosurface", "anatomy DVR", "anatomy MIP",
-                                "merged isosurface"};
+  static const char* kWalk[] = {"general",     "anatomy isosurface", "anatomy DVR",
+                                "anatomy MIP", "merged isosurface",  "merged DVR"};
   return kWalk[int(v)];
 }
 

@@ -302,17 +302,27 @@ template <bool kCount, bool kMerged>
   return finish();
 }
 
-template <bool kCount>
-[[gnu::flatten]] PixelResult RayCaster::cast_anatomy_dvr(const Ray& ray,
-                                                         Tally<kCount>& count) const {
+template <bool kCount, bool kMerged>
+[[gnu::flatten]] PixelResult RayCaster::cast_dvr(const Ray& ray, Tally<kCount>& count) const {
   const RenderScene& s = *scene_;
   const RenderVolume& grid = *s.anatomy;
   PixelResult result;
   Accumulator acc(&result);
+  // The merged walk's structures, dose surfaces and polygons come from their own walks.
+  double t_min = 0.0, t_max = INFINITY;
+  if (kMerged && cut_away_) cut_away_range(ray, &t_min, &t_max);
+  using Secondary = std::conditional_t<kMerged, SecondaryEvents, NoSecondaryEvents>;
+  Secondary others(s, *camera_, ray, t_min, t_max, kMerged ? dose_entry_.entry(ray) : 0.0,
+                   kMerged ? visible_structures_ : 0u,
+                   kMerged && visible_structures_ ? structure_entry_.entry(ray) : 0.0);
+  auto finish = [&] {
+    others.composite_before(INFINITY, acc, &result, count);
+    acc.finish();
+    return result;
+  };
   const double entry = entry_.entry(ray);  // as for the isosurface
-  if (entry == INFINITY) return result;
   AnatomyRay a;
-  if (!clip_to_anatomy(grid, ray, 0.0, INFINITY, count, &a)) return result;
+  if (entry == INFINITY || !clip_to_anatomy(grid, ray, t_min, t_max, count, &a)) return finish();
   a.t_start = std::max(a.t_in, entry);
   const IndexRay& r = a.r;
   const DvrSteps steps{a.t_in, a.t_out, s.dvr_step_mm};
@@ -340,11 +350,24 @@ template <bool kCount>
     const int n = queued;
     queued = 0;
     for (int j = 0; j < n; ++j) {
+      const double k = queue[j].k, begin = steps.begin(k), end = steps.end(k);
+      // The other walks' events up to the step's start, those at it included.
+      if (kMerged && !others.composite_before(std::nextafter(begin, INFINITY), acc, &result, count))
+        return false;
       const float extinction = batch.extinction[j];
       if (!(extinction > 0.0f)) continue;
-      const double k = queue[j].k, end = steps.end(k);
-      acc.add(end, {batch.r[j], batch.g[j], batch.b[j]},
-              1.0f - std::exp(-extinction * float(end - steps.begin(k))));
+      const glm::vec3 color{batch.r[j], batch.g[j], batch.b[j]};
+      // A step an event falls in is composited in pieces, one each side, as the general walk
+      // does; a ray turned opaque by a piece is still composited to the step's end.
+      double from = begin;
+      if constexpr (kMerged)
+        for (double at; acc.alpha < s.opacity_cutoff && (at = others.next_event(end, count)) < end;
+             from = at) {
+          acc.add(end, color, 1.0f - std::exp(-extinction * float(at - from)));
+          count(&RayCounters::dvr_pieces);
+          others.composite_before(std::nextafter(at, INFINITY), acc, &result, count);
+        }
+      acc.add(end, color, 1.0f - std::exp(-extinction * float(end - from)));
       count(&RayCounters::dvr_pieces);
       if (!(acc.alpha < s.opacity_cutoff)) return false;
     }
@@ -376,8 +399,7 @@ template <bool kCount>
       a, s, macro_.range, macro_.count, transfer_masks_, 0u, !entry_.enabled(), count,
       [](const AnatomyRange&, double, int, const glm::ivec3&) { return true; }, brick_visit);
   if (queued > 0 && acc.alpha < s.opacity_cutoff) drain();
-  acc.finish();
-  return result;
+  return finish();
 }
 
 namespace {
@@ -545,8 +567,10 @@ template PixelResult RayCaster::cast_iso<false, false>(const Ray&, Tally<false>&
 template PixelResult RayCaster::cast_iso<true, false>(const Ray&, Tally<true>&) const;
 template PixelResult RayCaster::cast_iso<false, true>(const Ray&, Tally<false>&) const;
 template PixelResult RayCaster::cast_iso<true, true>(const Ray&, Tally<true>&) const;
-template PixelResult RayCaster::cast_anatomy_dvr<false>(const Ray&, Tally<false>&) const;
-template PixelResult RayCaster::cast_anatomy_dvr<true>(const Ray&, Tally<true>&) const;
+template PixelResult RayCaster::cast_dvr<false, false>(const Ray&, Tally<false>&) const;
+template PixelResult RayCaster::cast_dvr<true, false>(const Ray&, Tally<true>&) const;
+template PixelResult RayCaster::cast_dvr<false, true>(const Ray&, Tally<false>&) const;
+template PixelResult RayCaster::cast_dvr<true, true>(const Ray&, Tally<true>&) const;
 template PixelResult RayCaster::cast_anatomy_mip<false>(const Ray&, Tally<false>&) const;
 template PixelResult RayCaster::cast_anatomy_mip<true>(const Ray&, Tally<true>&) const;
 

@@ -128,41 +128,53 @@ bool RayCaster::begin_frame_deferred(const RenderScene& scene, const Camera& cam
       variant_ = Variant::merged_iso;
     else if (dvr && transfer_masks_ && !others)
       variant_ = Variant::anatomy_dvr;
+    else if (dvr && transfer_masks_ && !ultrasound)
+      variant_ = Variant::merged_dvr;
   }
   // Rays start at their tile's entry bound: the first brick that matters, of the anatomy and
-  // (for the merged walk and the general walk of an isosurface scene) of the dose grid. Not
+  // (for the merged walks and the general walk of an isosurface scene) of the dose grid. Not
   // for DVR in the general walk, whose steps count from where the ray enters the grid, nor with
-  // an ultrasound grid (likewise); not in frames of too few rays to repay the bounds.
+  // an ultrasound grid (likewise); the bounds for the walks besides the anatomy's own not in
+  // frames of too few rays to repay them.
   entry_.disable();
   dose_entry_.disable();
+  structure_entry_.disable();
   general_entry_ = false;
   const bool general_iso = variant_ == Variant::general && scene.mode == RenderMode::isosurface &&
                            scene.empty_space_skipping && !scene.ultrasound &&
                            (scene.anatomy || scene.dose);
-  const bool merged = variant_ == Variant::merged_iso || general_iso;
-  if (entry_map_on_ && (variant_ == Variant::anatomy_iso || variant_ == Variant::anatomy_dvr))
+  const bool iso_bounds =
+      entry_map_on_ && !few_rays && (variant_ == Variant::merged_iso || general_iso);
+  // The anatomy's walks see structures (the isosurface's) or not (DVR's: their own walk).
+  const uint32_t structures_bound = iso_bounds ? visible_structures_ : 0u;
+  if (scene.anatomy && (iso_bounds || (entry_map_on_ && (variant_ == Variant::anatomy_iso ||
+                                                         variant_ == Variant::anatomy_dvr ||
+                                                         variant_ == Variant::merged_dvr))))
     entry_.build(*scene.anatomy, camera, [&](size_t b) {
-      return !anatomy_range_is_empty(scene, brick_range(scene, b), -INFINITY, 0u, false);
+      return !anatomy_range_is_empty(scene, brick_range(scene, b), -INFINITY, structures_bound,
+                                     false);
     });
-  if (entry_map_on_ && !few_rays && merged) {
-    if (scene.anatomy)
-      entry_.build(*scene.anatomy, camera, [&](size_t b) {
-        return !anatomy_range_is_empty(scene, brick_range(scene, b), -INFINITY, visible_structures_,
-                                       false);
-      });
-    if (scene.dose && !scene.dose_surfaces.empty()) {
-      const BrickGrid& bricks = scene.dose->bricks();
-      dose_entry_.build(*scene.dose, camera, [&](size_t b) {
-        for (const IsoSurface& iso : scene.dose_surfaces)
-          if (side_without_solving(bricks.lo[b], bricks.hi[b], iso.value) == 0) return true;
-        return false;
-      });
-    }
-    // The general walk starts at the nearest bound, so a grid whose bound cannot be had bounds
-    // nothing. (The merged walk takes each grid's own: 0 where it has none.)
-    general_entry_ = general_iso && (!scene.anatomy || entry_.enabled()) &&
-                     (!scene.dose || scene.dose_surfaces.empty() || dose_entry_.enabled());
+  const bool dose_bound =
+      iso_bounds || (entry_map_on_ && !few_rays && variant_ == Variant::merged_dvr);
+  if (dose_bound && scene.dose && !scene.dose_surfaces.empty()) {
+    const BrickGrid& bricks = scene.dose->bricks();
+    dose_entry_.build(*scene.dose, camera, [&](size_t b) {
+      for (const IsoSurface& iso : scene.dose_surfaces)
+        if (side_without_solving(bricks.lo[b], bricks.hi[b], iso.value) == 0) return true;
+      return false;
+    });
   }
+  if (dose_bound && variant_ == Variant::merged_dvr && scene.labels && scene.label_bricks &&
+      visible_structures_) {
+    const LabelBricks& labels = *scene.label_bricks;
+    structure_entry_.build(*scene.anatomy, camera, [&](size_t b) {
+      return ((labels.any[b] & ~labels.all[b]) & visible_structures_) != 0;
+    });
+  }
+  // The general walk starts at the nearest bound, so a grid whose bound cannot be had bounds
+  // nothing. (The merged walks take each grid's own: 0 where it has none.)
+  general_entry_ = general_iso && iso_bounds && (!scene.anatomy || entry_.enabled()) &&
+                   (!scene.dose || scene.dose_surfaces.empty() || dose_entry_.enabled());
   return rebuild;
 }
 
@@ -192,7 +204,8 @@ PixelResult RayCaster::cast_impl(const Ray& ray, RayCounters* counters) const {
   if (variant_ == Variant::anatomy_iso) return cast_iso<kCount, false>(ray, count);
   if (variant_ == Variant::merged_iso) return cast_iso<kCount, true>(ray, count);
   if (variant_ == Variant::anatomy_mip) return cast_anatomy_mip(ray, count);
-  if (variant_ == Variant::anatomy_dvr) return cast_anatomy_dvr(ray, count);
+  if (variant_ == Variant::anatomy_dvr) return cast_dvr<kCount, false>(ray, count);
+  if (variant_ == Variant::merged_dvr) return cast_dvr<kCount, true>(ray, count);
 
   double t_min = 0.0, t_max = INFINITY;
   if (cut_away_) cut_away_range(ray, &t_min, &t_max);
@@ -572,6 +585,9 @@ PixelResult RayCaster::cast_impl(const Ray& ray, RayCounters* counters) const {
       const Event& ev = events[e];
       integrate_dvr(ev.t);
       if (held_step >= 0.0) release_held(look_up_step(held_step));  // before the event
+      // The medium before the event may have made the ray opaque: the event is then hidden,
+      // as every walk has it.
+      if (!(acc.alpha < s.opacity_cutoff)) break;
       glm::vec3 color;
       float alpha;
       switch (ev.kind) {

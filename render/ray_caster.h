@@ -56,10 +56,11 @@ class RayCaster {
   // the oracle the bound is tested against.
   void set_entry_map(bool on) { entry_map_on_ = on; }
   const EntryMap& entry_map() const { return entry_; }
-  // Which walk this frame's rays take. Isosurface scenes with structures, dose surfaces or
-  // polygons (merged_iso) take the anatomy's walk with the dose grid walked on its own, only as
-  // far as the ray stays visible, and polygons and dose crossings merged in by depth.
-  enum class Variant { general, anatomy_iso, anatomy_dvr, anatomy_mip, merged_iso };
+  // Which walk this frame's rays take. Isosurface and DVR scenes with structures, dose surfaces
+  // or polygons (merged_iso, merged_dvr) take the anatomy's walk with the dose grid (and for
+  // DVR the structures) walked on their own, only as far as the ray stays visible, and their
+  // crossings and the polygons merged in by depth.
+  enum class Variant { general, anatomy_iso, anatomy_dvr, anatomy_mip, merged_iso, merged_dvr };
   Variant variant() const { return variant_; }
   // The side, in cells, of the blocks of bricks that empty space is crossed in.
   static constexpr int kBlockCells = 4 * kBrickCells;
@@ -72,8 +73,8 @@ class RayCaster {
   // kMerged: with the structures, the dose grid's surfaces and the polygons merged in.
   template <bool kCount, bool kMerged>
   PixelResult cast_iso(const Ray& ray, cast_detail::Tally<kCount>& count) const;
-  template <bool kCount>
-  PixelResult cast_anatomy_dvr(const Ray& ray, cast_detail::Tally<kCount>& count) const;
+  template <bool kCount, bool kMerged>
+  PixelResult cast_dvr(const Ray& ray, cast_detail::Tally<kCount>& count) const;
   template <bool kCount>
   PixelResult cast_anatomy_mip(const Ray& ray, cast_detail::Tally<kCount>& count) const;
   // Narrows [t_min, t_max] to the part of the ray left by cutting away the viewer's side.
@@ -106,8 +107,9 @@ class RayCaster {
     }
   };
   BrickBlocks macro_;
-  EntryMap entry_;       // the anatomy's
-  EntryMap dose_entry_;  // the dose grid's, for the general walk
+  EntryMap entry_;            // the anatomy's
+  EntryMap dose_entry_;       // the dose grid's, for the general and merged walks
+  EntryMap structure_entry_;  // the visible structures' boundaries, for the merged DVR walk
   bool entry_map_on_ = true;
   bool general_entry_ = false;  // the general walk starts at the grids' entry bounds
 

@@ -76,65 +76,67 @@ void PolygonHits::find(const RenderScene& s, const Ray& ray) {
 }
 
 SecondaryEvents::SecondaryEvents(const RenderScene& s, const Camera& camera, const Ray& ray,
-                                 double t_min, double t_max, double dose_entry)
-    : s_(s), camera_(camera), ray_(ray) {
+                                 double t_min, double t_max, double dose_entry, uint32_t structures,
+                                 double structure_entry)
+    : s_(s),
+      camera_(camera),
+      ray_(ray),
+      visible_(s.labels && s.anatomy && structure_entry != INFINITY ? structures : 0u) {
   polygons_.find(s, ray);
+  if (visible_) structures_.start(*s.anatomy, ray, std::max(t_min, structure_entry), t_max);
   if (!s.dose || s.dose_surfaces.empty() || dose_entry == INFINITY) return;
-  const glm::dmat4& T = s.dose->T_index_patient();
-  dose_left_ =
-      dose_.start(glm::dvec3(T * glm::dvec4(ray.origin, 1.0)), glm::dmat3(T) * ray.direction,
-                  s.dose->geometry().dims, std::max(t_min, dose_entry), t_max);
-  dose_to_patient_ = glm::transpose(glm::dmat3(T));
-  eye_in_dose_ = dose_.t_in <= 0.0;
+  dose_.start(*s.dose, ray, std::max(t_min, dose_entry), t_max);
+  eye_in_dose_ = dose_.walker.t_in <= 0.0;
 }
 
 template <bool kCount>
 void SecondaryEvents::dose_step(Tally<kCount>& count) {
-  if (!dose_.entered) {
-    dose_.advance();
-    t_ = dose_.t_in;
+  GridWalker& w = dose_.walker;
+  if (!w.entered) {
+    w.advance();
+    dose_.t = w.t_in;
     return;
   }
   const BrickGrid& bricks = s_.dose->bricks();
   const std::vector<IsoSurface>& surfaces = s_.dose_surfaces;
-  if (s_.empty_space_skipping && !dose_.skipping) {
-    const size_t b = bricks.index(dose_.cell);
-    if (b != dose_brick_) {
+  if (s_.empty_space_skipping && !w.skipping) {
+    const size_t b = bricks.index(w.cell);
+    if (b != dose_.brick) {
       bool empty = true;
       for (const IsoSurface& iso : surfaces)
         empty = empty && side_without_solving(bricks.lo[b], bricks.hi[b], iso.value,
-                                              eye_in_dose_ && t_ == dose_.t_in) != 0;
+                                              eye_in_dose_ && dose_.t == w.t_in) != 0;
       count(&RayCounters::bricks_tested);
       if (empty) {
-        dose_.skip_brick();
+        w.skip_brick();
         count(&RayCounters::bricks_skipped);
       } else {
-        dose_brick_ = b;
+        dose_.brick = b;
       }
     }
   }
-  const double t = t_, t_end = std::max(t, dose_.next_boundary()), len = t_end - t;
+  const double t = dose_.t, t_end = std::max(t, w.next_boundary()), len = t_end - t;
   Event events[kMaxCubicCrossings * kMaxDoseSurfaces];
   int n = 0;
   if (len > 0.0) {
     count(&RayCounters::segments);
-    if (dose_.skipping) {
-      const size_t b = bricks.index(dose_.cell);
+    if (w.skipping) {
+      const size_t b = bricks.index(w.cell);
       for (size_t i = 0; i < surfaces.size(); ++i)
-        carry_known_side(&side_[i],
+        carry_known_side(&dose_side_[i],
                          side_without_solving(bricks.lo[b], bricks.hi[b], surfaces[i].value), t,
                          EventKind::dose, i, events, &n);
     } else {
-      s_.dose->cell_corners(dose_.cell.x, dose_.cell.y, dose_.cell.z, corners_);
+      s_.dose->cell_corners(w.cell.x, w.cell.y, w.cell.z, corners_);
       count(&RayCounters::cells_loaded);
       float lo, hi;
       corner_range_scalar(corners_, &lo, &hi);
       RayCubic f;
       bool have = false;
       surface_events(
-          surfaces, lo, hi, eye_in_dose_, t, len, EventKind::dose, side_,
+          surfaces, lo, hi, eye_in_dose_, t, len, EventKind::dose, dose_side_,
           [&]() -> const RayCubic& {
-            if (!have) f = trilinear_along_ray(corners_, dose_.local(t), dose_.d);
+            if (!have) f = trilinear_along_ray(corners_, w.local(t), w.d);
             have = true;
             return f;
           },
@@ -143,20 +145,78 @@ void SecondaryEvents::dose_step(Tally<kCount>& count) {
   }
   // Shaded now, while the walker stands in the events' cell.
   sort_events(events, n);
-  head_ = 0;
-  n_pending_ = n;
+  dose_.head = 0;
+  dose_.n = n;
   for (int e = 0; e < n; ++e) {
     const IsoSurface& surf = surfaces[events[e].index];
-    const glm::dvec3 u = glm::clamp(dose_.local(events[e].t), 0.0, 1.0);
-    pending_[e] = {events[e].t,
-                   lit(surf.color, shade_gradient(s_.lighting, dose_to_patient_,
-                                                  trilinear_gradient(corners_, u), events[e].rising,
-                                                  ray_.direction)),
-                   surf.opacity, events[e].index};
+    const glm::dvec3 u = glm::clamp(w.local(events[e].t), 0.0, 1.0);
+    dose_.pending[e] = {events[e].t,
+                        lit(surf.color, shade_gradient(s_.lighting, dose_.to_patient,
+                                                       trilinear_gradient(corners_, u),
+                                                       events[e].rising, ray_.direction)),
+                        surf.opacity, events[e].index};
   }
-  dose_.advance();
-  t_ = t_end;
-  dose_left_ = !dose_.done;
+  w.advance();
+  dose_.t = t_end;
+  dose_.left = !w.done;
+}
+
+template <bool kCount>
+void SecondaryEvents::structure_step(Tally<kCount>& count) {
+  GridWalker& w = structures_.walker;
+  if (!w.entered) {
+    w.advance();
+    structures_.t = w.t_in;
+    return;
+  }
+  const LabelBricks* bricks = s_.label_bricks;
+  const BrickGrid& grid_bricks = s_.anatomy->bricks();
+  // Bricks without a visible structure's boundary are inside or outside each as a whole.
+  auto boundary_in = [&](size_t b) { return ((bricks->any[b] & ~bricks->all[b]) & visible_) != 0; };
+  if (bricks && !w.skipping) {
+    const size_t b = grid_bricks.index(w.cell);
+    if (b != structures_.brick) {
+      count(&RayCounters::bricks_tested);
+      if (!boundary_in(b)) {
+        w.skip_brick();
+        count(&RayCounters::bricks_skipped);
+      } else {
+        structures_.brick = b;
+      }
+    }
+  }
+  const double t = structures_.t, t_end = std::max(t, w.next_boundary()), len = t_end - t;
+  Event events[kMaxCubicCrossings * kMaxStructures];
+  uint32_t labels[8] = {};
+  int n = 0;
+  if (len > 0.0) {
+    count(&RayCounters::segments);
+    if (w.skipping)
+      carry_known_structures(visible_, bricks->all[grid_bricks.index(w.cell)], t, &struct_inside_,
+                             &struct_known_, events, &n);
+    else {
+      label_corners(*s_.labels, *s_.anatomy, w.cell, labels);
+      structure_events(labels, visible_, w.local(t), w.d, t, len, &struct_inside_, &struct_known_,
+                       events, &n, count);
+    }
+  }
+  sort_events(events, n);
+  structures_.head = 0;
+  structures_.n = n;
+  for (int e = 0; e < n; ++e) {
+    const StructureStyle& st = s_.structures[events[e].index];
+    float ind[8];
+    for (int c = 0; c < 8; ++c) ind[c] = float((labels[c] >> events[e].index) & 1u);
+    const glm::dvec3 u = glm::clamp(w.local(events[e].t), 0.0, 1.0);
+    structures_.pending[e] = {
+        events[e].t,
+        lit(st.color, shade_gradient(s_.lighting, structures_.to_patient,
+                                     trilinear_gradient(ind, u), events[e].rising, ray_.direction)),
+        st.opacity, events[e].index};
+  }
+  w.advance();
+  structures_.t = t_end;
+  structures_.left = !w.done;
 }
 
 template <bool kCount>
@@ -164,16 +224,18 @@ bool SecondaryEvents::composite_before(double before, Accumulator& acc, PixelRes
                                        Tally<kCount>& count) {
   const float cutoff = s_.opacity_cutoff;
   while (acc.alpha < cutoff) {
-    // The pending crossings are the dose walk's nearest: any later stretch lies beyond them.
-    if (head_ == n_pending_ && dose_left_ && t_ < before) {
-      dose_step(count);
-      continue;
-    }
-    const double td = head_ < n_pending_ ? pending_[head_].t : INFINITY;
+    // Each walk's pending crossings are its nearest: any later stretch lies beyond them.
+    step_until_known(before, count);
+    const double ts = structures_.front_t(), td = dose_.front_t();
     const double tp = next_polygon_ < polygons_.n ? polygons_.t[next_polygon_] : INFINITY;
-    if (td <= tp) {  // a dose crossing before a polygon at the same depth, as it is found first
+    // At one depth: structures, dose, polygons, the order the general walk finds them in.
+    if (ts <= td && ts <= tp) {
+      if (!(ts < before)) break;
+      const auto& e = structures_.pending[structures_.head++];
+      composite_event(acc, result, count, e.t, EventKind::structure, e.index, e.color, e.alpha);
+    } else if (td <= tp) {
       if (!(td < before)) break;
-      const Pending& e = pending_[head_++];
+      const auto& e = dose_.pending[dose_.head++];
       composite_event(acc, result, count, e.t, EventKind::dose, e.index, e.color, e.alpha);
     } else {
       if (!(tp < before)) break;
@@ -187,7 +249,16 @@ bool SecondaryEvents::composite_before(double before, Accumulator& acc, PixelRes
   return acc.alpha < cutoff;
 }
 
+template <bool kCount>
+double SecondaryEvents::next_event(double limit, Tally<kCount>& count) {
+  step_until_known(limit, count);
+  const double tp = next_polygon_ < polygons_.n ? polygons_.t[next_polygon_] : INFINITY;
+  return std::min({structures_.front_t(), dose_.front_t(), tp});
+}
+
 template bool SecondaryEvents::composite_before(double, Accumulator&, PixelResult*, Tally<false>&);
 template bool SecondaryEvents::composite_before(double, Accumulator&, PixelResult*, Tally<true>&);
+template double SecondaryEvents::next_event(double, Tally<false>&);
+template double SecondaryEvents::next_event(double, Tally<true>&);
 
 }  // namespace vista::cast_detail

@@ -33,53 +33,101 @@ void composite_event(Accumulator& acc, PixelResult* result, Tally<kCount>& count
   if (alpha < 1.0f) count(&RayCounters::translucent);
 }
 
-// The dose grid walks only where the anatomy walk has not yet turned the ray opaque: events are
-// made a dose cell at a time when the anatomy asks for those nearer than its next crossing.
-class SecondaryEvents {
- public:
-  // For one ray: the polygons it meets, and the dose surfaces over [t_min, t_max] from
-  // `dose_entry` (no dose brick that matters lies nearer).
-  SecondaryEvents(const RenderScene& s, const Camera& camera, const Ray& ray, double t_min,
-                  double t_max, double dose_entry);
-  // Composites, in depth order, every event nearer than `before` (an anatomy event at the same
-  // depth goes first, as in the general walk); false once the ray is opaque.
-  template <bool kCount>
-  bool composite_before(double before, Accumulator& acc, PixelResult* result, Tally<kCount>& count);
-
- private:
-  // One step of the dose walk: the stretch to its next cell face, or its brick's exit.
-  template <bool kCount>
-  void dose_step(Tally<kCount>& count);
-
+// Crossings made by one grid's own walk, a cell at a time, shaded as they are made and held
+// until composited, nearest first; at most kMaxPending from one cell.
+template <int kMaxPending>
+struct EventWalk {
   struct Pending {
     double t;
     glm::vec3 color;
     float alpha;
     uint8_t index;
   };
+  GridWalker walker;
+  bool left = false;  // stretches ahead
+  double t = 0.0;     // where the walk stands
+  glm::dmat3 to_patient{1.0};
+  size_t brick = SIZE_MAX;  // the brick last found to matter
+  Pending pending[kMaxPending];
+  int head = 0, n = 0;
+  // Whether the walk must go on before its nearest crossing ahead of `before` is known.
+  bool must_step(double before) const { return head == n && left && t < before; }
+  double front_t() const { return head < n ? pending[head].t : INFINITY; }
+  // Starts on a grid, over [t_min, t_max] of the ray.
+  void start(const RenderVolume& grid, const Ray& ray, double t_min, double t_max) {
+    const glm::dmat4& T = grid.T_index_patient();
+    left = walker.start(glm::dvec3(T * glm::dvec4(ray.origin, 1.0)), glm::dmat3(T) * ray.direction,
+                        grid.geometry().dims, t_min, t_max);
+    to_patient = glm::transpose(glm::dmat3(T));
+  }
+};
+
+// The dose grid walks only where the anatomy walk has not yet turned the ray opaque: events are
+// made a dose cell at a time when the anatomy asks for those nearer than its next crossing.
+// Structures (for walks that do not read the anatomy's cells) walk the label volume the same
+// way, cell by cell only in bricks with a visible structure's boundary.
+class SecondaryEvents {
+ public:
+  // For one ray: the polygons it meets, the dose surfaces over [t_min, t_max] from
+  // `dose_entry` (no dose brick that matters lies nearer), and the structures in `structures`
+  // from `structure_entry` (likewise for the bricks a visible boundary passes through).
+  SecondaryEvents(const RenderScene& s, const Camera& camera, const Ray& ray, double t_min,
+                  double t_max, double dose_entry, uint32_t structures = 0u,
+                  double structure_entry = 0.0);
+  // Composites, in depth order, every event nearer than `before` (an anatomy event at the same
+  // depth goes first, as in the general walk); false once the ray is opaque.
+  template <bool kCount>
+  bool composite_before(double before, Accumulator& acc, PixelResult* result, Tally<kCount>& count);
+  // The depth of the nearest event not yet composited (INFINITY when none), the walks taken on
+  // only as far as `limit`: beyond it the answer is any depth past `limit`.
+  template <bool kCount>
+  double next_event(double limit, Tally<kCount>& count);
+
+ private:
+  // One step of a walk: the stretch to its next cell face, or its brick's exit.
+  template <bool kCount>
+  void dose_step(Tally<kCount>& count);
+  template <bool kCount>
+  void structure_step(Tally<kCount>& count);
+  // Takes the walks on until each one's nearest crossing before `before` is known.
+  template <bool kCount>
+  void step_until_known(double before, Tally<kCount>& count) {
+    for (;;) {
+      if (structures_.must_step(before))
+        structure_step(count);
+      else if (dose_.must_step(before))
+        dose_step(count);
+      else
+        return;
+    }
+  }
+
   const RenderScene& s_;
   const Camera& camera_;
   const Ray& ray_;
   PolygonHits polygons_;
   int next_polygon_ = 0;
-  GridWalker dose_;
-  bool dose_left_ = false;  // the dose walk has stretches ahead
+  EventWalk<kMaxCubicCrossings * kMaxDoseSurfaces> dose_;
+  // Every structure may flip at a brick face, and each boundary may be crossed several times.
+  EventWalk<kMaxCubicCrossings * kMaxStructures> structures_;
+  uint32_t visible_ = 0u;  // the structures walked
   bool eye_in_dose_ = false;
-  double t_ = 0.0;  // where the dose walk stands
-  glm::dmat3 dose_to_patient_{1.0};
-  size_t dose_brick_ = SIZE_MAX;  // the brick last found to matter
-  int8_t side_[kMaxDoseSurfaces] = {};
+  int8_t dose_side_[kMaxDoseSurfaces] = {};
+  uint32_t struct_inside_ = 0u, struct_known_ = 0u;
   float corners_[8] = {};  // of the dose cell last read, for the gradients at its crossings
-  Pending pending_[kMaxCubicCrossings * kMaxDoseSurfaces];
-  int head_ = 0, n_pending_ = 0;
 };
 
 // The same interface with nothing in it, for anatomy-only scenes: compiled out.
 struct NoSecondaryEvents {
-  NoSecondaryEvents(const RenderScene&, const Camera&, const Ray&, double, double, double) {}
+  NoSecondaryEvents(const RenderScene&, const Camera&, const Ray&, double, double, double,
+                    uint32_t = 0u, double = 0.0) {}
   template <bool kCount>
   bool composite_before(double, Accumulator&, PixelResult*, Tally<kCount>&) {
     return true;
+  }
+  template <bool kCount>
+  double next_event(double, Tally<kCount>&) {
+    return INFINITY;
   }
 };
 

@@ -192,9 +192,9 @@ TEST(AnatomyCaster, MaximumIntensityDoesNotDependOnTheRayCastBefore) {
 }
 
 // A medium with a transparent gap, so stretches are skipped and pieces split at steps and
-// cells; shaded and unshaded, a step shorter and one longer than the cells.
-TEST(AnatomyCaster, VolumeRenderingMatchesTheGeneralWalk) {
-  test::IsoScene s = nested_spheres(45);
+// cells; shaded and unshaded, a step shorter and one longer than the cells: walk `want` against
+// the general walk, from outside and from inside the grid.
+void expect_volume_rendering_matches(test::IsoScene& s, RayCaster::Variant want, int min_hits) {
   s.scene.transfer_function = TransferFunction({{0, {1, 1, 1}, 0.6f},
                                                 {7, {1, 0.9f, 0.8f}, 0.5f},
                                                 {9, {1, 1, 1}, 0.0f},
@@ -208,10 +208,15 @@ TEST(AnatomyCaster, VolumeRenderingMatchesTheGeneralWalk) {
       s.scene.mode = mode;
       s.scene.dvr_step_mm = step;
       for (const Camera& cam : cameras_around({22, 22, 22}, 80, 40))
-        expect_same(compare_walks(s.scene, cam, RayCaster::Variant::anatomy_dvr), 500);
+        expect_same(compare_walks(s.scene, cam, want), min_hits);
       for (const Camera& cam : cameras_around({21.2, 23.4, 22.5}, 12, 24))
-        expect_same(compare_walks(s.scene, cam, RayCaster::Variant::anatomy_dvr), 300);
+        expect_same(compare_walks(s.scene, cam, want), min_hits * 3 / 5);
     }
+}
+
+TEST(AnatomyCaster, VolumeRenderingMatchesTheGeneralWalk) {
+  test::IsoScene s = nested_spheres(45);
+  expect_volume_rendering_matches(s, RayCaster::Variant::anatomy_dvr, 500);
 }
 
 TEST(AnatomyCaster, ScenesWithMoreThanAnatomyTakeTheMergedOrTheGeneralWalk) {
@@ -225,10 +230,15 @@ TEST(AnatomyCaster, ScenesWithMoreThanAnatomyTakeTheMergedOrTheGeneralWalk) {
   s.scene.polygons.back().finalize("test");
   caster.begin_frame(s.scene, cam);
   EXPECT_EQ(caster.variant(), RayCaster::Variant::merged_iso);
-  s.scene.mode = RenderMode::dvr;  // DVR with a polygon: the general walk
+  s.scene.mode = RenderMode::dvr;  // DVR with a polygon
   s.scene.transfer_function =
       TransferFunction({{0, {1, 1, 1}, 0.0f}, {9, {1, 1, 1}, 0.5f}}, "test");
   s.rebuild_masks();
+  caster.begin_frame(s.scene, cam);
+  EXPECT_EQ(caster.variant(), RayCaster::Variant::merged_dvr);
+  // Transfer masks now stale: the general walk.
+  s.scene.transfer_function =
+      TransferFunction({{0, {1, 1, 1}, 0.0f}, {8, {1, 1, 1}, 0.5f}}, "test");
   caster.begin_frame(s.scene, cam);
   EXPECT_EQ(caster.variant(), RayCaster::Variant::general);
   s.scene.mode = RenderMode::isosurface;
@@ -239,7 +249,8 @@ TEST(AnatomyCaster, ScenesWithMoreThanAnatomyTakeTheMergedOrTheGeneralWalk) {
 }
 
 // Polygons before, through and behind a translucent skin over an opaque core: each merged into
-// the anatomy's crossings by depth, with the eye outside and inside the grid.
+// the anatomy's crossings by depth (and into DVR's steps), with the eye outside and inside the
+// grid.
 TEST(AnatomyCaster, MergedWalkMatchesTheGeneralWalkWithPolygons) {
   test::IsoScene s = nested_spheres(45);
   auto quad = [&](double x, float opacity, const glm::vec3& color) {
@@ -261,6 +272,7 @@ TEST(AnatomyCaster, MergedWalkMatchesTheGeneralWalkWithPolygons) {
     for (const Camera& cam : cameras_around({21.2, 23.4, 22.5}, 12, 32))
       expect_same(compare_walks(s.scene, cam, RayCaster::Variant::merged_iso, entry_map), 300);
   }
+  expect_volume_rendering_matches(s, RayCaster::Variant::merged_dvr, 400);
 }
 
 // The demo and CThead scenes (anatomy surfaces, labelled structures, dose surfaces, a cut plane
@@ -286,6 +298,18 @@ TEST(AnatomyCaster, MergedWalkMatchesTheGeneralWalkOnTheDemoAndCthead) {
       resolve_lights(scene, cams[v]);
       for (bool entry_map : {true, false})
         expect_same(compare_walks(scene.render, cams[v], RayCaster::Variant::merged_iso, entry_map),
+                    200);
+    }
+    // The same scenes as shaded DVR (CThead's skin-to-bone transfer function, the demo given
+    // one): structures, dose surfaces and the cut plane merged between the samples' steps.
+    if (scene.render.transfer_function.points().empty()) continue;
+    scene.render.mode = RenderMode::dvr_shaded;
+    ASSERT_NE(scene.render.anatomy_transfer_masks, nullptr);
+    for (size_t v = 0; v < cams.size(); ++v) {
+      SCOPED_TRACE("DVR camera " + std::to_string(v));
+      resolve_lights(scene, cams[v]);
+      for (bool entry_map : {true, false})
+        expect_same(compare_walks(scene.render, cams[v], RayCaster::Variant::merged_dvr, entry_map),
                     200);
     }
   }
