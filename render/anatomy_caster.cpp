@@ -349,24 +349,29 @@ template <bool kCount, bool kMerged>
     count(&RayCounters::cells_loaded, queued);
     const int n = queued;
     queued = 0;
+    // The nearest event the other walks hold, or a bound on it: steps before it composite
+    // whole, with no call to them.
+    const double last_end = steps.end(queue[n - 1].k);
+    double next = kMerged ? others.next_event(last_end, count) : INFINITY;
     for (int j = 0; j < n; ++j) {
       const double k = queue[j].k, begin = steps.begin(k), end = steps.end(k);
+      const bool events = kMerged && !(next > end);
       // The other walks' events up to the step's start, those at it included.
-      if (kMerged && !others.composite_before(std::nextafter(begin, INFINITY), acc, &result, count))
-        return false;
+      if (events && !others.composite_before(begin, acc, &result, count, true)) return false;
       const float extinction = batch.extinction[j];
-      if (!(extinction > 0.0f)) continue;
       const glm::vec3 color{batch.r[j], batch.g[j], batch.b[j]};
       // A step an event falls in is composited in pieces, one each side, as the general walk
       // does; a ray turned opaque by a piece is still composited to the step's end.
       double from = begin;
-      if constexpr (kMerged)
+      if (events && extinction > 0.0f)
         for (double at; acc.alpha < s.opacity_cutoff && (at = others.next_event(end, count)) < end;
              from = at) {
           acc.add(end, color, 1.0f - std::exp(-extinction * float(at - from)));
           count(&RayCounters::dvr_pieces);
-          others.composite_before(std::nextafter(at, INFINITY), acc, &result, count);
+          others.composite_before(at, acc, &result, count, true);
         }
+      if (events) next = others.next_event(last_end, count);
+      if (!(extinction > 0.0f)) continue;
       acc.add(end, color, 1.0f - std::exp(-extinction * float(end - from)));
       count(&RayCounters::dvr_pieces);
       if (!(acc.alpha < s.opacity_cutoff)) return false;

@@ -221,24 +221,25 @@ void SecondaryEvents::structure_step(Tally<kCount>& count) {
 
 template <bool kCount>
 bool SecondaryEvents::composite_before(double before, Accumulator& acc, PixelResult* result,
-                                       Tally<kCount>& count) {
+                                       Tally<kCount>& count, bool through) {
+  auto ahead = [&](double t) { return t < before || (through && t == before); };
   const float cutoff = s_.opacity_cutoff;
   while (acc.alpha < cutoff) {
     // Each walk's pending crossings are its nearest: any later stretch lies beyond them.
-    step_until_known(before, count);
+    step_until_known(before, through, count);
     const double ts = structures_.front_t(), td = dose_.front_t();
     const double tp = next_polygon_ < polygons_.n ? polygons_.t[next_polygon_] : INFINITY;
     // At one depth: structures, dose, polygons, the order the general walk finds them in.
     if (ts <= td && ts <= tp) {
-      if (!(ts < before)) break;
+      if (!ahead(ts)) break;
       const auto& e = structures_.pending[structures_.head++];
       composite_event(acc, result, count, e.t, EventKind::structure, e.index, e.color, e.alpha);
     } else if (td <= tp) {
-      if (!(td < before)) break;
+      if (!ahead(td)) break;
       const auto& e = dose_.pending[dose_.head++];
       composite_event(acc, result, count, e.t, EventKind::dose, e.index, e.color, e.alpha);
     } else {
-      if (!(tp < before)) break;
+      if (!ahead(tp)) break;
       const uint8_t p = polygons_.index[next_polygon_++];
       glm::vec3 color;
       float alpha;
@@ -251,13 +252,15 @@ bool SecondaryEvents::composite_before(double before, Accumulator& acc, PixelRes
 
 template <bool kCount>
 double SecondaryEvents::next_event(double limit, Tally<kCount>& count) {
-  step_until_known(limit, count);
+  step_until_known(limit, false, count);
   const double tp = next_polygon_ < polygons_.n ? polygons_.t[next_polygon_] : INFINITY;
   return std::min({structures_.front_t(), dose_.front_t(), tp});
 }
 
-template bool SecondaryEvents::composite_before(double, Accumulator&, PixelResult*, Tally<false>&);
-template bool SecondaryEvents::composite_before(double, Accumulator&, PixelResult*, Tally<true>&);
+template bool SecondaryEvents::composite_before(double, Accumulator&, PixelResult*, Tally<false>&,
+                                                bool);
+template bool SecondaryEvents::composite_before(double, Accumulator&, PixelResult*, Tally<true>&,
+                                                bool);
 template double SecondaryEvents::next_event(double, Tally<false>&);
 template double SecondaryEvents::next_event(double, Tally<true>&);
 

@@ -51,7 +51,9 @@ struct EventWalk {
   Pending pending[kMaxPending];
   int head = 0, n = 0;
   // Whether the walk must go on before its nearest crossing ahead of `before` is known.
-  bool must_step(double before) const { return head == n && left && t < before; }
+  bool must_step(double before, bool through) const {
+    return head == n && left && (t < before || (through && t == before));
+  }
   double front_t() const { return head < n ? pending[head].t : INFINITY; }
   // Starts on a grid, over [t_min, t_max] of the ray.
   void start(const RenderVolume& grid, const Ray& ray, double t_min, double t_max) {
@@ -75,9 +77,11 @@ class SecondaryEvents {
                   double t_max, double dose_entry, uint32_t structures = 0u,
                   double structure_entry = 0.0);
   // Composites, in depth order, every event nearer than `before` (an anatomy event at the same
-  // depth goes first, as in the general walk); false once the ray is opaque.
+  // depth goes first, as in the general walk), with `through` those at `before` too; false once
+  // the ray is opaque.
   template <bool kCount>
-  bool composite_before(double before, Accumulator& acc, PixelResult* result, Tally<kCount>& count);
+  bool composite_before(double before, Accumulator& acc, PixelResult* result, Tally<kCount>& count,
+                        bool through = false);
   // The depth of the nearest event not yet composited (INFINITY when none), the walks taken on
   // only as far as `limit`: beyond it the answer is any depth past `limit`.
   template <bool kCount>
@@ -91,11 +95,11 @@ class SecondaryEvents {
   void structure_step(Tally<kCount>& count);
   // Takes the walks on until each one's nearest crossing before `before` is known.
   template <bool kCount>
-  void step_until_known(double before, Tally<kCount>& count) {
+  void step_until_known(double before, bool through, Tally<kCount>& count) {
     for (;;) {
-      if (structures_.must_step(before))
+      if (structures_.must_step(before, through))
         structure_step(count);
-      else if (dose_.must_step(before))
+      else if (dose_.must_step(before, through))
         dose_step(count);
       else
         return;
@@ -122,7 +126,7 @@ struct NoSecondaryEvents {
   NoSecondaryEvents(const RenderScene&, const Camera&, const Ray&, double, double, double,
                     uint32_t = 0u, double = 0.0) {}
   template <bool kCount>
-  bool composite_before(double, Accumulator&, PixelResult*, Tally<kCount>&) {
+  bool composite_before(double, Accumulator&, PixelResult*, Tally<kCount>&, bool = false) {
     return true;
   }
   template <bool kCount>
