@@ -73,18 +73,20 @@ def main():
     v = num(refined[4]) if refined else None
     add("scenes/cthead.toml multimodal, fully refined, 2 threads", "<= 12 ms", v,
         v is not None and v <= 12,
-        "the general walk merging anatomy, structure and dose faces per cell; needs each grid "
-        "walked on its own (issue 17, item 3)")
+        "the merged walk (each grid on its own walk): the translucent skin takes a refined ray "
+        "through about 49 segments and 11 cubics of the scalar anatomy walk, the dose grid's "
+        "walk about 15 % more; needs rays walked in packets")
     v = num(dvr[2]) if dvr else None
     add("shaded DVR, every pixel, 2 threads", "<= 15 ms", v, v is not None and v <= 15,
-        "2.5 M shaded samples a view at about 70 ns each; needs packets")
+        "2.5 M shaded samples a view at about 65 ns each; needs packets")
     v = num(mip[2]) if mip else None
     add("MIP, every pixel, 2 threads", "<= 15 ms", v, v is not None and v <= 15,
         "6 M cells read a view by the scalar walk; needs packets")
     coarse = find(table, "isosurface", "coarse")
     v = num(coarse[4]) if coarse else None
     add("coarse moving frame (16 -> 4), 2 threads, multimodal", "<= 2 ms", v,
-        v is not None and v <= 2, "the general walk, as for the refined frame")
+        v is not None and v <= 2, "the merged walk, as for the refined frame: about 2 us a ray "
+        "for the edge rays refinement picks")
     edits = [find(orbit, "isovalue"), find(orbit, "transfer function")]
     if all(edits):
         worst = max(num(e[4]) for e in edits)
@@ -98,8 +100,9 @@ def main():
     if speedups:
         lo = min(speedups)
         add("1 -> 2 threads (orbit, every mode)", ">= 1.9", (lo, max(speedups)), lo >= 1.9,
-            "both threads slow each other by about 20 % on this 2-vCPU machine (each worker "
-            "casts its share 20 % slower than one alone): shared caches and memory",
+            "the same frames ranged 1.56-1.98 on 2 threads within one session on this shared "
+            "2-vCPU machine (each worker then casts its share up to 20 % slower than one alone, "
+            "though two single-thread runs at once each keep their speed): the host's load",
             "{:.2f}-{:.2f}")
     else:
         add("1 -> 2 threads", ">= 1.9", None, None, "")
@@ -108,7 +111,8 @@ def main():
         p50, p99 = num(default[5], 0), num(default[5], 2)
         add("vista run default session, head motion-to-photon p50 / p99 (no sink)",
             "<= 8 / <= 16 ms", (p50, p99), p50 <= 8 and p99 <= 16,
-            "frames of the multimodal scene take 20-30 ms on the general walk",
+            "a stereo pair of the multimodal scene's moving frames takes about 9 ms to render; "
+            "needs faster rays (packets)",
             "{:.1f} / {:.1f} ms")
     else:
         add("head motion-to-photon", "<= 8 / <= 16 ms", None, None, "")
