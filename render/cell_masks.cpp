@@ -168,11 +168,32 @@ TransferMasks TransferMasks::build(const RenderVolume& volume, const TransferFun
   m.any_.assign(n, 0);
   const BrickGrid& bricks = volume.bricks();
   auto may_show = [&](size_t b) { return !tf.transparent_over(bricks.lo[b], bricks.hi[b]); };
-  for_each_cell_range(volume, may_show, [&](size_t b, const glm::ivec3& cell, float lo, float hi) {
-    if (tf.transparent_over(lo, hi)) return;
-    set_bit(m.bits_.data() + b * 8, CellMasks::cell_bit(cell));
-    m.any_[b] = 1;
-  });
+  // Each slice's 64 cells at once, as transparent_over decides one (NaN included: shown).
+  const std::vector<std::pair<float, float>>& runs = tf.transparent_runs();
+  const bool none_shown = tf.points().empty();
+  for_each_brick_ranges(volume, may_show,
+                        [&](size_t b, const glm::ivec3&, const glm::ivec3& cells,
+                            const BrickRanges& lo, const BrickRanges& hi) {
+                          const uint64_t row = (uint64_t(1) << cells.x) - 1;
+                          uint64_t* words = m.bits_.data() + b * 8;
+                          uint64_t any = 0;
+                          for (int z = 0; z < cells.z; ++z) {
+                            uint64_t shown = 0;
+                            for (int y = 0; y < cells.y; ++y) {
+                              uint64_t sy = 0;
+                              for (int x = 0; x < kB; ++x) {
+                                bool transparent = none_shown;
+                                for (const auto& [a, c] : runs)
+                                  transparent |= (a <= lo[z][y][x]) & (hi[z][y][x] <= c);
+                                sy |= uint64_t(!transparent) << x;
+                              }
+                              shown |= (sy & row) << (8 * y);
+                            }
+                            words[z] = shown;
+                            any |= shown;
+                          }
+                          m.any_[b] = any != 0;
+                        });
   return m;
 }
 

@@ -45,6 +45,9 @@ class TransferFunction {
   }
   // Is the transfer function transparent over the whole value range [lo, hi]?
   bool transparent_over(float lo, float hi) const;
+  // The value ranges [a, b] it is transparent over: transparent_over(lo, hi) is whether one
+  // holds [lo, hi] (or the function has no points, transparent everywhere).
+  const std::vector<std::pair<float, float>>& transparent_runs() const { return transparent_runs_; }
   const std::vector<TransferPoint>& points() const { return points_; }
 
  private:
