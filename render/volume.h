@@ -63,7 +63,14 @@ class RenderVolume {
   // (past the last voxel of a partial brick, the last one repeated), as floats.
   void brick_block(int bx, int by, int bz, float* out) const {
     const size_t base = brick_base(bx, by, bz);
-    for (size_t n = 0; n < size_t(kApron2 * kApron); ++n) out[n] = value(base + n);
+    constexpr size_t kBlockVoxels = size_t(kApron2 * kApron);
+    if (holds_u16()) {  // one loop per type, so each converts or copies in SIMD lanes
+      const uint16_t* p = bricked16_.data() + base;
+      for (size_t n = 0; n < kBlockVoxels; ++n) out[n] = float(p[n]);
+    } else {
+      const float* p = bricked_.data() + base;
+      for (size_t n = 0; n < kBlockVoxels; ++n) out[n] = p[n];
+    }
   }
   // Whether the voxels are held as 16-bit whole numbers (a u8 or u16 source).
   bool holds_u16() const { return u16_; }
