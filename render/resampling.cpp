@@ -1,6 +1,7 @@
 // Separable resampling filters over the lattice at the frame's final spacing.
 #include "render/resampling.h"
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -113,16 +114,30 @@ void resample_part(const SampleLattice& lattice, int spacing, ResamplingFilter f
   if (pass == 0) {
     // Horizontal: each lattice row to W output columns.
     slice(ny, &lo, &hi);
+    // A row's samples are read a run at a time (extended past either end as the taps reach),
+    // then each output column is its phase's weighted sum: no division or lattice read per
+    // column.
+    constexpr int kRun = 128;
+    glm::vec4 run[kRun + 3];
+    const int intervals = (W - 1) / spacing + 1;  // lattice intervals an output column starts in
     for (int j = lo; j < hi; ++j) {
       const int ly = j * spacing;
       auto get = [&](int i) { return rgba(lattice.at(i * spacing, ly)); };
-      for (int x = 0; x < W; ++x) {
-        const int i0 = x / spacing;
-        const Taps& t = phases[x % spacing];
-        glm::vec4 v(0.0f);
-        for (int k = 0; k < 4; ++k)
-          if (t.w[k] != 0.0f) v += t.w[k] * extended(get, i0 + k - 1, nx);
-        scratch[size_t(j) * W + x] = v;
+      glm::vec4* out = scratch.data() + size_t(j) * W;
+      for (int c0 = 0; c0 < intervals; c0 += kRun) {
+        const int c1 = std::min(c0 + kRun, intervals);
+        for (int i = c0 - 1; i <= c1 + 1; ++i) run[i - c0 + 1] = extended(get, i, nx);
+        for (int i0 = c0; i0 < c1; ++i0) {
+          const glm::vec4* v4 = run + (i0 - c0);  // samples i0 - 1 .. i0 + 2
+          const int x0 = i0 * spacing, n = std::min(spacing, W - x0);
+          for (int p = 0; p < n; ++p) {
+            const Taps& t = phases[p];
+            glm::vec4 v(0.0f);
+            for (int k = 0; k < 4; ++k)
+              if (t.w[k] != 0.0f) v += t.w[k] * v4[k];
+            out[x0 + p] = v;
+          }
+        }
       }
     }
     return;
