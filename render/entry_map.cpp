@@ -8,6 +8,12 @@
 
 namespace vista {
 
+void EntryMap::reserve(const Camera& camera) {
+  const size_t n =
+      size_t((camera.width + kTile - 1) / kTile) * size_t((camera.height + kTile - 1) / kTile);
+  if (t_.capacity() < n) t_.reserve(n);
+}
+
 bool EntryMap::begin(const RenderVolume& grid, const Camera& camera) {
   enabled_ = false;
   if (camera.projection != Camera::Projection::perspective) return false;

@@ -22,6 +22,10 @@ class EntryMap {
   template <class Matters>
   void build(const RenderVolume& grid, const Camera& camera, Matters&& matters);
   void disable() { enabled_ = false; }
+  // Makes room for this camera's tiles without building, so that a later build for an image
+  // of this size allocates nothing: frames that go without bounds (coarse moving ones) call
+  // it, so the first still frame after start-up does not allocate on the render thread.
+  void reserve(const Camera& camera);
   bool enabled() const { return enabled_; }
 
   // No brick that matters lies closer than this along the ray (patient mm from its origin):

@@ -139,6 +139,7 @@ bool RayCaster::begin_frame_deferred(const RenderScene& scene, const Camera& cam
   entry_.disable();
   dose_entry_.disable();
   structure_entry_.disable();
+  for (EntryMap* map : {&entry_, &dose_entry_, &structure_entry_}) map->reserve(camera);
   general_entry_ = false;
   const bool general_iso = variant_ == Variant::general && scene.mode == RenderMode::isosurface &&
                            scene.empty_space_skipping && !scene.ultrasound &&

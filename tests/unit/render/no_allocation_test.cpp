@@ -73,6 +73,19 @@ TEST(RenderPath, FramesAllocateNothing) {
     }
   }
   EXPECT_GT(frame.image.at(32, 24).a, 0.0f);  // it did render something
+
+  // A renderer started on coarse moving frames only (which build no entry bounds, as a
+  // session's first frames while the head moves) must still refine without allocating: the
+  // bounds' storage was made room for by the coarse frames.
+  s.scene.mode = RenderMode::isosurface;
+  FrameRenderer moving(2, 16);
+  Frame first;
+  moving.render(s.scene, cam, coarse, first);
+  allocations = 0;
+  armed = true;
+  moving.render(s.scene, cam, adaptive, first);
+  armed = false;
+  EXPECT_EQ(allocations.load(), 0) << "the first still frame after coarse ones";
 }
 
 // The renderer's and the controller's sides of the dose link: taking the newest dose and
