@@ -87,13 +87,23 @@ bool samples_agree(const PixelResult& a, const PixelResult& b, float threshold) 
 int64_t sample_start_rows(LatticeWindow& w, int start, int row_lo, int row_hi,
                           const SampleSource& source) {
   int64_t rays = 0;
+  const int n = (w.x1 - w.x0) / start + 1;
+  // A row's points lie `start` apart in the lattice and in the far row's buffer alike; of the
+  // far column, only its point on the window's last column is kept apart.
+  const bool far_column = w.far_x == w.x1 && (w.x1 - w.x0) % start == 0;
+  const bool rows_whole = w.far_x == INT_MAX || far_column;
   for (int r = row_lo; r < row_hi; ++r) {
     const int y = w.y0 + r * start;
-    for (int x = w.x0; x <= w.x1; x += start) {
-      w.at(x, y) = source.sample(x, y);
-      w.state(x, y) = PointState::sampled;
-      ++rays;
+    if (rows_whole) {
+      const int along = far_column ? n - 1 : n;
+      PixelResult* row = y == w.far_y ? w.far_row : &w.lattice->at(w.x0, y);
+      source.sample_row(w.x0, y, start, along, row, start);
+      if (far_column) w.at(w.x1, y) = source.sample(w.x1, y);
+    } else {
+      for (int x = w.x0; x <= w.x1; x += start) w.at(x, y) = source.sample(x, y);
     }
+    for (int x = w.x0; x <= w.x1; x += start) w.state(x, y) = PointState::sampled;
+    rays += n;
   }
   return rays;
 }

@@ -36,6 +36,11 @@ bool samples_agree(const PixelResult& a, const PixelResult& b, float threshold);
 class SampleSource {
  public:
   virtual PixelResult sample(int x, int y) const = 0;
+  // Points x0, x0 + step, ... (n of them) of row y into out[0], out[stride], ...: what sample()
+  // of each returns; a source may share work along the row.
+  virtual void sample_row(int x0, int y, int step, int n, PixelResult* out, int stride) const {
+    for (int k = 0; k < n; ++k) out[size_t(k) * size_t(stride)] = sample(x0 + k * step, y);
+  }
 
  protected:
   ~SampleSource() = default;

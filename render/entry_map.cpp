@@ -25,6 +25,13 @@ bool EntryMap::begin(const RenderVolume& grid, const Camera& camera) {
     return false;
   camera_ = camera;
   T_patient_index_ = grid.geometry().T_patient_index();  // once, not per brick
+  eye_index_ = e;
+  const glm::dmat3 A(T_patient_index_);
+  orthogonal_ = true;
+  for (int i = 0; i < 3; ++i)
+    for (int j = i + 1; j < 3; ++j)
+      orthogonal_ = orthogonal_ &&
+                    std::abs(glm::dot(A[i], A[j])) <= 1e-12 * glm::length(A[i]) * glm::length(A[j]);
   tiles_x_ = (camera.width + kTile - 1) / kTile;
   tiles_y_ = (camera.height + kTile - 1) / kTile;
   t_.assign(size_t(tiles_x_) * size_t(tiles_y_), INFINITY);
@@ -32,10 +39,36 @@ bool EntryMap::begin(const RenderVolume& grid, const Camera& camera) {
   return true;
 }
 
-bool EntryMap::add_brick(const RenderVolume& grid, const glm::ivec3& brick) {
+bool cell_mask_box(const uint64_t* words, BrickCellBox* box) {
+  static_assert(kBrickCells == 8, "one word per z slice of a brick's cells");
+  uint64_t rows = 0;
+  int z0 = -1, z1 = -1;
+  for (int z = 0; z < 8; ++z)
+    if (words[z]) {
+      if (z0 < 0) z0 = z;
+      z1 = z;
+      rows |= words[z];
+    }
+  if (z0 < 0) return false;
+  uint8_t columns = 0;
+  int y0 = -1, y1 = -1;
+  for (int y = 0; y < 8; ++y)
+    if (const uint8_t row = uint8_t(rows >> (8 * y))) {
+      if (y0 < 0) y0 = y;
+      y1 = y;
+      columns |= row;
+    }
+  box->lo = {__builtin_ctz(columns), y0, z0};
+  box->hi = {31 - __builtin_clz(columns), y1, z1};
+  return true;
+}
+
+bool EntryMap::add_brick(const RenderVolume& grid, const glm::ivec3& brick,
+                         const BrickCellBox& box) {
   const GridGeometry& g = grid.geometry();
   const glm::ivec3 cells = g.dims - 1;
-  const glm::dvec3 lo(brick * kBrickCells), hi(glm::min((brick + 1) * kBrickCells, cells));
+  const glm::ivec3 first = brick * kBrickCells;
+  const glm::dvec3 lo(glm::min(first + box.lo, cells)), hi(glm::min(first + box.hi + 1, cells));
   glm::dvec3 corner[8], centre(0.0);
   for (int q = 0; q < 8; ++q) {
     const glm::dvec3 ijk((q & 1) ? hi.x : lo.x, (q & 2) ? hi.y : lo.y, (q & 4) ? hi.z : lo.z);
@@ -52,9 +85,15 @@ bool EntryMap::add_brick(const RenderVolume& grid, const glm::ivec3& brick) {
     p_lo = glm::min(p_lo, px);
     p_hi = glm::max(p_hi, px);
   }
-  // A ray meets the box no nearer than its bounding sphere; the margin covers rounding.
+  // A ray meets the box no nearer than its point nearest the eye, or where the axes are not
+  // orthogonal, its bounding sphere; the margin covers rounding.
   const double d = glm::length(centre - camera_.eye);
-  const double t = std::max(0.0, d - radius - 1e-6 * (d + radius) - 1e-3);
+  const double nearest =
+      orthogonal_ ? glm::length(glm::dvec3(T_patient_index_ *
+                                           glm::dvec4(glm::clamp(eye_index_, lo, hi), 1.0)) -
+                                camera_.eye)
+                  : d - radius;
+  const double t = std::max(0.0, nearest - 1e-6 * (d + radius) - 1e-3);
   // The box projects inside its corners' hull; a pixel of slack for rounding.
   const int x0 = std::max(0, int(std::floor((p_lo.x - 1.0) / kTile)));
   const int y0 = std::max(0, int(std::floor((p_lo.y - 1.0) / kTile)));

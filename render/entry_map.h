@@ -3,7 +3,9 @@
 // brick instead of stepping through the empty space in front of it.
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
+#include <type_traits>
 #include <vector>
 
 #include "render/camera.h"
@@ -11,14 +13,25 @@
 
 namespace vista {
 
+// The cells of a brick that matter, as a box of brick-local cell indices (inclusive).
+struct BrickCellBox {
+  glm::ivec3 lo{0}, hi{kBrickCells - 1};
+};
+
+// The smallest box holding the set bits of a brick's cell mask (bit x + 8 y + 64 z, eight
+// words, CellMasks::cell_bit); false when no bit is set.
+bool cell_mask_box(const uint64_t* words, BrickCellBox* box);
+
 class EntryMap {
  public:
   static constexpr int kTile = 4;  // pixels a side
 
-  // For this camera, over the grid's bricks for which matters(b) holds. Perspective views from
-  // outside the grid's box only: for others (orthographic, an eye inside the box, a brick
-  // that matters reaching behind the eye) every bound is 0. Allocates only when the number of
-  // tiles grows.
+  // For this camera, over the grid's bricks for which matters(b) holds, or matters(b, &box),
+  // which may narrow the box of the brick's cells that matter (a surface's crossings in a
+  // corner of its brick bound the rays from there, not from the brick's nearest face).
+  // Perspective views from outside the grid's box only: for others (orthographic, an eye
+  // inside the box, a brick that matters reaching behind the eye) every bound is 0. Allocates
+  // only when the number of tiles grows.
   template <class Matters>
   void build(const RenderVolume& grid, const Camera& camera, Matters&& matters);
   void disable() { enabled_ = false; }
@@ -31,17 +44,28 @@ class EntryMap {
   // No brick that matters lies closer than this along the ray (patient mm from its origin):
   // 0 when unknown, INFINITY when the ray meets none. The ray is one of the camera's.
   double entry(const Ray& ray) const;
+  // The same for the camera's ray through the centre of pixel (x, y) of its image, with x and
+  // y inside it, looked up without the ray.
+  double pixel_entry(int x, int y) const {
+    if (!enabled_) return 0.0;
+    return t_[size_t(std::min(tiles_y_ - 1, y / kTile)) * size_t(tiles_x_) +
+              size_t(std::min(tiles_x_ - 1, x / kTile))];
+  }
 
  private:
   // Starts a build; false when bounds cannot be had for this camera and grid.
   bool begin(const RenderVolume& grid, const Camera& camera);
-  // Lowers the tiles that brick b's projection may cover to its distance bound; false when
-  // the brick reaches behind the eye.
-  bool add_brick(const RenderVolume& grid, const glm::ivec3& brick);
+  // Lowers the tiles that the projection of the brick's cells in `box` may cover to their
+  // distance bound; false when they reach behind the eye.
+  bool add_brick(const RenderVolume& grid, const glm::ivec3& brick, const BrickCellBox& box);
 
   bool enabled_ = false;
   Camera camera_;
   glm::dmat4 T_patient_index_{1.0};
+  // The grid's axes are orthogonal in patient space (any spacing, rotated or flipped): a box's
+  // nearest point to the eye is then the eye clamped to it in index space.
+  bool orthogonal_ = false;
+  glm::dvec3 eye_index_{0.0};
   int tiles_x_ = 0, tiles_y_ = 0;
   std::vector<double> t_;  // per tile, row-major
 };
@@ -53,11 +77,18 @@ void EntryMap::build(const RenderVolume& grid, const Camera& camera, Matters&& m
   size_t b = 0;
   for (int z = 0; z < n.z; ++z)
     for (int y = 0; y < n.y; ++y)
-      for (int x = 0; x < n.x; ++x, ++b)
-        if (matters(b) && !add_brick(grid, {x, y, z})) {
+      for (int x = 0; x < n.x; ++x, ++b) {
+        BrickCellBox box;
+        bool m;
+        if constexpr (std::is_invocable_v<Matters&, size_t, BrickCellBox*>)
+          m = matters(b, &box);
+        else
+          m = matters(b);
+        if (m && !add_brick(grid, {x, y, z}, box)) {
           enabled_ = false;
           return;
         }
+      }
 }
 
 }  // namespace vista

@@ -20,6 +20,12 @@ class FrameRenderer::CameraSource final : public SampleSource {
     counters_->add(c);
     return px;
   }
+  void sample_row(int x0, int y, int step, int n, PixelResult* out, int stride) const override {
+    if (!counters_) return caster_.cast_row(x0, y, step, n, out, stride);
+    RayCounters c;
+    caster_.cast_row(x0, y, step, n, out, stride, c);
+    counters_->add(c);
+  }
 
  private:
   const RayCaster& caster_;

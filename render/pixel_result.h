@@ -29,6 +29,17 @@ struct PixelResult {
   VisibilityKnot knots[kVisibilityKnots];
 };
 
+// Makes *p what a ray that met nothing returns, leaving its visibility knots as they are (none
+// is read past knot_count): a third of the record, for the rays of tiles nothing lies in.
+inline void set_missed(PixelResult* p) {
+  p->color = glm::vec3(0.0f);
+  p->alpha = 0.0f;
+  p->depth = INFINITY;
+  p->mip_value = -INFINITY;
+  p->surfaces = 0;
+  p->knot_count = 0;
+}
+
 // Folds one composited surface into a PixelResult::surfaces hash.
 inline uint32_t add_surface(uint32_t hash, uint32_t surface_code) {
   return (hash ^ (surface_code + 1u)) * 0x9E3779B1u + 0x7F4A7C15u;

@@ -151,9 +151,23 @@ bool RayCaster::begin_frame_deferred(const RenderScene& scene, const Camera& cam
   if (scene.anatomy && (iso_bounds || (entry_map_on_ && (variant_ == Variant::anatomy_iso ||
                                                          variant_ == Variant::anatomy_dvr ||
                                                          variant_ == Variant::merged_dvr))))
-    entry_.build(*scene.anatomy, camera, [&](size_t b) {
-      return !anatomy_range_is_empty(scene, brick_range(scene, b), -INFINITY, structures_bound,
-                                     false);
+    entry_.build(*scene.anatomy, camera, [&](size_t b, BrickCellBox* box) {
+      if (anatomy_range_is_empty(scene, brick_range(scene, b), -INFINITY, structures_bound, false))
+        return false;
+      // A structure's boundary is read cell by cell, anywhere in the brick.
+      if (structures_bound && boundary_in_brick(b)) return true;
+      // Else only the cells a surface may cross, or the transfer function may show, matter.
+      uint64_t cells[8];
+      if (masks_) {
+        for (int w = 0; w < 8; ++w) cells[w] = masks_->solve(b, 0)[w];
+        for (size_t i = 1; i < scene.anatomy_surfaces.size(); ++i)
+          for (int w = 0; w < 8; ++w) cells[w] |= masks_->solve(b, i)[w];
+      } else if (transfer_masks_) {
+        for (int w = 0; w < 8; ++w) cells[w] = transfer_masks_->cells(b)[w];
+      } else {
+        return true;
+      }
+      return cell_mask_box(cells, box);
     });
   const bool dose_bound =
       iso_bounds || (entry_map_on_ && !few_rays && variant_ == Variant::merged_dvr);
@@ -174,6 +188,8 @@ bool RayCaster::begin_frame_deferred(const RenderScene& scene, const Camera& cam
   }
   // The general walk starts at the nearest bound, so a grid whose bound cannot be had bounds
   // nothing. (The merged walks take each grid's own: 0 where it has none.)
+  misses_by_bound_ =
+      entry_.enabled() && (variant_ == Variant::anatomy_iso || variant_ == Variant::anatomy_dvr);
   general_entry_ = general_iso && iso_bounds && (!scene.anatomy || entry_.enabled()) &&
                    (!scene.dose || scene.dose_surfaces.empty() || dose_entry_.enabled());
   return rebuild;
@@ -191,6 +207,26 @@ void RayCaster::cut_away_range(const Ray& ray, double* t_min, double* t_max) con
   else
     *t_max = std::min(*t_max, -d0 / dn);
 }
+
+template <bool kCount>
+void RayCaster::cast_row_impl(int x0, int y, int step, int n, PixelResult* out, int stride,
+                              RayCounters* counters) const {
+  const Camera& cam = *camera_;
+  const bool bounded = misses_by_bound_ && y < cam.height;
+  for (int k = 0; k < n; ++k, out += stride) {
+    const int x = x0 + k * step;
+    if (bounded && x < cam.width && entry_.pixel_entry(x, y) == INFINITY) {
+      set_missed(out);
+      if (kCount) ++counters->rays;
+      continue;
+    }
+    *out = cast_impl<kCount>(cam.ray(x + 0.5, y + 0.5), counters);
+  }
+}
+template void RayCaster::cast_row_impl<false>(int, int, int, int, PixelResult*, int,
+                                              RayCounters*) const;
+template void RayCaster::cast_row_impl<true>(int, int, int, int, PixelResult*, int,
+                                             RayCounters*) const;
 
 template <bool kCount>
 PixelResult RayCaster::cast_impl(const Ray& ray, RayCounters* counters) const {

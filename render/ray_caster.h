@@ -44,6 +44,17 @@ class RayCaster {
     return cast_impl<true>(ray, &counters);
   }
 
+  // The rays of the frame's camera through pixel centres (x0 + k step + 0.5, y + 0.5), k < n,
+  // into out[k stride]: what cast() of each returns, but a ray of a tile that the entry bounds
+  // say meets nothing is not made at all (most of an image's rays, past the silhouette).
+  void cast_row(int x0, int y, int step, int n, PixelResult* out, int stride) const {
+    cast_row_impl<false>(x0, y, step, n, out, stride, nullptr);
+  }
+  void cast_row(int x0, int y, int step, int n, PixelResult* out, int stride,
+                RayCounters& counters) const {
+    cast_row_impl<true>(x0, y, step, n, out, stride, &counters);
+  }
+
   const RenderScene& scene() const { return *scene_; }
   const Camera& camera() const { return *camera_; }
 
@@ -69,6 +80,9 @@ class RayCaster {
   // Counting is compiled out of the frames that are timed.
   template <bool kCount>
   PixelResult cast_impl(const Ray& ray, RayCounters* counters) const;
+  template <bool kCount>
+  void cast_row_impl(int x0, int y, int step, int n, PixelResult* out, int stride,
+                     RayCounters* counters) const;
   // The specialised walks (anatomy_caster.cpp), for a ray already found finite.
   // kMerged: with the structures, the dose grid's surfaces and the polygons merged in.
   template <bool kCount, bool kMerged>
@@ -112,6 +126,8 @@ class RayCaster {
   EntryMap structure_entry_;  // the visible structures' boundaries, for the merged DVR walk
   bool entry_map_on_ = true;
   bool general_entry_ = false;  // the general walk starts at the grids' entry bounds
+  // A ray whose anatomy bound is INFINITY meets nothing: the anatomy-only walks, bounds built.
+  bool misses_by_bound_ = false;
 
   const RenderScene* scene_ = nullptr;
   const CellMasks* masks_ = nullptr;               // the scene's, when they answer for this frame

@@ -253,8 +253,9 @@ TEST(CellMasks, FramesWithAndWithoutMasksAreIdentical) {
     hits += std::isfinite(a.depth);
   }
   EXPECT_GT(hits, 1000);
-  // The same segments walked and cubics solved, far fewer cells read.
-  EXPECT_EQ(masked.segments, plain.segments);
+  // The same cubics solved, far fewer cells read, and no more segments walked (the rays' entry
+  // bounds, narrowed to the cells a surface may cross, start some rays later).
+  EXPECT_LE(masked.segments, plain.segments);
   EXPECT_EQ(masked.cubics_solved, plain.cubics_solved);
   EXPECT_LT(masked.cells_loaded * 2, plain.cells_loaded);
 }

@@ -1,6 +1,6 @@
 // The per-tile entry bound: never beyond the first brick that matters (checked against a slab
-// test of every such brick), not trivially zero, off where it cannot be had, and images with it
-// equal to images without it.
+// test of every such brick), nor, narrowed to the cells that matter, beyond the first such cell;
+// not trivially zero, off where it cannot be had, and images with it equal to images without it.
 #include "render/entry_map.h"
 
 #include <gtest/gtest.h>
@@ -107,6 +107,107 @@ TEST(EntryMap, NeverBeyondTheFirstBrickThatMattersAndNotTriviallyZero) {
   EXPECT_GT(infinite, missed_all / 2) << "rays that meet no brick should mostly be told so";
 }
 
+// The box of a mask's set bits, against every bit tested one by one.
+TEST(EntryMap, CellMaskBoxIsTheBoxOfTheSetBits) {
+  std::mt19937 rng(3);
+  uint64_t words[8] = {};
+  BrickCellBox box;
+  EXPECT_FALSE(cell_mask_box(words, &box));
+  for (int trial = 0; trial < 2000; ++trial) {
+    std::fill(words, words + 8, uint64_t(0));
+    const int bits = 1 + int(rng() % (trial % 3 == 0 ? 3 : 40));
+    glm::ivec3 lo(8), hi(-1);
+    for (int k = 0; k < bits; ++k) {
+      const glm::ivec3 c(int(rng() % 8), int(rng() % 8), int(rng() % 8));
+      const int bit = CellMasks::cell_bit(c);
+      words[bit >> 6] |= uint64_t(1) << (bit & 63);
+      lo = glm::min(lo, c);
+      hi = glm::max(hi, c);
+    }
+    ASSERT_TRUE(cell_mask_box(words, &box));
+    ASSERT_EQ(box.lo, lo) << "trial " << trial;
+    ASSERT_EQ(box.hi, hi) << "trial " << trial;
+  }
+}
+
+// Narrowed to the cells the surface may cross, the bound is never beyond the first such cell
+// a ray enters (a slab test of every one), on a grid with orthogonal axes (the box's nearest
+// point) and on a sheared one (its bounding sphere), and it is tighter than the bricks' bound.
+TEST(EntryMap, NeverBeyondTheFirstCellThatMatters) {
+  for (const bool sheared : {false, true}) {
+    SCOPED_TRACE(sheared ? "sheared grid" : "orthogonal grid");
+    GridGeometry g = test::cube_grid(45);
+    g.spacing = {1.0, 1.3, 0.8};
+    g.origin = {-10, 5, 2};
+    if (sheared) g.direction[1] = glm::normalize(glm::dvec3(0.3, 1.0, 0.1));
+    const glm::dvec3 c = g.patient_from_index({17.3, 26.1, 22.7});
+    test::IsoScene s(
+        test::sampled_volume(g, [&](const glm::dvec3& p) { return glm::length(p - c); }),
+        {{9.0f, {1, 1, 1}, 1.0f}});
+    const RenderVolume& v = *s.volume;
+    const CellMasks& masks = *s.masks;
+    // The cells that matter, as index boxes.
+    std::vector<glm::ivec3> cells;
+    const glm::ivec3 n = v.bricks().bricks;
+    for (int z = 0; z < n.z * kBrickCells; ++z)
+      for (int y = 0; y < n.y * kBrickCells; ++y)
+        for (int x = 0; x < n.x * kBrickCells; ++x) {
+          const glm::ivec3 cell(x, y, z);
+          if (glm::any(glm::greaterThanEqual(cell, v.geometry().dims - 1))) continue;
+          const glm::ivec3 b = cell / kBrickCells;
+          const size_t brick = size_t(b.x) + size_t(n.x) * (size_t(b.y) + size_t(n.y) * b.z);
+          if (CellMasks::test(masks.solve(brick, 0), CellMasks::cell_bit(cell)))
+            cells.push_back(cell);
+        }
+    ASSERT_GT(cells.size(), 500u);
+    auto first_cell = [&](const Ray& ray) {
+      const glm::dmat4& T = v.T_index_patient();
+      const glm::dvec3 o(T * glm::dvec4(ray.origin, 1.0)), d(glm::dmat3(T) * ray.direction);
+      double best = INFINITY;
+      for (const glm::ivec3& cell : cells) {
+        double t0 = 0.0, t1 = INFINITY;
+        for (int a = 0; a < 3; ++a) {
+          double ta = (cell[a] - o[a]) / d[a], tb = (cell[a] + 1 - o[a]) / d[a];
+          if (ta > tb) std::swap(ta, tb);
+          t0 = std::max(t0, ta);
+          t1 = std::min(t1, tb);
+        }
+        if (t0 <= t1) best = std::min(best, t0);
+      }
+      return best;
+    };
+    const glm::dvec3 centre = v.geometry().patient_from_index({22, 22, 22});
+    std::mt19937 rng(11);
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    int hits = 0, tighter = 0;
+    double sum_boxed = 0.0, sum_bricks = 0.0;
+    for (const glm::dvec3 dir :
+         {glm::dvec3(1, 0.1, 0.05), glm::dvec3(0.3, 0.5, -1), glm::dvec3(-1, -1, -1)}) {
+      const Camera cam =
+          perspective_camera(centre + glm::normalize(dir) * 90.0, centre, {0, 0, 1}, 14, 64, 48);
+      EntryMap boxed, bricks;
+      boxed.build(v, cam, [&](size_t b, BrickCellBox* box) {
+        return cell_mask_box(masks.solve(b, 0), box);
+      });
+      bricks.build(v, cam, [&](size_t b) { return matters(v, b, 9.0f); });
+      ASSERT_TRUE(boxed.enabled());
+      for (int k = 0; k < 700; ++k) {
+        const Ray ray = cam.ray(u(rng) * cam.width, u(rng) * cam.height);
+        const double truth = first_cell(ray), bound = boxed.entry(ray);
+        if (std::isinf(truth)) continue;
+        ++hits;
+        ASSERT_LE(bound, truth) << "ray " << k;
+        sum_boxed += bound;
+        sum_bricks += bricks.entry(ray);
+        tighter += bound > bricks.entry(ray);
+      }
+    }
+    EXPECT_GT(hits, 500);
+    EXPECT_GT(sum_boxed, sum_bricks);
+    EXPECT_GT(tighter, hits / 4);
+  }
+}
+
 TEST(EntryMap, OffWhereNoBoundCanBeHad) {
   test::IsoScene s = sphere_scene();
   const RenderVolume& v = *s.volume;
@@ -173,6 +274,60 @@ TEST(EntryMap, ImagesAreTheSameWithAndWithoutIt) {
         }
       EXPECT_GT(shown, 100);
     }
+  }
+}
+
+// A row cast at once equals its rays cast one by one (every field, the knots a ray recorded),
+// though the rays of tiles no brick that matters projects onto are never made; counted rays
+// include them.
+TEST(EntryMap, RowsCastLikeTheirRaysWithoutMakingThoseThatMeetNothing) {
+  test::IsoScene s = sphere_scene();
+  const glm::dvec3 centre = s.volume->geometry().patient_from_index({22, 22, 22});
+  s.scene.transfer_function = TransferFunction(
+      {{0, {1, 1, 1}, 0}, {7, {1, 1, 1}, 0}, {9, {1, 0.8f, 0.6f}, 0.4f}, {11, {1, 1, 1}, 0}},
+      "test");
+  s.scene.dvr_step_mm = 0.7f;
+  for (RenderMode mode : {RenderMode::isosurface, RenderMode::dvr_shaded}) {
+    s.scene.mode = mode;
+    s.rebuild_masks();
+    const Camera cam = perspective_camera(centre + glm::dvec3(50, 12, 6), centre, {0, 0, 1}, 40, 52,
+                                          41);  // sizes that are not whole tiles
+    RayCaster caster;
+    caster.begin_frame(s.scene, cam);
+    ASSERT_TRUE(caster.variant() == RayCaster::Variant::anatomy_iso ||
+                caster.variant() == RayCaster::Variant::anatomy_dvr);
+    int missed = 0, shown = 0;
+    for (const int step : {1, 3}) {
+      // One lattice row past the image's last column and row, as the lattice reaches.
+      for (int y = 0; y <= cam.height; y += step) {
+        const int n = cam.width / step + 1;
+        std::vector<PixelResult> row(size_t(n) * 2);
+        RayCounters counted;
+        caster.cast_row(0, y, step, n, row.data(), 2, counted);
+        EXPECT_EQ(counted.rays, n);
+        for (int k = 0; k < n; ++k) {
+          const PixelResult& a = row[size_t(k) * 2];
+          const PixelResult b = caster.cast(cam.ray(k * step + 0.5, y + 0.5));
+          const std::string at = std::to_string(k * step) + "," + std::to_string(y);
+          ASSERT_EQ(a.color, b.color) << at;
+          ASSERT_EQ(a.alpha, b.alpha) << at;
+          ASSERT_EQ(a.depth, b.depth) << at;
+          ASSERT_EQ(a.mip_value, b.mip_value) << at;
+          ASSERT_EQ(a.surfaces, b.surfaces) << at;
+          ASSERT_EQ(a.knot_count, b.knot_count) << at;
+          for (int q = 0; q < a.knot_count; ++q) {
+            ASSERT_EQ(a.knots[q].t, b.knots[q].t) << at;
+            ASSERT_EQ(a.knots[q].alpha, b.knots[q].alpha) << at;
+            ASSERT_EQ(a.knots[q].color, b.knots[q].color) << at;
+          }
+          shown += b.alpha > 0.0f;
+          missed += caster.entry_map().pixel_entry(std::min(k * step, cam.width - 1),
+                                                   std::min(y, cam.height - 1)) == INFINITY;
+        }
+      }
+    }
+    EXPECT_GT(shown, 200);
+    EXPECT_GT(missed, 200);
   }
 }
 
