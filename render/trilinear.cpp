@@ -69,6 +69,20 @@ int critical_points(const RayCubic& f, double s_end, double out[2]) {
   return m;
 }
 
+// The range of f's Bernstein coefficients on [0, s_end], within which f stays there, and a
+// margin far beyond the rounding of evaluating f (1e-9 of its terms).
+struct BernsteinRange {
+  double lo, hi, margin;
+};
+BernsteinRange bernstein_range(const RayCubic& f, double s_end) {
+  // f(s_end x) = a0 + c1 x + c2 x^2 + c3 x^3 on x in [0, 1].
+  const double c1 = f.a1 * s_end, c2 = f.a2 * s_end * s_end, c3 = f.a3 * s_end * s_end * s_end;
+  const double b1 = f.a0 + c1 / 3.0, b2 = f.a0 + (2.0 * c1 + c2) / 3.0, b3 = f.a0 + c1 + c2 + c3;
+  return {std::min(std::min(f.a0, b1), std::min(b2, b3)),
+          std::max(std::max(f.a0, b1), std::max(b2, b3)),
+          1e-9 * (std::abs(f.a0) + std::abs(c1) + std::abs(c2) + std::abs(c3) + 1.0)};
+}
+
 int8_t side_of(double g) {
   return g >= 0.0 ? 1 : -1;
 }
@@ -100,6 +114,16 @@ double refine_root(const RayCubic& f, double iso, double a, double b, double fa)
 int ray_cubic_crossings(const RayCubic& f, double iso, double s_end, int8_t* side,
                         double roots[kMaxCubicCrossings], double tolerance) {
   if (!(s_end >= 0.0)) return 0;
+  // Most cells a surface may cross hold no crossing of this ray: f stays on one side of iso by
+  // far more than the rounding of the values below, so they would all lie on that side. Where
+  // the side carried agrees (or none is), no root is found and that side is kept, as below,
+  // without critical points; where it disagrees, below reports the crossing at the start.
+  const BernsteinRange range = bernstein_range(f, s_end);
+  const int8_t clear = range.lo - range.margin > iso ? 1 : (range.hi + range.margin < iso ? -1 : 0);
+  if (clear != 0 && (*side == 0 || *side == clear)) {
+    *side = clear;
+    return 0;
+  }
   double knots[4];
   int nk = 0;
   knots[nk++] = 0.0;
@@ -157,11 +181,8 @@ double ray_cubic_max(const RayCubic& f, double s_end, double* at) {
 }
 
 bool ray_cubic_stays_below(const RayCubic& f, double s_end, double floor) {
-  // f(s_end x) = a0 + c1 x + c2 x^2 + c3 x^3 on x in [0, 1].
-  const double c1 = f.a1 * s_end, c2 = f.a2 * s_end * s_end, c3 = f.a3 * s_end * s_end * s_end;
-  const double b1 = f.a0 + c1 / 3.0, b2 = f.a0 + (2.0 * c1 + c2) / 3.0, b3 = f.a0 + c1 + c2 + c3;
-  const double margin = 1e-9 * (std::abs(f.a0) + std::abs(c1) + std::abs(c2) + std::abs(c3) + 1.0);
-  return std::max(std::max(f.a0, b1), std::max(b2, b3)) + margin <= floor;
+  const BernsteinRange range = bernstein_range(f, s_end);
+  return range.hi + range.margin <= floor;
 }
 
 }  // namespace vista

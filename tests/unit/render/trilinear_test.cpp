@@ -215,6 +215,44 @@ TEST(RayCubic, RootsOnSegmentEndsAreReportedOnce) {
   EXPECT_EQ(ray_cubic_crossings(next, 1.0, 1.0, &side, r), 0);
 }
 
+// A cell the surface does not cross (f on one side of the iso everywhere, by far more than
+// rounding, as most cells of a surface's masks are) keeps the side it is on; where the side
+// carried in is the other one, the crossing at the face they share is still reported.
+TEST(RayCubic, CellsClearOfTheSurfaceKeepOrReportTheCarriedSide) {
+  double r[kMaxCubicCrossings];
+  RayCubic above, below, dipping;  // 5 + s; -5 + s; s^2 - s + 0.26 (> 0, dips to 0.01)
+  above.a0 = 5.0;
+  above.a1 = 1.0;
+  below.a0 = -5.0;
+  below.a1 = 1.0;
+  dipping.a0 = 0.26;
+  dipping.a1 = -1.0;
+  dipping.a2 = 1.0;
+  for (const int carried : {0, 1}) {
+    int8_t side = int8_t(carried);
+    EXPECT_EQ(ray_cubic_crossings(above, 0.0, 1.0, &side, r), 0);
+    EXPECT_EQ(side, 1);
+    side = int8_t(carried);
+    EXPECT_EQ(ray_cubic_crossings(dipping, 0.0, 1.0, &side, r), 0);
+    EXPECT_EQ(side, 1);
+  }
+  int8_t side = -1;
+  ASSERT_EQ(ray_cubic_crossings(above, 0.0, 1.0, &side, r), 1);
+  EXPECT_EQ(r[0], 0.0);
+  EXPECT_EQ(side, 1);
+  side = 1;
+  ASSERT_EQ(ray_cubic_crossings(below, 0.0, 1.0, &side, r), 1);
+  EXPECT_EQ(r[0], 0.0);
+  EXPECT_EQ(side, -1);
+  side = 0;
+  EXPECT_EQ(ray_cubic_crossings(below, 0.0, 1.0, &side, r), 0);
+  EXPECT_EQ(side, -1);
+  // Its Bernstein coefficients straddle the iso though it stays above: solved, not passed. An
+  // iso of 0.02, above its lowest value, it crosses twice.
+  side = 1;
+  EXPECT_EQ(ray_cubic_crossings(dipping, 0.02, 1.0, &side, r), 2);
+}
+
 TEST(RayCubic, CrossingHiddenByRoundingAtACellFaceIsFound) {
   // Cell A's cubic ends a hair below the iso; cell B's starts a hair above it. Comparing
   // samples inside each cell would see no sign change anywhere.
