@@ -481,14 +481,18 @@ template <bool kCount>
             count(&RayCounters::segments);
             return true;
           }
-          walk_boxes(r, 1, bb * kBrickCells, last_of(bb, kBrickCells, a.cells), t, t_end,
+          const glm::ivec3 first = bb * kBrickCells;
+          const uint16_t* block = u16 ? grid.brick_block16(bb) : nullptr;
+          walk_boxes(r, 1, first, last_of(bb, kBrickCells, a.cells), t, t_end,
                      [&](const glm::ivec3& cell, double t0, double t1) {
                        const double len = t1 - t0;
                        if (!(len > 0.0)) return true;
                        count(&RayCounters::segments);
                        count(&RayCounters::cells_loaded);
                        // A trilinear cell stays within its corners' range.
-                       if (u16 && int(grid.cell_max_u16(cell.x, cell.y, cell.z)) <= whole_max)
+                       if (u16 && int(RenderVolume::block_cell_max_u16(
+                                      block, cell.x - first.x, cell.y - first.y,
+                                      cell.z - first.z)) <= whole_max)
                          return true;
                        float c[8];
                        grid.cell_corners(cell.x, cell.y, cell.z, c);
@@ -506,18 +510,13 @@ template <bool kCount>
           return true;
         });
   };
-  // Highest first among the gathered blocks that may still raise the maximum.
+  // Highest first among the gathered blocks that may still raise the maximum: sorted once (the
+  // maximum only rises, so the first at or below it ends the walk).
   auto drain = [&] {
-    for (;;) {
-      int best = -1;
-      for (int i = 0; i < n_stretches; ++i)
-        if (double(stretches[i].hi) > mip_max && (best < 0 || stretches[i].hi > stretches[best].hi))
-          best = i;
-      if (best < 0) break;
-      const Stretch st = stretches[best];
-      stretches[best] = stretches[--n_stretches];
-      walk_block(st);
-    }
+    for (int i = 1; i < n_stretches; ++i)
+      for (int j = i; j > 0 && stretches[j].hi > stretches[j - 1].hi; --j)
+        std::swap(stretches[j], stretches[j - 1]);
+    for (int i = 0; i<n_stretches&& double(stretches[i].hi)> mip_max; ++i) walk_block(stretches[i]);
     n_stretches = 0;
   };
   auto walk = [&] {

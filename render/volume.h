@@ -98,6 +98,17 @@ class RenderVolume {
     for (int c = 1; c < 8; ++c) hi = std::max(hi, p[kBrickCorner[c]]);
     return hi;
   }
+  // The same for a walk inside one brick, which finds the brick's block (brick_block16) once:
+  // the cell at place (x, y, z) in the brick.
+  const uint16_t* brick_block16(const glm::ivec3& brick) const {
+    return bricked16_.data() + brick_base(brick.x, brick.y, brick.z);
+  }
+  static uint16_t block_cell_max_u16(const uint16_t* block, int x, int y, int z) {
+    const uint16_t* p = block + x + y * kApron + z * kApron2;
+    uint16_t hi = p[0];
+    for (int c = 1; c < 8; ++c) hi = std::max(hi, p[kBrickCorner[c]]);
+    return hi;
+  }
   float min_value() const { return min_; }
   // Value range per brick, rebuilt whenever the voxels are (re)set.
   const BrickGrid& bricks() const { return bricks_; }

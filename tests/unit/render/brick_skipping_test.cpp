@@ -2,6 +2,8 @@
 // agree in every mode, on the full multimodal demo scene.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include "core/error.h"
 #include "firmware-host/session/builtin_scenes.h"
 #include "firmware-host/session/scene_loader.h"
@@ -88,6 +90,11 @@ TEST(RenderVolume, SixteenBitGridsReadAsTheirFloatCopies) {
         a.cell_corners(i, j, k, ca);
         b.cell_corners(i, j, k, cb);
         for (int q = 0; q < 8; ++q) ASSERT_EQ(ca[q], cb[q]) << i << "," << j << "," << k;
+        // The largest corner, from the cell and from its brick's block, is the floats' largest.
+        const uint16_t hi = a.cell_max_u16(i, j, k);
+        EXPECT_EQ(float(hi), *std::max_element(cb, cb + 8));
+        const glm::ivec3 cell(i, j, k), brick = cell / kBrickCells, in = cell % kBrickCells;
+        EXPECT_EQ(RenderVolume::block_cell_max_u16(a.brick_block16(brick), in.x, in.y, in.z), hi);
       }
   float va = 0, vb = 0;
   const glm::dvec3 p(5.3, 4.1, 11.7);
