@@ -2,9 +2,11 @@
 #include "render/cell_masks.h"
 
 #include <algorithm>
+#include <atomic>
 
 #include "core/error.h"
 #include "render/render_scene.h"
+#include "render/slice_masks.h"
 #include "render/worker_pool.h"
 
 namespace vista {
@@ -14,8 +16,9 @@ constexpr int kB = kBrickCells;
 using BrickRanges = float[kB][kB][kB];  // [z][y][x] of a brick's cells
 
 // Calls brick(b, first, n, lo, hi) with the corner ranges of every cell of each brick b (the
-// first n per axis are the volume's; first is its first cell), brick layers in parallel: each
-// brick's words are its own. A brick's ranges come from its block by pairs along x, then y,
+// first n per axis are the volume's; first is its first cell), rows of bricks in parallel,
+// handed out one at a time (the bricks that need it gather where the surface is): each brick's
+// words are its own. A brick's ranges come from its block by pairs along x, then y,
 // then z (three min and max a cell instead of eight), in loops the compiler vectorises.
 // Bricks for which needs(b) is false are passed over: the caller settles them from the
 // brick's range alone.
@@ -25,10 +28,12 @@ void for_each_brick_ranges(const RenderVolume& volume, Needs&& needs, Brick&& br
   const glm::ivec3 dims = volume.geometry().dims;
   const glm::ivec3 nb = volume.bricks().bricks;
   WorkerPool pool;
-  parallel_for(pool, nb.z, [&](int bz) {
+  std::atomic<int> next_row{0};
+  auto rows = [&](int) {
     float v[A][A][A], lo_x[A][A][B], hi_x[A][A][B], lo_y[A][B][B], hi_y[A][B][B];
     BrickRanges lo, hi;
-    for (int by = 0; by < nb.y; ++by)
+    for (int row; (row = next_row.fetch_add(1)) < nb.y * nb.z;) {
+      const int by = row % nb.y, bz = row / nb.y;
       for (int bx = 0; bx < nb.x; ++bx) {
         const glm::ivec3 first = glm::ivec3(bx, by, bz) * kBrickCells;
         const size_t b = volume.bricks().index(first);
@@ -54,7 +59,9 @@ void for_each_brick_ranges(const RenderVolume& volume, Needs&& needs, Brick&& br
             }
         brick(b, first, glm::min(first + kBrickCells, dims - 1) - first, lo, hi);
       }
-  });
+    }
+  };
+  pool.run(rows);
 }
 
 // The same, cell by cell: cell(brick, cell, lo, hi) for each of the volume's cells.
@@ -68,6 +75,13 @@ void for_each_cell_range(const RenderVolume& volume, Needs&& needs, Cell&& cell)
                               for (int x = 0; x < n.x; ++x)
                                 cell(b, first + glm::ivec3(x, y, z), lo[z][y][x], hi[z][y][x]);
                         });
+}
+
+// The bits x + 8 y of a brick's slice that are the volume's cells (`cells` per axis).
+uint64_t slice_in_volume(const glm::ivec3& cells) {
+  const uint64_t row = (uint64_t(1) << cells.x) - 1;
+  const uint64_t rows = cells.y == kB ? ~uint64_t(0) : (uint64_t(1) << (8 * cells.y)) - 1;
+  return row * 0x0101010101010101u & rows;
 }
 
 void set_bit(uint64_t* words, int bit) {
@@ -112,49 +126,39 @@ CellMasks CellMasks::build(const RenderVolume& volume, const std::vector<float>&
         }
       }
   // Each slice's 64 cells at once, as side_without_solving decides one (NaN included): inside
-  // where lo >= iso, to solve where neither that nor hi < iso holds.
+  // where lo >= iso, to solve where neither that nor hi < iso holds. Then the brick's columns:
+  // word z of its mask is its slice z, bit x + 8 y, so the projection along z ORs the words,
+  // along y ORs each word's bytes into byte z, along x marks byte y of word z. (A brick no
+  // surface crosses has nothing to solve: no columns.)
+  const size_t brick_count = size_t(nb.x) * nb.y * nb.z;
+  m.columns_.assign(brick_count * 3, 0);
   for_each_brick_ranges(volume, straddles,
                         [&](size_t b, const glm::ivec3&, const glm::ivec3& cells,
                             const BrickRanges& lo, const BrickRanges& hi) {
-                          const uint64_t row = (uint64_t(1) << cells.x) - 1;
+                          const uint64_t in_volume = slice_in_volume(cells);
                           for (size_t s = 0; s < n; ++s) {
-                            const float iso = isovalues[s];
                             uint64_t* words = m.bits_.data() + (b * n + s) * 16;
                             for (int z = 0; z < cells.z; ++z) {
-                              uint64_t solve = 0, inside = 0;
-                              for (int y = 0; y < cells.y; ++y) {
-                                uint64_t sy = 0, iy = 0;
-                                for (int x = 0; x < kB; ++x) {
-                                  const bool in = lo[z][y][x] >= iso;
-                                  iy |= uint64_t(in) << x;
-                                  sy |= uint64_t(!in && !(hi[z][y][x] < iso)) << x;
-                                }
-                                solve |= (sy & row) << (8 * y);
-                                inside |= (iy & row) << (8 * y);
-                              }
-                              words[z] = solve;
-                              words[8 + z] = inside;
+                              uint64_t inside, solve;
+                              iso_slice_masks(&lo[z][0][0], &hi[z][0][0], isovalues[s], &inside,
+                                              &solve);
+                              words[z] = solve & in_volume;
+                              words[8 + z] = inside & in_volume;
+                            }
+                          }
+                          uint64_t* col = m.columns_.data() + b * 3;
+                          for (int z = 0; z < kBrickCells; ++z) {
+                            uint64_t w = 0;
+                            for (size_t s = 0; s < n; ++s)
+                              w |= m.bits_[(b * n + s) * 16 + size_t(z)];
+                            col[2] |= w;
+                            for (int y = 0; y < kBrickCells; ++y) {
+                              const uint64_t x_bits = (w >> (8 * y)) & 0xffu;
+                              col[1] |= x_bits << (8 * z);
+                              if (x_bits != 0) col[0] |= uint64_t(1) << (y + 8 * z);
                             }
                           }
                         });
-  // Word z of a brick's mask is its slice z, bit x + 8 y: the projection along z ORs the
-  // words, along y ORs each word's bytes into byte z, along x marks byte y of word z.
-  const size_t brick_count = size_t(nb.x) * nb.y * nb.z;
-  m.columns_.assign(brick_count * 3, 0);
-  for (size_t b = 0; b < brick_count; ++b) {
-    if (!straddles(b)) continue;  // nothing to solve: no columns
-    uint64_t* col = m.columns_.data() + b * 3;
-    for (int z = 0; z < kBrickCells; ++z) {
-      uint64_t w = 0;
-      for (size_t s = 0; s < n; ++s) w |= m.bits_[(b * n + s) * 16 + size_t(z)];
-      col[2] |= w;
-      for (int y = 0; y < kBrickCells; ++y) {
-        const uint64_t row = (w >> (8 * y)) & 0xffu;
-        col[1] |= row << (8 * z);
-        if (row != 0) col[0] |= uint64_t(1) << (y + 8 * z);
-      }
-    }
-  }
   return m;
 }
 
@@ -171,29 +175,21 @@ TransferMasks TransferMasks::build(const RenderVolume& volume, const TransferFun
   // Each slice's 64 cells at once, as transparent_over decides one (NaN included: shown).
   const std::vector<std::pair<float, float>>& runs = tf.transparent_runs();
   const bool none_shown = tf.points().empty();
-  for_each_brick_ranges(volume, may_show,
-                        [&](size_t b, const glm::ivec3&, const glm::ivec3& cells,
-                            const BrickRanges& lo, const BrickRanges& hi) {
-                          const uint64_t row = (uint64_t(1) << cells.x) - 1;
-                          uint64_t* words = m.bits_.data() + b * 8;
-                          uint64_t any = 0;
-                          for (int z = 0; z < cells.z; ++z) {
-                            uint64_t shown = 0;
-                            for (int y = 0; y < cells.y; ++y) {
-                              uint64_t sy = 0;
-                              for (int x = 0; x < kB; ++x) {
-                                bool transparent = none_shown;
-                                for (const auto& [a, c] : runs)
-                                  transparent |= (a <= lo[z][y][x]) & (hi[z][y][x] <= c);
-                                sy |= uint64_t(!transparent) << x;
-                              }
-                              shown |= (sy & row) << (8 * y);
-                            }
-                            words[z] = shown;
-                            any |= shown;
-                          }
-                          m.any_[b] = any != 0;
-                        });
+  for_each_brick_ranges(
+      volume, may_show,
+      [&](size_t b, const glm::ivec3&, const glm::ivec3& cells, const BrickRanges& lo,
+          const BrickRanges& hi) {
+        uint64_t* words = m.bits_.data() + b * 8;
+        uint64_t any = 0;
+        const uint64_t in_volume = slice_in_volume(cells);
+        for (int z = 0; z < cells.z && !none_shown; ++z) {
+          const uint64_t shown =
+              shown_slice_mask(&lo[z][0][0], &hi[z][0][0], runs.data(), runs.size()) & in_volume;
+          words[z] = shown;
+          any |= shown;
+        }
+        m.any_[b] = any != 0;
+      });
   return m;
 }
 

@@ -31,6 +31,24 @@ void each_cell_range(const RenderVolume& vol, F&& f) {
       }
 }
 
+// The places of a partial brick past the volume's last cell hold no bits: words(b) is brick
+// b's mask.
+template <class Words>
+void expect_no_bits_past_the_volume(const RenderVolume& vol, Words&& words) {
+  const glm::ivec3 nb = vol.bricks().bricks, cells = vol.geometry().dims - 1;
+  for (int bz = 0; bz < nb.z; ++bz)
+    for (int by = 0; by < nb.y; ++by)
+      for (int bx = 0; bx < nb.x; ++bx) {
+        const glm::ivec3 first = glm::ivec3(bx, by, bz) * kBrickCells;
+        const uint64_t* w = words(vol.bricks().index(first));
+        for (int bit = 0; bit < 512; ++bit) {
+          const glm::ivec3 cell = first + glm::ivec3(bit % 8, bit / 8 % 8, bit / 64);
+          if (glm::all(glm::lessThan(cell, cells))) continue;
+          ASSERT_FALSE(CellMasks::test(w, bit)) << "brick " << bx << "," << by << "," << bz;
+        }
+      }
+}
+
 TEST(CellMasks, BitsAreEachCellsOwnCornerTest) {
   // Dims that are not multiples of the brick size, integer values with plateaus at the isos.
   GridGeometry g;
@@ -56,6 +74,10 @@ TEST(CellMasks, BitsAreEachCellsOwnCornerTest) {
   });
   EXPECT_GT(solve, 100);
   EXPECT_GT(inside, 100);
+  for (size_t s = 0; s < isos.size(); ++s) {
+    expect_no_bits_past_the_volume(vol, [&](size_t b) { return m.solve(b, s); });
+    expect_no_bits_past_the_volume(vol, [&](size_t b) { return m.inside(b, s); });
+  }
 }
 
 TEST(CellMasks, SolveColumnsAreTheProjectionsOfEverySurfacesSolveCells) {
@@ -143,6 +165,7 @@ TEST(TransferMasks, BitsAreEachCellsOwnTransparencyTest) {
     hidden += !want;
   });
   for (size_t b = 0; b < any.size(); ++b) ASSERT_EQ(m.any(b), any[b]) << "brick " << b;
+  expect_no_bits_past_the_volume(vol, [&](size_t b) { return m.cells(b); });
   EXPECT_GT(shown, 100);
   EXPECT_GT(hidden, 100);
 }
