@@ -5,8 +5,8 @@
 #include <atomic>
 
 #include "core/error.h"
+#include "render/cell_mask_lanes.h"
 #include "render/render_scene.h"
-#include "render/slice_masks.h"
 #include "render/worker_pool.h"
 
 namespace vista {
@@ -18,19 +18,18 @@ using BrickRanges = float[kB][kB][kB];  // [z][y][x] of a brick's cells
 // Calls brick(b, first, n, lo, hi) with the corner ranges of every cell of each brick b (the
 // first n per axis are the volume's; first is its first cell), rows of bricks in parallel,
 // handed out one at a time (the bricks that need it gather where the surface is): each brick's
-// words are its own. A brick's ranges come from its block by pairs along x, then y,
-// then z (three min and max a cell instead of eight), in loops the compiler vectorises.
+// words are its own. A brick's ranges come from its block (brick_cell_ranges).
 // Bricks for which needs(b) is false are passed over: the caller settles them from the
 // brick's range alone.
 template <class Needs, class Brick>
 void for_each_brick_ranges(const RenderVolume& volume, Needs&& needs, Brick&& brick) {
-  constexpr int A = kB + 1, B = kB;
+  constexpr int A = kB + 1;
   const glm::ivec3 dims = volume.geometry().dims;
   const glm::ivec3 nb = volume.bricks().bricks;
   WorkerPool pool;
   std::atomic<int> next_row{0};
   auto rows = [&](int) {
-    float v[A][A][A], lo_x[A][A][B], hi_x[A][A][B], lo_y[A][B][B], hi_y[A][B][B];
+    float v[A][A][A];
     BrickRanges lo, hi;
     for (int row; (row = next_row.fetch_add(1)) < nb.y * nb.z;) {
       const int by = row % nb.y, bz = row / nb.y;
@@ -38,25 +37,12 @@ void for_each_brick_ranges(const RenderVolume& volume, Needs&& needs, Brick&& br
         const glm::ivec3 first = glm::ivec3(bx, by, bz) * kBrickCells;
         const size_t b = volume.bricks().index(first);
         if (!needs(b)) continue;
-        volume.brick_block(bx, by, bz, &v[0][0][0]);
-        for (int z = 0; z < A; ++z)
-          for (int y = 0; y < A; ++y)
-            for (int x = 0; x < B; ++x) {
-              lo_x[z][y][x] = std::min(v[z][y][x], v[z][y][x + 1]);
-              hi_x[z][y][x] = std::max(v[z][y][x], v[z][y][x + 1]);
-            }
-        for (int z = 0; z < A; ++z)
-          for (int y = 0; y < B; ++y)
-            for (int x = 0; x < B; ++x) {
-              lo_y[z][y][x] = std::min(lo_x[z][y][x], lo_x[z][y + 1][x]);
-              hi_y[z][y][x] = std::max(hi_x[z][y][x], hi_x[z][y + 1][x]);
-            }
-        for (int z = 0; z < B; ++z)
-          for (int y = 0; y < B; ++y)
-            for (int x = 0; x < B; ++x) {
-              lo[z][y][x] = std::min(lo_y[z][y][x], lo_y[z + 1][y][x]);
-              hi[z][y][x] = std::max(hi_y[z][y][x], hi_y[z + 1][y][x]);
-            }
+        if (volume.holds_u16()) {
+          brick_cell_ranges(volume.brick_block16({bx, by, bz}), &lo[0][0][0], &hi[0][0][0]);
+        } else {
+          volume.brick_block(bx, by, bz, &v[0][0][0]);
+          brick_cell_ranges(&v[0][0][0], &lo[0][0][0], &hi[0][0][0]);
+        }
         brick(b, first, glm::min(first + kBrickCells, dims - 1) - first, lo, hi);
       }
     }

@@ -80,6 +80,79 @@ TEST(CellMasks, BitsAreEachCellsOwnCornerTest) {
   }
 }
 
+// A 16-bit volume's masks (its ranges read from the 16-bit block) equal those of its float
+// copy, and NaN voxels are classified as the cells' ranges taken pairwise give them.
+TEST(CellMasks, SixteenBitAndNaNVoxelsAreClassifiedAsEachCellWouldBe) {
+  GridGeometry g;
+  g.dims = {19, 10, 13};
+  const size_t n = size_t(g.voxel_count());
+  std::vector<uint16_t> u16(n);
+  std::vector<float> as_float(n);
+  for (size_t i = 0; i < n; ++i) as_float[i] = u16[i] = uint16_t((i * 7919u) % 7u);
+  const RenderVolume a(ScalarVolume{g, u16}), b(g, as_float);
+  ASSERT_TRUE(a.holds_u16());
+  const std::vector<float> isos = {3.0f, 0.0f, 6.5f};
+  const CellMasks ma = CellMasks::build(a, isos), mb = CellMasks::build(b, isos);
+  const TransferFunction tf({{0, {1, 1, 1}, 0}, {2, {1, 1, 1}, 0}, {4, {1, 1, 1}, 1}}, "test");
+  const TransferMasks ta = TransferMasks::build(a, tf), tb = TransferMasks::build(b, tf);
+  const size_t bricks = a.bricks().lo.size();
+  for (size_t k = 0; k < bricks; ++k) {
+    for (size_t s = 0; s < isos.size(); ++s)
+      for (int w = 0; w < 8; ++w) {
+        ASSERT_EQ(ma.solve(k, s)[w], mb.solve(k, s)[w]) << "brick " << k;
+        ASSERT_EQ(ma.inside(k, s)[w], mb.inside(k, s)[w]) << "brick " << k;
+      }
+    for (int w = 0; w < 8; ++w) ASSERT_EQ(ta.cells(k)[w], tb.cells(k)[w]) << "brick " << k;
+  }
+  // NaN voxels: each straddling brick's masks are its cells classified from their ranges taken
+  // pairwise along x, then y, then z with std::min and std::max, as the scalar build took them.
+  std::vector<float> with_nan = as_float;
+  for (const glm::ivec3 v : {glm::ivec3(9, 4, 6), glm::ivec3(0, 0, 0), glm::ivec3(18, 9, 12),
+                             glm::ivec3(7, 7, 7), glm::ivec3(8, 2, 11)})
+    with_nan[size_t(b.offset(v.x, v.y, v.z))] = NAN;
+  const RenderVolume c(g, with_nan);
+  const CellMasks mc = CellMasks::build(c, {3.0f});
+  int checked = 0;
+  const glm::ivec3 nb = c.bricks().bricks;
+  for (int bz = 0; bz < nb.z; ++bz)
+    for (int by = 0; by < nb.y; ++by)
+      for (int bx = 0; bx < nb.x; ++bx) {
+        const glm::ivec3 first = glm::ivec3(bx, by, bz) * kBrickCells;
+        const size_t k = c.bricks().index(first);
+        if (side_without_solving(c.bricks().lo[k], c.bricks().hi[k], 3.0f) != 0) continue;
+        float v[9][9][9], lx[9][9][8], hx[9][9][8], ly[9][8][8], hy[9][8][8];
+        c.brick_block(bx, by, bz, &v[0][0][0]);
+        for (int z = 0; z < 9; ++z)
+          for (int y = 0; y < 9; ++y)
+            for (int x = 0; x < 8; ++x) {
+              lx[z][y][x] = std::min(v[z][y][x], v[z][y][x + 1]);
+              hx[z][y][x] = std::max(v[z][y][x], v[z][y][x + 1]);
+            }
+        for (int z = 0; z < 9; ++z)
+          for (int y = 0; y < 8; ++y)
+            for (int x = 0; x < 8; ++x) {
+              ly[z][y][x] = std::min(lx[z][y][x], lx[z][y + 1][x]);
+              hy[z][y][x] = std::max(hx[z][y][x], hx[z][y + 1][x]);
+            }
+        for (int z = 0; z < 8; ++z)
+          for (int y = 0; y < 8; ++y)
+            for (int x = 0; x < 8; ++x) {
+              const glm::ivec3 cell = first + glm::ivec3(x, y, z);
+              if (!glm::all(glm::lessThan(cell, g.dims - 1))) continue;
+              const float lo = std::min(ly[z][y][x], ly[z + 1][y][x]);
+              const float hi = std::max(hy[z][y][x], hy[z + 1][y][x]);
+              const int8_t side = side_without_solving(lo, hi, 3.0f);
+              const int bit = CellMasks::cell_bit(cell);
+              ASSERT_EQ(CellMasks::test(mc.solve(k, 0), bit), side == 0)
+                  << cell.x << "," << cell.y << "," << cell.z;
+              ASSERT_EQ(CellMasks::test(mc.inside(k, 0), bit), side > 0)
+                  << cell.x << "," << cell.y << "," << cell.z;
+              checked += std::isnan(lo) || std::isnan(hi);
+            }
+      }
+  EXPECT_GT(checked, 0) << "no NaN range was classified";
+}
+
 TEST(CellMasks, SolveColumnsAreTheProjectionsOfEverySurfacesSolveCells) {
   // Two spheres' shells on a grid that is not whole bricks: sparse cells to solve, so most
   // columns are clear and a wrong axis or bit order shows; whole and partial bricks far from

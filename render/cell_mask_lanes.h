@@ -1,6 +1,6 @@
-// A brick slice's 8 x 8 cells classified in SIMD lanes, against an isovalue or a transfer
-// function's transparent runs: the cell masks' inner loops, which packed a bit at a time cost as
-// much as finding the cells' ranges.
+// The cell masks' inner loops in SIMD lanes: a brick's cell ranges from its block of voxels, and
+// a slice's 8 x 8 cells classified against an isovalue or a transfer function's transparent
+// runs. Masks are rebuilt before the first frame after an edit, so these are its cost.
 #pragma once
 
 #include <cstddef>
@@ -8,6 +8,13 @@
 #include <utility>
 
 namespace vista {
+
+// The corner ranges of a brick's 8^3 cells (lo, hi indexed [z][y][x]) from its (8 + 1)^3 block
+// of voxels (x fastest): pairwise along x, then y, then z, each pair taken as std::min and
+// std::max take it (NaN included), so three min and max a cell instead of eight.
+void brick_cell_ranges(const float* block, float* lo, float* hi);
+// The same from a 16-bit block (RenderVolume::brick_block16), converted as it is read.
+void brick_cell_ranges(const uint16_t* block, float* lo, float* hi);
 
 // For the 64 cells of one slice of a brick (corner ranges lo, hi; cell x + 8 y at index
 // x + 8 y), bit x + 8 y of *inside where lo >= iso and of *solve where neither that nor hi < iso
