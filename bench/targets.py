@@ -63,7 +63,8 @@ def main():
     iso = find(orbit, "isosurface")
     dvr = find(orbit, "shaded DVR")
     mip = find(orbit, "MIP")
-    walk = ("the scalar walk: clip, brick and cell steps and cubics per ray "
+    walk = ("the scalar walk: an entering ray takes about 7 brick tests, 15 cell steps, 2.4 "
+            "cubics and 0.8 hits, and no line of it is above 4 % of the profile "
             "(docs/performance.md); needs rays walked in packets")
     v = num(iso[1]) if iso else None
     add("bone isosurface, every pixel, 1 thread", "<= 10 ms", v, v is not None and v <= 10, walk)
@@ -92,7 +93,9 @@ def main():
         worst = max(num(e[4]) for e in edits)
         add("first frame after an isovalue or transfer-function edit", "<= 1 frame + 1 ms",
             (worst,), worst <= 1.0,
-            "the per-cell masks rebuilt for the bricks the new values straddle",
+            "the masks' rebuild (1.2 ms isovalue, 1.4 ms transfer function: the straddling "
+            "bricks' voxels read from memory, classified in SIMD lanes) and the frame's own "
+            "variation (median of 3)",
             "{:.1f} ms beyond a frame")
     else:
         add("first frame after an edit", "<= 1 frame + 1 ms", None, None, "")
