@@ -319,7 +319,14 @@ case "$case_name" in
     cat "$tmp/out"
     frames=$(ls "$tmp/frames" | grep -c '^frame_[0-9]*\.png$')
     [ "$frames" -ge 10 ] || fail "only $frames frames written"
-    grep -q "^session: $frames frames" "$tmp/out" || fail "the summary does not count the $frames frames"
+    # Presentation never waits for a sink: on a busy machine the writer may drop frames, and the
+    # summary says how many; every frame is written or dropped, to all sinks alike.
+    shown=$(sed -n 's/^session: \([0-9]*\) frames.*/\1/p' "$tmp/out")
+    written=$(sed -n 's/^  sinks: \([0-9]*\) frames written, \([0-9]*\) dropped.*/\1/p' "$tmp/out")
+    dropped=$(sed -n 's/^  sinks: \([0-9]*\) frames written, \([0-9]*\) dropped.*/\2/p' "$tmp/out")
+    [ -n "$shown" ] && [ -n "$written" ] && [ -n "$dropped" ] || fail "no session or sinks line"
+    [ "$frames" -eq "$written" ] || fail "$frames PNGs, but the summary says $written written"
+    [ $((written + dropped)) -eq "$shown" ] || fail "$written written + $dropped dropped is not the $shown frames shown"
     head -c 10 "$tmp/s.y4m" | grep -q "YUV4MPEG2" || fail "no Y4M video"
     grep -q "head motion-to-photon  *p50" "$tmp/out" || fail "no head motion-to-photon percentiles"
     grep -q "joystick-to-photon  *p50" "$tmp/out" || fail "no joystick-to-photon percentiles"
