@@ -21,18 +21,6 @@ void SampleDvrSteps(const DvrSampleSource& src, const DvrStepRun& r, const DvrQu
   const TransferFunction::LutView lut = src.transfer->lut();
   const auto zero = hn::Zero(d), one = hn::Set(d, 1.0), half = hn::Set(d, 0.5);
   const auto h = hn::Set(d, r.h), t_in = hn::Set(d, r.t_in), t_out = hn::Set(d, r.t_out);
-  // Two neighbouring floats (at an even index) for each lane with one 8-byte gather, rather
-  // than a gather each: the transfer table's colour pairs and the shading table's terms.
-  const hn::RebindToUnsigned<decltype(d)> du64;
-  const hn::Rebind<int64_t, decltype(d)> di64;
-  const hn::Rebind<uint32_t, decltype(d)> du32;
-  auto pair_at = [&](const float* base, hn::Vec<decltype(di)> even, hn::Vec<decltype(df)>* lo,
-                     hn::Vec<decltype(df)>* hi) {
-    const auto v = hn::BitCast(du64, hn::GatherIndex(d, reinterpret_cast<const double*>(base),
-                                                     hn::ShiftRight<1>(hn::PromoteTo(di64, even))));
-    *lo = hn::BitCast(df, hn::TruncateTo(du32, v));
-    *hi = hn::BitCast(df, hn::TruncateTo(du32, hn::ShiftRight<32>(v)));
-  };
   for (int base = 0; base < n; base += lanes) {
     // Lanes past the last sample repeat it, so every lane reads memory that exists.
     HWY_ALIGN double k_lanes[kMaxLanes];
@@ -72,12 +60,21 @@ void SampleDvrSteps(const DvrSampleSource& src, const DvrStepRun& r, const DvrQu
     const auto i0 = hn::ConvertTo(di, x);
     const auto i1 = hn::Min(hn::Add(i0, hn::Set(di, 1)), hn::Set(di, lut.size - 1));
     const auto f = hn::Sub(x, hn::ConvertTo(df, i0));
-    const auto e0 = hn::ShiftLeft<2>(i0), e1 = hn::ShiftLeft<2>(i1);
+    // The two entries of each lane, read one lane at a time (cheaper than gathers here).
+    HWY_ALIGN int32_t entry_lanes[2][kMaxLanes];
+    hn::Store(i0, di, entry_lanes[0]);
+    hn::Store(i1, di, entry_lanes[1]);
+    HWY_ALIGN float entry_terms[2][4][kMaxLanes];
+    for (int i = 0; i < lanes; ++i)
+      for (int e = 0; e < 2; ++e) {
+        const float* t = lut.entries + size_t(entry_lanes[e][i]) * 4;
+        for (int term = 0; term < 4; ++term) entry_terms[e][term][i] = t[term];
+      }
     hn::Vec<decltype(df)> a[4], b[4];
-    pair_at(lut.entries, e0, &a[0], &a[1]);
-    pair_at(lut.entries, hn::Add(e0, hn::Set(di, 2)), &a[2], &a[3]);
-    pair_at(lut.entries, e1, &b[0], &b[1]);
-    pair_at(lut.entries, hn::Add(e1, hn::Set(di, 2)), &b[2], &b[3]);
+    for (int term = 0; term < 4; ++term) {
+      a[term] = hn::Load(df, entry_terms[0][term]);
+      b[term] = hn::Load(df, entry_terms[1][term]);
+    }
     auto red = lerp(a[0], b[0], f), green = lerp(a[1], b[1], f), blue = lerp(a[2], b[2], f);
     const auto extinction = lerp(a[3], b[3], f);
     const auto lit = hn::Gt(extinction, hn::Zero(df));
@@ -104,24 +101,30 @@ void SampleDvrSteps(const DvrSampleSource& src, const DvrStepRun& r, const DvrQu
       // Rising: the opposite side's terms, two floats on in the entry.
       const auto side =
           hn::DemoteTo(di, hn::IfThenElseZero(hn::Gt(along_d, zero), hn::Set(d, 2.0)));
-      HWY_ALIGN int32_t code[8][kMaxLanes];
+      // Each corner's terms on the lane's side, read one lane at a time (on this machine a
+      // gather of them costs more than the loads).
+      HWY_ALIGN int32_t side_lanes[kMaxLanes];
+      hn::Store(side, di, side_lanes);
+      HWY_ALIGN float corner_terms[2][8][kMaxLanes];
+      const float* terms = src.table->terms();
       for (int i = 0; i < lanes; ++i) {
         uint16_t codes[8];
         src.normals->cell_codes({cell[0][i], cell[1][i], cell[2][i]}, codes);
-        for (int q = 0; q < 8; ++q) code[q][i] = int32_t(codes[q]) * 4;
+        for (int q = 0; q < 8; ++q) {
+          const float* t = terms + size_t(codes[q]) * 4 + size_t(side_lanes[i]);
+          corner_terms[0][q][i] = t[0];
+          corner_terms[1][q][i] = t[1];
+        }
       }
       // table_shading(): the corners' terms weighted by the trilinear weights, in float.
-      const float* terms = src.table->terms();
       auto diffuse = hn::Zero(df), specular = hn::Zero(df);
       const hn::Vec<decltype(d)> w_axis[3][2] = {
           {hn::Sub(one, u[0]), u[0]}, {hn::Sub(one, u[1]), u[1]}, {hn::Sub(one, u[2]), u[2]}};
       for (int q = 0; q < 8; ++q) {
         const auto w = hn::DemoteTo(df, hn::Mul(hn::Mul(w_axis[0][q & 1], w_axis[1][(q >> 1) & 1]),
                                                 w_axis[2][(q >> 2) & 1]));
-        hn::Vec<decltype(df)> corner_diffuse, corner_specular;
-        pair_at(terms, hn::Add(hn::Load(di, code[q]), side), &corner_diffuse, &corner_specular);
-        diffuse = hn::Add(diffuse, hn::Mul(w, corner_diffuse));
-        specular = hn::Add(specular, hn::Mul(w, corner_specular));
+        diffuse = hn::Add(diffuse, hn::Mul(w, hn::Load(df, corner_terms[0][q])));
+        specular = hn::Add(specular, hn::Mul(w, hn::Load(df, corner_terms[1][q])));
       }
       // lit()
       red = hn::IfThenElse(lit, hn::Add(hn::Mul(red, diffuse), specular), red);
