@@ -235,9 +235,7 @@ template <bool kCount, bool kMerged>
       solve_brick = b;
       solve_any = masks_->solve(b, 0);
       if (n_surfaces > 1) {
-        for (int w = 0; w < 8; ++w) solve_union[w] = solve_any[w];
-        for (size_t i = 1; i < n_surfaces; ++i)
-          for (int w = 0; w < 8; ++w) solve_union[w] |= masks_->solve(b, i)[w];
+        masks_->solve_any(b, solve_union);
         solve_any = solve_union;
       }
     }
@@ -516,7 +514,10 @@ template <bool kCount>
     for (int i = 1; i < n_stretches; ++i)
       for (int j = i; j > 0 && stretches[j].hi > stretches[j - 1].hi; --j)
         std::swap(stretches[j], stretches[j - 1]);
-    for (int i = 0; i<n_stretches&& double(stretches[i].hi)> mip_max; ++i) walk_block(stretches[i]);
+    for (int i = 0; i < n_stretches; ++i) {
+      if (!(double(stretches[i].hi) > mip_max)) break;
+      walk_block(stretches[i]);
+    }
     n_stretches = 0;
   };
   auto walk = [&] {

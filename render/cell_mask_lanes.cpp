@@ -1,4 +1,5 @@
-// Highway with runtime dispatch: a brick slice's cells classified a vector at a time.
+// Highway with runtime dispatch: a brick's cell ranges and a slice's cells classified, a vector
+// at a time.
 #include "render/cell_mask_lanes.h"
 
 #include <cstring>

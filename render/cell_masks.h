@@ -41,6 +41,12 @@ class CellMasks {
     return bits_.data() + (brick * isovalues_.size() + surface) * 16;
   }
   const uint64_t* inside(size_t brick, size_t surface) const { return solve(brick, surface) + 8; }
+  // The cells any of the surfaces may cross in the brick: the OR of their solve words.
+  void solve_any(size_t brick, uint64_t out[8]) const {
+    for (int w = 0; w < 8; ++w) out[w] = solve(brick, 0)[w];
+    for (size_t s = 1; s < isovalues_.size(); ++s)
+      for (int w = 0; w < 8; ++w) out[w] |= solve(brick, s)[w];
+  }
   static int cell_bit(const glm::ivec3& cell) {
     return (cell.x % kBrickCells) + kBrickCells * (cell.y % kBrickCells) +
            kBrickCells * kBrickCells * (cell.z % kBrickCells);

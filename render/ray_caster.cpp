@@ -159,9 +159,7 @@ bool RayCaster::begin_frame_deferred(const RenderScene& scene, const Camera& cam
       // Else only the cells a surface may cross, or the transfer function may show, matter.
       uint64_t cells[8];
       if (masks_) {
-        for (int w = 0; w < 8; ++w) cells[w] = masks_->solve(b, 0)[w];
-        for (size_t i = 1; i < scene.anatomy_surfaces.size(); ++i)
-          for (int w = 0; w < 8; ++w) cells[w] |= masks_->solve(b, i)[w];
+        masks_->solve_any(b, cells);
       } else if (transfer_masks_) {
         for (int w = 0; w < 8; ++w) cells[w] = transfer_masks_->cells(b)[w];
       } else {

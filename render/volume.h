@@ -93,10 +93,7 @@ class RenderVolume {
   // whole numbers: a MIP walk's test of a cell against its maximum so far, without converting
   // eight corners to float.
   uint16_t cell_max_u16(int i, int j, int k) const {
-    const uint16_t* p = bricked16_.data() + cell_base(i, j, k);
-    uint16_t hi = p[0];
-    for (int c = 1; c < 8; ++c) hi = std::max(hi, p[kBrickCorner[c]]);
-    return hi;
+    return block_cell_max_u16(bricked16_.data() + cell_base(i, j, k), 0, 0, 0);
   }
   // The same for a walk inside one brick, which finds the brick's block (brick_block16) once:
   // the cell at place (x, y, z) in the brick.
