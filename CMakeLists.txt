@@ -17,6 +17,14 @@ option(VISTA_BUILD_TESTS "Build the test suite" ON)
 option(VISTA_FUZZ "Build libFuzzer targets (clang)" OFF)
 option(VISTA_BUILD_BENCH "Build benchmarks" ON)
 
+# The instruction set every build assumes: x86-64-v2 (SSE4.2, POPCNT; CPUs since 2009) gives
+# the scalar paths single-instruction floor and popcount, a tenth of an isosurface frame, and
+# rounds exactly as the baseline does (no FMA contraction). Wider SIMD is chosen at run time.
+set(VISTA_ARCH "x86-64-v2" CACHE STRING "-march for x86-64 builds (empty: the compiler's default)")
+if(VISTA_ARCH AND CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
+  add_compile_options(-march=${VISTA_ARCH})
+endif()
+
 add_library(vista_warnings INTERFACE)
 target_compile_options(vista_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
                                                 -Wno-sign-conversion -Wnon-virtual-dtor)
