@@ -26,6 +26,7 @@ struct AnatomyRay {
   IndexRay r;
   double t_in, t_out;
   double t_start;     // where the walk begins: t_in, or later where nothing before matters
+  double t_end;       // where it ends: t_out, or sooner where nothing beyond matters
   glm::ivec3 cells;   // cells per axis
   glm::ivec3 bricks;  // bricks per axis
   glm::ivec3 blocks;  // blocks of bricks per axis
@@ -39,13 +40,12 @@ bool clip_to_anatomy(const RenderVolume& grid, const Ray& ray, double t_min, dou
   const glm::dvec3 o(T * glm::dvec4(ray.origin, 1.0)), d(glm::dmat3(T) * ray.direction);
   GridWalker clip;  // the general walk's clipping, so both walks see the same stretch
   if (!clip.start(o, d, grid.geometry().dims, t_min, t_max)) return false;
-  *out = {IndexRay(o, d),
-          clip.t_in,
-          clip.t_out,
-          clip.t_in,
-          grid.geometry().dims - 1,
-          grid.bricks().bricks,
-          (grid.bricks().bricks + kBlock - 1) / kBlock};
+  out->r.set(o, d);  // in place (IndexRay::set)
+  out->t_in = out->t_start = clip.t_in;
+  out->t_out = out->t_end = clip.t_out;
+  out->cells = grid.geometry().dims - 1;
+  out->bricks = grid.bricks().bricks;
+  out->blocks = (grid.bricks().bricks + kBlock - 1) / kBlock;
   count(&RayCounters::rays_entering);
   return true;
 }
@@ -95,12 +95,12 @@ void walk_active_bricks(const AnatomyRay& a, const RenderScene& s,
     if (passed_over(range, t)) return skipped(range, t, kBrickCells, bb);
     return brick(b, bb, t, t_end);
   };
-  if (!(a.t_out > a.t_start)) return;
+  if (!(a.t_end > a.t_start)) return;
   if (!by_blocks) {
-    walk_boxes(a.r, kBrickCells, glm::ivec3(0), a.bricks - 1, a.t_start, a.t_out, each_brick);
+    walk_boxes(a.r, kBrickCells, glm::ivec3(0), a.bricks - 1, a.t_start, a.t_end, each_brick);
     return;
   }
-  walk_boxes(a.r, kBlockCells, glm::ivec3(0), a.blocks - 1, a.t_start, a.t_out,
+  walk_boxes(a.r, kBlockCells, glm::ivec3(0), a.blocks - 1, a.t_start, a.t_end,
              [&](const glm::ivec3& B, double t, double t_end) {
                if (!(t_end > t)) return true;
                const AnatomyRange& range = block_ranges[linear(B, block_count)];
@@ -163,6 +163,7 @@ template <bool kCount, bool kMerged>
   AnatomyRay a;
   if (entry == INFINITY || !clip_to_anatomy(grid, ray, t_min, t_max, count, &a)) return finish();
   a.t_start = std::max(a.t_in, entry);
+  a.t_end = std::min(a.t_out, entry_.exit(ray));
   const IndexRay& r = a.r;
   const bool eye_inside = a.t_in <= 0.0;
   const size_t n_surfaces = s.anatomy_surfaces.size();
@@ -322,6 +323,7 @@ template <bool kCount, bool kMerged>
   AnatomyRay a;
   if (entry == INFINITY || !clip_to_anatomy(grid, ray, t_min, t_max, count, &a)) return finish();
   a.t_start = std::max(a.t_in, entry);
+  a.t_end = std::min(a.t_out, entry_.exit(ray));
   const IndexRay& r = a.r;
   const DvrSteps steps{a.t_in, a.t_out, s.dvr_step_mm};
   // The first step whose middle no brick has held yet: bricks come in order along the ray, so

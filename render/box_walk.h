@@ -17,7 +17,13 @@ struct IndexRay {
   glm::ivec3 step{0};
 
   IndexRay() = default;
-  IndexRay(const glm::dvec3& origin, const glm::dvec3& dir) : o(origin), d(dir) {
+  IndexRay(const glm::dvec3& origin, const glm::dvec3& dir) { set(origin, dir); }
+  // In place: a ray built elsewhere and copied in whole is read back in pieces other than
+  // those it was written in, which stalls the load (a store-forwarding failure, 8 % of an
+  // isosurface frame).
+  void set(const glm::dvec3& origin, const glm::dvec3& dir) {
+    o = origin;
+    d = dir;
     for (int a = 0; a < 3; ++a) {
       step[a] = d[a] > 0.0 ? 1 : (d[a] < 0.0 ? -1 : 0);
       inv_d[a] = step[a] != 0 ? 1.0 / d[a] : 0.0;

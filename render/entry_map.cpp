@@ -5,13 +5,29 @@
 #include <cmath>
 
 #include "render/brick_grid.h"
+#include "render/entry_pixel_lanes.h"
 
 namespace vista {
 
-void EntryMap::reserve(const Camera& camera) {
+namespace {
+// Pixel rows are padded to a multiple of the widest SIMD vector of floats any target has.
+constexpr int kRowAlign = 64;
+int padded_width(int width) {
+  return (width + kRowAlign - 1) / kRowAlign * kRowAlign;
+}
+}  // namespace
+
+void EntryMap::reserve(const Camera& camera, const RenderVolume* pixels_of) {
   const size_t n =
       size_t((camera.width + kTile - 1) / kTile) * size_t((camera.height + kTile - 1) / kTile);
   if (t_.capacity() < n) t_.reserve(n);
+  if (!pixels_of) return;
+  const glm::ivec3 bricks = pixels_of->bricks().bricks;
+  const size_t n_bricks = size_t(bricks.x) * size_t(bricks.y) * size_t(bricks.z);
+  if (boxes_.capacity() < n_bricks) boxes_.reserve(n_bricks);
+  const size_t p = size_t(padded_width(camera.width)) * size_t(camera.height);
+  for (std::vector<float>* v : {&inv_[0], &inv_[1], &inv_[2], &length_, &near_, &far_})
+    if (v->size() < p) v->resize(p);
 }
 
 bool EntryMap::begin(const RenderVolume& grid, const Camera& camera) {
@@ -35,6 +51,27 @@ bool EntryMap::begin(const RenderVolume& grid, const Camera& camera) {
   tiles_x_ = (camera.width + kTile - 1) / kTile;
   tiles_y_ = (camera.height + kTile - 1) / kTile;
   t_.assign(size_t(tiles_x_) * size_t(tiles_y_), INFINITY);
+  if (pixels_) {
+    reserve(camera, &grid);
+    stride_ = padded_width(camera.width);
+    boxes_.clear();
+    // Pixel centre (px, py)'s ray leaves the eye along P0 + px Px + py Py (Camera::ray, before
+    // it is made unit).
+    const glm::dvec3 P0 =
+        camera.forward * camera.focal + camera.right * camera.left + camera.up * camera.top;
+    const glm::dvec3 Px = camera.right * ((camera.right_edge - camera.left) / camera.width);
+    const glm::dvec3 Py = -camera.up * ((camera.top - camera.bottom) / camera.height);
+    const glm::dmat3 to_index(grid.T_index_patient());
+    const glm::dvec3 I0 = to_index * P0, Ix = to_index * Px, Iy = to_index * Py;
+    for (int a = 0; a < 3; ++a) {
+      rays_.base[a] = float(I0[a]);
+      rays_.per_x[a] = float(Ix[a]);
+      rays_.per_y[a] = float(Iy[a]);
+      rays_.pbase[a] = float(P0[a]);
+      rays_.pper_x[a] = float(Px[a]);
+      rays_.pper_y[a] = float(Py[a]);
+    }
+  }
   enabled_ = true;
   return true;
 }
@@ -104,7 +141,72 @@ bool EntryMap::add_brick(const RenderVolume& grid, const glm::ivec3& brick,
       double& tile = t_[size_t(y) * size_t(tiles_x_) + size_t(x)];
       tile = std::min(tile, t);
     }
+  if (pixels_) {
+    // Widened by a fiftieth of a cell, a hundred times more than a ray's float rounding moves
+    // it over a metre: a ray the lanes find missing the box misses the cells in it.
+    constexpr double kWiden = 0.02;
+    const glm::dvec3 wlo = lo - kWiden, whi = hi + kWiden;
+    PixelBox pb;
+    glm::dvec2 q_lo(INFINITY), q_hi(-INFINITY);
+    for (int q = 0; q < 8; ++q) {
+      const glm::dvec3 ijk((q & 1) ? whi.x : wlo.x, (q & 2) ? whi.y : wlo.y,
+                           (q & 4) ? whi.z : wlo.z);
+      glm::dvec2 px;
+      if (!camera_.project(glm::dvec3(T_patient_index_ * glm::dvec4(ijk, 1.0)), &px)) return false;
+      q_lo = glm::min(q_lo, px);
+      q_hi = glm::max(q_hi, px);
+    }
+    for (int a = 0; a < 3; ++a) {
+      pb.lo[a] = float(wlo[a] - eye_index_[a]);
+      pb.hi[a] = float(whi[a] - eye_index_[a]);
+    }
+    // Pixel x's centre is x + 0.5: a pixel of slack either side for the projection's rounding.
+    pb.x0 = std::max(0, int(std::floor(q_lo.x - 1.0)));
+    pb.y0 = std::max(0, int(std::floor(q_lo.y - 1.0)));
+    pb.x1 = std::min(camera_.width - 1, int(std::floor(q_hi.x + 1.0)));
+    pb.y1 = std::min(camera_.height - 1, int(std::floor(q_hi.y + 1.0)));
+    if (pb.x0 <= pb.x1 && pb.y0 <= pb.y1) boxes_.push_back(pb);
+  }
   return true;
+}
+
+void EntryMap::build_pixels_part(int part, int parts) {
+  if (!has_pixels()) return;
+  const int h = camera_.height;
+  const int y0 = int(int64_t(h) * part / parts), y1 = int(int64_t(h) * (part + 1) / parts);
+  for (int y = y0; y < y1; ++y) {
+    const size_t row = pixel_index(0, y);
+    pixel_ray_inverses(rays_, 0, y, stride_, &inv_[0][row], &inv_[1][row], &inv_[2][row],
+                       &length_[row]);
+    std::fill_n(&near_[row], stride_, INFINITY);
+    std::fill_n(&far_[row], stride_, -INFINITY);
+  }
+  for (const PixelBox& b : boxes_)
+    for (int y = std::max(b.y0, y0); y <= std::min(b.y1, y1 - 1); ++y) {
+      const size_t row = pixel_index(0, y);
+      pixel_box_spans(&inv_[0][row], &inv_[1][row], &inv_[2][row], b.lo, b.hi, b.x0, b.x1,
+                      &near_[row], &far_[row]);
+    }
+  // From the line's parameter to patient mm, with margins (a relative 1e-5, and 1e-3 mm) far
+  // beyond the float rounding of the lanes (a few 1e-7 relative).
+  for (size_t i = pixel_index(0, y0), end = pixel_index(0, y1); i < end; ++i) {
+    near_[i] = std::max(0.0f, near_[i] * length_[i] * (1.0f - 1e-5f) - 1e-3f);
+    far_[i] = far_[i] * length_[i] * (1.0f + 1e-5f) + 1e-3f;
+  }
+}
+
+bool EntryMap::centre_pixel(const Ray& ray, int* x, int* y) const {
+  if (!has_pixels() || ray.origin != camera_.eye) return false;
+  const double fx = ray.pixel.x - 0.5, fy = ray.pixel.y - 0.5;
+  if (!(fx >= 0.0 && fy >= 0.0 && fx < camera_.width && fy < camera_.height)) return false;
+  *x = int(fx);
+  *y = int(fy);
+  return double(*x) == fx && double(*y) == fy;
+}
+
+double EntryMap::exit(const Ray& ray) const {
+  int x, y;
+  return centre_pixel(ray, &x, &y) ? double(far_[pixel_index(x, y)]) : INFINITY;
 }
 
 double EntryMap::entry(const Ray& ray) const {
@@ -119,7 +221,9 @@ double EntryMap::entry(const Ray& ray) const {
   if (!(px.x >= 0.0 && px.y >= 0.0 && px.x < camera_.width && px.y < camera_.height)) return 0.0;
   const int x = std::min(tiles_x_ - 1, int(px.x) / kTile);
   const int y = std::min(tiles_y_ - 1, int(px.y) / kTile);
-  return t_[size_t(y) * size_t(tiles_x_) + size_t(x)];
+  const double tile = t_[size_t(y) * size_t(tiles_x_) + size_t(x)];
+  int cx, cy;
+  return centre_pixel(ray, &cx, &cy) ? std::max(tile, double(near_[pixel_index(cx, cy)])) : tile;
 }
 
 }  // namespace vista

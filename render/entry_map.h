@@ -1,6 +1,7 @@
 // How far a ray travels before it can meet anatomy that may change its pixel: a lower bound per
 // screen tile from the projections of the bricks that matter, so rays start at their first
-// brick instead of stepping through the empty space in front of it.
+// brick instead of stepping through the empty space in front of it; and, for the rays through
+// pixel centres, where each enters its first box of cells that matter and leaves its last.
 #pragma once
 
 #include <algorithm>
@@ -9,6 +10,7 @@
 #include <vector>
 
 #include "render/camera.h"
+#include "render/entry_pixel_lanes.h"
 #include "render/volume.h"
 
 namespace vista {
@@ -32,13 +34,22 @@ class EntryMap {
   // Perspective views from outside the grid's box only: for others (orthographic, an eye
   // inside the box, a brick that matters reaching behind the eye) every bound is 0. Allocates
   // only when the number of tiles grows.
+  // With `pixels`, the boxes are kept too, and build_pixels_part(p, n) must then be called for
+  // every p in [0, n) (on any threads, before any ray is looked up) to test each pixel centre's
+  // ray against them: a slab test in SIMD lanes, exact but for margins far beyond its float
+  // rounding. A frame that casts most of its pixels repays it (a millisecond on CThead).
   template <class Matters>
-  void build(const RenderVolume& grid, const Camera& camera, Matters&& matters);
+  void build(const RenderVolume& grid, const Camera& camera, Matters&& matters,
+             bool pixels = false);
+  void build_pixels_part(int part, int parts);
+  // Whether this build has per-pixel bounds (build_pixels_part to be called).
+  bool has_pixels() const { return enabled_ && pixels_; }
   void disable() { enabled_ = false; }
-  // Makes room for this camera's tiles without building, so that a later build for an image
-  // of this size allocates nothing: frames that go without bounds (coarse moving ones) call
-  // it, so the first still frame after start-up does not allocate on the render thread.
-  void reserve(const Camera& camera);
+  // Makes room for this camera's tiles (and with `pixels_of`, its per-pixel bounds over that
+  // grid's bricks) without building, so that a later build for an image of this size allocates
+  // nothing: frames that go without bounds (coarse moving ones) call it, so the first still
+  // frame after start-up does not allocate on the render thread.
+  void reserve(const Camera& camera, const RenderVolume* pixels_of = nullptr);
   bool enabled() const { return enabled_; }
 
   // No brick that matters lies closer than this along the ray (patient mm from its origin):
@@ -48,9 +59,13 @@ class EntryMap {
   // y inside it, looked up without the ray.
   double pixel_entry(int x, int y) const {
     if (!enabled_) return 0.0;
-    return t_[size_t(std::min(tiles_y_ - 1, y / kTile)) * size_t(tiles_x_) +
-              size_t(std::min(tiles_x_ - 1, x / kTile))];
+    const double tile = t_[size_t(std::min(tiles_y_ - 1, y / kTile)) * size_t(tiles_x_) +
+                           size_t(std::min(tiles_x_ - 1, x / kTile))];
+    return pixels_ ? std::max(tile, double(near_[pixel_index(x, y)])) : tile;
   }
+  // Beyond this no brick that matters lies along the ray (patient mm from its origin): known
+  // for the rays through pixel centres of a build with pixels, INFINITY for others.
+  double exit(const Ray& ray) const;
 
  private:
   // Starts a build; false when bounds cannot be had for this camera and grid.
@@ -58,6 +73,10 @@ class EntryMap {
   // Lowers the tiles that the projection of the brick's cells in `box` may cover to their
   // distance bound; false when they reach behind the eye.
   bool add_brick(const RenderVolume& grid, const glm::ivec3& brick, const BrickCellBox& box);
+  // The pixel (x, y) whose centre the ray was made through, if it is one of the camera's rays
+  // through a pixel centre.
+  bool centre_pixel(const Ray& ray, int* x, int* y) const;
+  size_t pixel_index(int x, int y) const { return size_t(y) * size_t(stride_) + size_t(x); }
 
   bool enabled_ = false;
   Camera camera_;
@@ -68,10 +87,26 @@ class EntryMap {
   glm::dvec3 eye_index_{0.0};
   int tiles_x_ = 0, tiles_y_ = 0;
   std::vector<double> t_;  // per tile, row-major
+
+  // A box of cells that matter, widened, relative to the eye in index space, and the pixels its
+  // projection may cover.
+  struct PixelBox {
+    float lo[3], hi[3];
+    int x0, y0, x1, y1;
+  };
+  bool pixels_ = false;
+  PixelRays rays_{};
+  int stride_ = 0;  // floats per pixel row: the width rounded up to whole SIMD vectors
+  std::vector<PixelBox> boxes_;
+  // Per pixel: the ray's line from the eye in index space (1 / u per axis, |u| in patient mm),
+  // then where it enters the first box and leaves the last (patient mm).
+  std::vector<float> inv_[3], length_, near_, far_;
 };
 
 template <class Matters>
-void EntryMap::build(const RenderVolume& grid, const Camera& camera, Matters&& matters) {
+void EntryMap::build(const RenderVolume& grid, const Camera& camera, Matters&& matters,
+                     bool pixels) {
+  pixels_ = pixels;
   if (!begin(grid, camera)) return;
   const glm::ivec3 n = grid.bricks().bricks;
   size_t b = 0;

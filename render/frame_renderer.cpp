@@ -143,9 +143,13 @@ void FrameRenderer::render_frame(const RenderScene& scene, const Camera& camera,
 }
 
 void FrameRenderer::begin_casting(const RenderScene& scene, const Camera& camera, bool few_rays) {
-  if (caster_.begin_frame_deferred(scene, camera, few_rays)) {
+  const bool table = caster_.begin_frame_deferred(scene, camera, few_rays);
+  if (table || caster_.pixel_bounds_pending()) {
     const int parts = pool_.threads();
-    auto build = [&](int worker) { caster_.build_table_part(worker, parts); };
+    auto build = [&](int worker) {
+      if (table) caster_.build_table_part(worker, parts);
+      caster_.build_pixel_bounds_part(worker, parts);
+    };
     pool_.run(build);
   }
   std::fill(stats_.worker_seconds.begin(), stats_.worker_seconds.end(), 0.0);

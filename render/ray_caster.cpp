@@ -75,6 +75,7 @@ bool RayCaster::needs_solving(size_t b, int bit) const {
 
 void RayCaster::begin_frame(const RenderScene& scene, const Camera& camera) {
   if (begin_frame_deferred(scene, camera)) build_table_part(0, 1);
+  build_pixel_bounds_part(0, 1);
 }
 
 bool RayCaster::begin_frame_deferred(const RenderScene& scene, const Camera& camera,
@@ -139,7 +140,10 @@ bool RayCaster::begin_frame_deferred(const RenderScene& scene, const Camera& cam
   entry_.disable();
   dose_entry_.disable();
   structure_entry_.disable();
-  for (EntryMap* map : {&entry_, &dose_entry_, &structure_entry_}) map->reserve(camera);
+  for (EntryMap* map : {&dose_entry_, &structure_entry_}) map->reserve(camera);
+  // Per-pixel bounds for the anatomy's walks, in frames that cast most of their pixels.
+  const bool pixel_bounds = scene.anatomy && !mip;
+  entry_.reserve(camera, pixel_bounds ? scene.anatomy : nullptr);
   general_entry_ = false;
   const bool general_iso = variant_ == Variant::general && scene.mode == RenderMode::isosurface &&
                            scene.empty_space_skipping && !scene.ultrasound &&
@@ -151,22 +155,26 @@ bool RayCaster::begin_frame_deferred(const RenderScene& scene, const Camera& cam
   if (scene.anatomy && (iso_bounds || (entry_map_on_ && (variant_ == Variant::anatomy_iso ||
                                                          variant_ == Variant::anatomy_dvr ||
                                                          variant_ == Variant::merged_dvr))))
-    entry_.build(*scene.anatomy, camera, [&](size_t b, BrickCellBox* box) {
-      if (anatomy_range_is_empty(scene, brick_range(scene, b), -INFINITY, structures_bound, false))
-        return false;
-      // A structure's boundary is read cell by cell, anywhere in the brick.
-      if (structures_bound && boundary_in_brick(b)) return true;
-      // Else only the cells a surface may cross, or the transfer function may show, matter.
-      uint64_t cells[8];
-      if (masks_) {
-        masks_->solve_any(b, cells);
-      } else if (transfer_masks_) {
-        for (int w = 0; w < 8; ++w) cells[w] = transfer_masks_->cells(b)[w];
-      } else {
-        return true;
-      }
-      return cell_mask_box(cells, box);
-    });
+    entry_.build(
+        *scene.anatomy, camera,
+        [&](size_t b, BrickCellBox* box) {
+          if (anatomy_range_is_empty(scene, brick_range(scene, b), -INFINITY, structures_bound,
+                                     false))
+            return false;
+          // A structure's boundary is read cell by cell, anywhere in the brick.
+          if (structures_bound && boundary_in_brick(b)) return true;
+          // Else only the cells a surface may cross, or the transfer function may show, matter.
+          uint64_t cells[8];
+          if (masks_) {
+            masks_->solve_any(b, cells);
+          } else if (transfer_masks_) {
+            for (int w = 0; w < 8; ++w) cells[w] = transfer_masks_->cells(b)[w];
+          } else {
+            return true;
+          }
+          return cell_mask_box(cells, box);
+        },
+        pixel_bounds && !few_rays);
   const bool dose_bound =
       iso_bounds || (entry_map_on_ && !few_rays && variant_ == Variant::merged_dvr);
   if (dose_bound && scene.dose && !scene.dose_surfaces.empty()) {

@@ -37,6 +37,11 @@ class RayCaster {
   // their building (a millisecond on CThead; a coarse moving frame casts 5 000 rays).
   bool begin_frame_deferred(const RenderScene& scene, const Camera& camera, bool few_rays = false);
   void build_table_part(int part, int parts) { table_->rebuild_part(part, parts); }
+  // Likewise, when pixel_bounds_pending() after begin_frame_deferred, the per-pixel entry bounds
+  // (EntryMap::build_pixels_part) must be built, by calling build_pixel_bounds_part(p, n) for
+  // every p in [0, n) before casting.
+  bool pixel_bounds_pending() const { return entry_.has_pixels(); }
+  void build_pixel_bounds_part(int part, int parts) { entry_.build_pixels_part(part, parts); }
   // Thread-safe after begin_frame; allocates nothing.
   PixelResult cast(const Ray& ray) const { return cast_impl<false>(ray, nullptr); }
   // The same, adding what the ray cost to `counters` (one thread's own).

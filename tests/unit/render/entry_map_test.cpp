@@ -1,6 +1,7 @@
 // The per-tile entry bound: never beyond the first brick that matters (checked against a slab
 // test of every such brick), nor, narrowed to the cells that matter, beyond the first such cell;
-// not trivially zero, off where it cannot be had, and images with it equal to images without it.
+// per pixel, the cells that matter between its entry and exit; not trivially zero, off where it
+// cannot be had, and images with it equal to images without it.
 #include "render/entry_map.h"
 
 #include <gtest/gtest.h>
@@ -130,51 +131,73 @@ TEST(EntryMap, CellMaskBoxIsTheBoxOfTheSetBits) {
   }
 }
 
+// The sphere of sphere_scene on the same grid, its axes orthogonal or sheared.
+test::IsoScene grid_sphere_scene(bool sheared) {
+  GridGeometry g = test::cube_grid(45);
+  g.spacing = {1.0, 1.3, 0.8};
+  g.origin = {-10, 5, 2};
+  if (sheared) g.direction[1] = glm::normalize(glm::dvec3(0.3, 1.0, 0.1));
+  const glm::dvec3 c = g.patient_from_index({17.3, 26.1, 22.7});
+  return test::IsoScene(
+      test::sampled_volume(g, [&](const glm::dvec3& p) { return glm::length(p - c); }),
+      {{9.0f, {1, 1, 1}, 1.0f}});
+}
+
+// The cells the surface may cross, as the masks say.
+std::vector<glm::ivec3> cells_to_solve(const test::IsoScene& s) {
+  const RenderVolume& v = *s.volume;
+  std::vector<glm::ivec3> cells;
+  const glm::ivec3 n = v.bricks().bricks;
+  for (int z = 0; z < v.geometry().dims.z - 1; ++z)
+    for (int y = 0; y < v.geometry().dims.y - 1; ++y)
+      for (int x = 0; x < v.geometry().dims.x - 1; ++x) {
+        const glm::ivec3 cell(x, y, z), b = cell / kBrickCells;
+        const size_t brick = size_t(b.x) + size_t(n.x) * (size_t(b.y) + size_t(n.y) * b.z);
+        if (CellMasks::test(s.masks->solve(brick, 0), CellMasks::cell_bit(cell)))
+          cells.push_back(cell);
+      }
+  return cells;
+}
+
+// Where the ray enters the first of the cells and leaves the last (a slab test of every one,
+// in index space, where t stays the patient distance), or INFINITY and -INFINITY.
+void cells_span(const RenderVolume& v, const std::vector<glm::ivec3>& cells, const Ray& ray,
+                double* first, double* last) {
+  const glm::dmat4& T = v.T_index_patient();
+  const glm::dvec3 o(T * glm::dvec4(ray.origin, 1.0)), d(glm::dmat3(T) * ray.direction);
+  *first = INFINITY;
+  *last = -INFINITY;
+  for (const glm::ivec3& cell : cells) {
+    double t0 = 0.0, t1 = INFINITY;
+    for (int a = 0; a < 3; ++a) {
+      if (d[a] == 0.0) {
+        if (o[a] < cell[a] || o[a] > cell[a] + 1) t1 = -1.0;
+        continue;
+      }
+      double ta = (cell[a] - o[a]) / d[a], tb = (cell[a] + 1 - o[a]) / d[a];
+      if (ta > tb) std::swap(ta, tb);
+      t0 = std::max(t0, ta);
+      t1 = std::min(t1, tb);
+    }
+    if (t0 <= t1) *first = std::min(*first, t0), *last = std::max(*last, t1);
+  }
+}
+
 // Narrowed to the cells the surface may cross, the bound is never beyond the first such cell
 // a ray enters (a slab test of every one), on a grid with orthogonal axes (the box's nearest
 // point) and on a sheared one (its bounding sphere), and it is tighter than the bricks' bound.
 TEST(EntryMap, NeverBeyondTheFirstCellThatMatters) {
   for (const bool sheared : {false, true}) {
     SCOPED_TRACE(sheared ? "sheared grid" : "orthogonal grid");
-    GridGeometry g = test::cube_grid(45);
-    g.spacing = {1.0, 1.3, 0.8};
-    g.origin = {-10, 5, 2};
-    if (sheared) g.direction[1] = glm::normalize(glm::dvec3(0.3, 1.0, 0.1));
-    const glm::dvec3 c = g.patient_from_index({17.3, 26.1, 22.7});
-    test::IsoScene s(
-        test::sampled_volume(g, [&](const glm::dvec3& p) { return glm::length(p - c); }),
-        {{9.0f, {1, 1, 1}, 1.0f}});
+    const test::IsoScene s = grid_sphere_scene(sheared);
     const RenderVolume& v = *s.volume;
     const CellMasks& masks = *s.masks;
-    // The cells that matter, as index boxes.
-    std::vector<glm::ivec3> cells;
-    const glm::ivec3 n = v.bricks().bricks;
-    for (int z = 0; z < n.z * kBrickCells; ++z)
-      for (int y = 0; y < n.y * kBrickCells; ++y)
-        for (int x = 0; x < n.x * kBrickCells; ++x) {
-          const glm::ivec3 cell(x, y, z);
-          if (glm::any(glm::greaterThanEqual(cell, v.geometry().dims - 1))) continue;
-          const glm::ivec3 b = cell / kBrickCells;
-          const size_t brick = size_t(b.x) + size_t(n.x) * (size_t(b.y) + size_t(n.y) * b.z);
-          if (CellMasks::test(masks.solve(brick, 0), CellMasks::cell_bit(cell)))
-            cells.push_back(cell);
-        }
+    const std::vector<glm::ivec3> cells = cells_to_solve(s);
     ASSERT_GT(cells.size(), 500u);
     auto first_cell = [&](const Ray& ray) {
-      const glm::dmat4& T = v.T_index_patient();
-      const glm::dvec3 o(T * glm::dvec4(ray.origin, 1.0)), d(glm::dmat3(T) * ray.direction);
-      double best = INFINITY;
-      for (const glm::ivec3& cell : cells) {
-        double t0 = 0.0, t1 = INFINITY;
-        for (int a = 0; a < 3; ++a) {
-          double ta = (cell[a] - o[a]) / d[a], tb = (cell[a] + 1 - o[a]) / d[a];
-          if (ta > tb) std::swap(ta, tb);
-          t0 = std::max(t0, ta);
-          t1 = std::min(t1, tb);
-        }
-        if (t0 <= t1) best = std::min(best, t0);
-      }
-      return best;
+      double first, last;
+      cells_span(v, cells, ray, &first, &last);
+      return first;
     };
     const glm::dvec3 centre = v.geometry().patient_from_index({22, 22, 22});
     std::mt19937 rng(11);
@@ -205,6 +228,82 @@ TEST(EntryMap, NeverBeyondTheFirstCellThatMatters) {
     EXPECT_GT(hits, 500);
     EXPECT_GT(sum_boxed, sum_bricks);
     EXPECT_GT(tighter, hits / 4);
+  }
+}
+
+// Per pixel, each centre's ray is bounded by where it enters the first cell that matters and
+// leaves the last (a slab test of every one in double), on orthogonal and sheared grids and an
+// off-axis window; a ray told it meets nothing meets none; the bounds lie within a brick of the
+// truth and much nearer it than the tiles', are the same built in one part or in several, and
+// rays not through a centre keep the tile's bound.
+TEST(EntryMap, PixelBoundsHoldTheCellsThatMatterBetweenThem) {
+  for (const bool sheared : {false, true}) {
+    SCOPED_TRACE(sheared ? "sheared grid" : "orthogonal grid");
+    const test::IsoScene s = grid_sphere_scene(sheared);
+    const RenderVolume& v = *s.volume;
+    const CellMasks& masks = *s.masks;
+    const std::vector<glm::ivec3> cells = cells_to_solve(s);
+    ASSERT_GT(cells.size(), 500u);
+    const glm::dvec3 centre = v.geometry().patient_from_index({22, 22, 22});
+    int hits = 0, misses = 0, told_missed = 0;
+    double near_gap = 0.0, far_gap = 0.0, tile_gap = 0.0;
+    for (const glm::dvec3 dir :
+         {glm::dvec3(1, 0.1, 0.05), glm::dvec3(0.3, 0.5, -1), glm::dvec3(-1, -1, -1)}) {
+      Camera cam =
+          perspective_camera(centre + glm::normalize(dir) * 90.0, centre, {0, 0, 1}, 16, 61, 47);
+      // An off-axis window, as a stereo eye or a head-tracked display has.
+      cam.left += 0.05 * (cam.right_edge - cam.left);
+      auto matters = [&](size_t b, BrickCellBox* box) {
+        return cell_mask_box(masks.solve(b, 0), box);
+      };
+      EntryMap one, three, tiles;
+      one.build(v, cam, matters, true);
+      three.build(v, cam, matters, true);
+      tiles.build(v, cam, matters);
+      ASSERT_TRUE(one.has_pixels());
+      ASSERT_FALSE(tiles.has_pixels());
+      one.build_pixels_part(0, 1);
+      for (int p = 2; p >= 0; --p) three.build_pixels_part(p, 3);
+      for (int y = 0; y < cam.height; ++y)
+        for (int x = 0; x < cam.width; ++x) {
+          const Ray ray = cam.ray(x + 0.5, y + 0.5);
+          double first, last;
+          cells_span(v, cells, ray, &first, &last);
+          const double entry = one.entry(ray), exit = one.exit(ray);
+          ASSERT_EQ(entry, three.entry(ray));
+          ASSERT_EQ(exit, three.exit(ray));
+          ASSERT_EQ(entry, one.pixel_entry(x, y));
+          ASSERT_GE(entry, tiles.entry(ray));
+          if (std::isinf(first)) {
+            ++misses;
+            told_missed += std::isinf(entry);
+            continue;
+          }
+          ++hits;
+          ASSERT_FALSE(std::isinf(entry)) << x << "," << y;
+          ASSERT_LE(entry, first) << x << "," << y;
+          ASSERT_GE(exit, last) << x << "," << y;
+          // The boxes of a brick's cells that matter, widened by a fiftieth of a cell: a ray
+          // enters one within a brick of its first cell, and mostly at it.
+          ASSERT_GE(entry, first - 15.0) << x << "," << y;
+          ASSERT_LE(exit, last + 15.0) << x << "," << y;
+          near_gap += first - entry;
+          tile_gap += first - tiles.entry(ray);
+          far_gap += exit - last;
+        }
+      // Rays not through a pixel centre take the tile's bound, and no exit.
+      const Ray off = cam.ray(30.25, 20.5);
+      EXPECT_EQ(one.entry(off), tiles.entry(off));
+      EXPECT_EQ(one.exit(off), INFINITY);
+    }
+    EXPECT_GT(hits, 1500);
+    EXPECT_GT(misses, 1500);
+    // Most rays past the silhouette are known to miss (all but those through a box's corners).
+    EXPECT_GT(told_missed, misses * 8 / 10);
+    // About a millimetre and a half here, against 5-8 for the tiles' bound.
+    EXPECT_LT(near_gap / hits, 3.0);
+    EXPECT_LT(far_gap / hits, 3.0);
+    EXPECT_LT(near_gap, tile_gap / 2);
   }
 }
 
