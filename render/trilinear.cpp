@@ -87,11 +87,14 @@ int8_t side_of(double g) {
   return g >= 0.0 ? 1 : -1;
 }
 
-// f - iso is monotonic on [a, b] and changes side: safeguarded Newton with bisection.
-double refine_root(const RayCubic& f, double iso, double a, double b, double fa) {
+// f - iso is monotonic on [a, b] and changes side (fa, fb its values at the ends):
+// safeguarded Newton with bisection, from where the chord crosses, which in a cell is mostly
+// within a thousandth of the root, so Newton takes three steps instead of six from the middle.
+double refine_root(const RayCubic& f, double iso, double a, double b, double fa, double fb) {
   double lo = a, hi = b;
   const bool rising = fa < 0.0;
-  double s = 0.5 * (lo + hi);
+  const double chord = a + (b - a) * (fa / (fa - fb));
+  double s = chord > lo && chord < hi ? chord : 0.5 * (lo + hi);
   for (int it = 0; it < 60; ++it) {
     const double g = f(s) - iso;
     if (g == 0.0) return s;
@@ -158,7 +161,8 @@ int ray_cubic_crossings(const RayCubic& f, double iso, double s_end, int8_t* sid
     const double gb = f(knots[i + 1]) - iso;
     const int8_t sb = side_of(gb);
     if (sb != prev)
-      roots[count++] = gb == 0.0 ? knots[i + 1] : refine_root(f, iso, knots[i], knots[i + 1], ga);
+      roots[count++] =
+          gb == 0.0 ? knots[i + 1] : refine_root(f, iso, knots[i], knots[i + 1], ga, gb);
     prev = sb;
     ga = gb;
   }
