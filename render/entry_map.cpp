@@ -105,20 +105,36 @@ bool EntryMap::add_brick(const RenderVolume& grid, const glm::ivec3& brick,
   const GridGeometry& g = grid.geometry();
   const glm::ivec3 cells = g.dims - 1;
   const glm::ivec3 first = brick * kBrickCells;
-  const glm::dvec3 lo(glm::min(first + box.lo, cells)), hi(glm::min(first + box.hi + 1, cells));
-  glm::dvec3 corner[8], centre(0.0);
-  for (int q = 0; q < 8; ++q) {
-    const glm::dvec3 ijk((q & 1) ? hi.x : lo.x, (q & 2) ? hi.y : lo.y, (q & 4) ? hi.z : lo.z);
-    corner[q] = glm::dvec3(T_patient_index_ * glm::dvec4(ijk, 1.0));
-    centre += corner[q] * 0.125;
-  }
+  // Widened by a fiftieth of a cell, a hundred times more than a ray's float rounding moves it
+  // over a metre: a ray the per-pixel lanes find missing the box misses the cells in it.
+  constexpr double kWiden = 0.02;
+  const glm::dvec3 lo = glm::dvec3(glm::min(first + box.lo, cells)) - kWiden;
+  const glm::dvec3 hi = glm::dvec3(glm::min(first + box.hi + 1, cells)) + kWiden;
+  // The box's corners, in patient space and in the camera's frame, as one corner and its three
+  // edges: each corner is then sums, not a matrix product and a projection.
+  const glm::dmat3 L(T_patient_index_);
+  const glm::dvec3 base(T_patient_index_ * glm::dvec4(lo, 1.0));
+  const glm::dvec3 edge[3] = {L[0] * (hi.x - lo.x), L[1] * (hi.y - lo.y), L[2] * (hi.z - lo.z)};
+  auto in_camera = [&](const glm::dvec3& v) {
+    return glm::dvec3(glm::dot(v, camera_.right), glm::dot(v, camera_.up),
+                      glm::dot(v, camera_.forward));
+  };
+  const glm::dvec3 c0 = in_camera(base - camera_.eye);
+  const glm::dvec3 cedge[3] = {in_camera(edge[0]), in_camera(edge[1]), in_camera(edge[2])};
+  const glm::dvec3 centre = base + 0.5 * (edge[0] + edge[1] + edge[2]);
   double radius = 0.0;
   glm::dvec2 p_lo(INFINITY), p_hi(-INFINITY);
-  for (const glm::dvec3& c : corner) {
-    radius = std::max(radius, glm::length(c - centre));
-    glm::dvec2 px;
+  const double to_x = camera_.width / (camera_.right_edge - camera_.left);
+  const double to_y = camera_.height / (camera_.top - camera_.bottom);
+  for (int q = 0; q < 8; ++q) {
+    glm::dvec3 corner = base, c = c0;
+    for (int a = 0; a < 3; ++a)
+      if (q & (1 << a)) corner += edge[a], c += cedge[a];
+    radius = std::max(radius, glm::length(corner - centre));
     // A corner at or behind the eye: this brick's projection is unbounded.
-    if (!camera_.project(c, &px)) return false;
+    if (!(c.z > 1e-9)) return false;
+    const double f = camera_.focal / c.z;
+    const glm::dvec2 px((c.x * f - camera_.left) * to_x, (camera_.top - c.y * f) * to_y);
     p_lo = glm::min(p_lo, px);
     p_hi = glm::max(p_hi, px);
   }
@@ -142,29 +158,16 @@ bool EntryMap::add_brick(const RenderVolume& grid, const glm::ivec3& brick,
       tile = std::min(tile, t);
     }
   if (pixels_) {
-    // Widened by a fiftieth of a cell, a hundred times more than a ray's float rounding moves
-    // it over a metre: a ray the lanes find missing the box misses the cells in it.
-    constexpr double kWiden = 0.02;
-    const glm::dvec3 wlo = lo - kWiden, whi = hi + kWiden;
     PixelBox pb;
-    glm::dvec2 q_lo(INFINITY), q_hi(-INFINITY);
-    for (int q = 0; q < 8; ++q) {
-      const glm::dvec3 ijk((q & 1) ? whi.x : wlo.x, (q & 2) ? whi.y : wlo.y,
-                           (q & 4) ? whi.z : wlo.z);
-      glm::dvec2 px;
-      if (!camera_.project(glm::dvec3(T_patient_index_ * glm::dvec4(ijk, 1.0)), &px)) return false;
-      q_lo = glm::min(q_lo, px);
-      q_hi = glm::max(q_hi, px);
-    }
     for (int a = 0; a < 3; ++a) {
-      pb.lo[a] = float(wlo[a] - eye_index_[a]);
-      pb.hi[a] = float(whi[a] - eye_index_[a]);
+      pb.lo[a] = float(lo[a] - eye_index_[a]);
+      pb.hi[a] = float(hi[a] - eye_index_[a]);
     }
     // Pixel x's centre is x + 0.5: a pixel of slack either side for the projection's rounding.
-    pb.x0 = std::max(0, int(std::floor(q_lo.x - 1.0)));
-    pb.y0 = std::max(0, int(std::floor(q_lo.y - 1.0)));
-    pb.x1 = std::min(camera_.width - 1, int(std::floor(q_hi.x + 1.0)));
-    pb.y1 = std::min(camera_.height - 1, int(std::floor(q_hi.y + 1.0)));
+    pb.x0 = std::max(0, int(std::floor(p_lo.x - 1.0)));
+    pb.y0 = std::max(0, int(std::floor(p_lo.y - 1.0)));
+    pb.x1 = std::min(camera_.width - 1, int(std::floor(p_hi.x + 1.0)));
+    pb.y1 = std::min(camera_.height - 1, int(std::floor(p_hi.y + 1.0)));
     if (pb.x0 <= pb.x1 && pb.y0 <= pb.y1) boxes_.push_back(pb);
   }
   return true;
@@ -181,12 +184,12 @@ void EntryMap::build_pixels_part(int part, int parts) {
     std::fill_n(&near_[row], stride_, INFINITY);
     std::fill_n(&far_[row], stride_, -INFINITY);
   }
-  for (const PixelBox& b : boxes_)
-    for (int y = std::max(b.y0, y0); y <= std::min(b.y1, y1 - 1); ++y) {
-      const size_t row = pixel_index(0, y);
-      pixel_box_spans(&inv_[0][row], &inv_[1][row], &inv_[2][row], b.lo, b.hi, b.x0, b.x1,
-                      &near_[row], &far_[row]);
-    }
+  for (const PixelBox& b : boxes_) {
+    const int ya = std::max(b.y0, y0), yb = std::min(b.y1, y1 - 1);
+    if (ya <= yb)
+      pixel_box_spans(inv_[0].data(), inv_[1].data(), inv_[2].data(), size_t(stride_), b.lo, b.hi,
+                      b.x0, b.x1, ya, yb, near_.data(), far_.data());
+  }
   // From the line's parameter to patient mm, with margins (a relative 1e-5, and 1e-3 mm) far
   // beyond the float rounding of the lanes (a few 1e-7 relative).
   for (size_t i = pixel_index(0, y0), end = pixel_index(0, y1); i < end; ++i) {

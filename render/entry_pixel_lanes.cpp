@@ -41,27 +41,30 @@ void PixelRayInverses(const PixelRays& rays, int x0, int y, int n, float* inv_x,
   }
 }
 
-void PixelBoxSpans(const float* inv_x, const float* inv_y, const float* inv_z, const float* lo,
-                   const float* hi, int x0, int x1, float* near, float* far) {
+void PixelBoxSpans(const float* inv_x, const float* inv_y, const float* inv_z, size_t stride,
+                   const float* lo, const float* hi, int x0, int x1, int y0, int y1, float* near,
+                   float* far) {
   const hn::ScalableTag<float> d;
   const int N = int(hn::Lanes(d));
   const float* inv[3] = {inv_x, inv_y, inv_z};
   hn::Vec<decltype(d)> vlo[3], vhi[3];
   for (int a = 0; a < 3; ++a) vlo[a] = hn::Set(d, lo[a]), vhi[a] = hn::Set(d, hi[a]);
-  for (int x = x0 / N * N; x <= x1; x += N) {
-    auto enter = hn::Set(d, -1e38f), leave = hn::Set(d, 1e38f);
-    for (int a = 0; a < 3; ++a) {
-      const auto i = hn::LoadU(d, inv[a] + x);
-      const auto ta = hn::Mul(vlo[a], i), tb = hn::Mul(vhi[a], i);
-      enter = hn::Max(enter, hn::Min(ta, tb));
-      leave = hn::Min(leave, hn::Max(ta, tb));
+  for (int y = y0; y <= y1; ++y) {
+    const size_t row = size_t(y) * stride;
+    for (int x = x0 / N * N; x <= x1; x += N) {
+      const size_t i = row + size_t(x);
+      auto enter = hn::Set(d, -1e38f), leave = hn::Set(d, 1e38f);
+      for (int a = 0; a < 3; ++a) {
+        const auto v = hn::LoadU(d, inv[a] + i);
+        const auto ta = hn::Mul(vlo[a], v), tb = hn::Mul(vhi[a], v);
+        enter = hn::Max(enter, hn::Min(ta, tb));
+        leave = hn::Min(leave, hn::Max(ta, tb));
+      }
+      const auto meets = hn::Le(enter, leave);
+      const auto n = hn::LoadU(d, near + i), f = hn::LoadU(d, far + i);
+      hn::StoreU(hn::IfThenElse(meets, hn::Min(n, enter), n), d, near + i);
+      hn::StoreU(hn::IfThenElse(meets, hn::Max(f, leave), f), d, far + i);
     }
-    const auto meets = hn::Le(enter, leave);
-    hn::StoreU(
-        hn::IfThenElse(meets, hn::Min(hn::LoadU(d, near + x), enter), hn::LoadU(d, near + x)), d,
-        near + x);
-    hn::StoreU(hn::IfThenElse(meets, hn::Max(hn::LoadU(d, far + x), leave), hn::LoadU(d, far + x)),
-               d, far + x);
   }
 }
 
@@ -80,9 +83,11 @@ void pixel_ray_inverses(const PixelRays& rays, int x0, int y, int n, float* inv_
   HWY_DYNAMIC_DISPATCH(PixelRayInverses)(rays, x0, y, n, inv_x, inv_y, inv_z, length);
 }
 
-void pixel_box_spans(const float* inv_x, const float* inv_y, const float* inv_z, const float* lo,
-                     const float* hi, int x0, int x1, float* near, float* far) {
-  HWY_DYNAMIC_DISPATCH(PixelBoxSpans)(inv_x, inv_y, inv_z, lo, hi, x0, x1, near, far);
+void pixel_box_spans(const float* inv_x, const float* inv_y, const float* inv_z, size_t stride,
+                     const float* lo, const float* hi, int x0, int x1, int y0, int y1, float* near,
+                     float* far) {
+  HWY_DYNAMIC_DISPATCH(PixelBoxSpans)
+  (inv_x, inv_y, inv_z, stride, lo, hi, x0, x1, y0, y1, near, far);
 }
 
 }  // namespace vista

@@ -2,6 +2,8 @@
 // stretch of it inside a box, for a run of pixels of one image row at once.
 #pragma once
 
+#include <cstddef>
+
 namespace vista {
 
 // A camera's rays by pixel as lines from the eye, eye + s u(x, y), in a grid's index space:
@@ -18,12 +20,14 @@ struct PixelRays {
 void pixel_ray_inverses(const PixelRays& rays, int x0, int y, int n, float* inv_x, float* inv_y,
                         float* inv_z, float* length);
 
-// For pixels [x0, x1] of one row (inv_* indexed by x; entries to the next multiple of 64 past
-// x1 readable and writable): lowers near[x] to where the pixel's line enters the box
-// [lo, hi] (relative to the eye, index space, in the line's parameter s) and raises far[x] to
-// where it leaves, where it meets the box at all. Lanes past x1 may be updated too, as they
-// would be for their own pixel: the test is exact for any pixel, the bounds only skip work.
-void pixel_box_spans(const float* inv_x, const float* inv_y, const float* inv_z, const float* lo,
-                     const float* hi, int x0, int x1, float* near, float* far);
+// For pixels [x0, x1] of rows [y0, y1] (inv_*, near and far indexed x + stride y; entries to
+// the next multiple of 64 past x1 readable and writable): lowers near to where the pixel's line
+// enters the box [lo, hi] (relative to the eye, index space, in the line's parameter s) and
+// raises far to where it leaves, where it meets the box at all. Lanes past x1 may be updated
+// too, as they would be for their own pixel: the test is exact for any pixel, the bounds only
+// skip work.
+void pixel_box_spans(const float* inv_x, const float* inv_y, const float* inv_z, size_t stride,
+                     const float* lo, const float* hi, int x0, int x1, int y0, int y1, float* near,
+                     float* far);
 
 }  // namespace vista
