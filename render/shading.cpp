@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "render/shading_table_lanes.h"
+
 namespace vista {
 
 namespace {
@@ -74,6 +76,23 @@ void ShadingTable::rebuild_part(int part, int parts) {
                  lighting_.specular * light.intensity};
   }
   const bool all_fit = n_lights == lighting_.lights.size();
+  const double exponent = lighting_.shininess;
+  if (all_fit && exponent >= 0.0 && exponent <= 256.0 && exponent == std::floor(exponent)) {
+    // The usual case, in lanes (the same operations as below, to the bit).
+    TableLight table_lights[kMaxTableLights];
+    for (size_t i = 0; i < n_lights; ++i)
+      table_lights[i] = {{lights[i].l.x, lights[i].l.y, lights[i].l.z},
+                         {lights[i].h.x, lights[i].h.y, lights[i].h.z},
+                         lights[i].diffuse,
+                         lights[i].specular};
+    shading_table_lanes(first, last, table_lights, n_lights, lighting_.ambient, unsigned(exponent),
+                        reinterpret_cast<float*>(entries_.data() + first));
+    if (first <= kNoNormal && kNoNormal < last) {
+      const ShadeTerms flat = shade(lighting_, -view_dir_, view_dir_);
+      entries_[kNoNormal] = {flat, flat};
+    }
+    return;
+  }
   for (int code = first; code < last; ++code) {
     if (code == kNoNormal) {
       // A flat voxel has no normal; it is lit as if it faced the viewer, so it neither

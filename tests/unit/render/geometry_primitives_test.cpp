@@ -4,6 +4,7 @@
 
 #include "render/shading.h"
 
+#include <cstring>
 #include <limits>
 #include <random>
 
@@ -203,11 +204,23 @@ TEST(ShadingTable, EntriesEqualDirectShadingBothSides) {
   lighting.lights = {{glm::normalize(glm::dvec3(0.3, -0.5, 1.0)), 0.9},
                      {glm::normalize(glm::dvec3(-0.6, 0.2, 1.0)), 0.35}};
   const glm::dvec3 view = glm::normalize(glm::dvec3(0.4, 0.7, -0.2));
-  for (double shininess : {24.0, 7.5}) {  // by squaring, and through std::pow
+  // By squaring in SIMD lanes (whole exponents, 0 and 1 included), and through std::pow; with
+  // more lights than the lanes take; rebuilt whole and in parts whose ends fall mid-vector.
+  for (double shininess : {1.0, 0.0, 24.0, 7.5, 10.0}) {
     lighting.shininess = shininess;
+    if (shininess == 10.0)
+      for (int i = 0; i < kMaxTableLights; ++i)
+        lighting.lights.push_back({glm::normalize(glm::dvec3(0.1 * i, 1.0, -0.3 * i)), 0.1});
     ShadingTable table;
     table.rebuild(lighting, view);
-    for (int code = 0; code < kNormalTableSize; code += 37) {
+    ShadingTable parts;
+    if (parts.prepare(lighting, view))
+      for (int p = 0; p < 7; ++p) parts.rebuild_part(p, 7);
+    for (int code = 0; code < kNormalTableSize; ++code) {
+      ASSERT_EQ(
+          std::memcmp(&table[uint16_t(code)], &parts[uint16_t(code)], sizeof(ShadingTable::Entry)),
+          0)
+          << code;
       const glm::dvec3 n = decode_normal(uint16_t(code));
       const ShadeTerms along =
           code == kNoNormal ? shade(lighting, -view, view) : shade(lighting, n, view);
