@@ -141,10 +141,11 @@ void walk_active_cells(const AnatomyRay& a, const RenderScene& s,
 }  // namespace
 
 template <bool kCount, bool kMerged>
-[[gnu::flatten]] PixelResult RayCaster::cast_iso(const Ray& ray, Tally<kCount>& count) const {
+[[gnu::flatten]] void RayCaster::cast_iso(const Ray& ray, Tally<kCount>& count, const Span* span,
+                                          PixelResult* out) const {
   const RenderScene& s = *scene_;
   const RenderVolume& grid = *s.anatomy;
-  PixelResult result;
+  PixelResult& result = *out;
   Accumulator acc(&result);
   // Structures, the dose grid and polygons are the merged walk's alone.
   const uint32_t visible = kMerged && s.labels ? visible_structures_ : 0u;
@@ -155,15 +156,17 @@ template <bool kCount, bool kMerged>
   auto finish = [&] {
     others.composite_before(INFINITY, acc, &result, count);
     acc.finish();
-    return result;
   };
   // A ray no brick that matters projects onto is done before it is even clipped (most of
   // the image's rays: past the silhouette, or through the box's empty corners).
-  const double entry = entry_.entry(ray);
+  const double entry = span ? span->entry : entry_.entry(ray);
   AnatomyRay a;
-  if (entry == INFINITY || !clip_to_anatomy(grid, ray, t_min, t_max, count, &a)) return finish();
+  if (entry == INFINITY || !clip_to_anatomy(grid, ray, t_min, t_max, count, &a)) {
+    finish();
+    return;
+  }
   a.t_start = std::max(a.t_in, entry);
-  a.t_end = std::min(a.t_out, entry_.exit(ray));
+  a.t_end = std::min(a.t_out, span ? span->exit : entry_.exit(ray));
   const IndexRay& r = a.r;
   const bool eye_inside = a.t_in <= 0.0;
   const size_t n_surfaces = s.anatomy_surfaces.size();
@@ -298,14 +301,15 @@ template <bool kCount, bool kMerged>
 
   walk_active_cells(a, s, macro_.range, macro_.count, visible, !entry_.enabled(), count, carry_box,
                     cells_needed, cell_visit);
-  return finish();
+  finish();
 }
 
 template <bool kCount, bool kMerged>
-[[gnu::flatten]] PixelResult RayCaster::cast_dvr(const Ray& ray, Tally<kCount>& count) const {
+[[gnu::flatten]] void RayCaster::cast_dvr(const Ray& ray, Tally<kCount>& count, const Span* span,
+                                          PixelResult* out) const {
   const RenderScene& s = *scene_;
   const RenderVolume& grid = *s.anatomy;
-  PixelResult result;
+  PixelResult& result = *out;
   Accumulator acc(&result);
   // The merged walk's structures, dose surfaces and polygons come from their own walks.
   double t_min = 0.0, t_max = INFINITY;
@@ -317,13 +321,15 @@ template <bool kCount, bool kMerged>
   auto finish = [&] {
     others.composite_before(INFINITY, acc, &result, count);
     acc.finish();
-    return result;
   };
-  const double entry = entry_.entry(ray);  // as for the isosurface
+  const double entry = span ? span->entry : entry_.entry(ray);  // as for the isosurface
   AnatomyRay a;
-  if (entry == INFINITY || !clip_to_anatomy(grid, ray, t_min, t_max, count, &a)) return finish();
+  if (entry == INFINITY || !clip_to_anatomy(grid, ray, t_min, t_max, count, &a)) {
+    finish();
+    return;
+  }
   a.t_start = std::max(a.t_in, entry);
-  a.t_end = std::min(a.t_out, entry_.exit(ray));
+  a.t_end = std::min(a.t_out, span ? span->exit : entry_.exit(ray));
   const IndexRay& r = a.r;
   const DvrSteps steps{a.t_in, a.t_out, s.dvr_step_mm};
   // The first step whose middle no brick has held yet: bricks come in order along the ray, so
@@ -404,7 +410,7 @@ template <bool kCount, bool kMerged>
       a, s, macro_.range, macro_.count, transfer_masks_, 0u, !entry_.enabled(), count,
       [](const AnatomyRange&, double, int, const glm::ivec3&) { return true; }, brick_visit);
   if (queued > 0 && acc.alpha < s.opacity_cutoff) drain();
-  return finish();
+  finish();
 }
 
 namespace {
@@ -419,15 +425,15 @@ thread_local MipHint mip_hint = {{0.0, 0.0, 0.0}, false};
 }  // namespace
 
 template <bool kCount>
-[[gnu::flatten]] PixelResult RayCaster::cast_anatomy_mip(const Ray& ray,
-                                                         Tally<kCount>& count) const {
+[[gnu::flatten]] void RayCaster::cast_anatomy_mip(const Ray& ray, Tally<kCount>& count,
+                                                  PixelResult* out) const {
   const RenderScene& s = *scene_;
   const RenderVolume& grid = *s.anatomy;
-  PixelResult result;
+  PixelResult& result = *out;
   double t_min = 0.0, t_max = INFINITY;
   if (cut_away_) cut_away_range(ray, &t_min, &t_max);
   AnatomyRay a;
-  if (!clip_to_anatomy(grid, ray, t_min, t_max, count, &a)) return result;
+  if (!clip_to_anatomy(grid, ray, t_min, t_max, count, &a)) return;
   const IndexRay& r = a.r;
   const BrickGrid& bricks = grid.bricks();
   double mip_max = -INFINITY, t_at_max = a.t_in;
@@ -567,18 +573,25 @@ template <bool kCount>
   }
 
   show_mip(s, mip_max, &result);
-  return result;
 }
 
-template PixelResult RayCaster::cast_iso<false, false>(const Ray&, Tally<false>&) const;
-template PixelResult RayCaster::cast_iso<true, false>(const Ray&, Tally<true>&) const;
-template PixelResult RayCaster::cast_iso<false, true>(const Ray&, Tally<false>&) const;
-template PixelResult RayCaster::cast_iso<true, true>(const Ray&, Tally<true>&) const;
-template PixelResult RayCaster::cast_dvr<false, false>(const Ray&, Tally<false>&) const;
-template PixelResult RayCaster::cast_dvr<true, false>(const Ray&, Tally<true>&) const;
-template PixelResult RayCaster::cast_dvr<false, true>(const Ray&, Tally<false>&) const;
-template PixelResult RayCaster::cast_dvr<true, true>(const Ray&, Tally<true>&) const;
-template PixelResult RayCaster::cast_anatomy_mip<false>(const Ray&, Tally<false>&) const;
-template PixelResult RayCaster::cast_anatomy_mip<true>(const Ray&, Tally<true>&) const;
+template void RayCaster::cast_iso<false, false>(const Ray&, Tally<false>&, const Span*,
+                                                PixelResult*) const;
+template void RayCaster::cast_iso<true, false>(const Ray&, Tally<true>&, const Span*,
+                                               PixelResult*) const;
+template void RayCaster::cast_iso<false, true>(const Ray&, Tally<false>&, const Span*,
+                                               PixelResult*) const;
+template void RayCaster::cast_iso<true, true>(const Ray&, Tally<true>&, const Span*,
+                                              PixelResult*) const;
+template void RayCaster::cast_dvr<false, false>(const Ray&, Tally<false>&, const Span*,
+                                                PixelResult*) const;
+template void RayCaster::cast_dvr<true, false>(const Ray&, Tally<true>&, const Span*,
+                                               PixelResult*) const;
+template void RayCaster::cast_dvr<false, true>(const Ray&, Tally<false>&, const Span*,
+                                               PixelResult*) const;
+template void RayCaster::cast_dvr<true, true>(const Ray&, Tally<true>&, const Span*,
+                                              PixelResult*) const;
+template void RayCaster::cast_anatomy_mip<false>(const Ray&, Tally<false>&, PixelResult*) const;
+template void RayCaster::cast_anatomy_mip<true>(const Ray&, Tally<true>&, PixelResult*) const;
 
 }  // namespace vista

@@ -63,6 +63,12 @@ class EntryMap {
                            size_t(std::min(tiles_x_ - 1, x / kTile))];
     return pixels_ ? std::max(tile, double(near_[pixel_index(x, y)])) : tile;
   }
+  // Both bounds of the camera's ray through the centre of pixel (x, y), inside the image,
+  // looked up without the ray: entry() and exit() of that ray.
+  void pixel_span(int x, int y, double* entry, double* exit) const {
+    *entry = pixel_entry(x, y);
+    *exit = enabled_ && pixels_ ? double(far_[pixel_index(x, y)]) : INFINITY;
+  }
   // Beyond this no brick that matters lies along the ray (patient mm from its origin): known
   // for the rays through pixel centres of a build with pixels, INFINITY for others.
   double exit(const Ray& ray) const;

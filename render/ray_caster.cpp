@@ -221,12 +221,21 @@ void RayCaster::cast_row_impl(int x0, int y, int step, int n, PixelResult* out, 
   const bool bounded = misses_by_bound_ && y < cam.height;
   for (int k = 0; k < n; ++k, out += stride) {
     const int x = x0 + k * step;
-    if (bounded && x < cam.width && entry_.pixel_entry(x, y) == INFINITY) {
-      set_missed(out);
-      if (kCount) ++counters->rays;
-      continue;
+    Span span;
+    const bool known = bounded && x < cam.width;
+    if (known) {
+      entry_.pixel_span(x, y, &span.entry, &span.exit);
+      if (span.entry == INFINITY) {
+        set_missed(out);
+        if (kCount) ++counters->rays;
+        continue;
+      }
     }
-    *out = cast_impl<kCount>(cam.ray(x + 0.5, y + 0.5), counters);
+    const Ray ray = cam.ray(x + 0.5, y + 0.5);
+    if (variant_ == Variant::general)
+      *out = cast_impl<kCount>(ray, counters);
+    else
+      cast_specialised<kCount>(ray, counters, known ? &span : nullptr, out);
   }
 }
 template void RayCaster::cast_row_impl<false>(int, int, int, int, PixelResult*, int,
@@ -235,7 +244,36 @@ template void RayCaster::cast_row_impl<true>(int, int, int, int, PixelResult*, i
                                              RayCounters*) const;
 
 template <bool kCount>
+void RayCaster::cast_specialised(const Ray& ray, RayCounters* counters, const Span* span,
+                                 PixelResult* out) const {
+  Tally<kCount> count{counters};
+  count(&RayCounters::rays);
+  set_missed(out);
+  for (int a = 0; a < 3; ++a)
+    if (!std::isfinite(ray.origin[a]) || !std::isfinite(ray.direction[a])) return;
+  switch (variant_) {
+    case Variant::anatomy_iso:
+      return cast_iso<kCount, false>(ray, count, span, out);
+    case Variant::merged_iso:
+      return cast_iso<kCount, true>(ray, count, span, out);
+    case Variant::anatomy_mip:
+      return cast_anatomy_mip(ray, count, out);
+    case Variant::anatomy_dvr:
+      return cast_dvr<kCount, false>(ray, count, span, out);
+    case Variant::merged_dvr:
+      return cast_dvr<kCount, true>(ray, count, span, out);
+    case Variant::general:
+      break;
+  }
+}
+
+template <bool kCount>
 PixelResult RayCaster::cast_impl(const Ray& ray, RayCounters* counters) const {
+  if (variant_ != Variant::general) {
+    PixelResult r;
+    cast_specialised<kCount>(ray, counters, nullptr, &r);
+    return r;
+  }
   const RenderScene& s = *scene_;
   Tally<kCount> count{counters};
   count(&RayCounters::rays);
@@ -244,11 +282,6 @@ PixelResult RayCaster::cast_impl(const Ray& ray, RayCounters* counters) const {
   const glm::dvec3 dir = ray.direction;
   for (int a = 0; a < 3; ++a)
     if (!std::isfinite(ray.origin[a]) || !std::isfinite(dir[a])) return result;
-  if (variant_ == Variant::anatomy_iso) return cast_iso<kCount, false>(ray, count);
-  if (variant_ == Variant::merged_iso) return cast_iso<kCount, true>(ray, count);
-  if (variant_ == Variant::anatomy_mip) return cast_anatomy_mip(ray, count);
-  if (variant_ == Variant::anatomy_dvr) return cast_dvr<kCount, false>(ray, count);
-  if (variant_ == Variant::merged_dvr) return cast_dvr<kCount, true>(ray, count);
 
   double t_min = 0.0, t_max = INFINITY;
   if (cut_away_) cut_away_range(ray, &t_min, &t_max);

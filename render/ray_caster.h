@@ -88,14 +88,27 @@ class RayCaster {
   template <bool kCount>
   void cast_row_impl(int x0, int y, int step, int n, PixelResult* out, int stride,
                      RayCounters* counters) const;
-  // The specialised walks (anatomy_caster.cpp), for a ray already found finite.
-  // kMerged: with the structures, the dose grid's surfaces and the polygons merged in.
-  template <bool kCount, bool kMerged>
-  PixelResult cast_iso(const Ray& ray, cast_detail::Tally<kCount>& count) const;
-  template <bool kCount, bool kMerged>
-  PixelResult cast_dvr(const Ray& ray, cast_detail::Tally<kCount>& count) const;
+  // A ray's anatomy entry and exit bounds, looked up by its pixel.
+  struct Span {
+    double entry, exit;
+  };
+  // What cast_impl returns for a variant other than the general walk, written into *out (not
+  // returned: a record copied in whole is read back across the stores that made it, which
+  // stalls), with the ray's bounds when the caller has them (nullptr: looked up).
   template <bool kCount>
-  PixelResult cast_anatomy_mip(const Ray& ray, cast_detail::Tally<kCount>& count) const;
+  void cast_specialised(const Ray& ray, RayCounters* counters, const Span* span,
+                        PixelResult* out) const;
+  // The specialised walks (anatomy_caster.cpp), for a ray already found finite, into *out
+  // (set_missed before). kMerged: with the structures, the dose grid's surfaces and the
+  // polygons merged in.
+  template <bool kCount, bool kMerged>
+  void cast_iso(const Ray& ray, cast_detail::Tally<kCount>& count, const Span* span,
+                PixelResult* out) const;
+  template <bool kCount, bool kMerged>
+  void cast_dvr(const Ray& ray, cast_detail::Tally<kCount>& count, const Span* span,
+                PixelResult* out) const;
+  template <bool kCount>
+  void cast_anatomy_mip(const Ray& ray, cast_detail::Tally<kCount>& count, PixelResult* out) const;
   // Narrows [t_min, t_max] to the part of the ray left by cutting away the viewer's side.
   void cut_away_range(const Ray& ray, double* t_min, double* t_max) const;
 
