@@ -218,14 +218,17 @@ template <bool kCount>
 void RayCaster::cast_row_impl(int x0, int y, int step, int n, PixelResult* out, int stride,
                               RayCounters* counters) const {
   const Camera& cam = *camera_;
-  const bool bounded = misses_by_bound_ && y < cam.height;
+  // The anatomy's bounds, for the walks that take them; a ray that meets no anatomy that
+  // matters is not made where nothing else may show (the anatomy-only walks).
+  const bool bounded = entry_.enabled() && variant_ != Variant::general &&
+                       variant_ != Variant::anatomy_mip && y < cam.height;
   for (int k = 0; k < n; ++k, out += stride) {
     const int x = x0 + k * step;
     Span span;
     const bool known = bounded && x < cam.width;
     if (known) {
       entry_.pixel_span(x, y, &span.entry, &span.exit);
-      if (span.entry == INFINITY) {
+      if (misses_by_bound_ && span.entry == INFINITY) {
         set_missed(out);
         if (kCount) ++counters->rays;
         continue;
