@@ -63,9 +63,10 @@ def main():
     iso = find(orbit, "isosurface")
     dvr = find(orbit, "shaded DVR")
     mip = find(orbit, "MIP")
-    walk = ("the scalar walk: an entering ray takes about 7 brick tests, 15 cell steps, 2.4 "
-            "cubics and 0.8 hits, and no line of it is above 4 % of the profile "
-            "(docs/performance.md); needs rays walked in packets")
+    walk = ("the scalar walk: started at the first box of cells that matter (per-pixel bounds), an "
+            "entering ray takes about 3 brick tests, 10 cell steps, 2.6 cubics and 0.9 hits, "
+            "and no line of it is above 4 % of the profile (docs/performance.md); needs rays "
+            "walked in packets")
     v = num(iso[1]) if iso else None
     add("bone isosurface, every pixel, 1 thread", "<= 10 ms", v, v is not None and v <= 10, walk)
     v = num(iso[2]) if iso else None
@@ -103,9 +104,9 @@ def main():
     if speedups:
         lo = min(speedups)
         add("1 -> 2 threads (orbit, every mode)", ">= 1.9", (lo, max(speedups)), lo >= 1.9,
-            "the same frames ranged 1.56-1.98 on 2 threads within one session on this shared "
-            "2-vCPU machine (each worker then casts its share up to 20 % slower than one alone, "
-            "though two single-thread runs at once each keep their speed): the host's load",
+            "the isosurface: each of 2 workers casts its half of the rays 14 % slower than one "
+            "worker casts them all (the frame's set-up, 1.5 ms on 1 thread, is now mostly "
+            "parallel); DVR and MIP reach 1.9-2.0",
             "{:.2f}-{:.2f}")
     else:
         add("1 -> 2 threads", ">= 1.9", None, None, "")
