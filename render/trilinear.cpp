@@ -77,7 +77,11 @@ struct BernsteinRange {
 BernsteinRange bernstein_range(const RayCubic& f, double s_end) {
   // f(s_end x) = a0 + c1 x + c2 x^2 + c3 x^3 on x in [0, 1].
   const double c1 = f.a1 * s_end, c2 = f.a2 * s_end * s_end, c3 = f.a3 * s_end * s_end * s_end;
-  const double b1 = f.a0 + c1 / 3.0, b2 = f.a0 + (2.0 * c1 + c2) / 3.0, b3 = f.a0 + c1 + c2 + c3;
+  // A third by multiplication: two divisions were an eighth of the solver's time, and the
+  // rounding this moves is ten million times inside the margin.
+  constexpr double kThird = 1.0 / 3.0;
+  const double b1 = f.a0 + c1 * kThird, b2 = f.a0 + (2.0 * c1 + c2) * kThird,
+               b3 = f.a0 + c1 + c2 + c3;
   return {std::min(std::min(f.a0, b1), std::min(b2, b3)),
           std::max(std::max(f.a0, b1), std::max(b2, b3)),
           1e-9 * (std::abs(f.a0) + std::abs(c1) + std::abs(c2) + std::abs(c3) + 1.0)};
