@@ -69,7 +69,8 @@ chmod +x "$stage/init"
 
 echo "kernel tier: booting $package under qemu (TCG) to run $(basename "$binary")"
 set +e
-timeout "${VISTA_KERNEL_TIMEOUT:-400}" qemu-system-x86_64 -accel tcg -m 1024 -smp 1 -nographic -no-reboot \
+# -cpu max: the builds assume x86-64-v2 (SSE4.2, POPCNT), which TCG's default CPU lacks.
+timeout "${VISTA_KERNEL_TIMEOUT:-400}" qemu-system-x86_64 -accel tcg -cpu max -m 1024 -smp 1 -nographic -no-reboot \
   -kernel "$cache/vmlinuz" -initrd "$results/initrd.gz" \
   -append "console=ttyS0 quiet panic=-1" \
   -virtfs local,path=/,mount_tag=hostroot,security_model=none,id=hostroot,readonly=on,multidevs=remap \
