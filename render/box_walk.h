@@ -19,8 +19,8 @@ struct IndexRay {
   IndexRay() = default;
   IndexRay(const glm::dvec3& origin, const glm::dvec3& dir) { set(origin, dir); }
   // In place: a ray built elsewhere and copied in whole is read back in pieces other than
-  // those it was written in, which stalls the load (a store-forwarding failure, 8 % of an
-  // isosurface frame).
+  // those it was written in (a store-forwarding failure, 8 % of the isosurface walk's profile
+  // samples, though removing it alone measured within noise: the division before it waits too).
   void set(const glm::dvec3& origin, const glm::dvec3& dir) {
     o = origin;
     d = dir;

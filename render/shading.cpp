@@ -9,10 +9,16 @@
 namespace vista {
 
 namespace {
+// Whether a Blinn exponent is taken by squaring (in the scalar loop and the table's lanes
+// alike) rather than by std::pow.
+bool whole_exponent(double e) {
+  return e >= 0.0 && e <= 256.0 && e == std::floor(e);
+}
+
 // x^e for the Blinn exponent: by squaring when e is a small whole number (the usual case,
 // and what the per-frame shading table spends its time on), std::pow otherwise.
 double specular_power(double x, double e) {
-  if (e >= 0.0 && e <= 256.0 && e == std::floor(e)) {
+  if (whole_exponent(e)) {
     double r = 1.0, b = x;
     for (unsigned k = unsigned(e); k; k >>= 1, b *= b)
       if (k & 1u) r *= b;
@@ -77,7 +83,7 @@ void ShadingTable::rebuild_part(int part, int parts) {
   }
   const bool all_fit = n_lights == lighting_.lights.size();
   const double exponent = lighting_.shininess;
-  if (all_fit && exponent >= 0.0 && exponent <= 256.0 && exponent == std::floor(exponent)) {
+  if (all_fit && whole_exponent(exponent)) {
     // The usual case, in lanes (the same operations as below, to the bit).
     TableLight table_lights[kMaxTableLights];
     for (size_t i = 0; i < n_lights; ++i)
