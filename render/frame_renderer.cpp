@@ -37,7 +37,32 @@ namespace {
 double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
+// The part of `rows` lattice rows, split in `parts` contiguous slices as the set-up and the
+// resampling split them, that holds the middle of region row `ry` of `size` rows.
+int owner_of(int ry, int size, int rows, int parts) {
+  const int mid = std::min(rows - 1, ry * size + size / 2);
+  for (int p = 0; p + 1 < parts; ++p)
+    if (mid < int(int64_t(rows) * (p + 1) / parts)) return p;
+  return parts - 1;
+}
+
+// A worker's regions still to take, [first, end) of own_regions_, in one word so that its owner
+// (from the front) and the others (from the back) take each exactly once without a lock.
+uint64_t pack_range(int first, int end) {
+  return uint64_t(uint32_t(first)) | uint64_t(uint32_t(end)) << 32;
+}
 }  // namespace
+
+int FrameRenderer::take_region(std::atomic<uint64_t>& range, bool front) {
+  uint64_t v = range.load(std::memory_order_relaxed);
+  for (;;) {
+    const int first = int(uint32_t(v)), end = int(v >> 32);
+    if (first >= end) return -1;
+    const uint64_t next = front ? pack_range(first + 1, end) : pack_range(first, end - 1);
+    if (range.compare_exchange_weak(v, next, std::memory_order_relaxed))
+      return front ? first : end - 1;
+  }
+}
 
 FrameRenderer::FrameRenderer(int threads, int region_size)
     : pool_(threads), region_size_(region_size), scratch_(size_t(pool_.threads())) {
@@ -52,6 +77,9 @@ FrameRenderer::FrameRenderer(int threads, int region_size)
   }
   stats_.worker_seconds.assign(size_t(pool_.threads()), 0.0);
   stats_.worker_rays.assign(size_t(pool_.threads()), 0);
+  own_first_.assign(size_t(pool_.threads()), 0);
+  own_count_.assign(size_t(pool_.threads()), 0);
+  own_next_ = std::make_unique<OwnRange[]>(size_t(pool_.threads()));
 }
 
 void FrameRenderer::render(const RenderScene& scene, const Camera& camera,
@@ -210,6 +238,7 @@ void FrameRenderer::render_regions(Frame& frame, const AdaptiveSettings& samplin
     stats_.region_worker.assign(size_t(n), 0);
     region_seconds_.assign(size_t(n), 0.0);
     region_order_.resize(size_t(n));
+    own_regions_.resize(size_t(n));
   }
   // Most expensive first, so the cheap regions fill in at the end (ties in index order).
   for (int i = 0; i < n; ++i) region_order_[size_t(i)] = i;
@@ -219,13 +248,37 @@ void FrameRenderer::render_regions(Frame& frame, const AdaptiveSettings& samplin
       return ca != cb ? ca > cb : a < b;
     });
   stats_.region_order = region_order_;  // the same size each frame: no allocation
-  next_.store(0);
+  // Each worker's own regions are those among the rows its part of the frame's set-up (the
+  // per-pixel bounds) and of the resampling covers, so most of what it reads it wrote itself:
+  // taken at random, half came from the other core's cache, and each worker cast its half 11 %
+  // slower than one worker casts the whole. A worker takes its own regions costliest first,
+  // then the others' cheapest first, so the frame still ends on cheap regions.
+  const int parts = pool_.threads();
+  const int rows = std::max(1, lattice.image_height());
+  const bool every_pixel = sampling.start_spacing == 1;
+  std::fill(own_count_.begin(), own_count_.end(), 0);
+  for (int r = 0; r < n; ++r) ++own_count_[size_t(owner_of(r / nx, R, rows, parts))];
+  for (int p = 0, at = 0; p < parts; ++p) {
+    own_first_[size_t(p)] = at;
+    at += own_count_[size_t(p)];
+  }
+  for (int p = 0; p < parts; ++p) own_count_[size_t(p)] = own_first_[size_t(p)];
+  for (const int r : region_order_) {
+    int& at = own_count_[size_t(owner_of(r / nx, R, rows, parts))];
+    own_regions_[size_t(at++)] = r;
+  }
+  for (int p = 0; p < parts; ++p)
+    own_next_[size_t(p)].range.store(pack_range(own_first_[size_t(p)], own_count_[size_t(p)]));
   auto job = [&](int worker) {
     WorkerScratch& s = scratch_[size_t(worker)];
-    for (;;) {
-      const int k = next_.fetch_add(1);
-      if (k >= n) return;
-      const int r = region_order_[size_t(k)];
+    for (int victim = worker, tried = 0;;) {
+      const int k = take_region(own_next_[size_t(victim)].range, victim == worker);
+      if (k < 0) {
+        if (++tried == parts) return;
+        victim = (victim + 1) % parts;
+        continue;
+      }
+      const int r = own_regions_[size_t(k)];
       const auto t0 = std::chrono::steady_clock::now();
       LatticeWindow w;
       w.lattice = &lattice;
@@ -233,8 +286,20 @@ void FrameRenderer::render_regions(Frame& frame, const AdaptiveSettings& samplin
       w.y0 = (r / nx) * R;
       w.x1 = std::min(w.x0 + R, last_x);
       w.y1 = std::min(w.y0 + R, last_y);
-      if (w.x1 < last_x) w.far_x = w.x1;
-      if (w.y1 < last_y) w.far_y = w.y1;
+      // Every pixel from the start: nothing is refined, so no window needs its neighbours' edge
+      // points, and each ends where the next begins (replicated edges were 3 % of the rays).
+      if (w.x1 < last_x) {
+        if (every_pixel)
+          w.x1 -= 1;
+        else
+          w.far_x = w.x1;
+      }
+      if (w.y1 < last_y) {
+        if (every_pixel)
+          w.y1 -= 1;
+        else
+          w.far_y = w.y1;
+      }
       w.far_column = s.far_column.data();
       w.far_column_state = s.far_column_state.data();
       w.far_row = s.far_row.data();

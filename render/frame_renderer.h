@@ -5,6 +5,7 @@
 #include <atomic>
 #include <chrono>
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include "render/adaptive_sampling.h"
@@ -42,7 +43,9 @@ struct FrameStats {
   // Regions scheme: which worker rendered each region (row-major), for Fig. 15.
   int regions_x = 0, regions_y = 0, region_size = 0;
   std::vector<int> region_worker;
-  std::vector<int> region_order;       // the order regions were handed out this frame
+  // Costliest first: each worker takes its own rows' regions in this order, then the others'
+  // from the cheap end.
+  std::vector<int> region_order;
   std::vector<double> region_seconds;  // what each region cost this frame (row-major)
   RayCounters counters;                // with counting on (FrameRenderer::set_counting), else zero
 };
@@ -133,6 +136,14 @@ class FrameRenderer {
   RayCaster caster_;
   FrameStats stats_;
   std::vector<WorkerScratch> scratch_;
+  // Regions cut among the workers by the rows each one's part of the set-up covers: worker
+  // p's in own_regions_ from own_first_[p], costliest first, still to take in own_next_[p].
+  struct alignas(64) OwnRange {
+    std::atomic<uint64_t> range{0};
+  };
+  static int take_region(std::atomic<uint64_t>& range, bool front);
+  std::vector<int> own_regions_, own_first_, own_count_;
+  std::unique_ptr<OwnRange[]> own_next_;
   std::vector<int> region_order_;
   std::vector<double> region_seconds_;  // each region's cost in the previous frame
   std::atomic<int> next_{0};

@@ -54,6 +54,29 @@ TEST(FrameRenderer, EveryPixelBitIdenticalForAnyThreadCountAndRegionSize) {
     }
 }
 
+// An every-pixel frame has nothing to refine, so its regions share no edges: each point is cast
+// once, by one region, whatever the threads and region size, with scan lines' image.
+TEST(FrameRenderer, EveryPixelRegionsCastEachPointOnce) {
+  test::IsoScene s = two_surfaces();
+  const Camera cam = perspective_camera({12, 12, -40}, {12, 12, 12}, {0, 1, 0}, 40, 97, 61);
+  FrameSettings lines = FrameSettings::every_pixel();
+  lines.scheme = WorkScheme::scan_lines;
+  Frame reference;
+  FrameRenderer(1).render(s.scene, cam, lines, reference);
+  const int64_t points =
+      int64_t(reference.lattice.points_x()) * int64_t(reference.lattice.points_y());
+  for (int threads : {1, 2, 3})
+    for (int region : {16, 32, 64}) {
+      FrameRenderer r(threads, region);
+      Frame f;
+      r.render(s.scene, cam, FrameSettings::every_pixel(), f);
+      const std::string what =
+          std::to_string(threads) + " threads, region " + std::to_string(region);
+      EXPECT_EQ(r.stats().rays, points) << what;
+      expect_same_image(f, reference, what);
+    }
+}
+
 // Regions go out costliest first by the previous frame's costs (ties in index order), the
 // first frame in index order; switched off, always in index order. The images are the same.
 TEST(FrameRenderer, RegionsGoOutCostliestFirstByThePreviousFramesCosts) {
