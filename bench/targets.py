@@ -65,8 +65,9 @@ def main():
     mip = find(orbit, "MIP")
     walk = ("the scalar walk: started at the first box of cells that matter (per-pixel bounds), an "
             "entering ray takes about 3 brick tests, 10 cell steps, 2.6 cubics and 0.9 hits, "
-            "and no line of it is above 4 % of the profile (docs/performance.md); needs rays "
-            "walked in packets")
+            "and no line of it is above 4 % of the profile (docs/performance.md); the bricks "
+            "and cells of 8 rays stepped in SIMD lanes alone were no faster (the cubics and "
+            "the rays' set-up stay scalar): needs the cubic's rejection in the lanes too")
     v = num(iso[1]) if iso else None
     add("bone isosurface, every pixel, 1 thread", "<= 10 ms", v, v is not None and v <= 10, walk)
     v = num(iso[2]) if iso else None
@@ -104,9 +105,9 @@ def main():
     if speedups:
         lo = min(speedups)
         add("1 -> 2 threads (orbit, every mode)", ">= 1.9", (lo, max(speedups)), lo >= 1.9,
-            "the isosurface: each of 2 workers casts its half of the rays 14 % slower than one "
-            "worker casts them all (the frame's set-up, 1.5 ms on 1 thread, is now mostly "
-            "parallel); DVR and MIP reach 1.9-2.0",
+            "the frame's set-up and resampling stay partly serial (on 2 threads 1.2 and 0.4 ms "
+            "of an 18 ms isosurface frame); the workers cast their own rows' regions first, so "
+            "casting itself now scales 1.97",
             "{:.2f}-{:.2f}")
     else:
         add("1 -> 2 threads", ">= 1.9", None, None, "")
