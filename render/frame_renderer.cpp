@@ -78,7 +78,7 @@ FrameRenderer::FrameRenderer(int threads, int region_size)
   stats_.worker_seconds.assign(size_t(pool_.threads()), 0.0);
   stats_.worker_rays.assign(size_t(pool_.threads()), 0);
   own_first_.assign(size_t(pool_.threads()), 0);
-  own_count_.assign(size_t(pool_.threads()), 0);
+  own_end_.assign(size_t(pool_.threads()), 0);
   own_next_ = std::make_unique<OwnRange[]>(size_t(pool_.threads()));
 }
 
@@ -256,19 +256,19 @@ void FrameRenderer::render_regions(Frame& frame, const AdaptiveSettings& samplin
   const int parts = pool_.threads();
   const int rows = std::max(1, lattice.image_height());
   const bool every_pixel = sampling.start_spacing == 1;
-  std::fill(own_count_.begin(), own_count_.end(), 0);
-  for (int r = 0; r < n; ++r) ++own_count_[size_t(owner_of(r / nx, R, rows, parts))];
+  // A counting sort by worker, keeping the cost order: own_end_ counts each worker's regions,
+  // then is the cursor its regions are filled at, which leaves it at their end.
+  std::fill(own_end_.begin(), own_end_.end(), 0);
+  for (int r = 0; r < n; ++r) ++own_end_[size_t(owner_of(r / nx, R, rows, parts))];
   for (int p = 0, at = 0; p < parts; ++p) {
     own_first_[size_t(p)] = at;
-    at += own_count_[size_t(p)];
+    at += own_end_[size_t(p)];
+    own_end_[size_t(p)] = own_first_[size_t(p)];
   }
-  for (int p = 0; p < parts; ++p) own_count_[size_t(p)] = own_first_[size_t(p)];
-  for (const int r : region_order_) {
-    int& at = own_count_[size_t(owner_of(r / nx, R, rows, parts))];
-    own_regions_[size_t(at++)] = r;
-  }
+  for (const int r : region_order_)
+    own_regions_[size_t(own_end_[size_t(owner_of(r / nx, R, rows, parts))]++)] = r;
   for (int p = 0; p < parts; ++p)
-    own_next_[size_t(p)].range.store(pack_range(own_first_[size_t(p)], own_count_[size_t(p)]));
+    own_next_[size_t(p)].range.store(pack_range(own_first_[size_t(p)], own_end_[size_t(p)]));
   auto job = [&](int worker) {
     WorkerScratch& s = scratch_[size_t(worker)];
     for (int victim = worker, tried = 0;;) {

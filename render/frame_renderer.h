@@ -137,12 +137,13 @@ class FrameRenderer {
   FrameStats stats_;
   std::vector<WorkerScratch> scratch_;
   // Regions cut among the workers by the rows each one's part of the set-up covers: worker
-  // p's in own_regions_ from own_first_[p], costliest first, still to take in own_next_[p].
+  // p's in own_regions_ [own_first_[p], own_end_[p]), costliest first, still to take in
+  // own_next_[p].
   struct alignas(64) OwnRange {
     std::atomic<uint64_t> range{0};
   };
   static int take_region(std::atomic<uint64_t>& range, bool front);
-  std::vector<int> own_regions_, own_first_, own_count_;
+  std::vector<int> own_regions_, own_first_, own_end_;
   std::unique_ptr<OwnRange[]> own_next_;
   std::vector<int> region_order_;
   std::vector<double> region_seconds_;  // each region's cost in the previous frame
