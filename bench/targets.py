@@ -95,9 +95,10 @@ def main():
         worst = max(num(e[4]) for e in edits)
         add("first frame after an isovalue or transfer-function edit", "<= 1 frame + 1 ms",
             (worst,), worst <= 1.0,
-            "the masks' rebuild (1.2 ms isovalue, 1.4 ms transfer function: the straddling "
-            "bricks' voxels read from memory, classified in SIMD lanes) and the frame's own "
-            "variation (median of 3)",
+            "the masks' rebuild ({} ms isovalue, {} ms transfer function: the voxels of the "
+            "bricks a surface or the transfer function's edges cross, read from memory after "
+            "the frame and classified as whole numbers in SIMD lanes)".format(
+                edits[0][2], edits[1][2]),
             "{:.1f} ms beyond a frame")
     else:
         add("first frame after an edit", "<= 1 frame + 1 ms", None, None, "")

@@ -202,8 +202,10 @@ namespace {
 
 struct EditTiming {
   const char* what;
-  double frame_ms, masks_ms, after_ms;
+  double frame_ms, masks_ms, after_ms, beyond_ms;
 };
+
+constexpr int kEditTries = 7;
 
 double ms_since(std::chrono::steady_clock::time_point a) {
   return 1e3 * std::chrono::duration<double>(std::chrono::steady_clock::now() - a).count();
@@ -211,7 +213,8 @@ double ms_since(std::chrono::steady_clock::time_point a) {
 
 // An isosurface's value or the transfer function's values moved by one unit (and back, on
 // alternate tries, so every try does the same work): the masks they outdate are rebuilt, as
-// an editor must, before the frame that shows the edit.
+// an editor must, before the frame that shows the edit, in place and on the renderer's
+// workers, as an editor that keeps its masks would.
 EditTiming time_edit(LoadedScene& scene, const Camera& cam, int threads) {
   RenderScene& rs = scene.render;
   const bool iso = rs.mode == RenderMode::isosurface;
@@ -227,7 +230,8 @@ EditTiming time_edit(LoadedScene& scene, const Camera& cam, int threads) {
       std::vector<float> values;
       for (IsoSurface& surface : rs.anatomy_surfaces) values.push_back(surface.value += shift);
       const auto a = std::chrono::steady_clock::now();
-      scene.anatomy_masks = std::make_unique<CellMasks>(CellMasks::build(*rs.anatomy, values));
+      if (!scene.anatomy_masks) scene.anatomy_masks = std::make_unique<CellMasks>();
+      scene.anatomy_masks->rebuild(*rs.anatomy, values, &renderer.pool());
       rs.anatomy_masks = scene.anatomy_masks.get();
       return a;
     }
@@ -235,13 +239,17 @@ EditTiming time_edit(LoadedScene& scene, const Camera& cam, int threads) {
     for (TransferPoint& p : points) p.value += shift;
     rs.transfer_function = TransferFunction(points, "bench edit");
     const auto a = std::chrono::steady_clock::now();
-    scene.anatomy_transfer_masks =
-        std::make_unique<TransferMasks>(TransferMasks::build(*rs.anatomy, rs.transfer_function));
+    if (!scene.anatomy_transfer_masks)
+      scene.anatomy_transfer_masks = std::make_unique<TransferMasks>();
+    scene.anatomy_transfer_masks->rebuild(*rs.anatomy, rs.transfer_function, &renderer.pool());
     rs.anatomy_transfer_masks = scene.anatomy_transfer_masks.get();
     return a;
   };
-  std::vector<double> plain, masks, after;
-  for (int k = 0; k < 3; ++k) {
+  // Each try times a frame, then the edit and the frame after it: the difference within a try
+  // is what the edit adds, free of the drift between tries (a DVR frame varies by more than
+  // the masks cost).
+  std::vector<double> plain, masks, after, beyond;
+  for (int k = 0; k < kEditTries; ++k) {
     auto a = std::chrono::steady_clock::now();
     renderer.render(rs, cam, settings, frame);
     plain.push_back(ms_since(a));
@@ -249,10 +257,12 @@ EditTiming time_edit(LoadedScene& scene, const Camera& cam, int threads) {
     masks.push_back(ms_since(a));
     renderer.render(rs, cam, settings, frame);
     after.push_back(ms_since(a));
+    beyond.push_back(after.back() - plain.back());
   }
-  edit(-1.0f);  // back to the values as loaded, for what is timed after
-  for (auto* v : {&plain, &masks, &after}) std::sort(v->begin(), v->end());
-  return {iso ? "isovalue" : "transfer function", plain[1], masks[1], after[1]};
+  if (kEditTries % 2 != 0) edit(-1.0f);  // back to the values as loaded, for what is timed after
+  for (auto* v : {&plain, &masks, &after, &beyond}) std::sort(v->begin(), v->end());
+  const size_t m = kEditTries / 2;
+  return {iso ? "isovalue" : "transfer function", plain[m], masks[m], after[m], beyond[m]};
 }
 
 }  // namespace
@@ -315,15 +325,16 @@ int run_bench_orbit(const std::string& scene_name, int views, int width, int hei
   }
   if (!edits.empty()) {
     std::printf(
-        "\nThe first frame after an edit (view 0, %d threads, median of 3): the masks the edit "
-        "outdates rebuilt, then the frame:\n\n",
-        all);
+        "\nThe first frame after an edit (view 0, %d threads, median of %d tries, each a frame, "
+        "then the edit and the frame after it): the masks the edit outdates rebuilt, then the "
+        "frame; beyond a frame is the median of each try's difference:\n\n",
+        all, kEditTries);
     std::printf(
         "| edit | a frame (ms) | masks rebuilt (ms) | first frame after (ms) | beyond a frame "
         "(ms) |\n|---|---|---|---|---|\n");
     for (const EditTiming& e : edits)
       std::printf("| %s | %.1f | %.1f | %.1f | %.1f |\n", e.what, e.frame_ms, e.masks_ms,
-                  e.after_ms, e.after_ms - e.frame_ms);
+                  e.after_ms, e.beyond_ms);
   }
   if (stats) {
     std::printf("\nWhat the rays of one view cost, mean of %d (vista bench --stats):\n\n", views);

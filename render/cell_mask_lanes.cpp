@@ -58,16 +58,6 @@ void BrickCellRanges(const float* block, float* lo, float* hi) {
   CellRanges([&](auto d, int at) { return hn::LoadU(d, block + at); }, lo, hi);
 }
 
-void BrickCellRanges16(const uint16_t* block, float* lo, float* hi) {
-  CellRanges(
-      [&](auto d, int at) {
-        const hn::Rebind<uint16_t, decltype(d)> du16;
-        const hn::Rebind<int32_t, decltype(d)> di32;
-        return hn::ConvertTo(d, hn::PromoteTo(di32, hn::LoadU(du16, block + at)));
-      },
-      lo, hi);
-}
-
 void IsoSliceMasks(const float* lo, const float* hi, float iso, uint64_t* inside, uint64_t* solve) {
   const hn::ScalableTag<float> d;
   const size_t lanes = hn::Lanes(d);
@@ -110,6 +100,63 @@ uint64_t ShownSliceMask(const float* lo, const float* hi, const std::pair<float,
   return shown;
 }
 
+void BrickCellRanges16u(const uint16_t* block, uint16_t* lo, uint16_t* hi) {
+  constexpr int A = 9, B = 8;
+  const hn::CappedTag<uint16_t, 8> d8;  // a row's 8 cells: loads one voxel apart
+  HWY_ALIGN uint16_t lo_x[A * A * B], hi_x[A * A * B], lo_y[A * B * B], hi_y[A * B * B];
+  for (int zy = 0; zy < A * A; ++zy) {
+    const auto a = hn::LoadU(d8, block + zy * A), b = hn::LoadU(d8, block + zy * A + 1);
+    hn::Store(hn::Min(a, b), d8, lo_x + zy * B);
+    hn::Store(hn::Max(a, b), d8, hi_x + zy * B);
+  }
+  const hn::ScalableTag<uint16_t> d;
+  const size_t n = hn::Lanes(d);
+  for (int z = 0; z < A; ++z)
+    for (size_t i = 0; i < B * B; i += n) {
+      const size_t at = size_t(z) * A * B + i;
+      hn::Store(hn::Min(hn::LoadU(d, lo_x + at), hn::LoadU(d, lo_x + at + B)), d,
+                lo_y + z * B * B + i);
+      hn::Store(hn::Max(hn::LoadU(d, hi_x + at), hn::LoadU(d, hi_x + at + B)), d,
+                hi_y + z * B * B + i);
+    }
+  for (size_t i = 0; i < B * B * B; i += n) {
+    hn::StoreU(hn::Min(hn::Load(d, lo_y + i), hn::Load(d, lo_y + i + B * B)), d, lo + i);
+    hn::StoreU(hn::Max(hn::Load(d, hi_y + i), hn::Load(d, hi_y + i + B * B)), d, hi + i);
+  }
+}
+
+void IsoCellMasks16(const uint16_t* lo, const uint16_t* hi, uint16_t t, uint64_t* inside,
+                    uint64_t* solve) {
+  const hn::ScalableTag<uint16_t> d;
+  const size_t lanes = hn::Lanes(d);
+  const auto v_t = hn::Set(d, t);
+  auto* in_bytes = reinterpret_cast<uint8_t*>(inside);
+  auto* solve_bytes = reinterpret_cast<uint8_t*>(solve);
+  for (size_t i = 0; i < 512; i += lanes) {
+    const auto l = hn::LoadU(d, lo + i), h = hn::LoadU(d, hi + i);
+    const auto in = hn::Eq(hn::Max(l, v_t), l);  // lo >= t
+    hn::StoreMaskBits(d, in, in_bytes + i / 8);
+    hn::StoreMaskBits(d, hn::AndNot(in, hn::Eq(hn::Max(h, v_t), h)), solve_bytes + i / 8);
+  }
+}
+
+void ShownCellMasks16(const uint16_t* lo, const uint16_t* hi,
+                      const std::pair<uint16_t, uint16_t>* runs, size_t n_runs, uint64_t* shown) {
+  const hn::ScalableTag<uint16_t> d;
+  const size_t lanes = hn::Lanes(d);
+  auto* bytes = reinterpret_cast<uint8_t*>(shown);
+  for (size_t i = 0; i < 512; i += lanes) {
+    const auto l = hn::LoadU(d, lo + i), h = hn::LoadU(d, hi + i);
+    auto transparent = hn::FirstN(d, 0);  // none
+    for (size_t r = 0; r < n_runs; ++r) {
+      const auto a = hn::Set(d, runs[r].first), c = hn::Set(d, runs[r].second);
+      transparent =
+          hn::Or(transparent, hn::And(hn::Eq(hn::Max(l, a), l), hn::Eq(hn::Min(h, c), h)));
+    }
+    hn::StoreMaskBits(d, hn::Not(transparent), bytes + i / 8);
+  }
+}
+
 }  // namespace HWY_NAMESPACE
 }  // namespace vista
 HWY_AFTER_NAMESPACE();
@@ -118,16 +165,14 @@ HWY_AFTER_NAMESPACE();
 namespace vista {
 
 HWY_EXPORT(BrickCellRanges);
-HWY_EXPORT(BrickCellRanges16);
 HWY_EXPORT(IsoSliceMasks);
 HWY_EXPORT(ShownSliceMask);
+HWY_EXPORT(BrickCellRanges16u);
+HWY_EXPORT(IsoCellMasks16);
+HWY_EXPORT(ShownCellMasks16);
 
 void brick_cell_ranges(const float* block, float* lo, float* hi) {
   HWY_DYNAMIC_DISPATCH(BrickCellRanges)(block, lo, hi);
-}
-
-void brick_cell_ranges(const uint16_t* block, float* lo, float* hi) {
-  HWY_DYNAMIC_DISPATCH(BrickCellRanges16)(block, lo, hi);
 }
 
 void iso_slice_masks(const float* lo, const float* hi, float iso, uint64_t* inside,
@@ -138,6 +183,20 @@ void iso_slice_masks(const float* lo, const float* hi, float iso, uint64_t* insi
 uint64_t shown_slice_mask(const float* lo, const float* hi, const std::pair<float, float>* runs,
                           size_t n_runs) {
   return HWY_DYNAMIC_DISPATCH(ShownSliceMask)(lo, hi, runs, n_runs);
+}
+
+void brick_cell_ranges16(const uint16_t* block, uint16_t* lo, uint16_t* hi) {
+  HWY_DYNAMIC_DISPATCH(BrickCellRanges16u)(block, lo, hi);
+}
+
+void iso_cell_masks16(const uint16_t* lo, const uint16_t* hi, uint16_t t, uint64_t* inside,
+                      uint64_t* solve) {
+  HWY_DYNAMIC_DISPATCH(IsoCellMasks16)(lo, hi, t, inside, solve);
+}
+
+void shown_cell_masks16(const uint16_t* lo, const uint16_t* hi,
+                        const std::pair<uint16_t, uint16_t>* runs, size_t n_runs, uint64_t* shown) {
+  HWY_DYNAMIC_DISPATCH(ShownCellMasks16)(lo, hi, runs, n_runs, shown);
 }
 
 }  // namespace vista

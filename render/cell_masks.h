@@ -14,6 +14,7 @@
 namespace vista {
 
 struct IsoSurface;
+class WorkerPool;
 
 // Which side of a surface a cell lies on when its corners all lie on one side (+1: all >=
 // iso, -1: all < iso), or 0 when the cell must be solved. The side is f >= iso, so corners
@@ -31,15 +32,20 @@ inline int8_t side_without_solving(float lo, float hi, float iso, bool at_eye = 
 // `solve` is clear holds no crossing, and its side is its bit in `inside`.
 class CellMasks {
  public:
-  // For the volume's current voxels and these isovalues; rebuild after either changes.
-  static CellMasks build(const RenderVolume& volume, const std::vector<float>& isovalues);
+  // For the volume's current voxels and these isovalues; rebuild after either changes. On
+  // `pool`'s threads where given (an edit's rebuild on the renderer's, which are idle between
+  // frames), else on threads of its own.
+  static CellMasks build(const RenderVolume& volume, const std::vector<float>& isovalues,
+                         WorkerPool* pool = nullptr);
+  // The same in place, in the memory these masks already hold where it suffices: an edit's
+  // rebuild then takes no page faults (on these machines' VMs they cost more than the work).
+  void rebuild(const RenderVolume& volume, const std::vector<float>& isovalues,
+               WorkerPool* pool = nullptr);
   // Whether these masks answer for this volume and these surfaces (same values, same order).
   bool matches(const RenderVolume* volume, const std::vector<IsoSurface>& surfaces) const;
 
   // Bit (x + 8 y + 64 z) of the brick's cell (x, y, z) for surface i: 8 words each.
-  const uint64_t* solve(size_t brick, size_t surface) const {
-    return bits_.data() + (brick * isovalues_.size() + surface) * 16;
-  }
+  const uint64_t* solve(size_t brick, size_t surface) const { return record(brick) + surface * 16; }
   const uint64_t* inside(size_t brick, size_t surface) const { return solve(brick, surface) + 8; }
   // The cells any of the surfaces may cross in the brick: the OR of their solve words.
   void solve_any(size_t brick, uint64_t out[8]) const {
@@ -55,14 +61,22 @@ class CellMasks {
   // The brick's columns of cells along `axis` that hold a cell some surface may cross, as bits
   // u + 8 v (BrickColumns): a ray whose columns miss them solves nothing in the brick.
   uint64_t solve_columns(size_t brick, int axis) const {
-    return columns_[brick * 3 + size_t(axis)];
+    return record(brick)[isovalues_.size() * 16 + size_t(axis)];
   }
 
  private:
+  // A brick's record: each surface's solve and inside words, then its three columns. Bricks
+  // that lie wholly outside every surface share record 0, whole bricks wholly inside every
+  // surface record 1; only the others (a fifth of CThead's bricks at its bone) have their
+  // own, so an edit writes a fifth of the words and the walk's masks stay in cache.
+  const uint64_t* record(size_t brick) const {
+    return words_.data() + size_t(record_of_[brick]) * record_words_;
+  }
   const RenderVolume* volume_ = nullptr;
   std::vector<float> isovalues_;
-  std::vector<uint64_t> bits_;
-  std::vector<uint64_t> columns_;
+  size_t record_words_ = 0;
+  std::vector<uint32_t> record_of_;
+  std::vector<uint64_t> words_;
 };
 
 // Exact-safe like CellMasks: a cell whose bit is clear lies wholly in a transparent run of the
@@ -71,18 +85,24 @@ class CellMasks {
 class TransferMasks {
  public:
   // For the volume's current voxels and this transfer function; rebuild after either changes.
-  static TransferMasks build(const RenderVolume& volume, const TransferFunction& tf);
+  static TransferMasks build(const RenderVolume& volume, const TransferFunction& tf,
+                             WorkerPool* pool = nullptr);
+  void rebuild(const RenderVolume& volume, const TransferFunction& tf,
+               WorkerPool* pool = nullptr);  // in place, as CellMasks::rebuild
   bool matches(const RenderVolume* volume, const TransferFunction& tf) const;
 
   // The brick's cell bits: 8 words, CellMasks::cell_bit.
-  const uint64_t* cells(size_t brick) const { return bits_.data() + brick * 8; }
+  const uint64_t* cells(size_t brick) const {
+    return words_.data() + size_t(record_of_[brick]) * 8;
+  }
   // Whether the brick has a cell shown at all.
   bool any(size_t brick) const { return any_[brick] != 0; }
 
  private:
   const RenderVolume* volume_ = nullptr;
   std::vector<TransferPoint> points_;
-  std::vector<uint64_t> bits_;
+  std::vector<uint32_t> record_of_;  // as CellMasks: bricks with nothing shown share record 0
+  std::vector<uint64_t> words_;
   std::vector<uint8_t> any_;
 };
 

@@ -100,6 +100,9 @@ class FrameRenderer {
   void resolve(const Frame& frame, const RgbImage& background, RgbImage& out);
 
   int threads() const { return pool_.threads(); }
+  // The workers, idle between frames: work that must precede the next frame (the masks an
+  // edit outdates) runs on them rather than on threads of its own.
+  WorkerPool& pool() { return pool_; }
   int region_size() const { return region_size_; }
   const FrameStats& stats() const { return stats_; }
   // Counts what every ray costs into stats().counters (vista bench --stats); frames that are

@@ -12,6 +12,7 @@
 #include "firmware-host/session/builtin_scenes.h"
 #include "firmware-host/session/scene_loader.h"
 #include "io/scene_file.h"
+#include "render/worker_pool.h"
 #include "tests/support/test_volumes.h"
 
 namespace vista {
@@ -151,6 +152,128 @@ TEST(CellMasks, SixteenBitAndNaNVoxelsAreClassifiedAsEachCellWouldBe) {
             }
       }
   EXPECT_GT(checked, 0) << "no NaN range was classified";
+}
+
+// Every word two masks give for the same volume's bricks: solve, inside and the columns.
+void expect_same_masks(const CellMasks& a, const CellMasks& b, size_t bricks, size_t surfaces,
+                       const char* what) {
+  for (size_t k = 0; k < bricks; ++k) {
+    for (size_t s = 0; s < surfaces; ++s)
+      for (int w = 0; w < 8; ++w) {
+        ASSERT_EQ(a.solve(k, s)[w], b.solve(k, s)[w])
+            << what << ": brick " << k << " surface " << s;
+        ASSERT_EQ(a.inside(k, s)[w], b.inside(k, s)[w])
+            << what << ": brick " << k << " surface " << s;
+      }
+    for (int axis = 0; axis < 3; ++axis)
+      ASSERT_EQ(a.solve_columns(k, axis), b.solve_columns(k, axis)) << what << ": brick " << k;
+  }
+}
+
+// A 16-bit volume is classified in whole numbers (v >= iso as v >= ceil(iso), a run's ends
+// rounded inwards), its float copy from float ranges: the two agree at isovalues on, between,
+// below and beyond the voxels' values, and at runs that hold no whole number or end past 65535.
+TEST(CellMasks, SixteenBitMasksInWholeNumbersEqualTheFloatCopysAtAnyThreshold) {
+  GridGeometry g;
+  g.dims = {27, 18, 20};  // partial bricks on every axis
+  const size_t n = size_t(g.voxel_count());
+  std::vector<uint16_t> u16(n);
+  std::vector<float> as_float(n);
+  uint32_t x = 12345;
+  for (size_t i = 0; i < n; ++i) {
+    x = x * 1664525u + 1013904223u;
+    // Plateaus at 1000, values either side of it, the two ends of the range, and noise.
+    const uint32_t pick = (x >> 24) % 8;
+    const uint16_t v = pick < 3    ? uint16_t(1000)
+                       : pick < 5  ? uint16_t(995 + (x >> 8) % 11)
+                       : pick == 5 ? uint16_t((x >> 12) % 2 ? 0 : 65535)
+                                   : uint16_t(x >> 16);
+    u16[i] = v;
+    as_float[i] = float(v);
+  }
+  // A smooth region so that some bricks lie wholly on one side of 1000.
+  for (int k = 0; k < 9; ++k)
+    for (int j = 0; j < 9; ++j)
+      for (int i = 0; i < 9; ++i) {
+        const size_t at = size_t(i + g.dims.x * (j + g.dims.y * k));
+        u16[at] = uint16_t(2000 + i);
+        as_float[at] = float(u16[at]);
+      }
+  const RenderVolume a(ScalarVolume{g, u16}), b(g, as_float);
+  ASSERT_TRUE(a.holds_u16());
+  const size_t bricks = a.bricks().lo.size();
+  const std::vector<float> isos = {1000.0f,  999.5f,   1000.0001f, 0.0f,      -3.0f,  65535.0f,
+                                   65534.5f, 65535.5f, 70000.0f,   -INFINITY, 1e-30f, 0.5f};
+  for (float iso : isos) {
+    const CellMasks ma = CellMasks::build(a, {iso}), mb = CellMasks::build(b, {iso});
+    expect_same_masks(ma, mb, bricks, 1, ("iso " + std::to_string(iso)).c_str());
+  }
+  const CellMasks many_a = CellMasks::build(a, isos), many_b = CellMasks::build(b, isos);
+  expect_same_masks(many_a, many_b, bricks, isos.size(), "all isovalues at once");
+  const std::vector<std::vector<TransferPoint>> tfs = {
+      {{0, {1, 1, 1}, 0},
+       {999.5f, {1, 1, 1}, 0},
+       {1000.5f, {1, 1, 1}, 1},
+       {1200, {1, 1, 1}, 0},
+       {1300.2f, {1, 1, 1}, 0},
+       {1301, {1, 1, 1}, 1}},
+      {{-100, {1, 1, 1}, 1}, {1000, {1, 1, 1}, 0}, {1000.25f, {1, 1, 1}, 0}, {1001, {1, 1, 1}, 1}},
+      {{60000, {1, 1, 1}, 1}, {65535, {1, 1, 1}, 0}, {70000, {1, 1, 1}, 0}},
+      {{-5, {1, 1, 1}, 0}, {0.5f, {1, 1, 1}, 0}, {0.75f, {1, 1, 1}, 1}}};
+  for (size_t t = 0; t < tfs.size(); ++t) {
+    const TransferFunction tf(tfs[t], "test");
+    const TransferMasks ta = TransferMasks::build(a, tf), tb = TransferMasks::build(b, tf);
+    int shown = 0;
+    for (size_t k = 0; k < bricks; ++k) {
+      for (int w = 0; w < 8; ++w) {
+        ASSERT_EQ(ta.cells(k)[w], tb.cells(k)[w]) << "transfer function " << t << ", brick " << k;
+        shown += __builtin_popcountll(ta.cells(k)[w]);
+      }
+      ASSERT_EQ(ta.any(k), tb.any(k)) << "transfer function " << t << ", brick " << k;
+    }
+    EXPECT_GT(shown, 0) << "transfer function " << t;
+  }
+}
+
+// An edit's rebuild in place, on a pool of any size, gives what a fresh build gives, whether it
+// has more bricks to read than the masks held before or fewer.
+TEST(CellMasks, RebuildsInPlaceEqualFreshBuildsOnAnyPool) {
+  GridGeometry g;
+  g.dims = {45, 37, 41};
+  const glm::dvec3 c(20.3, 17.6, 19.2);
+  std::vector<uint16_t> v;
+  for (int k = 0; k < g.dims.z; ++k)
+    for (int j = 0; j < g.dims.y; ++j)
+      for (int i = 0; i < g.dims.x; ++i)
+        v.push_back(uint16_t(100.0 * glm::length(glm::dvec3(i, j, k) - c)));
+  const RenderVolume vol(ScalarVolume{g, v});
+  const size_t bricks = vol.bricks().lo.size();
+  CellMasks masks;
+  TransferMasks shown;
+  int pool_size = 1;
+  // A thin shell, a thick one (more bricks read), two surfaces, none, then a thin one again.
+  for (const std::vector<float>& isos :
+       std::vector<std::vector<float>>{{450.0f}, {450.0f, 1700.0f}, {1200.0f}, {}, {300.5f}}) {
+    WorkerPool pool(pool_size);
+    pool_size = pool_size % 3 + 1;
+    masks.rebuild(vol, isos, &pool);
+    ASSERT_TRUE(masks.matches(&vol, [&] {
+      std::vector<IsoSurface> s;
+      for (float iso : isos) s.push_back({iso, {1, 1, 1}, 1.0f});
+      return s;
+    }()));
+    expect_same_masks(masks, CellMasks::build(vol, isos), bricks, isos.size(), "rebuilt");
+    const float at = isos.empty() ? 800.0f : isos[0];
+    const TransferFunction tf(
+        {{0, {1, 1, 1}, 0}, {at - 50, {1, 1, 1}, 0}, {at, {1, 1, 1}, 1}, {at + 50, {1, 1, 1}, 0}},
+        "test");
+    shown.rebuild(vol, tf, &pool);
+    const TransferMasks fresh = TransferMasks::build(vol, tf);
+    for (size_t k = 0; k < bricks; ++k) {
+      for (int w = 0; w < 8; ++w) ASSERT_EQ(shown.cells(k)[w], fresh.cells(k)[w]) << "brick " << k;
+      ASSERT_EQ(shown.any(k), fresh.any(k)) << "brick " << k;
+    }
+  }
 }
 
 TEST(CellMasks, SolveColumnsAreTheProjectionsOfEverySurfacesSolveCells) {
