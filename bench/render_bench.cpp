@@ -36,7 +36,7 @@ void BM_Frame(benchmark::State& state) {
   if (kind == kCoarse) settings.sampling.final_spacing = 4;
   const glm::dvec3 pivot = base.eye + base.forward * glm::dot(-base.eye, base.forward);
   Frame frame;
-  std::vector<float> line_depth;
+  LineDepth line_depth;
   int64_t rays = 0, i = 0;
   for (auto _ : state) {
     // Interactive frames move: a new view each frame, so the shading table is rebuilt too.

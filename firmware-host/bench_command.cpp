@@ -74,7 +74,7 @@ double median_frame_ms(const LoadedScene& scene, const Camera& base, const Frame
   const glm::dvec3 pivot = point_on_view_axis(base, glm::dvec3(0.0));
   FrameRenderer renderer(threads);
   Frame frame;
-  std::vector<float> line_depth;
+  LineDepth line_depth;
   std::vector<double> t;
   for (int f = 0; f <= frames; ++f) {
     const Camera cam = moving ? rotated_about(base, pivot, base.up, 0.003 * f) : base;

@@ -10,6 +10,7 @@
 
 #include "render/adaptive_sampling.h"
 #include "render/image.h"
+#include "render/lines.h"
 #include "render/ray_caster.h"
 #include "render/resampling.h"
 #include "render/sample_lattice.h"
@@ -56,8 +57,8 @@ struct Frame {
   ColorImage image;
   int spacing = 1;  // the lattice spacing the image was resampled from
   std::vector<glm::vec4> scratch;
-  RgbImage display;               // the last resolved image (render_image), reused
-  std::vector<float> line_depth;  // line drawing's scratch, reused
+  RgbImage display;      // the last resolved image (render_image), reused
+  LineDepth line_depth;  // line drawing's scratch, reused
   // How the lattice was sampled (its start spacing is the lattice's own), so that
   // FrameRenderer::refine knows it may continue it.
   WorkScheme scheme = WorkScheme::regions;

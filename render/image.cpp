@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "render/resolve_lanes.h"
+
 namespace vista {
 namespace {
 // Round half up after clamping to [0, 1]: the same as lround there, without the libm call
@@ -30,8 +32,9 @@ void resolve_rows(const ColorImage& frame, const glm::vec3& background, int y0, 
                   RgbImage& out) {
   for (int y = y0; y < y1; ++y) {
     const glm::vec4* row = &frame.at(0, y);
-    uint8_t* o = out.at(0, y);
-    for (int x = 0; x < frame.width; ++x, o += 3) {
+    const int done = resolve_row_lanes(row, frame.width, background, out.at(0, y));
+    uint8_t* o = out.at(0, y) + 3 * done;
+    for (int x = done; x < frame.width; ++x, o += 3) {
       const glm::vec4& p = row[x];
       const glm::vec3 c = glm::vec3(p) + background * (1.0f - std::clamp(p.a, 0.0f, 1.0f));
       for (int i = 0; i < 3; ++i) o[i] = quantise(c[i]);
@@ -43,9 +46,10 @@ void resolve_rows(const ColorImage& frame, const RgbImage& background, int y0, i
                   RgbImage& out) {
   for (int y = y0; y < y1; ++y) {
     const glm::vec4* row = &frame.at(0, y);
-    const uint8_t* b = background.at(0, y);
-    uint8_t* o = out.at(0, y);
-    for (int x = 0; x < frame.width; ++x, o += 3, b += 3) {
+    const int done = resolve_row_lanes(row, frame.width, background.at(0, y), out.at(0, y));
+    const uint8_t* b = background.at(0, y) + 3 * done;
+    uint8_t* o = out.at(0, y) + 3 * done;
+    for (int x = done; x < frame.width; ++x, o += 3, b += 3) {
       const glm::vec4& p = row[x];
       const float keep = (1.0f - std::clamp(p.a, 0.0f, 1.0f)) / 255.0f;
       for (int i = 0; i < 3; ++i) o[i] = quantise(p[i] + float(b[i]) * keep);

@@ -37,8 +37,13 @@ void composite_line(const PixelResult& p, glm::vec4& out, double t, const glm::v
 
 void draw_lines(const std::vector<LineSegment>& lines, const Camera& camera,
                 const SampleLattice& visibility, int spacing, ColorImage& image,
-                std::vector<float>& line_depth) {
-  line_depth.assign(size_t(image.width) * image.height, INFINITY);
+                LineDepth& line_depth) {
+  const size_t pixels = size_t(image.width) * image.height;
+  if (line_depth.depth.size() != pixels) {
+    line_depth.depth.assign(pixels, INFINITY);
+    line_depth.written.clear();
+    line_depth.written.reserve(pixels);  // a pixel is written at most once a call
+  }
   const bool persp = camera.projection == Camera::Projection::perspective;
   const double near = 1e-3;
   for (const LineSegment& seg : lines) {
@@ -82,14 +87,20 @@ void draw_lines(const std::vector<LineSegment>& lines, const Camera& camera,
         const Ray r = camera.ray(c.x, c.y);
         const glm::dvec3 p3 = a + (b - a) * closest_on_segment(r, a, b);
         const double t = glm::dot(p3 - r.origin, r.direction);
-        float& ld = line_depth[size_t(y) * image.width + x];
+        const size_t at = size_t(y) * image.width + x;
+        float& ld = line_depth.depth[at];
         if (t > ld) continue;  // a nearer line already covers this pixel
         const float alpha = cov * seg.opacity;
         composite_line(visibility.nearest(x, y, spacing), image.at(x, y), t, seg.color, alpha);
-        if (alpha >= 0.5f) ld = float(t);
+        if (alpha >= 0.5f) {
+          if (std::isinf(ld)) line_depth.written.push_back(uint32_t(at));
+          ld = float(t);
+        }
       }
     }
   }
+  for (uint32_t at : line_depth.written) line_depth.depth[at] = INFINITY;
+  line_depth.written.clear();
 }
 
 void grid_box_outline(const GridGeometry& g, glm::vec3 color, float width_px,

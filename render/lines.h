@@ -2,6 +2,7 @@
 // volume's visibility and against each other.
 #pragma once
 
+#include <cstdint>
 #include <glm/glm.hpp>
 #include <span>
 #include <vector>
@@ -20,10 +21,15 @@ struct LineSegment {
   float opacity = 1.0f;
 };
 
-// Draws every segment into the full-resolution image, after resampling. A line fragment at
-// depth t is seen through whatever the nearest ray sample (lattice at `spacing`) had
-// composited in front of t, and a nearer line hides a farther one. line_depth is scratch of
-// the image's size (reused to avoid allocating per frame).
+// Line drawing's scratch, reused from frame to frame: the depth of the nearest opaque line at
+// each pixel, infinite between calls, and the pixels a call wrote, so that only those are reset
+// (a frame's lines cover a few thousand pixels; clearing all of them cost a tenth of a
+// millisecond a frame).
+struct LineDepth {
+  std::vector<float> depth;
+  std::vector<uint32_t> written;
+};
+
 // The 12 edges of a grid's voxel-centre box in patient space (a volume's bounds).
 void grid_box_outline(const GridGeometry& g, glm::vec3 color, float width_px,
                       std::span<LineSegment, 12> out);
@@ -32,8 +38,12 @@ void grid_box_outline(const GridGeometry& g, glm::vec3 color, float width_px,
 void image_outline(const glm::dmat4& T_patient_pixel, glm::ivec2 size, glm::vec3 color,
                    float width_px, std::span<LineSegment, 4> out);
 
+// Draws every segment into the full-resolution image, after resampling. A line fragment at
+// depth t is seen through whatever the nearest ray sample (lattice at `spacing`) had
+// composited in front of t, and a nearer line hides a farther one. Allocates only when the
+// image's size changes.
 void draw_lines(const std::vector<LineSegment>& lines, const Camera& camera,
                 const SampleLattice& visibility, int spacing, ColorImage& image,
-                std::vector<float>& line_depth);
+                LineDepth& line_depth);
 
 }  // namespace vista

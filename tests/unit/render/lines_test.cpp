@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "render/frame_renderer.h"
 #include "tests/support/test_volumes.h"
 
@@ -37,7 +39,7 @@ TEST(Lines, HiddenBehindAnOpaqueSurfaceShownInFront) {
       {{14, 23.5, 45}, {34, 23.5, 45}, {0, 1, 0}, 2.0f, 1.0f},  // behind it
       {{44, 20, 45}, {44, 28, 45}, {0, 0, 1}, 2.0f, 1.0f},      // behind, but beside it
   };
-  std::vector<float> scratch;
+  LineDepth scratch;
   draw_lines(lines, s.cam, s.fb.lattice, 1, s.fb.image, scratch);
   const glm::vec3 front = s.colour_at({24, 24.5, 5});
   EXPECT_GT(front.g, 0.9f);
@@ -56,13 +58,40 @@ TEST(Lines, NearerLineHidesFartherOne) {
       {{33, 14, -10}, {33, 34, -10}, {0, 1, 0}, 3.0f, 1.0f},  // near
       {{25, 24, 0}, {45, 24, 0}, {0, 0, 1}, 3.0f, 1.0f},      // far, drawn after
   };
-  std::vector<float> scratch;
+  LineDepth scratch;
   draw_lines(lines, s.cam, s.fb.lattice, 1, s.fb.image, scratch);
   glm::dvec2 px;
   ASSERT_TRUE(s.cam.project({33, 24, -10}, &px));
   const glm::vec4& p = s.fb.image.at(int(px.x), int(px.y));
   EXPECT_GT(p.g, 0.9f);
   EXPECT_LT(p.b, 0.1f);
+}
+
+// The scratch is reset after each call: a frame drawn with the scratch of an earlier frame
+// (whose near line covered these pixels) equals one drawn with a fresh scratch, and the
+// scratch is left as it was given, infinite everywhere.
+TEST(Lines, ReusedScratchForgetsTheLastFramesLines) {
+  LineScene s;
+  const ColorImage before = s.fb.image;
+  const std::vector<LineSegment> near = {{{33, 14, -10}, {33, 34, -10}, {0, 1, 0}, 3.0f, 1.0f}};
+  const std::vector<LineSegment> far = {{{25, 24, 0}, {45, 24, 0}, {0, 0, 1}, 3.0f, 1.0f}};
+  LineDepth reused;
+  draw_lines(near, s.cam, s.fb.lattice, 1, s.fb.image, reused);
+  for (float d : reused.depth) ASSERT_TRUE(std::isinf(d));
+  EXPECT_TRUE(reused.written.empty());
+  ColorImage with_reused = before, with_fresh = before;
+  draw_lines(far, s.cam, s.fb.lattice, 1, with_reused, reused);
+  LineDepth fresh;
+  draw_lines(far, s.cam, s.fb.lattice, 1, with_fresh, fresh);
+  int drawn = 0;
+  for (size_t i = 0; i < with_fresh.rgba.size(); ++i) {
+    ASSERT_EQ(with_reused.rgba[i], with_fresh.rgba[i]) << "pixel " << i;
+    drawn += with_fresh.rgba[i] != before.rgba[i];
+  }
+  EXPECT_GT(drawn, 20);  // the far line is drawn where the near one was last frame
+  glm::dvec2 px;
+  ASSERT_TRUE(s.cam.project({33, 24, 0}, &px));
+  EXPECT_GT(with_reused.at(int(px.x), int(px.y)).b, 0.9f);
 }
 
 TEST(Lines, SeenThroughATranslucentSurfaceAttenuated) {
@@ -76,7 +105,7 @@ TEST(Lines, SeenThroughATranslucentSurfaceAttenuated) {
   FrameRenderer r(1);
   r.render(iso.scene, cam, FrameSettings::every_pixel(), fb);
   // A white line inside the sphere: behind the front surface (alpha 0.5), in front of the back.
-  std::vector<float> scratch;
+  LineDepth scratch;
   draw_lines({{{14, 24, 24}, {34, 24, 24}, {1, 1, 1}, 3.0f, 1.0f}}, cam, fb.lattice, 1, fb.image,
              scratch);
   glm::dvec2 px;

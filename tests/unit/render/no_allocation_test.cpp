@@ -43,7 +43,7 @@ TEST(RenderPath, FramesAllocateNothing) {
   const Camera cam =
       perspective_camera({11.5, 11.5, -30}, {11.5, 11.5, 11.5}, {0, 1, 0}, 40, 64, 48);
   const std::vector<LineSegment> lines = {{{0, 0, 0}, {23, 23, 23}, {1, 1, 0}, 1.5f, 1.0f}};
-  std::vector<float> line_depth;
+  LineDepth line_depth;
   FrameSettings adaptive;
   adaptive.sampling.start_spacing = 16;
   adaptive.sampling.final_spacing = 1;
