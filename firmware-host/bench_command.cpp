@@ -80,7 +80,8 @@ double median_frame_ms(const LoadedScene& scene, const Camera& base, const Frame
     const Camera cam = moving ? rotated_about(base, pivot, base.up, 0.003 * f) : base;
     const auto a = std::chrono::steady_clock::now();
     renderer.render(scene.render, cam, settings, frame);
-    draw_lines(scene.lines, cam, frame.lattice, frame.spacing, frame.image, line_depth);
+    draw_lines(scene.lines, cam, frame.lattice, frame.spacing, frame.image, line_depth,
+               renderer.pool());
     renderer.resolve(frame, scene.render.background, frame.display);
     if (f > 0)
       t.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - a).count());

@@ -33,74 +33,119 @@ void composite_line(const PixelResult& p, glm::vec4& out, double t, const glm::v
   out = glm::vec4(c, a_front + vis * a + (1.0f - a) * (out.a - a_front));
 }
 
+// A segment clipped to the part in front of the eye and projected: its pixel box and, row by
+// row, the pixels within reach of it.
+struct ProjectedSegment {
+  glm::dvec3 a, b;   // clipped, in patient space
+  glm::dvec2 pa, e;  // projected start, and end minus start
+  double ee, len, half, reach;
+  int x0, x1, y0, y1;
+
+  bool project(const LineSegment& seg, const Camera& camera, const ColorImage& image) {
+    a = seg.a;
+    b = seg.b;
+    if (camera.projection == Camera::Projection::perspective) {
+      const double near = 1e-3;
+      const double za = glm::dot(a - camera.eye, camera.forward);
+      const double zb = glm::dot(b - camera.eye, camera.forward);
+      if (za < near && zb < near) return false;
+      if (za < near) a = a + (b - a) * ((near - za) / (zb - za));
+      if (zb < near) b = b + (a - b) * ((near - zb) / (za - zb));
+    }
+    glm::dvec2 pb;
+    if (!camera.project(a, &pa) || !camera.project(b, &pb)) return false;
+    half = 0.5 * seg.width_px;
+    x0 = std::max(0, int(std::floor(std::min(pa.x, pb.x) - half - 1)));
+    x1 = std::min(image.width - 1, int(std::ceil(std::max(pa.x, pb.x) + half + 1)));
+    y0 = std::max(0, int(std::floor(std::min(pa.y, pb.y) - half - 1)));
+    y1 = std::min(image.height - 1, int(std::ceil(std::max(pa.y, pb.y) + half + 1)));
+    e = pb - pa;
+    ee = glm::dot(e, e);
+    reach = half + 1.0;  // coverage is zero beyond half + 0.5 from the segment
+    len = std::sqrt(ee);
+    return true;
+  }
+  // Only the pixels of row y within reach of the infinite line through the segment: a long
+  // diagonal would otherwise cost its whole bounding box.
+  void span(int y, int* xa, int* xb) const {
+    *xa = x0;
+    *xb = x1;
+    if (len > 0.0 && std::abs(e.y) > 1e-9 * len) {
+      const double yc = y + 0.5;
+      const double xc = pa.x + e.x * (yc - pa.y) / e.y;  // the line's x in this row
+      const double w = reach * len / std::abs(e.y);
+      *xa = std::max(x0, int(std::floor(xc - w)));
+      *xb = std::min(x1, int(std::ceil(xc + w)));
+    }
+  }
+};
+
+void prepare(const ColorImage& image, LineDepth& line_depth) {
+  const size_t pixels = size_t(image.width) * image.height;
+  if (line_depth.depth.size() != pixels) line_depth.depth.assign(pixels, INFINITY);
+}
+
+// The rows y of draw_lines with y % step == phase, the scratch already of the image's size:
+// interleaved, since a frame's lines gather in a few bands of rows.
+void draw_line_rows(const std::vector<LineSegment>& lines, const Camera& camera,
+                    const SampleLattice& visibility, int spacing, ColorImage& image,
+                    LineDepth& line_depth, int phase, int step) {
+  auto first_row = [&](int y0) { return y0 + ((phase - y0 % step) % step + step) % step; };
+  ProjectedSegment ps;
+  for (const LineSegment& seg : lines) {
+    if (!ps.project(seg, camera, image)) continue;
+    for (int y = first_row(ps.y0); y <= ps.y1; y += step) {
+      int xa, xb;
+      ps.span(y, &xa, &xb);
+      for (int x = xa; x <= xb; ++x) {
+        const glm::dvec2 c(x + 0.5, y + 0.5);
+        const double u2 =
+            ps.ee > 0.0 ? std::clamp(glm::dot(c - ps.pa, ps.e) / ps.ee, 0.0, 1.0) : 0.0;
+        const double dist = glm::length(c - (ps.pa + ps.e * u2));
+        const float cov = float(std::clamp(ps.half + 0.5 - dist, 0.0, 1.0));
+        if (cov <= 0.0f) continue;
+        const Ray r = camera.ray(c.x, c.y);
+        const glm::dvec3 p3 = ps.a + (ps.b - ps.a) * closest_on_segment(r, ps.a, ps.b);
+        const double t = glm::dot(p3 - r.origin, r.direction);
+        float& ld = line_depth.depth[size_t(y) * image.width + x];
+        if (t > ld) continue;  // a nearer line already covers this pixel
+        const float alpha = cov * seg.opacity;
+        composite_line(visibility.nearest(x, y, spacing), image.at(x, y), t, seg.color, alpha);
+        if (alpha >= 0.5f) ld = float(t);
+      }
+    }
+  }
+  // What was written lies in the spans just walked: walked again, they are reset.
+  for (const LineSegment& seg : lines) {
+    if (!ps.project(seg, camera, image)) continue;
+    for (int y = first_row(ps.y0); y <= ps.y1; y += step) {
+      int xa, xb;
+      ps.span(y, &xa, &xb);
+      if (xa <= xb)
+        std::fill_n(line_depth.depth.begin() + ptrdiff_t(size_t(y) * image.width + xa), xb - xa + 1,
+                    INFINITY);
+    }
+  }
+}
+
 }  // namespace
 
 void draw_lines(const std::vector<LineSegment>& lines, const Camera& camera,
                 const SampleLattice& visibility, int spacing, ColorImage& image,
                 LineDepth& line_depth) {
-  const size_t pixels = size_t(image.width) * image.height;
-  if (line_depth.depth.size() != pixels) {
-    line_depth.depth.assign(pixels, INFINITY);
-    line_depth.written.clear();
-    line_depth.written.reserve(pixels);  // a pixel is written at most once a call
-  }
-  const bool persp = camera.projection == Camera::Projection::perspective;
-  const double near = 1e-3;
-  for (const LineSegment& seg : lines) {
-    glm::dvec3 a = seg.a, b = seg.b;
-    if (persp) {
-      // Clip to the part in front of the eye.
-      const double za = glm::dot(a - camera.eye, camera.forward);
-      const double zb = glm::dot(b - camera.eye, camera.forward);
-      if (za < near && zb < near) continue;
-      if (za < near) a = a + (b - a) * ((near - za) / (zb - za));
-      if (zb < near) b = b + (a - b) * ((near - zb) / (za - zb));
-    }
-    glm::dvec2 pa, pb;
-    if (!camera.project(a, &pa) || !camera.project(b, &pb)) continue;
-    const double half = 0.5 * seg.width_px;
-    const int x0 = std::max(0, int(std::floor(std::min(pa.x, pb.x) - half - 1)));
-    const int x1 = std::min(image.width - 1, int(std::ceil(std::max(pa.x, pb.x) + half + 1)));
-    const int y0 = std::max(0, int(std::floor(std::min(pa.y, pb.y) - half - 1)));
-    const int y1 = std::min(image.height - 1, int(std::ceil(std::max(pa.y, pb.y) + half + 1)));
-    const glm::dvec2 e = pb - pa;
-    const double ee = glm::dot(e, e);
-    const double reach = half + 1.0;  // coverage is zero beyond half + 0.5 from the segment
-    const double len = std::sqrt(ee);
-    for (int y = y0; y <= y1; ++y) {
-      // Only the pixels of this row within reach of the infinite line through the segment:
-      // a long diagonal would otherwise cost its whole bounding box.
-      int xa = x0, xb = x1;
-      if (len > 0.0 && std::abs(e.y) > 1e-9 * len) {
-        const double yc = y + 0.5;
-        const double xc = pa.x + e.x * (yc - pa.y) / e.y;  // the line's x in this row
-        const double w = reach * len / std::abs(e.y);
-        xa = std::max(x0, int(std::floor(xc - w)));
-        xb = std::min(x1, int(std::ceil(xc + w)));
-      }
-      for (int x = xa; x <= xb; ++x) {
-        const glm::dvec2 c(x + 0.5, y + 0.5);
-        const double u2 = ee > 0.0 ? std::clamp(glm::dot(c - pa, e) / ee, 0.0, 1.0) : 0.0;
-        const double dist = glm::length(c - (pa + e * u2));
-        const float cov = float(std::clamp(half + 0.5 - dist, 0.0, 1.0));
-        if (cov <= 0.0f) continue;
-        const Ray r = camera.ray(c.x, c.y);
-        const glm::dvec3 p3 = a + (b - a) * closest_on_segment(r, a, b);
-        const double t = glm::dot(p3 - r.origin, r.direction);
-        const size_t at = size_t(y) * image.width + x;
-        float& ld = line_depth.depth[at];
-        if (t > ld) continue;  // a nearer line already covers this pixel
-        const float alpha = cov * seg.opacity;
-        composite_line(visibility.nearest(x, y, spacing), image.at(x, y), t, seg.color, alpha);
-        if (alpha >= 0.5f) {
-          if (std::isinf(ld)) line_depth.written.push_back(uint32_t(at));
-          ld = float(t);
-        }
-      }
-    }
-  }
-  for (uint32_t at : line_depth.written) line_depth.depth[at] = INFINITY;
-  line_depth.written.clear();
+  prepare(image, line_depth);
+  draw_line_rows(lines, camera, visibility, spacing, image, line_depth, 0, 1);
+}
+
+void draw_lines(const std::vector<LineSegment>& lines, const Camera& camera,
+                const SampleLattice& visibility, int spacing, ColorImage& image,
+                LineDepth& line_depth, WorkerPool& pool) {
+  prepare(image, line_depth);
+  const int parts = pool.threads();
+  auto job = [&](int worker) {
+    draw_line_rows(lines, camera, visibility, spacing, image, line_depth, worker, parts);
+  };
+  pool.run(job);
 }
 
 void grid_box_outline(const GridGeometry& g, glm::vec3 color, float width_px,

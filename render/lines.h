@@ -11,6 +11,7 @@
 #include "render/camera.h"
 #include "render/image.h"
 #include "render/sample_lattice.h"
+#include "render/worker_pool.h"
 
 namespace vista {
 
@@ -22,12 +23,10 @@ struct LineSegment {
 };
 
 // Line drawing's scratch, reused from frame to frame: the depth of the nearest opaque line at
-// each pixel, infinite between calls, and the pixels a call wrote, so that only those are reset
-// (a frame's lines cover a few thousand pixels; clearing all of them cost a tenth of a
-// millisecond a frame).
+// each pixel, infinite between calls. A call resets only the pixels its lines reach (a frame's
+// lines reach a few thousand; clearing all of them cost a tenth of a millisecond a frame).
 struct LineDepth {
   std::vector<float> depth;
-  std::vector<uint32_t> written;
 };
 
 // The 12 edges of a grid's voxel-centre box in patient space (a volume's bounds).
@@ -45,5 +44,10 @@ void image_outline(const glm::dmat4& T_patient_pixel, glm::ivec2 size, glm::vec3
 void draw_lines(const std::vector<LineSegment>& lines, const Camera& camera,
                 const SampleLattice& visibility, int spacing, ColorImage& image,
                 LineDepth& line_depth);
+// The same with the image's rows shared among the pool's workers: each pixel's lines are drawn
+// in the same order by whichever worker holds its row, so the image is the same for any split.
+void draw_lines(const std::vector<LineSegment>& lines, const Camera& camera,
+                const SampleLattice& visibility, int spacing, ColorImage& image,
+                LineDepth& line_depth, WorkerPool& pool);
 
 }  // namespace vista

@@ -666,7 +666,8 @@ struct InteractiveSession::Impl {
       done = renderer.complete(rs, cam, o.still, frame, o.complete_rows);
     info.spacing = frame.spacing;
     info.every_pixel = frame.completed_rows >= frame.lattice.points_y();
-    draw_lines(lines, cam, frame.lattice, frame.spacing, frame.image, frame.line_depth);
+    draw_lines(lines, cam, frame.lattice, frame.spacing, frame.image, frame.line_depth,
+               renderer.pool());
     if (see_through && have_background)
       renderer.resolve(frame, background, frame.display);
     else

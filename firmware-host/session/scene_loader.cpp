@@ -351,7 +351,8 @@ const RgbImage& render_image(LoadedScene& scene, FrameRenderer& renderer, const 
     renderer.refine(scene.render, camera, settings, frame);
   else
     renderer.render(scene.render, camera, settings, frame);
-  draw_lines(scene.lines, camera, frame.lattice, frame.spacing, frame.image, frame.line_depth);
+  draw_lines(scene.lines, camera, frame.lattice, frame.spacing, frame.image, frame.line_depth,
+             renderer.pool());
   renderer.resolve(frame, scene.render.background, frame.display);
   RgbImage& img = frame.display;
   if (scene.description.legend) {

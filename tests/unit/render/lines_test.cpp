@@ -78,7 +78,6 @@ TEST(Lines, ReusedScratchForgetsTheLastFramesLines) {
   LineDepth reused;
   draw_lines(near, s.cam, s.fb.lattice, 1, s.fb.image, reused);
   for (float d : reused.depth) ASSERT_TRUE(std::isinf(d));
-  EXPECT_TRUE(reused.written.empty());
   ColorImage with_reused = before, with_fresh = before;
   draw_lines(far, s.cam, s.fb.lattice, 1, with_reused, reused);
   LineDepth fresh;
@@ -92,6 +91,32 @@ TEST(Lines, ReusedScratchForgetsTheLastFramesLines) {
   glm::dvec2 px;
   ASSERT_TRUE(s.cam.project({33, 24, 0}, &px));
   EXPECT_GT(with_reused.at(int(px.x), int(px.y)).b, 0.9f);
+}
+
+// Shared among workers by rows, the lines draw the same image as on one thread: crossing
+// lines, one hidden behind the other, and lines that run through every worker's rows.
+TEST(Lines, RowsSharedAmongWorkersDrawTheSameImage) {
+  LineScene s;
+  const std::vector<LineSegment> lines = {
+      {{33, 14, -10}, {33, 34, -10}, {0, 1, 0}, 3.0f, 1.0f},  // near, vertical: every band
+      {{25, 24, 0}, {45, 24, 0}, {0, 0, 1}, 3.0f, 1.0f},      // far, crossing it
+      {{10, 10, 5}, {38, 38, 45}, {1, 1, 1}, 1.5f, 0.7f},     // diagonal, through the sphere
+      {{14, 24.5, 5}, {34, 24.5, 5}, {1, 1, 0}, 2.0f, 1.0f},  // in front of the sphere
+  };
+  ColorImage serial = s.fb.image;
+  LineDepth scratch;
+  draw_lines(lines, s.cam, s.fb.lattice, 1, serial, scratch);
+  int drawn = 0;
+  for (size_t i = 0; i < serial.rgba.size(); ++i) drawn += serial.rgba[i] != s.fb.image.rgba[i];
+  EXPECT_GT(drawn, 200);
+  for (int threads : {1, 2, 3, 5}) {
+    WorkerPool pool(threads);
+    ColorImage shared = s.fb.image;
+    draw_lines(lines, s.cam, s.fb.lattice, 1, shared, scratch, pool);
+    for (size_t i = 0; i < serial.rgba.size(); ++i)
+      ASSERT_EQ(shared.rgba[i], serial.rgba[i]) << threads << " threads, pixel " << i;
+    for (float d : scratch.depth) ASSERT_TRUE(std::isinf(d)) << threads << " threads";
+  }
 }
 
 TEST(Lines, SeenThroughATranslucentSurfaceAttenuated) {

@@ -52,7 +52,7 @@ TEST(RenderPath, FramesAllocateNothing) {
   coarse.filter = ResamplingFilter::bicubic;
   // Start-up: threads, tables, the lattice, the region grid, line scratch.
   renderer.render(s.scene, cam, adaptive, frame);
-  draw_lines(lines, cam, frame.lattice, frame.spacing, frame.image, line_depth);
+  draw_lines(lines, cam, frame.lattice, frame.spacing, frame.image, line_depth, renderer.pool());
   renderer.resolve(frame, glm::vec3(0.1f), frame.display);
   for (RenderMode mode : {RenderMode::isosurface, RenderMode::mip}) {
     for (WorkScheme scheme : {WorkScheme::regions, WorkScheme::scan_lines}) {
@@ -65,7 +65,8 @@ TEST(RenderPath, FramesAllocateNothing) {
           renderer.refine(s.scene, cam, adaptive, frame);
         else
           renderer.render(s.scene, cam, f == 1 ? coarse : adaptive, frame);
-        draw_lines(lines, cam, frame.lattice, frame.spacing, frame.image, line_depth);
+        draw_lines(lines, cam, frame.lattice, frame.spacing, frame.image, line_depth,
+                   renderer.pool());
         renderer.resolve(frame, glm::vec3(0.1f), frame.display);
       }
       armed = false;
