@@ -89,7 +89,8 @@ def main():
     v = num(coarse[4]) if coarse else None
     add("coarse moving frame (16 -> 4), 2 threads, multimodal", "<= 2 ms", v,
         v is not None and v <= 2, "the merged walk, as for the refined frame: about 2 us a ray "
-        "for the edge rays refinement picks")
+        "for the 5 000 rays refinement picks; the lines and the resolve take 0.3 and 0.2 ms of "
+        "it on 2 threads")
     edits = [find(orbit, "isovalue"), find(orbit, "transfer function")]
     if all(edits):
         worst = max(num(e[4]) for e in edits)
@@ -117,8 +118,10 @@ def main():
         p50, p99 = num(default[5], 0), num(default[5], 2)
         add("vista run default session, head motion-to-photon p50 / p99 (no sink)",
             "<= 8 / <= 16 ms", (p50, p99), p50 <= 8 and p99 <= 16,
-            "a stereo pair of the multimodal scene's moving frames takes about 9 ms to render; "
-            "needs faster rays (packets)",
+            "each eye's moving frame (8 -> 2, 480 x 480, the head phantom with dose and beams) "
+            "takes {} ms in the bare renderer, about two thirds of it the merged walk and its "
+            "cubics, a tenth the adaptive refinement and resampling; needs faster rays "
+            "(packets)".format(default[3]),
             "{:.1f} / {:.1f} ms")
     else:
         add("head motion-to-photon", "<= 8 / <= 16 ms", None, None, "")
