@@ -120,8 +120,8 @@ void keep_in_volume(uint64_t* slices, const glm::ivec3& cells) {
   for (int z = 0; z < kB; ++z) slices[z] = z < cells.z ? slices[z] & in_volume : 0;
 }
 
-// The same, stored into a record's words. The record is read back by no one here: its lines
-// are usually not in cache, and a load of what was just stored would wait for them.
+// The same, then stored into a record's words (the caller keeps the masked slices for what it
+// derives from them: the columns, whether any cell is shown).
 void store_in_volume(uint64_t* slices, const glm::ivec3& cells, uint64_t* words) {
   keep_in_volume(slices, cells);
   std::copy_n(slices, kB, words);
