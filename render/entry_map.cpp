@@ -6,6 +6,7 @@
 
 #include "render/brick_grid.h"
 #include "render/entry_pixel_lanes.h"
+#include "render/worker_pool.h"
 
 namespace vista {
 
@@ -176,7 +177,8 @@ bool EntryMap::add_brick(const RenderVolume& grid, const glm::ivec3& brick,
 void EntryMap::build_pixels_part(int part, int parts) {
   if (!has_pixels()) return;
   const int h = camera_.height;
-  const int y0 = int(int64_t(h) * part / parts), y1 = int(int64_t(h) * (part + 1) / parts);
+  const Slice rows = slice_of(h, part, parts);
+  const int y0 = rows.begin, y1 = rows.end;
   for (int y = y0; y < y1; ++y) {
     const size_t row = pixel_index(0, y);
     pixel_ray_inverses(rays_, 0, y, stride_, &inv_[0][row], &inv_[1][row], &inv_[2][row],

@@ -37,13 +37,10 @@ namespace {
 double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
-// The part of `rows` lattice rows, split in `parts` contiguous slices as the set-up and the
-// resampling split them, that holds the middle of region row `ry` of `size` rows.
+// The part of `rows` lattice rows, split among `parts` as the set-up and the resampling split
+// them (slice_of), that holds the middle of region row `ry` of `size` rows.
 int owner_of(int ry, int size, int rows, int parts) {
-  const int mid = std::min(rows - 1, ry * size + size / 2);
-  for (int p = 0; p + 1 < parts; ++p)
-    if (mid < int(int64_t(rows) * (p + 1) / parts)) return p;
-  return parts - 1;
+  return part_holding(std::min(rows - 1, ry * size + size / 2), rows, parts);
 }
 
 // A worker's regions still to take, [first, end) of own_regions_, in one word so that its owner
@@ -210,8 +207,8 @@ void resolve_shared(WorkerPool& pool, const Frame& frame, const Background& back
   if (out.width != img.width || out.height != img.height) out = RgbImage(img.width, img.height);
   const int parts = pool.threads();
   auto job = [&](int worker) {
-    resolve_rows(img, background, int(int64_t(img.height) * worker / parts),
-                 int(int64_t(img.height) * (worker + 1) / parts), out);
+    const Slice rows = slice_of(img.height, worker, parts);
+    resolve_rows(img, background, rows.begin, rows.end, out);
   };
   pool.run(job);
 }

@@ -7,6 +7,7 @@
 
 #include "core/error.h"
 #include "render/adaptive_sampling.h"
+#include "render/worker_pool.h"
 
 namespace vista {
 namespace {
@@ -96,8 +97,9 @@ void resample_part(const SampleLattice& lattice, int spacing, ResamplingFilter f
                    int parts) {
   const int W = lattice.image_width(), H = lattice.image_height();
   auto slice = [&](int n, int* lo, int* hi) {
-    *lo = int(int64_t(n) * part / parts);
-    *hi = int(int64_t(n) * (part + 1) / parts);
+    const Slice s = slice_of(n, part, parts);
+    *lo = s.begin;
+    *hi = s.end;
   };
   int lo, hi;
   if (spacing == 1) {

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "render/shading_table_lanes.h"
+#include "render/worker_pool.h"
 
 namespace vista {
 
@@ -64,8 +65,8 @@ bool ShadingTable::prepare(const Lighting& lighting, const glm::dvec3& view_dir)
 }
 
 void ShadingTable::rebuild_part(int part, int parts) {
-  const int first = int(int64_t(kNormalTableSize) * part / parts);
-  const int last = int(int64_t(kNormalTableSize) * (part + 1) / parts);
+  const Slice mine = slice_of(kNormalTableSize, part, parts);
+  const int first = mine.begin, last = mine.end;
   // What shade() recomputes per call is fixed for the whole table: each light's direction and
   // half vector. Both orientations of a code come from the same two dot products, negated
   // (exactly: negation commutes with the rounding of a dot product).

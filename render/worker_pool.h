@@ -38,13 +38,29 @@ class WorkerPool {
   std::vector<std::thread> workers_;
 };
 
+// Part `part` of `parts` contiguous, near-equal slices of [0, n): [begin, end). Every split of
+// a frame's rows among workers is this one, so a worker's part of one pass (the per-pixel
+// bounds, the resampling, the resolve) covers the same rows as its part of the next.
+struct Slice {
+  int begin, end;
+};
+inline Slice slice_of(int n, int part, int parts) {
+  return {int(int64_t(n) * part / parts), int(int64_t(n) * (part + 1) / parts)};
+}
+// The part whose slice of [0, n) holds i (0 <= i < n).
+inline int part_holding(int i, int n, int parts) {
+  for (int p = 0; p + 1 < parts; ++p)
+    if (i < slice_of(n, p, parts).end) return p;
+  return parts - 1;
+}
+
 // Runs body(k) for every k in [0, n), split among the pool's workers in contiguous runs (for
 // work whose items are independent: slices, brick layers).
 template <class Body>
 void parallel_for(WorkerPool& pool, int n, Body&& body) {
   auto job = [&](int worker) {
-    const int w = pool.threads();
-    for (int k = int(int64_t(n) * worker / w); k < int(int64_t(n) * (worker + 1) / w); ++k) body(k);
+    const Slice s = slice_of(n, worker, pool.threads());
+    for (int k = s.begin; k < s.end; ++k) body(k);
   };
   pool.run(job);
 }

@@ -25,7 +25,7 @@ vista_test(render_tests
   unit/render/legend_pick_test.cpp
   unit/render/ray_caster_structures_test.cpp
   unit/render/contour_raster_test.cpp unit/render/head_tracked_view_test.cpp unit/render/stereo_layout_test.cpp
-  unit/render/resolve_lanes_test.cpp)
+  unit/render/resolve_lanes_test.cpp unit/render/worker_pool_test.cpp)
 vista_test(io_tests unit/io/scene_file_test.cpp unit/io/raw_slices_test.cpp
   unit/io/dicom_rt_plan_test.cpp unit/io/dicom_rt_structure_set_test.cpp
   unit/io/dicom_study_test.cpp unit/io/dicom_image_series_test.cpp unit/io/dicom_rt_dose_test.cpp
