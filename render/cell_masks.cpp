@@ -203,7 +203,13 @@ void CellMasks::rebuild(const RenderVolume& volume, const std::vector<float>& is
   const bool any_nan =
       std::any_of(isovalues.begin(), isovalues.end(), [](float v) { return std::isnan(v); });
   if (volume.holds_u16() && !any_nan) {
-    // Whole numbers: v >= iso is v >= ceil(iso), so the cells' ranges stay 16-bit.
+    // Whole numbers: v >= iso is v >= ceil(iso), so the cells' ranges stay 16-bit. Each
+    // surface's threshold once, not per brick; none where no 16-bit value reaches the iso.
+    std::vector<std::pair<bool, uint16_t>> thresholds(n);
+    for (size_t s = 0; s < n; ++s) {
+      uint16_t top;
+      thresholds[s].first = whole_range(isovalues[s], INFINITY, &thresholds[s].second, &top);
+    }
     auto brick = [&](size_t b, const glm::ivec3& cells, const glm::ivec3& at) {
       alignas(64) uint16_t lo[kCells], hi[kCells];
       brick_cell_ranges16(volume.brick_block16(at), lo, hi);
@@ -211,9 +217,7 @@ void CellMasks::rebuild(const RenderVolume& volume, const std::vector<float>& is
       uint64_t solve_any[kB] = {};
       for (size_t s = 0; s < n; ++s) {
         uint64_t inside[kB] = {}, solve[kB] = {};
-        uint16_t t, top;
-        if (whole_range(isovalues[s], INFINITY, &t, &top))
-          iso_cell_masks16(lo, hi, t, inside, solve);
+        if (thresholds[s].first) iso_cell_masks16(lo, hi, thresholds[s].second, inside, solve);
         store_in_volume(solve, cells, words + s * 16);
         store_in_volume(inside, cells, words + s * 16 + 8);
         for (int z = 0; z < kB; ++z) solve_any[z] |= solve[z];
@@ -266,6 +270,9 @@ void TransferMasks::rebuild(const RenderVolume& volume, const TransferFunction& 
         row_bricks, [&](const BrickAt& b) { return may_show(b.index) ? RecordBlocks::kOwn : 0; },
         record_of_.data());
   };
+  // The row's records are assigned before its bricks are visited: a brick with its own record
+  // is one that may show.
+  auto has_record = [&](size_t b) { return record_of_[b] != 0; };
   auto settle = [&](size_t b, const glm::ivec3&) { any_[b] = 0; };
   auto store = [&](size_t b, const glm::ivec3& cells, uint64_t* shown) {
     store_in_volume(shown, cells, words_.data() + size_t(record_of_[b]) * 8);
@@ -288,7 +295,7 @@ void TransferMasks::rebuild(const RenderVolume& volume, const TransferFunction& 
       shown_cell_masks16(lo, hi, whole_runs.data(), whole_runs.size(), shown);
       store(b, cells, shown);
     };
-    for_each_brick(volume, pool, row, may_show, brick, settle);
+    for_each_brick(volume, pool, row, has_record, brick, settle);
     return;
   }
   // Each slice's 64 cells at once, as transparent_over decides one (NaN included: shown).
@@ -299,7 +306,7 @@ void TransferMasks::rebuild(const RenderVolume& volume, const TransferFunction& 
       shown[z] = shown_slice_mask(&lo[z][0][0], &hi[z][0][0], runs.data(), runs.size());
     store(b, cells, shown);
   };
-  for_each_brick_ranges(volume, pool, row, may_show, brick, settle);
+  for_each_brick_ranges(volume, pool, row, has_record, brick, settle);
 }
 
 MipColumns MipColumns::build(const RenderVolume& volume) {
