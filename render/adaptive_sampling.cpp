@@ -45,17 +45,32 @@ bool square_differs(LatticeWindow& w, int xa, int ya, int s, float threshold) {
   return !square_uniform(w, xa, ya, s, threshold);
 }
 
-// Casts the point's ray when it is needed, else fills it from its neighbours (only then is
-// the fill computed: most points of a refined frame are sampled or filled, not both).
+// Casts the point's ray into the window at (x, y).
+void put_sample(LatticeWindow& w, int x, int y, const SampleSource& source) {
+  store_ray(source.sample(x, y), &w.at(x, y), &w.knots(x, y));
+}
+
+// Casts the point's ray when it is needed, else fills it from its neighbours, its knots from
+// `first` (x, y), whose depth and surfaces the fill keeps (only then is the fill computed:
+// most points of a refined frame are sampled or filled, not both).
 template <class Fill>
-int64_t place(LatticeWindow& w, int x, int y, bool sample, const Fill& fill,
+int64_t place(LatticeWindow& w, int x, int y, bool sample, const Fill& fill, glm::ivec2 first,
               const SampleSource& source) {
   if (sample) {
-    w.at(x, y) = source.sample(x, y);
+    put_sample(w, x, y, source);
     w.state(x, y) = PointState::sampled;
     return 1;
   }
-  w.at(x, y) = fill();
+  PixelResult& p = w.at(x, y);
+  p = fill();
+  if (p.knot_count > 0) {
+    // The fill's colour is not the first's, so a knot the first's record held is kept apart.
+    const PixelResult& a = w.at(first.x, first.y);
+    const VisibilityKnots& from = w.knots(first.x, first.y);
+    VisibilityKnots& to = w.knots(x, y);
+    for (int k = 0; k < p.knot_count; ++k) to.knots[k] = knot_of(a, from, k);
+    p.knots_apart = true;
+  }
   w.state(x, y) = PointState::filled;
   return 0;
 }
@@ -96,11 +111,13 @@ int64_t sample_start_rows(LatticeWindow& w, int start, int row_lo, int row_hi,
     const int y = w.y0 + r * start;
     if (rows_whole) {
       const int along = far_column ? n - 1 : n;
-      PixelResult* row = y == w.far_y ? w.far_row : &w.lattice->at(w.x0, y);
-      source.sample_row(w.x0, y, start, along, row, start);
-      if (far_column) w.at(w.x1, y) = source.sample(w.x1, y);
+      const bool far = y == w.far_y;
+      PixelResult* row = far ? w.far_row : &w.lattice->at(w.x0, y);
+      VisibilityKnots* knots = far ? w.far_row_knots : &w.lattice->knots(w.x0, y);
+      source.sample_row(w.x0, y, start, along, row, knots, start);
+      if (far_column) put_sample(w, w.x1, y, source);
     } else {
-      for (int x = w.x0; x <= w.x1; x += start) w.at(x, y) = source.sample(x, y);
+      for (int x = w.x0; x <= w.x1; x += start) put_sample(w, x, y, source);
     }
     for (int x = w.x0; x <= w.x1; x += start) w.state(x, y) = PointState::sampled;
     rays += n;
@@ -124,7 +141,7 @@ int64_t refine_rows(LatticeWindow& w, int s, int row_lo, int row_hi, const Sampl
             full ? square_differs(w, x - h, y - s, s, thr) || square_differs(w, x - h, y, s, thr)
                  : !samples_agree(a, b, thr);
         rays += place(
-            w, x, y, differ, [&] { return mean2(a, b); }, source);
+            w, x, y, differ, [&] { return mean2(a, b); }, {x - h, y}, source);
       }
     } else {
       for (int x = w.x0; x <= w.x1; x += h) {
@@ -135,7 +152,7 @@ int64_t refine_rows(LatticeWindow& w, int s, int row_lo, int row_hi, const Sampl
               full ? square_differs(w, x - s, y - h, s, thr) || square_differs(w, x, y - h, s, thr)
                    : !samples_agree(a, b, thr);
           rays += place(
-              w, x, y, differ, [&] { return mean2(a, b); }, source);
+              w, x, y, differ, [&] { return mean2(a, b); }, {x, y - h}, source);
         } else {
           // Centre of a square: sampled if any pair of its corners differs.
           const bool differ = !square_uniform(w, x - h, y - h, s, thr);
@@ -143,7 +160,7 @@ int64_t refine_rows(LatticeWindow& w, int s, int row_lo, int row_hi, const Sampl
             return mean4(w.at(x - h, y - h), w.at(x + h, y - h), w.at(x - h, y + h),
                          w.at(x + h, y + h));
           };
-          rays += place(w, x, y, differ, centre, source);
+          rays += place(w, x, y, differ, centre, {x - h, y - h}, source);
         }
       }
     }

@@ -35,11 +35,16 @@ bool samples_agree(const PixelResult& a, const PixelResult& b, float threshold);
 // image's edge on the lattice's outer row and column.
 class SampleSource {
  public:
-  virtual PixelResult sample(int x, int y) const = 0;
-  // Points x0, x0 + step, ... (n of them) of row y into out[0], out[stride], ...: what sample()
-  // of each returns; a source may share work along the row.
-  virtual void sample_row(int x0, int y, int step, int n, PixelResult* out, int stride) const {
-    for (int k = 0; k < n; ++k) out[size_t(k) * size_t(stride)] = sample(x0 + k * step, y);
+  virtual RayResult sample(int x, int y) const = 0;
+  // Points x0, x0 + step, ... (n of them) of row y into out[0], out[stride], ... and their
+  // knots into knots[0], knots[stride], ...: what sample() of each returns; a source may share
+  // work along the row.
+  virtual void sample_row(int x0, int y, int step, int n, PixelResult* out, VisibilityKnots* knots,
+                          int stride) const {
+    for (int k = 0; k < n; ++k) {
+      const size_t i = size_t(k) * size_t(stride);
+      store_ray(sample(x0 + k * step, y), out + i, knots ? knots + i : nullptr);
+    }
   }
 
  protected:
@@ -55,14 +60,21 @@ struct LatticeWindow {
   SampleLattice* lattice = nullptr;
   int far_x = INT_MAX, far_y = INT_MAX;  // lines of points held in the edge buffers
   PixelResult* far_column = nullptr;     // indexed by y - y0
+  VisibilityKnots* far_column_knots = nullptr;
   PointState* far_column_state = nullptr;
   PixelResult* far_row = nullptr;  // indexed by x - x0
+  VisibilityKnots* far_row_knots = nullptr;
   PointState* far_row_state = nullptr;
 
   PixelResult& at(int x, int y) {
     if (x == far_x) return far_column[y - y0];
     if (y == far_y) return far_row[x - x0];
     return lattice->at(x, y);
+  }
+  VisibilityKnots& knots(int x, int y) {
+    if (x == far_x) return far_column_knots[y - y0];
+    if (y == far_y) return far_row_knots[x - x0];
+    return lattice->knots(x, y);
   }
   PointState& state(int x, int y) {
     if (x == far_x) return far_column_state[y - y0];

@@ -142,11 +142,11 @@ void walk_active_cells(const AnatomyRay& a, const RenderScene& s,
 
 template <bool kCount, bool kMerged>
 [[gnu::flatten]] void RayCaster::cast_iso(const Ray& ray, Tally<kCount>& count, const Span* span,
-                                          PixelResult* out) const {
+                                          PixelResult* out, VisibilityKnots* knots) const {
   const RenderScene& s = *scene_;
   const RenderVolume& grid = *s.anatomy;
   PixelResult& result = *out;
-  Accumulator acc(&result);
+  Accumulator acc(&result, knots);
   // Structures, the dose grid and polygons are the merged walk's alone.
   const uint32_t visible = kMerged && s.labels ? visible_structures_ : 0u;
   double t_min = 0.0, t_max = INFINITY;
@@ -306,11 +306,11 @@ template <bool kCount, bool kMerged>
 
 template <bool kCount, bool kMerged>
 [[gnu::flatten]] void RayCaster::cast_dvr(const Ray& ray, Tally<kCount>& count, const Span* span,
-                                          PixelResult* out) const {
+                                          PixelResult* out, VisibilityKnots* knots) const {
   const RenderScene& s = *scene_;
   const RenderVolume& grid = *s.anatomy;
   PixelResult& result = *out;
-  Accumulator acc(&result);
+  Accumulator acc(&result, knots);
   // The merged walk's structures, dose surfaces and polygons come from their own walks.
   double t_min = 0.0, t_max = INFINITY;
   if (kMerged && cut_away_) cut_away_range(ray, &t_min, &t_max);
@@ -576,21 +576,21 @@ template <bool kCount>
 }
 
 template void RayCaster::cast_iso<false, false>(const Ray&, Tally<false>&, const Span*,
-                                                PixelResult*) const;
-template void RayCaster::cast_iso<true, false>(const Ray&, Tally<true>&, const Span*,
-                                               PixelResult*) const;
-template void RayCaster::cast_iso<false, true>(const Ray&, Tally<false>&, const Span*,
-                                               PixelResult*) const;
-template void RayCaster::cast_iso<true, true>(const Ray&, Tally<true>&, const Span*,
-                                              PixelResult*) const;
+                                                PixelResult*, VisibilityKnots*) const;
+template void RayCaster::cast_iso<true, false>(const Ray&, Tally<true>&, const Span*, PixelResult*,
+                                               VisibilityKnots*) const;
+template void RayCaster::cast_iso<false, true>(const Ray&, Tally<false>&, const Span*, PixelResult*,
+                                               VisibilityKnots*) const;
+template void RayCaster::cast_iso<true, true>(const Ray&, Tally<true>&, const Span*, PixelResult*,
+                                              VisibilityKnots*) const;
 template void RayCaster::cast_dvr<false, false>(const Ray&, Tally<false>&, const Span*,
-                                                PixelResult*) const;
-template void RayCaster::cast_dvr<true, false>(const Ray&, Tally<true>&, const Span*,
-                                               PixelResult*) const;
-template void RayCaster::cast_dvr<false, true>(const Ray&, Tally<false>&, const Span*,
-                                               PixelResult*) const;
-template void RayCaster::cast_dvr<true, true>(const Ray&, Tally<true>&, const Span*,
-                                              PixelResult*) const;
+                                                PixelResult*, VisibilityKnots*) const;
+template void RayCaster::cast_dvr<true, false>(const Ray&, Tally<true>&, const Span*, PixelResult*,
+                                               VisibilityKnots*) const;
+template void RayCaster::cast_dvr<false, true>(const Ray&, Tally<false>&, const Span*, PixelResult*,
+                                               VisibilityKnots*) const;
+template void RayCaster::cast_dvr<true, true>(const Ray&, Tally<true>&, const Span*, PixelResult*,
+                                              VisibilityKnots*) const;
 template void RayCaster::cast_anatomy_mip<false>(const Ray&, Tally<false>&, PixelResult*) const;
 template void RayCaster::cast_anatomy_mip<true>(const Ray&, Tally<true>&, PixelResult*) const;
 

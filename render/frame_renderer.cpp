@@ -12,18 +12,19 @@ class FrameRenderer::CameraSource final : public SampleSource {
  public:
   CameraSource(const RayCaster& caster, const Camera& camera, SharedRayCounters* counters)
       : caster_(caster), camera_(camera), counters_(counters) {}
-  PixelResult sample(int x, int y) const override {
+  RayResult sample(int x, int y) const override {
     const Ray ray = camera_.ray(x + 0.5, y + 0.5);
     if (!counters_) return caster_.cast(ray);
     RayCounters c;
-    const PixelResult px = caster_.cast(ray, c);
+    const RayResult px = caster_.cast(ray, c);
     counters_->add(c);
     return px;
   }
-  void sample_row(int x0, int y, int step, int n, PixelResult* out, int stride) const override {
-    if (!counters_) return caster_.cast_row(x0, y, step, n, out, stride);
+  void sample_row(int x0, int y, int step, int n, PixelResult* out, VisibilityKnots* knots,
+                  int stride) const override {
+    if (!counters_) return caster_.cast_row(x0, y, step, n, out, knots, stride);
     RayCounters c;
-    caster_.cast_row(x0, y, step, n, out, stride, c);
+    caster_.cast_row(x0, y, step, n, out, knots, stride, c);
     counters_->add(c);
   }
 
@@ -69,6 +70,8 @@ FrameRenderer::FrameRenderer(int threads, int region_size)
   for (WorkerScratch& s : scratch_) {
     s.far_column.resize(size_t(region_size) + 1);
     s.far_row.resize(size_t(region_size) + 1);
+    s.far_column_knots.resize(size_t(region_size) + 1);
+    s.far_row_knots.resize(size_t(region_size) + 1);
     s.far_column_state.resize(size_t(region_size) + 1);
     s.far_row_state.resize(size_t(region_size) + 1);
   }
@@ -120,7 +123,7 @@ bool FrameRenderer::complete(const RenderScene& scene, const Camera& camera,
       if (y >= y1) break;
       for (int x = 0; x < lattice.points_x(); ++x) {
         if (lattice.state(x, y) != PointState::filled) continue;
-        lattice.at(x, y) = source.sample(x, y);
+        store_ray(source.sample(x, y), &lattice.at(x, y), &lattice.knots(x, y));
         lattice.state(x, y) = PointState::sampled;
         ++rays;
       }
@@ -298,8 +301,10 @@ void FrameRenderer::render_regions(Frame& frame, const AdaptiveSettings& samplin
           w.far_y = w.y1;
       }
       w.far_column = s.far_column.data();
+      w.far_column_knots = s.far_column_knots.data();
       w.far_column_state = s.far_column_state.data();
       w.far_row = s.far_row.data();
+      w.far_row_knots = s.far_row_knots.data();
       w.far_row_state = s.far_row_state.data();
       if (resume_spacing > 0) {
         // The far edges at the coarser levels were cast by the neighbours, which own them and
@@ -307,11 +312,14 @@ void FrameRenderer::render_regions(Frame& frame, const AdaptiveSettings& samplin
         if (w.far_x != INT_MAX)
           for (int y = w.y0; y <= w.y1; y += resume_spacing) {
             w.far_column[y - w.y0] = lattice.at(w.x1, y);
+            if (lattice.at(w.x1, y).knots_apart)
+              w.far_column_knots[y - w.y0] = lattice.knots(w.x1, y);
             w.far_column_state[y - w.y0] = lattice.state(w.x1, y);
           }
         if (w.far_y != INT_MAX)
           for (int x = w.x0; x < w.x1 || (x == w.x1 && w.far_x == INT_MAX); x += resume_spacing) {
             w.far_row[x - w.x0] = lattice.at(x, w.y1);
+            if (lattice.at(x, w.y1).knots_apart) w.far_row_knots[x - w.x0] = lattice.knots(x, w.y1);
             w.far_row_state[x - w.x0] = lattice.state(x, w.y1);
           }
       }

@@ -120,6 +120,7 @@ class FrameRenderer {
   class CameraSource;
   struct WorkerScratch {
     std::vector<PixelResult> far_column, far_row;
+    std::vector<VisibilityKnots> far_column_knots, far_row_knots;
     std::vector<PointState> far_column_state, far_row_state;
   };
   void render_frame(const RenderScene& scene, const Camera& camera, const FrameSettings& settings,

@@ -20,13 +20,15 @@ double closest_on_segment(const Ray& r, const glm::dvec3& a, const glm::dvec3& b
 
 // Inserts the line at depth t into the pixel's colour: what the ray composited in front of t
 // stays in front, the rest is seen through the line.
-void composite_line(const PixelResult& p, glm::vec4& out, double t, const glm::vec3& line,
-                    float a) {
+void composite_line(const PixelResult& p, const VisibilityKnots& v, glm::vec4& out, double t,
+                    const glm::vec3& line, float a) {
   glm::vec3 c_front(0.0f);
   float a_front = 0.0f;
-  for (int k = 0; k < p.knot_count && p.knots[k].t <= t; ++k) {
-    c_front = p.knots[k].color;
-    a_front = p.knots[k].alpha;
+  for (int k = 0; k < p.knot_count; ++k) {
+    const VisibilityKnot knot = knot_of(p, v, k);
+    if (!(knot.t <= t)) break;
+    c_front = knot.color;
+    a_front = knot.alpha;
   }
   const float vis = 1.0f - a_front;
   const glm::vec3 c = c_front + vis * a * line + (1.0f - a) * (glm::vec3(out) - c_front);
@@ -110,7 +112,9 @@ void draw_line_rows(const std::vector<LineSegment>& lines, const Camera& camera,
         float& ld = line_depth.depth[size_t(y) * image.width + x];
         if (t > ld) continue;  // a nearer line already covers this pixel
         const float alpha = cov * seg.opacity;
-        composite_line(visibility.nearest(x, y, spacing), image.at(x, y), t, seg.color, alpha);
+        const glm::ivec2 at = visibility.nearest(x, y, spacing);
+        composite_line(visibility.at(at.x, at.y), visibility.knots(at.x, at.y), image.at(x, y), t,
+                       seg.color, alpha);
         if (alpha >= 0.5f) ld = float(t);
       }
     }

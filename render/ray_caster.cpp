@@ -215,14 +215,18 @@ void RayCaster::cut_away_range(const Ray& ray, double* t_min, double* t_max) con
 }
 
 template <bool kCount>
-void RayCaster::cast_row_impl(int x0, int y, int step, int n, PixelResult* out, int stride,
-                              RayCounters* counters) const {
+void RayCaster::cast_row_impl(int x0, int y, int step, int n, PixelResult* out,
+                              VisibilityKnots* knots, int stride, RayCounters* counters) const {
   const Camera& cam = *camera_;
   // The anatomy's bounds, for the walks that take them; a ray that meets no anatomy that
   // matters is not made where nothing else may show (the anatomy-only walks).
   const bool bounded = entry_.enabled() && variant_ != Variant::general &&
                        variant_ != Variant::anatomy_mip && y < cam.height;
+  // Each ray's knots go here, in the nearest cache, and are kept apart only where the record
+  // cannot hold them (store_knots).
+  VisibilityKnots ray_knots;
   for (int k = 0; k < n; ++k, out += stride) {
+    VisibilityKnots* kn = knots ? knots + size_t(k) * size_t(stride) : nullptr;
     const int x = x0 + k * step;
     Span span;
     const bool known = bounded && x < cam.width;
@@ -235,20 +239,22 @@ void RayCaster::cast_row_impl(int x0, int y, int step, int n, PixelResult* out, 
       }
     }
     const Ray ray = cam.ray(x + 0.5, y + 0.5);
-    if (variant_ == Variant::general)
-      *out = cast_impl<kCount>(ray, counters);
-    else
-      cast_specialised<kCount>(ray, counters, known ? &span : nullptr, out);
+    if (variant_ == Variant::general) {
+      store_ray(cast_impl<kCount>(ray, counters), out, kn);
+    } else {
+      cast_specialised<kCount>(ray, counters, known ? &span : nullptr, out, &ray_knots);
+      store_knots(ray_knots, out, kn);
+    }
   }
 }
-template void RayCaster::cast_row_impl<false>(int, int, int, int, PixelResult*, int,
-                                              RayCounters*) const;
-template void RayCaster::cast_row_impl<true>(int, int, int, int, PixelResult*, int,
-                                             RayCounters*) const;
+template void RayCaster::cast_row_impl<false>(int, int, int, int, PixelResult*, VisibilityKnots*,
+                                              int, RayCounters*) const;
+template void RayCaster::cast_row_impl<true>(int, int, int, int, PixelResult*, VisibilityKnots*,
+                                             int, RayCounters*) const;
 
 template <bool kCount>
 void RayCaster::cast_specialised(const Ray& ray, RayCounters* counters, const Span* span,
-                                 PixelResult* out) const {
+                                 PixelResult* out, VisibilityKnots* knots) const {
   Tally<kCount> count{counters};
   count(&RayCounters::rays);
   set_missed(out);
@@ -256,32 +262,32 @@ void RayCaster::cast_specialised(const Ray& ray, RayCounters* counters, const Sp
     if (!std::isfinite(ray.origin[a]) || !std::isfinite(ray.direction[a])) return;
   switch (variant_) {
     case Variant::anatomy_iso:
-      return cast_iso<kCount, false>(ray, count, span, out);
+      return cast_iso<kCount, false>(ray, count, span, out, knots);
     case Variant::merged_iso:
-      return cast_iso<kCount, true>(ray, count, span, out);
+      return cast_iso<kCount, true>(ray, count, span, out, knots);
     case Variant::anatomy_mip:
       return cast_anatomy_mip(ray, count, out);
     case Variant::anatomy_dvr:
-      return cast_dvr<kCount, false>(ray, count, span, out);
+      return cast_dvr<kCount, false>(ray, count, span, out, knots);
     case Variant::merged_dvr:
-      return cast_dvr<kCount, true>(ray, count, span, out);
+      return cast_dvr<kCount, true>(ray, count, span, out, knots);
     case Variant::general:
       break;
   }
 }
 
 template <bool kCount>
-PixelResult RayCaster::cast_impl(const Ray& ray, RayCounters* counters) const {
+RayResult RayCaster::cast_impl(const Ray& ray, RayCounters* counters) const {
   if (variant_ != Variant::general) {
-    PixelResult r;
-    cast_specialised<kCount>(ray, counters, nullptr, &r);
+    RayResult r;
+    cast_specialised<kCount>(ray, counters, nullptr, &r, &r);
     return r;
   }
   const RenderScene& s = *scene_;
   Tally<kCount> count{counters};
   count(&RayCounters::rays);
-  PixelResult result;
-  Accumulator acc(&result);
+  RayResult result;
+  Accumulator acc(&result, &result);
   const glm::dvec3 dir = ray.direction;
   for (int a = 0; a < 3; ++a)
     if (!std::isfinite(ray.origin[a]) || !std::isfinite(dir[a])) return result;
@@ -722,7 +728,7 @@ PixelResult RayCaster::cast_impl(const Ray& ray, RayCounters* counters) const {
   return result;
 }
 
-template PixelResult RayCaster::cast_impl<false>(const Ray&, RayCounters*) const;
-template PixelResult RayCaster::cast_impl<true>(const Ray&, RayCounters*) const;
+template RayResult RayCaster::cast_impl<false>(const Ray&, RayCounters*) const;
+template RayResult RayCaster::cast_impl<true>(const Ray&, RayCounters*) const;
 
 }  // namespace vista

@@ -43,21 +43,23 @@ class RayCaster {
   bool pixel_bounds_pending() const { return entry_.has_pixels(); }
   void build_pixel_bounds_part(int part, int parts) { entry_.build_pixels_part(part, parts); }
   // Thread-safe after begin_frame; allocates nothing.
-  PixelResult cast(const Ray& ray) const { return cast_impl<false>(ray, nullptr); }
+  RayResult cast(const Ray& ray) const { return cast_impl<false>(ray, nullptr); }
   // The same, adding what the ray cost to `counters` (one thread's own).
-  PixelResult cast(const Ray& ray, RayCounters& counters) const {
+  RayResult cast(const Ray& ray, RayCounters& counters) const {
     return cast_impl<true>(ray, &counters);
   }
 
   // The rays of the frame's camera through pixel centres (x0 + k step + 0.5, y + 0.5), k < n,
-  // into out[k stride]: what cast() of each returns, but a ray of a tile that the entry bounds
-  // say meets nothing is not made at all (most of an image's rays, past the silhouette).
-  void cast_row(int x0, int y, int step, int n, PixelResult* out, int stride) const {
-    cast_row_impl<false>(x0, y, step, n, out, stride, nullptr);
+  // into out[k stride] and their knots into knots[k stride] (none kept where knots is null):
+  // what cast() of each returns, but a ray of a tile that the entry bounds say meets nothing
+  // is not made at all (most of an image's rays, past the silhouette).
+  void cast_row(int x0, int y, int step, int n, PixelResult* out, VisibilityKnots* knots,
+                int stride) const {
+    cast_row_impl<false>(x0, y, step, n, out, knots, stride, nullptr);
   }
-  void cast_row(int x0, int y, int step, int n, PixelResult* out, int stride,
-                RayCounters& counters) const {
-    cast_row_impl<true>(x0, y, step, n, out, stride, &counters);
+  void cast_row(int x0, int y, int step, int n, PixelResult* out, VisibilityKnots* knots,
+                int stride, RayCounters& counters) const {
+    cast_row_impl<true>(x0, y, step, n, out, knots, stride, &counters);
   }
 
   const RenderScene& scene() const { return *scene_; }
@@ -84,10 +86,10 @@ class RayCaster {
  private:
   // Counting is compiled out of the frames that are timed.
   template <bool kCount>
-  PixelResult cast_impl(const Ray& ray, RayCounters* counters) const;
+  RayResult cast_impl(const Ray& ray, RayCounters* counters) const;
   template <bool kCount>
-  void cast_row_impl(int x0, int y, int step, int n, PixelResult* out, int stride,
-                     RayCounters* counters) const;
+  void cast_row_impl(int x0, int y, int step, int n, PixelResult* out, VisibilityKnots* knots,
+                     int stride, RayCounters* counters) const;
   // A ray's anatomy entry and exit bounds, looked up by its pixel.
   struct Span {
     double entry, exit;
@@ -96,17 +98,17 @@ class RayCaster {
   // returned: a record copied in whole is read back across the stores that made it, which
   // stalls), with the ray's bounds when the caller has them (nullptr: looked up).
   template <bool kCount>
-  void cast_specialised(const Ray& ray, RayCounters* counters, const Span* span,
-                        PixelResult* out) const;
+  void cast_specialised(const Ray& ray, RayCounters* counters, const Span* span, PixelResult* out,
+                        VisibilityKnots* knots) const;
   // The specialised walks (anatomy_caster.cpp), for a ray already found finite, into *out
   // (set_missed before). kMerged: with the structures, the dose grid's surfaces and the
   // polygons merged in.
   template <bool kCount, bool kMerged>
   void cast_iso(const Ray& ray, cast_detail::Tally<kCount>& count, const Span* span,
-                PixelResult* out) const;
+                PixelResult* out, VisibilityKnots* knots) const;
   template <bool kCount, bool kMerged>
   void cast_dvr(const Ray& ray, cast_detail::Tally<kCount>& count, const Span* span,
-                PixelResult* out) const;
+                PixelResult* out, VisibilityKnots* knots) const;
   template <bool kCount>
   void cast_anatomy_mip(const Ray& ray, cast_detail::Tally<kCount>& count, PixelResult* out) const;
   // Narrows [t_min, t_max] to the part of the ray left by cutting away the viewer's side.

@@ -58,7 +58,9 @@ struct Accumulator {
   float alpha = 0.0f;
   float last_knot_alpha = 0.0f;
   PixelResult* out;
-  explicit Accumulator(PixelResult* result) : out(result) {}
+  VisibilityKnots* knots;  // where the knots go: the caller's, beside `out`
+  Accumulator(PixelResult* result, VisibilityKnots* result_knots)
+      : out(result), knots(result_knots) {}
   // Puts the composited colour and opacity into the result.
   void finish() const {
     out->color = color;
@@ -74,7 +76,7 @@ struct Accumulator {
     // Knots where visibility has changed noticeably; when full, the last one follows along.
     if (alpha - last_knot_alpha >= 0.02f) {
       int k = out->knot_count < kVisibilityKnots ? out->knot_count++ : kVisibilityKnots - 1;
-      out->knots[k] = {float(t), alpha, color};
+      knots->knots[k] = {float(t), alpha, color};
       last_knot_alpha = alpha;
     }
   }

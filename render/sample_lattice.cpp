@@ -21,13 +21,17 @@ void SampleLattice::reset(int image_width, int image_height, int start_spacing) 
     points_.resize(n);
     states_.resize(n);
   }
+  if (knots_size_ < n) {
+    knots_.reset(new VisibilityKnots[n]);  // default-initialised: no page is touched yet
+    knots_size_ = n;
+  }
 }
 
-const PixelResult& SampleLattice::nearest(int x, int y, int spacing) const {
+glm::ivec2 SampleLattice::nearest(int x, int y, int spacing) const {
   const int half = (spacing - 1) / 2;  // a pixel half way between two samples takes the lower
   const int lx = std::min((x + half) / spacing * spacing, points_x_ - 1);
   const int ly = std::min((y + half) / spacing * spacing, points_y_ - 1);
-  return at(lx, ly);
+  return {lx, ly};
 }
 
 }  // namespace vista

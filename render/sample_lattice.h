@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include "render/pixel_result.h"
@@ -26,17 +27,24 @@ class SampleLattice {
 
   PixelResult& at(int x, int y) { return points_[index(x, y)]; }
   const PixelResult& at(int x, int y) const { return points_[index(x, y)]; }
+  // The point's knots: at(x, y).knot_count of them are its own.
+  VisibilityKnots& knots(int x, int y) { return knots_[index(x, y)]; }
+  const VisibilityKnots& knots(int x, int y) const { return knots_[index(x, y)]; }
   PointState& state(int x, int y) { return states_[index(x, y)]; }
   PointState state(int x, int y) const { return states_[index(x, y)]; }
 
-  // The valued lattice point nearest pixel (x, y) at the given spacing: whose visibility a
-  // line drawn at that pixel is tested against.
-  const PixelResult& nearest(int x, int y, int spacing) const;
+  // The valued lattice point nearest pixel (x, y) at the given spacing, as (x, y) for at()
+  // and knots(): whose visibility a line drawn at that pixel is tested against.
+  glm::ivec2 nearest(int x, int y, int spacing) const;
 
  private:
   size_t index(int x, int y) const { return size_t(y) * size_t(points_x_) + size_t(x); }
   int image_width_ = 0, image_height_ = 0, points_x_ = 0, points_y_ = 0, start_spacing_ = 1;
   std::vector<PixelResult> points_;
+  // Left unwritten until a ray records knots, so a frame of opaque surfaces touches only the
+  // knots of the pixels it hit (a vector would write all 26 MB of a 640 x 512 lattice's).
+  std::unique_ptr<VisibilityKnots[]> knots_;
+  size_t knots_size_ = 0;
   std::vector<PointState> states_;
 };
 

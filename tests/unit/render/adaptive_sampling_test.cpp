@@ -19,9 +19,9 @@ constexpr double kPi = 3.14159265358979323846;
 class Picture final : public SampleSource {
  public:
   explicit Picture(std::function<bool(int, int)> inside) : inside_(std::move(inside)) {}
-  PixelResult sample(int x, int y) const override {
+  RayResult sample(int x, int y) const override {
     ++rays;
-    PixelResult r;
+    RayResult r;
     r.color = glm::vec3(inside_(x, y) ? 1.0f : 0.0f);
     r.alpha = 1.0f;
     return r;
@@ -51,6 +51,17 @@ Sampled sample(const Picture& picture, int n, int start, Subdivision subdivision
   s.threshold = 0.25f;
   run.rays = sample_window(w, picture, s);
   return run;
+}
+
+// One start square of 8 pixels (a 9 x 9 lattice) sampled from `source` in one window: the
+// rays cast.
+int64_t sample_square_of_8(SampleLattice& lattice, const SampleSource& source, float threshold) {
+  lattice.reset(9, 9, 8);
+  LatticeWindow w = whole_lattice(lattice);
+  AdaptiveSettings s;
+  s.start_spacing = 8;
+  s.threshold = threshold;
+  return sample_window(w, source, s);
 }
 
 // Half-plane n . (x, y) > offset, n at `degrees` from the x axis.
@@ -132,20 +143,15 @@ TEST(AdaptiveSampling, SurfaceSequencesRefineWhereColoursAgree) {
   // Same colour, different surfaces met: still refined (the paper's isosurface-sequence test).
   class Surfaces final : public SampleSource {
    public:
-    PixelResult sample(int x, int) const override {
-      PixelResult r;
+    RayResult sample(int x, int) const override {
+      RayResult r;
       r.color = glm::vec3(0.5f);
       r.surfaces = x < 5 ? 1u : 2u;
       return r;
     }
   } source;
   SampleLattice lattice;
-  lattice.reset(9, 9, 8);
-  LatticeWindow w = whole_lattice(lattice);
-  AdaptiveSettings s;
-  s.start_spacing = 8;
-  s.threshold = 1.0f;  // colours alone would never refine
-  EXPECT_GT(sample_window(w, source, s), 4);
+  EXPECT_GT(sample_square_of_8(lattice, source, 1.0f), 4);  // colours alone would never refine
   for (int y = 0; y <= 8; ++y)
     for (int x = 0; x <= 8; ++x) EXPECT_EQ(lattice.at(x, y).surfaces, x < 5 ? 1u : 2u);
 }
@@ -182,6 +188,63 @@ TEST(AdaptiveSampling, FinalSpacingStopsRefinement) {
   for (int y = 0; y <= 32; ++y)
     for (int x = 0; x <= 32; ++x)
       EXPECT_EQ(run.lattice.state(x, y) != PointState::empty, x % 4 == 0 && y % 4 == 0);
+}
+
+// A frame keeps a ray's one knot in its record when the record is that knot (one opaque
+// surface), its knots apart otherwise; a point filled from a neighbour gets the neighbour's
+// knots, not knots made from the fill's mean colour.
+TEST(AdaptiveSampling, KnotsKeptInTheRecordOrApartAndFilledFromTheFirst) {
+  class Knotted final : public SampleSource {
+   public:
+    RayResult sample(int x, int y) const override {
+      RayResult r;
+      const bool opaque = x < 4;  // left: one opaque knot; right: two translucent ones
+      r.color = opaque ? glm::vec3(1.0f, 0.0f, 0.0f) : glm::vec3(0.1f, 0.2f, 0.3f);
+      r.alpha = opaque ? 1.0f : 0.6f;
+      r.depth = opaque ? 5.0f : 7.0f;
+      r.surfaces = opaque ? 1u : 2u;
+      r.knot_count = opaque ? 1 : 2;
+      r.knots[0] = opaque ? VisibilityKnot{5.0f, 1.0f, r.color}
+                          : VisibilityKnot{6.0f, 0.3f, glm::vec3(0.05f, 0.1f, 0.15f)};
+      r.knots[1] = {7.0f, 0.6f, r.color};
+      // The opaque half's colour differs a little from pixel to pixel (less than the
+      // threshold), so its fills are means unlike either neighbour.
+      if (opaque) r.color.g = r.knots[0].color.g = 0.02f * float(x + y);
+      return r;
+    }
+  } source;
+  SampleLattice lattice;
+  sample_square_of_8(lattice, source, 0.25f);
+  for (int y = 0; y <= 8; ++y)
+    for (int x = 0; x <= 8; ++x) {
+      const PixelResult& p = lattice.at(x, y);
+      const RayResult ray = source.sample(x, y);
+      ASSERT_EQ(p.knot_count, ray.knot_count) << x << "," << y;
+      if (lattice.state(x, y) == PointState::sampled) {
+        // The record holds an opaque ray's knot; a translucent ray's are apart.
+        EXPECT_EQ(p.knots_apart, x >= 4) << x << "," << y;
+        for (int k = 0; k < p.knot_count; ++k) {
+          const VisibilityKnot got = knot_of(p, lattice.knots(x, y), k);
+          EXPECT_EQ(got.t, ray.knots[k].t);
+          EXPECT_EQ(got.alpha, ray.knots[k].alpha);
+          EXPECT_EQ(got.color, ray.knots[k].color);
+        }
+      }
+    }
+  // A filled point between two opaque samples of different colours: the knot is its first
+  // neighbour's, whatever its own (mean) colour.
+  bool checked = false;
+  for (int y = 0; y <= 8; ++y)
+    for (int x = 1; x < 4; ++x) {
+      if (lattice.state(x, y) != PointState::filled) continue;
+      const PixelResult& p = lattice.at(x, y);
+      ASSERT_EQ(p.knot_count, 1);
+      const VisibilityKnot got = knot_of(p, lattice.knots(x, y), 0);
+      EXPECT_EQ(got.t, 5.0f);
+      EXPECT_NE(got.color, p.color) << "a fill's knot is its neighbour's, not its mean";
+      checked = true;
+    }
+  EXPECT_TRUE(checked);
 }
 
 TEST(AdaptiveSampling, SettingsValidated) {

@@ -401,12 +401,14 @@ TEST(EntryMap, RowsCastLikeTheirRaysWithoutMakingThoseThatMeetNothing) {
       for (int y = 0; y <= cam.height; y += step) {
         const int n = cam.width / step + 1;
         std::vector<PixelResult> row(size_t(n) * 2);
+        std::vector<VisibilityKnots> row_knots(size_t(n) * 2);
         RayCounters counted;
-        caster.cast_row(0, y, step, n, row.data(), 2, counted);
+        caster.cast_row(0, y, step, n, row.data(), row_knots.data(), 2, counted);
         EXPECT_EQ(counted.rays, n);
         for (int k = 0; k < n; ++k) {
           const PixelResult& a = row[size_t(k) * 2];
-          const PixelResult b = caster.cast(cam.ray(k * step + 0.5, y + 0.5));
+          const VisibilityKnots& a_knots = row_knots[size_t(k) * 2];
+          const RayResult b = caster.cast(cam.ray(k * step + 0.5, y + 0.5));
           const std::string at = std::to_string(k * step) + "," + std::to_string(y);
           ASSERT_EQ(a.color, b.color) << at;
           ASSERT_EQ(a.alpha, b.alpha) << at;
@@ -414,10 +416,12 @@ TEST(EntryMap, RowsCastLikeTheirRaysWithoutMakingThoseThatMeetNothing) {
           ASSERT_EQ(a.mip_value, b.mip_value) << at;
           ASSERT_EQ(a.surfaces, b.surfaces) << at;
           ASSERT_EQ(a.knot_count, b.knot_count) << at;
+          // The row keeps them as a frame does: in the record where it holds them.
           for (int q = 0; q < a.knot_count; ++q) {
-            ASSERT_EQ(a.knots[q].t, b.knots[q].t) << at;
-            ASSERT_EQ(a.knots[q].alpha, b.knots[q].alpha) << at;
-            ASSERT_EQ(a.knots[q].color, b.knots[q].color) << at;
+            const VisibilityKnot ka = knot_of(a, a_knots, q);
+            ASSERT_EQ(ka.t, b.knots[q].t) << at;
+            ASSERT_EQ(ka.alpha, b.knots[q].alpha) << at;
+            ASSERT_EQ(ka.color, b.knots[q].color) << at;
           }
           shown += b.alpha > 0.0f;
           missed += caster.entry_map().pixel_entry(std::min(k * step, cam.width - 1),

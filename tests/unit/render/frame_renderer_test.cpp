@@ -33,8 +33,10 @@ void expect_same_image(const Frame& a, const Frame& b, const std::string& what) 
     for (int x = 0; x < a.image.width; ++x) {
       ASSERT_EQ(std::memcmp(&a.image.at(x, y), &b.image.at(x, y), sizeof(glm::vec4)), 0)
           << what << " at pixel " << x << ", " << y;
-      ASSERT_EQ(std::memcmp(&a.lattice.nearest(x, y, a.spacing).depth,
-                            &b.lattice.nearest(x, y, b.spacing).depth, sizeof(float)),
+      const glm::ivec2 pa = a.lattice.nearest(x, y, a.spacing),
+                       pb = b.lattice.nearest(x, y, b.spacing);
+      ASSERT_EQ(std::memcmp(&a.lattice.at(pa.x, pa.y).depth, &b.lattice.at(pb.x, pb.y).depth,
+                            sizeof(float)),
                 0)
           << what << " depth at pixel " << x << ", " << y;
     }
