@@ -63,11 +63,13 @@ def main():
     iso = find(orbit, "isosurface")
     dvr = find(orbit, "shaded DVR")
     mip = find(orbit, "MIP")
-    walk = ("the scalar walk: started at the first box of cells that matter (per-pixel bounds), an "
-            "entering ray takes about 3 brick tests, 10 cell steps, 2.6 cubics and 0.9 hits, "
-            "and no line of it is above 4 % of the profile (docs/performance.md); the bricks "
-            "and cells of 8 rays stepped in SIMD lanes alone were no faster (the cubics and "
-            "the rays' set-up stay scalar): needs the cubic's rejection in the lanes too")
+    walk = ("the scalar walk. Knocked out part by part (orbit, 1 thread, docs/performance.md): "
+            "about 4 ms is the frame's set-up, the per-pixel loop and the resampling, 2 ms "
+            "clipping the entering rays, 8 ms walking each to its first cell to solve, and the "
+            "rest that cell's and the later cells' cubics (Newton's refinement of the roots "
+            "3.5 ms), walking on past cells a surface does not cross, and shading (1.8 ms). "
+            "A scalar walk that waits at its cells while 16 rays' cubics are made in SIMD lanes "
+            "was slower (branch batched-cubics): needs rays stepped together in coherent packets")
     v = num(iso[1]) if iso else None
     add("bone isosurface, every pixel, 1 thread", "<= 10 ms", v, v is not None and v <= 10, walk)
     v = num(iso[2]) if iso else None
