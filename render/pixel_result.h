@@ -18,8 +18,9 @@ struct VisibilityKnot {
 inline constexpr int kVisibilityKnots = 4;
 
 // What a frame keeps of a ray, in 32 bytes: the lattice of a 640 x 512 frame is written and
-// read back whole each frame, and at 112 bytes with its knots inline that traffic was 8 % of
-// an isosurface frame. The knots live apart (VisibilityKnots), read only by line drawing.
+// read back whole each frame, and at 112 bytes with its knots inline that traffic was 5 % of
+// an isosurface frame (docs/performance.md, 2026-12-25). The knots live apart (VisibilityKnots),
+// read only by line drawing.
 struct PixelResult {
   glm::vec3 color{0.0f};  // premultiplied
   float alpha = 0.0f;
@@ -29,7 +30,7 @@ struct PixelResult {
   // rays that met different surfaces differ even where their colours happen to agree.
   uint32_t surfaces = 0;
   int16_t knot_count = 0;  // the visibility knots the ray recorded
-  // Where a frame keeps them (store_ray): apart, in VisibilityKnots, or, for a ray whose one
+  // Where a frame keeps them (store_knots): apart, in VisibilityKnots, or, for a ray whose one
   // knot is the record itself (its depth, alpha and colour: a ray that met one opaque surface,
   // most of an isosurface image's), nowhere else, so such a ray writes no second cache line.
   bool knots_apart = false;
@@ -66,8 +67,7 @@ inline VisibilityKnot knot_of(const PixelResult& p, const VisibilityKnots& v, in
   return p.knots_apart ? v.knots[k] : VisibilityKnot{p.depth, p.alpha, p.color};
 }
 
-// Makes *p what a ray that met nothing returns, leaving its visibility knots as they are (none
-// is read past knot_count): a third of the record, for the rays of tiles nothing lies in.
+// Makes *p what a ray that met nothing returns: no knots, so none kept apart.
 inline void set_missed(PixelResult* p) {
   p->color = glm::vec3(0.0f);
   p->alpha = 0.0f;
@@ -75,6 +75,7 @@ inline void set_missed(PixelResult* p) {
   p->mip_value = -INFINITY;
   p->surfaces = 0;
   p->knot_count = 0;
+  p->knots_apart = false;
 }
 
 // Folds one composited surface into a PixelResult::surfaces hash.
