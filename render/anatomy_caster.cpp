@@ -32,6 +32,9 @@ struct AnatomyRay {
   glm::ivec3 blocks;  // blocks of bricks per axis
 };
 
+template <bool kCount>
+void finish_anatomy_ray(const RenderVolume& grid, Tally<kCount>& count, AnatomyRay* out);
+
 // False when the ray misses the grid's box within [t_min, t_max]; else counts it as entering.
 template <bool kCount>
 bool clip_to_anatomy(const RenderVolume& grid, const Ray& ray, double t_min, double t_max,
@@ -43,11 +46,17 @@ bool clip_to_anatomy(const RenderVolume& grid, const Ray& ray, double t_min, dou
   out->r.set(o, d);  // in place (IndexRay::set)
   out->t_in = out->t_start = clip.t_in;
   out->t_out = out->t_end = clip.t_out;
+  finish_anatomy_ray(grid, count, out);
+  return true;
+}
+
+// The rest of an AnatomyRay whose ray and clip are made.
+template <bool kCount>
+void finish_anatomy_ray(const RenderVolume& grid, Tally<kCount>& count, AnatomyRay* out) {
   out->cells = grid.geometry().dims - 1;
   out->bricks = grid.bricks().bricks;
   out->blocks = (grid.bricks().bricks + kBlock - 1) / kBlock;
   count(&RayCounters::rays_entering);
-  return true;
 }
 
 size_t linear(const glm::ivec3& c, const glm::ivec3& n) {
@@ -161,7 +170,16 @@ template <bool kCount, bool kMerged>
   // the image's rays: past the silhouette, or through the box's empty corners).
   const double entry = span ? span->entry : entry_.entry(ray);
   AnatomyRay a;
-  if (entry == INFINITY || !clip_to_anatomy(grid, ray, t_min, t_max, count, &a)) {
+  if (entry == INFINITY) {
+    finish();
+    return;
+  }
+  if (span && span->index_ray && !kMerged) {
+    a.r = *span->index_ray;
+    a.t_in = a.t_start = span->t_in;
+    a.t_out = a.t_end = span->t_out;
+    finish_anatomy_ray(grid, count, &a);
+  } else if (!clip_to_anatomy(grid, ray, t_min, t_max, count, &a)) {
     finish();
     return;
   }
@@ -171,6 +189,7 @@ template <bool kCount, bool kMerged>
   const bool eye_inside = a.t_in <= 0.0;
   const size_t n_surfaces = s.anatomy_surfaces.size();
   int8_t side[kMaxAnatomySurfaces] = {};  // carried from stretch to stretch; 0: not yet known
+  if (span) side[0] = span->side;
   uint32_t struct_inside = 0, struct_known = 0;  // likewise for the structures
   Event events[kMaxCubicCrossings * (kMaxAnatomySurfaces + (kMerged ? kMaxStructures : 0))];
   const glm::dmat3 to_patient =

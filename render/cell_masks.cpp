@@ -156,6 +156,8 @@ void CellMasks::rebuild(const RenderVolume& volume, const std::vector<float>& is
   record_of_.resize(brick_count);
   words_.resize((brick_count + 2) * record_words_);
   std::fill_n(words_.begin(), 2 * record_words_, 0);
+  solve_any_.resize(brick_count * kB);
+  std::fill(solve_any_.begin(), solve_any_.end(), 0);
   for (size_t s = 0; s < n; ++s) std::fill_n(words_.begin() + record_words_ + s * 16 + 8, 8, ~0ull);
   auto record = [&](const BrickAt& b) -> uint32_t {
     bool outside = true, inside = b.cells == glm::ivec3(kB);
@@ -222,6 +224,7 @@ void CellMasks::rebuild(const RenderVolume& volume, const std::vector<float>& is
         store_in_volume(inside, cells, words + s * 16 + 8);
         for (int z = 0; z < kB; ++z) solve_any[z] |= solve[z];
       }
+      store_in_volume(solve_any, cells, solve_any_.data() + b * kB);
       store_columns(solve_any, words);
     };
     for_each_brick(volume, pool, row, straddles, brick, settle);
@@ -241,6 +244,7 @@ void CellMasks::rebuild(const RenderVolume& volume, const std::vector<float>& is
       store_in_volume(inside, cells, words + s * 16 + 8);
       for (int z = 0; z < kB; ++z) solve_any[z] |= solve[z];
     }
+    store_in_volume(solve_any, cells, solve_any_.data() + b * kB);
     store_columns(solve_any, words);
   };
   for_each_brick_ranges(volume, pool, row, straddles, brick, settle);

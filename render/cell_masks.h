@@ -63,6 +63,10 @@ class CellMasks {
   uint64_t solve_columns(size_t brick, int axis) const {
     return record(brick)[isovalues_.size() * 16 + size_t(axis)];
   }
+  // The cells any surface may cross, every brick's 8 words in turn (solve_any's, brick b at
+  // 8 b): for walks in SIMD lanes (iso_skip_lanes), which then gather one word a cell instead
+  // of a brick's record and then its word. 64 bytes a brick, 1/8 byte a voxel.
+  const uint64_t* solve_any_words() const { return solve_any_.data(); }
 
  private:
   // A brick's record: each surface's solve and inside words, then its three columns. Bricks
@@ -77,6 +81,7 @@ class CellMasks {
   size_t record_words_ = 0;
   std::vector<uint32_t> record_of_;
   std::vector<uint64_t> words_;
+  std::vector<uint64_t> solve_any_;
 };
 
 // Exact-safe like CellMasks: a cell whose bit is clear lies wholly in a transparent run of the

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "render/box_walk.h"
 #include "render/cell_masks.h"
 #include "render/grid_walker.h"
 #include "render/ray_compositing.h"
@@ -198,6 +199,21 @@ bool RayCaster::begin_frame_deferred(const RenderScene& scene, const Camera& cam
       entry_.enabled() && (variant_ == Variant::anatomy_iso || variant_ == Variant::anatomy_dvr);
   general_entry_ = general_iso && iso_bounds && (!scene.anatomy || entry_.enabled()) &&
                    (!scene.dose || scene.dose_surfaces.empty() || dose_entry_.enabled());
+  // The lanes index voxels and mask words with 32-bit offsets.
+  const RenderVolume* anatomy = scene.anatomy;
+  iso_skip_ = iso_skip_on_ && variant_ == Variant::anatomy_iso && entry_.has_pixels() && masks_ &&
+              scene.anatomy_surfaces.size() == 1 &&
+              anatomy->bricked_voxel_count() * (anatomy->holds_u16() ? 2 : 4) < (size_t(1) << 31);
+  if (iso_skip_) {
+    skip_grid_.solve = reinterpret_cast<const uint32_t*>(masks_->solve_any_words());
+    skip_grid_.voxels = anatomy->bricked_voxels();
+    skip_grid_.u16 = anatomy->holds_u16();
+    for (int a = 0; a < 3; ++a) {
+      skip_grid_.cells[a] = anatomy->geometry().dims[a] - 1;
+      skip_grid_.bricks[a] = anatomy->bricks().bricks[a];
+    }
+    skip_grid_.iso = scene.anatomy_surfaces[0].value;
+  }
   return rebuild;
 }
 
@@ -225,6 +241,8 @@ void RayCaster::cast_row_impl(int x0, int y, int step, int n, PixelResult* out,
   // Each ray's knots go here, in the nearest cache, and are kept apart only where the record
   // cannot hold them (store_knots).
   VisibilityKnots ray_knots;
+  if (iso_skip_ && bounded)
+    return cast_row_skipping<kCount>(x0, y, step, n, out, knots, stride, counters);
   for (int k = 0; k < n; ++k, out += stride) {
     VisibilityKnots* kn = knots ? knots + size_t(k) * size_t(stride) : nullptr;
     const int x = x0 + k * step;
@@ -247,6 +265,106 @@ void RayCaster::cast_row_impl(int x0, int y, int step, int n, PixelResult* out,
     }
   }
 }
+template <bool kCount>
+void RayCaster::cast_row_skipping(int x0, int y, int step, int n, PixelResult* out,
+                                  VisibilityKnots* knots, int stride, RayCounters* counters) const {
+  const Camera& cam = *camera_;
+  const RenderVolume& grid = *scene_->anatomy;
+  const glm::dmat4& T = grid.T_index_patient();
+  const glm::ivec3 dims = grid.geometry().dims;
+  VisibilityKnots ray_knots;
+  // The row's rays that meet a brick that matters, 16 at a time: the lanes stay full however
+  // few of a row's pixels are, and neighbours along the row stay near each other.
+  IsoSkipRays packet;
+  IsoSkipStops stops;
+  IndexRay index_rays[kIsoSkipLanes];
+  Ray rays[kIsoSkipLanes];
+  Span spans[kIsoSkipLanes];
+  double start[kIsoSkipLanes];
+  int index[kIsoSkipLanes];
+  int m = 0;
+  auto cast_packet = [&] {
+    for (int j = m; j < kIsoSkipLanes; ++j) {
+      packet.len[j] = -1.0f;
+      packet.qx[j] = packet.qy[j] = packet.qz[j] = 0.0f;
+      packet.dx[j] = packet.dy[j] = packet.dz[j] = 0.0f;
+    }
+    vista::iso_skip(skip_grid_, packet, &stops);
+    for (int j = 0; j < m; ++j) {
+      const int k = index[j];
+      PixelResult* o = out + size_t(k) * size_t(stride);
+      Span span = spans[j];
+      const int a = stops.axis[j];
+      if (!(packet.len[j] >= 0.0f)) {
+      } else if (stops.from[j] == INFINITY) {
+        span.entry = INFINITY;
+      } else if (stops.side[j] != 0 && a >= 0) {
+        // From the face the ray entered its stop cell by, found as the walk finds it (the cell
+        // before it ends there), with the side carried in.
+        const IndexRay& r = index_rays[j];
+        const int face = r.step[a] > 0 ? stops.cell[a][j] : stops.cell[a][j] + 1;
+        span.entry = std::max(span.entry, (double(face) - r.o[a]) * r.inv_d[a]);
+        span.side = int8_t(stops.side[j]);
+      } else if (stops.from[j] > 0.0f) {
+        span.entry = std::max(span.entry, start[j] + double(stops.from[j]));
+      }
+      if (span.entry == INFINITY) {
+        set_missed(o);
+        if (kCount) ++counters->rays;
+        continue;
+      }
+      cast_specialised<kCount>(rays[j], counters, &span, o, &ray_knots);
+      store_knots(ray_knots, o, knots ? knots + size_t(k) * size_t(stride) : nullptr);
+    }
+    m = 0;
+  };
+  for (int k = 0; k < n; ++k) {
+    const int x = x0 + k * step;
+    PixelResult* o = out + size_t(k) * size_t(stride);
+    if (x >= cam.width) {  // no bound: as cast_row_impl's rays without one
+      cast_specialised<kCount>(cam.ray(x + 0.5, y + 0.5), counters, nullptr, o, &ray_knots);
+      store_knots(ray_knots, o, knots ? knots + size_t(k) * size_t(stride) : nullptr);
+      continue;
+    }
+    Span& span = spans[m] = Span{};
+    entry_.pixel_span(x, y, &span.entry, &span.exit);
+    if (span.entry == INFINITY) {
+      set_missed(o);
+      if (kCount) ++counters->rays;
+      continue;
+    }
+    // The ray as the anatomy walk would start it: clipped to the grid's box as
+    // clip_to_anatomy clips it (which the walk then takes as made), and the point where its
+    // span begins there.
+    const Ray& ray = rays[m] = cam.ray(x + 0.5, y + 0.5);
+    const glm::dvec3 org(T * glm::dvec4(ray.origin, 1.0)), d(glm::dmat3(T) * ray.direction);
+    GridWalker clip;
+    packet.len[m] = -1.0f;
+    packet.qx[m] = packet.qy[m] = packet.qz[m] = 0.0f;
+    packet.dx[m] = packet.dy[m] = packet.dz[m] = 0.0f;
+    if (!clip.start(org, d, dims, 0.0, INFINITY)) {
+      span.entry = INFINITY;  // the walk would find it misses the box
+    } else {
+      index_rays[m].set(org, d);
+      span.index_ray = &index_rays[m];
+      span.t_in = clip.t_in;
+      span.t_out = clip.t_out;
+      const double lo = std::max(clip.t_in, span.entry), hi = std::min(clip.t_out, span.exit);
+      // A ray from inside the grid (its eye's cell is always solved) is the scalar walk's alone.
+      if (clip.t_in > 0.0 && lo < hi) {
+        start[m] = lo;
+        const glm::dvec3 q = org + d * lo;
+        packet.qx[m] = float(q.x), packet.qy[m] = float(q.y), packet.qz[m] = float(q.z);
+        packet.dx[m] = float(d.x), packet.dy[m] = float(d.y), packet.dz[m] = float(d.z);
+        packet.len[m] = float(std::min(hi - lo, 1e30));
+      }
+    }
+    index[m++] = k;
+    if (m == kIsoSkipLanes) cast_packet();
+  }
+  if (m > 0) cast_packet();
+}
+
 template void RayCaster::cast_row_impl<false>(int, int, int, int, PixelResult*, VisibilityKnots*,
                                               int, RayCounters*) const;
 template void RayCaster::cast_row_impl<true>(int, int, int, int, PixelResult*, VisibilityKnots*,

@@ -6,9 +6,11 @@
 #include <memory>
 #include <vector>
 
+#include "render/box_walk.h"
 #include "render/camera.h"
 #include "render/cell_masks.h"
 #include "render/entry_map.h"
+#include "render/iso_skip_lanes.h"
 #include "render/pixel_result.h"
 #include "render/ray_counters.h"
 #include "render/render_scene.h"
@@ -73,6 +75,11 @@ class RayCaster {
   // screen tile's entry bound (EntryMap); off, they start where the ray enters the grid, as
   // the oracle the bound is tested against.
   void set_entry_map(bool on) { entry_map_on_ = on; }
+  // Isosurface frames of anatomy alone with one surface walk each packet of rays in SIMD lanes
+  // to the cell before the first that may hold a crossing (iso_skip_lanes), and the scalar walk
+  // goes on from there; off, the scalar walk from the entry bound, as the oracle.
+  void set_iso_skip(bool on) { iso_skip_on_ = on; }
+  bool skips_in_lanes() const { return iso_skip_; }
   const EntryMap& entry_map() const { return entry_; }
   // Which walk this frame's rays take. Isosurface and DVR scenes with structures, dose surfaces
   // or polygons (merged_iso, merged_dvr) take the anatomy's walk with the dose grid (and for
@@ -90,9 +97,20 @@ class RayCaster {
   template <bool kCount>
   void cast_row_impl(int x0, int y, int step, int n, PixelResult* out, VisibilityKnots* knots,
                      int stride, RayCounters* counters) const;
+  // cast_row_impl for a frame that walks packets in lanes first (iso_skip_).
+  template <bool kCount>
+  void cast_row_skipping(int x0, int y, int step, int n, PixelResult* out, VisibilityKnots* knots,
+                         int stride, RayCounters* counters) const;
   // A ray's anatomy entry and exit bounds, looked up by its pixel.
   struct Span {
     double entry, exit;
+    // The first surface's side carried into the walk at `entry` (0: none), where the lanes'
+    // walk (iso_skip_lanes) found it before the cell the ray goes on from.
+    int8_t side = 0;
+    // The ray in the anatomy's index space, clipped to its box over [0, infinity) as
+    // clip_to_anatomy clips it, where the caller has made it already (the isosurface walk).
+    const IndexRay* index_ray = nullptr;
+    double t_in = 0.0, t_out = 0.0;
   };
   // What cast_impl returns for a variant other than the general walk, written into *out (not
   // returned: a record copied in whole is read back across the stores that made it, which
@@ -145,6 +163,9 @@ class RayCaster {
   EntryMap dose_entry_;       // the dose grid's, for the general and merged walks
   EntryMap structure_entry_;  // the visible structures' boundaries, for the merged DVR walk
   bool entry_map_on_ = true;
+  bool iso_skip_on_ = true;
+  bool iso_skip_ = false;  // this frame's rows take the lanes' walk first
+  IsoSkipGrid skip_grid_;
   bool general_entry_ = false;  // the general walk starts at the grids' entry bounds
   // A ray whose anatomy bound is INFINITY meets nothing: the anatomy-only walks, bounds built.
   bool misses_by_bound_ = false;
