@@ -124,10 +124,14 @@ void IsoSkip(const IsoSkipGrid& g, const IsoSkipRays& rays, IsoSkipStops* out) {
                                                   hn::Mul(hn::And(c[2], seven), hn::Set(di, 81)))));
         VF v[8];
         if (g.u16) {
+          // A corner and the next along x are adjacent 16-bit voxels: one 32-bit load each pair.
           const int32_t* vox = static_cast<const int32_t*>(g.voxels);
-          for (int k = 0; k < 8; ++k) {
+          for (int k = 0; k < 8; k += 2) {
             const VI at = hn::ShiftLeft<1>(hn::Add(base, hn::Set(di, kCorner[k])));
-            v[k] = hn::ConvertTo(df, hn::And(hn::GatherOffset(di, vox, at), hn::Set(di, 0xFFFF)));
+            const VI pair = hn::GatherOffset(di, vox, at);
+            v[k] = hn::ConvertTo(df, hn::And(pair, hn::Set(di, 0xFFFF)));
+            v[k + 1] =
+                hn::ConvertTo(df, hn::BitCast(di, hn::ShiftRight<16>(hn::BitCast(du, pair))));
           }
         } else {
           const float* vox = static_cast<const float*>(g.voxels);
