@@ -318,6 +318,25 @@ template <bool kCount, bool kMerged>
     return sides_settled && (!visible || structures_settled) ? BrickCells::none : BrickCells::first;
   };
 
+  if (!kMerged && span && span->first_cell_known && a.t_end > a.t_start) {
+    // The walk's first cell is known (iso_skip_lanes): visited here as the walk would visit it,
+    // over the stretch walk_boxes would give it, without the bricks' walk around it; the walk
+    // then goes on from its far face.
+    const glm::ivec3 c = span->first_cell;
+    double t_exit = a.t_end;
+    for (int ax = 0; ax < 3; ++ax)
+      if (r.step[ax] != 0)
+        t_exit =
+            std::min(t_exit, (double(c[ax] + (r.step[ax] > 0 ? 1 : 0)) - r.o[ax]) * r.inv_d[ax]);
+    t_exit = std::max(a.t_start, t_exit);
+    if (t_exit > a.t_start) {
+      if (!cell_visit(linear(c / kBrickCells, a.bricks), c, a.t_start, t_exit)) {
+        finish();
+        return;
+      }
+      a.t_start = t_exit;
+    }
+  }
   walk_active_cells(a, s, macro_.range, macro_.count, visible, !entry_.enabled(), count, carry_box,
                     cells_needed, cell_visit);
   finish();

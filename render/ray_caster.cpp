@@ -305,6 +305,8 @@ void RayCaster::cast_row_skipping(int x0, int y, int step, int n, PixelResult* o
         const int face = r.step[a] > 0 ? stops.cell[a][j] : stops.cell[a][j] + 1;
         span.entry = std::max(span.entry, (double(face) - r.o[a]) * r.inv_d[a]);
         span.side = int8_t(stops.side[j]);
+        span.first_cell_known = true;
+        span.first_cell = {stops.cell[0][j], stops.cell[1][j], stops.cell[2][j]};
       } else if (stops.from[j] > 0.0f) {
         span.entry = std::max(span.entry, start[j] + double(stops.from[j]));
       }

@@ -111,6 +111,9 @@ class RayCaster {
     // clip_to_anatomy clips it, where the caller has made it already (the isosurface walk).
     const IndexRay* index_ray = nullptr;
     double t_in = 0.0, t_out = 0.0;
+    // The cell the walk begins in, at `entry` (its face), where the lanes found it.
+    bool first_cell_known = false;
+    glm::ivec3 first_cell{0};
   };
   // What cast_impl returns for a variant other than the general walk, written into *out (not
   // returned: a record copied in whole is read back across the stores that made it, which
