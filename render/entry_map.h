@@ -59,9 +59,15 @@ class EntryMap {
   // y inside it, looked up without the ray.
   double pixel_entry(int x, int y) const {
     if (!enabled_) return 0.0;
-    const double tile = t_[size_t(std::min(tiles_y_ - 1, y / kTile)) * size_t(tiles_x_) +
-                           size_t(std::min(tiles_x_ - 1, x / kTile))];
+    const double tile = tile_entry(x, y);
     return pixels_ ? std::max(tile, double(near_[pixel_index(x, y)])) : tile;
+  }
+  // The bound of the tile holding pixel (x, y) alone (no pixel's ray beyond it meets a brick
+  // that matters: INFINITY for all when it is), looked up once for the tile's pixels of a row.
+  double tile_entry(int x, int y) const {
+    if (!enabled_) return 0.0;
+    return t_[size_t(std::min(tiles_y_ - 1, y / kTile)) * size_t(tiles_x_) +
+              size_t(std::min(tiles_x_ - 1, x / kTile))];
   }
   // Both bounds of the camera's ray through the centre of pixel (x, y), inside the image,
   // looked up without the ray: entry() and exit() of that ray.

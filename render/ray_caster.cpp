@@ -323,18 +323,35 @@ void RayCaster::cast_row_skipping(int x0, int y, int step, int n, PixelResult* o
   for (int k = 0; k < n; ++k) {
     const int x = x0 + k * step;
     PixelResult* o = out + size_t(k) * size_t(stride);
+    if (step == 1 && x < cam.width && entry_.tile_entry(x, y) == INFINITY) {
+      // The rest of the tile's pixels in this row meet nothing either.
+      const int last = std::min(n, k + EntryMap::kTile - x % EntryMap::kTile) - 1;
+      for (;; ++k, o += stride) {
+        set_missed(o);
+        if (kCount) ++counters->rays;
+        if (k == last) break;
+      }
+      continue;
+    }
     if (x >= cam.width) {  // no bound: as cast_row_impl's rays without one
       cast_specialised<kCount>(cam.ray(x + 0.5, y + 0.5), counters, nullptr, o, &ray_knots);
       store_knots(ray_knots, o, knots ? knots + size_t(k) * size_t(stride) : nullptr);
       continue;
     }
-    Span& span = spans[m] = Span{};
-    entry_.pixel_span(x, y, &span.entry, &span.exit);
-    if (span.entry == INFINITY) {
+    // Most of an image's pixels meet nothing: looked up and done before anything is made.
+    double entry, exit;
+    entry_.pixel_span(x, y, &entry, &exit);
+    if (entry == INFINITY) {
       set_missed(o);
       if (kCount) ++counters->rays;
       continue;
     }
+    Span& span = spans[m];
+    span.entry = entry;
+    span.exit = exit;
+    span.side = 0;
+    span.index_ray = nullptr;
+    span.first_cell_known = false;
     // The ray as the anatomy walk would start it: clipped to the grid's box as
     // clip_to_anatomy clips it (which the walk then takes as made), and the point where its
     // span begins there.
