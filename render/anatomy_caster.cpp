@@ -305,19 +305,6 @@ template <bool kCount, bool kMerged>
     return n == 0 || composite(n, cell, labels);
   };
 
-  // An active brick whose cells along the ray hold none any surface may cross (nor a visible
-  // structure's boundary) is passed over, but for its first cell where a side is still to be
-  // carried (cell_visit does the same for each of its cells). The eye's cell is always solved.
-  const RayColumns columns(r, kBrickCells, a.cells, std::max(std::abs(a.t_in), std::abs(a.t_out)));
-  auto cells_needed = [&](size_t b, const glm::ivec3& bb, double t, double t_end) {
-    if (eye_inside && t == a.t_in) return BrickCells::all;
-    if (kMerged && visible && boundary_in_brick(b)) return BrickCells::all;
-    if (masks_->solve_columns(b, columns.along()) & columns.in(bb, t, t_end).bits())
-      return BrickCells::all;
-    count(&RayCounters::bricks_skipped);
-    return sides_settled && (!visible || structures_settled) ? BrickCells::none : BrickCells::first;
-  };
-
   if (!kMerged && span && span->first_cell_known && a.t_end > a.t_start) {
     // The walk's first cell is known (iso_skip_lanes): visited here as the walk would visit it,
     // over the stretch walk_boxes would give it, without the bricks' walk around it; the walk
@@ -337,6 +324,19 @@ template <bool kCount, bool kMerged>
       a.t_start = t_exit;
     }
   }
+  // An active brick whose cells along the ray hold none any surface may cross (nor a visible
+  // structure's boundary) is passed over, but for its first cell where a side is still to be
+  // carried (cell_visit does the same for each of its cells). The eye's cell is always solved.
+  const RayColumns columns(r, kBrickCells, a.cells, std::max(std::abs(a.t_in), std::abs(a.t_out)));
+  auto cells_needed = [&](size_t b, const glm::ivec3& bb, double t, double t_end) {
+    if (eye_inside && t == a.t_in) return BrickCells::all;
+    if (kMerged && visible && boundary_in_brick(b)) return BrickCells::all;
+    if (masks_->solve_columns(b, columns.along()) & columns.in(bb, t, t_end).bits())
+      return BrickCells::all;
+    count(&RayCounters::bricks_skipped);
+    return sides_settled && (!visible || structures_settled) ? BrickCells::none : BrickCells::first;
+  };
+
   walk_active_cells(a, s, macro_.range, macro_.count, visible, !entry_.enabled(), count, carry_box,
                     cells_needed, cell_visit);
   finish();
