@@ -13,8 +13,8 @@ struct IsoSkipGrid {
   // The cells the surface may cross (CellMasks::solve_any_words), as 32-bit halves: brick b's
   // 16 at 16 b, cell bit x + 8 y + 64 z.
   const uint32_t* solve = nullptr;
-  // The bricked blocks of (8 + 1)^3 voxels, brick after brick (RenderVolume): uint16_t, readable
-  // two bytes past the last, when `u16`; else float.
+  // The bricked blocks of (8 + 1)^3 voxels, brick after brick (RenderVolume): uint16_t when
+  // `u16` (a cell's corners read in pairs along x, each pair in one 32-bit load), else float.
   const void* voxels = nullptr;
   bool u16 = false;
   int cells[3] = {0, 0, 0};   // cells per axis

@@ -83,12 +83,10 @@ void RenderVolume::init(Voxel&& voxel) {
     const size_t n = size_t(nb.x) * nb.y * nb.z;
     bricks_.lo.assign(n, 0.0f);
     bricks_.hi.assign(n, 0.0f);
-    if (holds_u16()) {
-      bricked16_.resize(n * size_t(kApron2 * kApron) + 1);
-      bricked16_.back() = 0;
-    } else {
+    if (holds_u16())
+      bricked16_.resize(n * size_t(kApron2 * kApron));
+    else
       bricked_.resize(n * size_t(kApron2 * kApron));
-    }
     // Brick layers are independent: on every hardware thread for a large grid (a CT), on
     // this one for a small one (a dose, where starting threads would cost more).
     auto layer = [&](int bz) {

@@ -75,8 +75,7 @@ class RenderVolume {
   // Whether the voxels are held as 16-bit whole numbers (a u8 or u16 source).
   bool holds_u16() const { return u16_; }
   // The bricked blocks as they lie, brick after brick ((8 + 1)^3 voxels each, x fastest), for
-  // walks in SIMD lanes: uint16_t where holds_u16(), one more readable past the last (a 32-bit
-  // gather of the last voxel); else float.
+  // walks in SIMD lanes: uint16_t where holds_u16(), else float.
   const void* bricked_voxels() const {
     return holds_u16() ? static_cast<const void*>(bricked16_.data())
                        : static_cast<const void*>(bricked_.data());
