@@ -109,7 +109,11 @@ void IsoSkip(const IsoSkipGrid& g, const IsoSkipRays& rays, IsoSkipStops* out) {
       const VF e_min = hn::IfThenElse(is_x, err[0], hn::IfThenElse(is_y, err[1], err[2]));
 
       MF cand = hn::And(active, solve);
-      VI cleared_side = i_zero;  // the side a solved cell showed, where it holds no crossing
+      // The side each lane's cell showed where its cubic clears the isovalue: a solved cell that
+      // holds no crossing, or (tested with them) one no surface crosses, all its corners on one
+      // side. Testing every lane's cell whenever some lane has no side yet sends a fifth as many
+      // rays back to the walk before their stop cell, but costs what it saves (measured).
+      VI cleared_side = i_zero;
       if (!hn::AllFalse(df, cand)) {
         // The cubic along the ray over the cell's stretch, widened by the rounding of its ends:
         // clear of the isovalue where its Bernstein coefficients (from four samples) are, by
