@@ -272,6 +272,9 @@ void RayCaster::cast_row_skipping(int x0, int y, int step, int n, PixelResult* o
   const RenderVolume& grid = *scene_->anatomy;
   const glm::dmat4& T = grid.T_index_patient();
   const glm::ivec3 dims = grid.geometry().dims;
+  // A perspective camera's rays all start at its eye: in index space once, the same value.
+  const bool perspective = cam.projection == Camera::Projection::perspective;
+  const glm::dvec3 eye_index(T * glm::dvec4(cam.eye, 1.0));
   VisibilityKnots ray_knots;
   // The row's rays that meet a brick that matters, 16 at a time: the lanes stay full however
   // few of a row's pixels are, and neighbours along the row stay near each other.
@@ -356,7 +359,8 @@ void RayCaster::cast_row_skipping(int x0, int y, int step, int n, PixelResult* o
     // clip_to_anatomy clips it (which the walk then takes as made), and the point where its
     // span begins there.
     const Ray& ray = rays[m] = cam.ray(x + 0.5, y + 0.5);
-    const glm::dvec3 org(T * glm::dvec4(ray.origin, 1.0)), d(glm::dmat3(T) * ray.direction);
+    const glm::dvec3 org = perspective ? eye_index : glm::dvec3(T * glm::dvec4(ray.origin, 1.0)),
+                     d(glm::dmat3(T) * ray.direction);
     GridWalker clip;
     packet.len[m] = -1.0f;
     packet.qx[m] = packet.qy[m] = packet.qz[m] = 0.0f;
