@@ -63,13 +63,16 @@ def main():
     iso = find(orbit, "isosurface")
     dvr = find(orbit, "shaded DVR")
     mip = find(orbit, "MIP")
-    walk = ("the scalar walk. Knocked out part by part (orbit, 1 thread, docs/performance.md): "
-            "about 4 ms is the frame's set-up, the per-pixel loop and the resampling, 2 ms "
-            "clipping the entering rays, 8 ms walking each to its first cell to solve, and the "
-            "rest that cell's and the later cells' cubics (Newton's refinement of the roots "
-            "3.5 ms), walking on past cells a surface does not cross, and shading (1.8 ms). "
-            "A scalar walk that waits at its cells while 16 rays' cubics are made in SIMD lanes "
-            "was slower (branch batched-cubics): needs rays stepped together in coherent packets")
+    walk = ("rays walked 16 at a time in SIMD lanes to their first cell that may hold a "
+            "crossing, then the scalar walk solves that cell. From the profile (orbit, 1 thread, "
+            "docs/performance.md): about 6 ms the lanes' walk (gathers of mask words and corners "
+            "are a dozen cycles a vector on this Zen 4; lanes idle half the steps, waiting for "
+            "the longest walk of their packet), 5 ms making the rows' rays and clipping them, "
+            "11 ms the scalar cell's cubic, its roots (Newton in double) and shading, 4 ms the "
+            "frame's set-up, per-pixel loop and resampling. Refilling lanes as they finish, "
+            "crossing 2^3 groups in one step and sorting rays by span were each slower (branches "
+            "lane-refill, lane-groups): needs the roots and shading in the lanes too, and rows "
+            "batched across a region so lanes can be refilled")
     v = num(iso[1]) if iso else None
     add("bone isosurface, every pixel, 1 thread", "<= 10 ms", v, v is not None and v <= 10, walk)
     v = num(iso[2]) if iso else None
@@ -80,7 +83,9 @@ def main():
         v is not None and v <= 12,
         "the merged walk (each grid on its own walk): the translucent skin takes a refined ray "
         "through about 49 segments and 11 cubics of the scalar anatomy walk, the dose grid's "
-        "walk about 15 % more; needs rays walked in packets")
+        "walk about 15 % more; the isosurface lanes do not serve it yet (two anatomy surfaces, "
+        "a visible structure read cell by cell, dose surfaces and polygons to merge before "
+        "the cell they stop at)")
     v = num(dvr[2]) if dvr else None
     add("shaded DVR, every pixel, 2 threads", "<= 15 ms", v, v is not None and v <= 15,
         "2.5 M shaded samples a view at about 65 ns each; needs packets")
@@ -143,7 +148,9 @@ def main():
     if len(sizes) >= 2:
         g = float(sizes[1]) / float(sizes[0])
         add("cost growth 256x256x113 -> 8x voxels, iso every pixel, 1 thread", "<= 1.3x",
-            (g, float(sizes[0]), float(sizes[1])), g <= 1.3, "",
+            (g, float(sizes[0]), float(sizes[1])), g <= 1.3,
+            "the lanes walk cell by cell from the same per-pixel bounds, and the 8x grid's cells "
+            "are half the size: twice the steps to the surface",
             "{:.2f}x ({:.1f} -> {:.1f} ms)")
     else:
         add("cost growth to 8x voxels", "<= 1.3x", None, None, "")
