@@ -9,6 +9,7 @@
 #include "render/cell_masks.h"
 #include "render/grid_walker.h"
 #include "render/ray_compositing.h"
+#include "render/row_ray_lanes.h"
 #include "render/secondary_events.h"
 #include "render/simd_minmax.h"
 #include "render/trilinear.h"
@@ -323,6 +324,68 @@ void RayCaster::cast_row_skipping(int x0, int y, int step, int n, PixelResult* o
     }
     m = 0;
   };
+  // Each ray as the anatomy walk would start it: clipped to the grid's box as clip_to_anatomy
+  // clips it (which the walk then takes as made), and the point where its span begins there. A
+  // perspective camera's in SIMD lanes, to the same doubles.
+  double pixel_x[kIsoSkipLanes];
+  RowRays lane_rays;
+  const RowRayFrame frame = perspective ? row_ray_frame(cam, T, dims, y) : RowRayFrame{};
+  auto make_rays = [&] {
+    if (perspective) row_rays(frame, pixel_x, m, &lane_rays);
+    for (int j = 0; j < m; ++j) {
+      Span& span = spans[j];
+      Ray& ray = rays[j];
+      glm::dvec3 org, d;
+      bool clipped;
+      if (perspective) {
+        ray = {cam.eye,
+               {lane_rays.dir[0][j], lane_rays.dir[1][j], lane_rays.dir[2][j]},
+               {pixel_x[j], y + 0.5}};
+        org = eye_index;
+        d = {lane_rays.d[0][j], lane_rays.d[1][j], lane_rays.d[2][j]};
+        clipped = lane_rays.clipped[j] != 0.0;
+        if (clipped) {
+          IndexRay& r = index_rays[j];
+          r.o = org;
+          r.d = d;
+          for (int a = 0; a < 3; ++a) {
+            r.step[a] = d[a] > 0.0 ? 1 : (d[a] < 0.0 ? -1 : 0);
+            r.inv_d[a] = lane_rays.inv_d[a][j];
+          }
+          span.t_in = lane_rays.t_in[j];
+          span.t_out = lane_rays.t_out[j];
+        }
+      } else {
+        ray = cam.ray(pixel_x[j], y + 0.5);
+        org = glm::dvec3(T * glm::dvec4(ray.origin, 1.0));
+        d = glm::dmat3(T) * ray.direction;
+        GridWalker clip;
+        clipped = clip.start(org, d, dims, 0.0, INFINITY);
+        if (clipped) {
+          index_rays[j].set(org, d);
+          span.t_in = clip.t_in;
+          span.t_out = clip.t_out;
+        }
+      }
+      packet.len[j] = -1.0f;
+      packet.qx[j] = packet.qy[j] = packet.qz[j] = 0.0f;
+      packet.dx[j] = packet.dy[j] = packet.dz[j] = 0.0f;
+      if (!clipped) {
+        span.entry = INFINITY;  // the walk would find it misses the box
+        continue;
+      }
+      span.index_ray = &index_rays[j];
+      const double lo = std::max(span.t_in, span.entry), hi = std::min(span.t_out, span.exit);
+      // A ray from inside the grid (its eye's cell is always solved) is the scalar walk's alone.
+      if (span.t_in > 0.0 && lo < hi) {
+        start[j] = lo;
+        const glm::dvec3 q = org + d * lo;
+        packet.qx[j] = float(q.x), packet.qy[j] = float(q.y), packet.qz[j] = float(q.z);
+        packet.dx[j] = float(d.x), packet.dy[j] = float(d.y), packet.dz[j] = float(d.z);
+        packet.len[j] = float(std::min(hi - lo, 1e30));
+      }
+    }
+  };
   for (int k = 0; k < n; ++k) {
     const int x = x0 + k * step;
     PixelResult* o = out + size_t(k) * size_t(stride);
@@ -355,37 +418,17 @@ void RayCaster::cast_row_skipping(int x0, int y, int step, int n, PixelResult* o
     span.side = 0;
     span.index_ray = nullptr;
     span.first_cell_known = false;
-    // The ray as the anatomy walk would start it: clipped to the grid's box as
-    // clip_to_anatomy clips it (which the walk then takes as made), and the point where its
-    // span begins there.
-    const Ray& ray = rays[m] = cam.ray(x + 0.5, y + 0.5);
-    const glm::dvec3 org = perspective ? eye_index : glm::dvec3(T * glm::dvec4(ray.origin, 1.0)),
-                     d(glm::dmat3(T) * ray.direction);
-    GridWalker clip;
-    packet.len[m] = -1.0f;
-    packet.qx[m] = packet.qy[m] = packet.qz[m] = 0.0f;
-    packet.dx[m] = packet.dy[m] = packet.dz[m] = 0.0f;
-    if (!clip.start(org, d, dims, 0.0, INFINITY)) {
-      span.entry = INFINITY;  // the walk would find it misses the box
-    } else {
-      index_rays[m].set(org, d);
-      span.index_ray = &index_rays[m];
-      span.t_in = clip.t_in;
-      span.t_out = clip.t_out;
-      const double lo = std::max(clip.t_in, span.entry), hi = std::min(clip.t_out, span.exit);
-      // A ray from inside the grid (its eye's cell is always solved) is the scalar walk's alone.
-      if (clip.t_in > 0.0 && lo < hi) {
-        start[m] = lo;
-        const glm::dvec3 q = org + d * lo;
-        packet.qx[m] = float(q.x), packet.qy[m] = float(q.y), packet.qz[m] = float(q.z);
-        packet.dx[m] = float(d.x), packet.dy[m] = float(d.y), packet.dz[m] = float(d.z);
-        packet.len[m] = float(std::min(hi - lo, 1e30));
-      }
-    }
+    pixel_x[m] = x + 0.5;
     index[m++] = k;
-    if (m == kIsoSkipLanes) cast_packet();
+    if (m == kIsoSkipLanes) {
+      make_rays();
+      cast_packet();
+    }
   }
-  if (m > 0) cast_packet();
+  if (m > 0) {
+    make_rays();
+    cast_packet();
+  }
 }
 
 template void RayCaster::cast_row_impl<false>(int, int, int, int, PixelResult*, VisibilityKnots*,
