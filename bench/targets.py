@@ -67,9 +67,10 @@ def main():
             "crossing, then the scalar walk solves that cell. From the profile (orbit, 1 thread, "
             "docs/performance.md): about 6 ms the lanes' walk (gathers of mask words and corners "
             "are a dozen cycles a vector on this Zen 4; lanes idle half the steps, waiting for "
-            "the longest walk of their packet), 5 ms making the rows' rays and clipping them, "
-            "11 ms the scalar cell's cubic, its roots (Newton in double) and shading, 4 ms the "
-            "frame's set-up, per-pixel loop and resampling. Refilling lanes as they finish, "
+            "the longest walk of their packet), 3 ms making the rows' rays (in lanes) and "
+            "looking up their bounds, 11 ms the scalar cell's cubic, its roots (Newton in double) "
+            "and shading, 4 ms the frame's set-up, per-pixel loop and resampling. Refilling lanes "
+            "as they finish, "
             "crossing 2^3 groups in one step and sorting rays by span were each slower (branches "
             "lane-refill, lane-groups): needs the roots and shading in the lanes too, and rows "
             "batched across a region so lanes can be refilled")
