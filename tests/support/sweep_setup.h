@@ -3,6 +3,8 @@
 // frames coming from a PlusServer instead.
 #pragma once
 
+#include <unistd.h>
+
 #include <filesystem>
 #include <string>
 
@@ -11,11 +13,13 @@
 
 namespace vista::test {
 
-// Holes between the frames filled by a Gaussian as they arrive; 60 generations a second.
+// Holes between the frames filled by a Gaussian as they arrive; 60 generations a second. The
+// files go to a directory of this process's own: tests that share a `dir` run side by side
+// under ctest -j, and one truncating the other's files failed CI once.
 inline UltrasoundSetup sweep_setup(const Sweep& w, const std::string& dir,
                                    const std::string& name) {
-  const auto [seq_path, xml_path] =
-      write_sweep(w, std::filesystem::temp_directory_path() / dir, name);
+  const auto [seq_path, xml_path] = write_sweep(
+      w, std::filesystem::temp_directory_path() / (dir + "_" + std::to_string(::getpid())), name);
   UltrasoundDescription d;
   d.path = seq_path.string();
   d.config = xml_path.string();

@@ -177,8 +177,9 @@ TEST(IsoSkipLanes, GrazingRaysAndTwoCrossingsInACell) {
   }
 }
 
-// A 16-bit CT-like volume, at whole-number and fractional isovalues, and NaN voxels in a float
-// one (a NaN cell is always solved).
+// A 16-bit CT-like volume, at whole-number and fractional isovalues, and NaN and infinite
+// voxels in a float one (a NaN cell is always solved; an infinite corner's margin clears no
+// cell).
 TEST(IsoSkipLanes, SixteenBitVoxelsAndNaN) {
   GridGeometry g = test::cube_grid(40);
   g.spacing = {0.9, 0.9, 2.0};
@@ -198,6 +199,11 @@ TEST(IsoSkipLanes, SixteenBitVoxelsAndNaN) {
         v[n++] = (i + j + k) % 97 == 0 ? NAN : float(ct(g.patient_from_index({i, j, k})));
   test::IsoScene s(RenderVolume(g, v), {{1200.0f, {1, 1, 1}, 1.0f}});
   expect_same_frames(s.scene, looking_at(*s.volume, {70, 50, 30}, {19.5, 20.2, 18.7}), "NaN");
+  for (size_t q = 0; q < v.size(); ++q)
+    if (std::isnan(v[q])) v[q] = q % 2 ? INFINITY : -INFINITY;
+  test::IsoScene inf(RenderVolume(g, v), {{1200.0f, {1, 1, 1}, 1.0f}});
+  expect_same_frames(inf.scene, looking_at(*inf.volume, {70, 50, 30}, {19.5, 20.2, 18.7}),
+                     "infinite");
 }
 
 // The lanes alone, against the scalar walk's cells (walk_boxes in double) on rays that pass
