@@ -5,6 +5,8 @@
 // sweep from a PlusServer (Vista's replay of it) traps the network thread too.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <atomic>
 #include <map>
 #include <string>
@@ -22,7 +24,10 @@ namespace {
 
 // `from_plus`: the recording is served by a PlusServer replay and the scene's source is plus.
 void run_ultrasound_session(bool from_plus) {
-  const auto dir = std::filesystem::temp_directory_path() / "vista_us_session";
+  // A directory of this process's own: both tests of this file write the sweep, side by side
+  // under ctest -j.
+  const auto dir =
+      std::filesystem::temp_directory_path() / ("vista_us_session_" + std::to_string(::getpid()));
   const auto [seq, xml] = test::write_sweep(test::make_sweep(0.0, true, 41, 0.04), dir, "sweep");
   const std::string text = R"(
 title = "ultrasound session"
