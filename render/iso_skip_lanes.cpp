@@ -62,6 +62,13 @@ void IsoSkip(const IsoSkipGrid& g, const IsoSkipRays& rays, IsoSkipStops* out) {
       const VF back = hn::Mul(hn::Mul(hn::Set(df, 4.0f * kRel), q_terms),
                               hn::IfThenElse(up[a], one, hn::Neg(one)));
       const VF start = hn::Floor(hn::Sub(q[a], hn::IfThenElseZero(moving[a], back)));
+      // A ray that never moves along this axis stays in the row of cells it starts in: where q
+      // lies within rounding of a face, the scalar walk's row may be the other one, so the lane
+      // leaves the ray to it. (One that moves too slowly to cross soon stops at its first step:
+      // its crossing times' rounding then covers every other axis' crossing.)
+      const MF on_face = hn::AndNot(moving[a], hn::Le(hn::Abs(hn::Sub(q[a], hn::Round(q[a]))),
+                                                      hn::Mul(hn::Set(df, 4.0f * kRel), q_terms)));
+      active = hn::AndNot(on_face, active);
       hi_cell[a] = hn::Set(di, g.cells[a] - 1);
       past_cell[a] = hn::Set(di, g.cells[a]);
       c[a] = hn::Min(hn::Max(hn::ConvertTo(di, start), i_zero), hi_cell[a]);

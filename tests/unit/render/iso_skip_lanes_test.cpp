@@ -269,6 +269,44 @@ TEST(IsoSkipLanes, NeverPastTheScalarWalksFirstCellNearEdges) {
   }
   EXPECT_EQ(checked, 400 * kIsoSkipLanes);
   EXPECT_EQ(stopped_late, 0);
+
+  // Rays that never move in y, lying within a hair of the face between rows 1 and 2: the
+  // scalar walk (given the ray in double) walks row 1, all cells to solve; the float the lanes
+  // are given rounds onto the face and into row 2, where none are. No lane may claim past the
+  // scalar walk's first cell.
+  IsoSkipRays rays;
+  glm::dvec3 q[kIsoSkipLanes], d[kIsoSkipLanes];
+  for (int k = 0; k < kIsoSkipLanes; ++k) {
+    q[k] = glm::dvec3(0.5 + 0.05 * k, 2.0 - 1e-9 * (k + 1), 3.4 + 0.1 * k);
+    d[k] = glm::normalize(glm::dvec3(1.0, 0.0, 0.1 + 0.02 * k));
+    rays.qx[k] = float(q[k].x), rays.qy[k] = float(q[k].y), rays.qz[k] = float(q[k].z);
+    rays.dx[k] = float(d[k].x), rays.dy[k] = float(d[k].y), rays.dz[k] = float(d[k].z);
+    ASSERT_EQ(rays.qy[k], 2.0f);
+    ASSERT_EQ(rays.dy[k], 0.0f);
+    rays.len[k] = 40.0f;
+  }
+  auto row_one = [](const glm::ivec3& c) { return c.y == 1; };
+  std::fill(solve.begin(), solve.end(), 0u);
+  for (int z = 0; z < cells.z; ++z)
+    for (int x = 0; x < cells.x; ++x) {
+      const size_t b =
+          size_t(x / 8) + size_t(bricks.x) * (size_t(1 / 8) + size_t(bricks.y) * (z / 8));
+      const int bit = x % 8 + 8 * 1 + 64 * (z % 8);
+      solve[b * 16 + size_t(bit >> 5)] |= 1u << (bit & 31);
+    }
+  IsoSkipStops stops;
+  iso_skip(grid, rays, &stops);
+  for (int k = 0; k < kIsoSkipLanes; ++k) {
+    double first_end = INFINITY;
+    walk_boxes(IndexRay(q[k], d[k]), 1, glm::ivec3(0), cells - 1, 0.0, double(rays.len[k]),
+               [&](const glm::ivec3& c, double t0, double t1) {
+                 if (!(t1 > t0) || !row_one(c)) return true;
+                 first_end = t1;
+                 return false;
+               });
+    ASSERT_LT(first_end, INFINITY) << k;
+    EXPECT_LT(double(stops.from[k]), first_end) << k;
+  }
 }
 
 }  // namespace
