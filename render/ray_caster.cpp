@@ -202,7 +202,10 @@ bool RayCaster::begin_frame_deferred(const RenderScene& scene, const Camera& cam
                    (!scene.dose || scene.dose_surfaces.empty() || dose_entry_.enabled());
   // The lanes index voxels and mask words with 32-bit offsets.
   const RenderVolume* anatomy = scene.anatomy;
+  // Perspective only: the rows make their rays in lanes as a perspective camera's (the entry
+  // bounds, which the lanes start from, are off for other cameras anyway).
   iso_skip_ = iso_skip_on_ && variant_ == Variant::anatomy_iso && entry_.has_pixels() && masks_ &&
+              camera.projection == Camera::Projection::perspective &&
               scene.anatomy_surfaces.size() == 1 &&
               anatomy->bricked_voxel_count() * (anatomy->holds_u16() ? 2 : 4) < (size_t(1) << 31);
   if (iso_skip_) {
@@ -273,9 +276,6 @@ void RayCaster::cast_row_skipping(int x0, int y, int step, int n, PixelResult* o
   const RenderVolume& grid = *scene_->anatomy;
   const glm::dmat4& T = grid.T_index_patient();
   const glm::ivec3 dims = grid.geometry().dims;
-  // A perspective camera's rays all start at its eye: in index space once, the same value.
-  const bool perspective = cam.projection == Camera::Projection::perspective;
-  const glm::dvec3 eye_index(T * glm::dvec4(cam.eye, 1.0));
   VisibilityKnots ray_knots;
   // The row's rays that meet a brick that matters, 16 at a time: the lanes stay full however
   // few of a row's pixels are, and neighbours along the row stay near each other.
@@ -326,46 +326,33 @@ void RayCaster::cast_row_skipping(int x0, int y, int step, int n, PixelResult* o
   };
   // Each ray as the anatomy walk would start it: clipped to the grid's box as clip_to_anatomy
   // clips it (which the walk then takes as made), and the point where its span begins there. A
-  // perspective camera's in SIMD lanes, to the same doubles.
+  // camera's (perspective: iso_skip_) in SIMD lanes, to the same doubles.
   double pixel_x[kIsoSkipLanes];
   RowRays lane_rays;
-  const RowRayFrame frame = perspective ? row_ray_frame(cam, T, dims, y) : RowRayFrame{};
+  // A perspective camera's rays all start at its eye: in index space once, the same value.
+  const RowRayFrame frame = row_ray_frame(cam, T, dims, y);
+  const glm::dvec3 eye_index(frame.o[0], frame.o[1], frame.o[2]);
   auto make_rays = [&] {
-    if (perspective) row_rays(frame, pixel_x, m, &lane_rays);
+    row_rays(frame, pixel_x, m, &lane_rays);
     for (int j = 0; j < m; ++j) {
       Span& span = spans[j];
       Ray& ray = rays[j];
-      glm::dvec3 org, d;
-      bool clipped;
-      if (perspective) {
-        ray = {cam.eye,
-               {lane_rays.dir[0][j], lane_rays.dir[1][j], lane_rays.dir[2][j]},
-               {pixel_x[j], y + 0.5}};
-        org = eye_index;
-        d = {lane_rays.d[0][j], lane_rays.d[1][j], lane_rays.d[2][j]};
-        clipped = lane_rays.clipped[j] != 0.0;
-        if (clipped) {
-          IndexRay& r = index_rays[j];
-          r.o = org;
-          r.d = d;
-          for (int a = 0; a < 3; ++a) {
-            r.step[a] = d[a] > 0.0 ? 1 : (d[a] < 0.0 ? -1 : 0);
-            r.inv_d[a] = lane_rays.inv_d[a][j];
-          }
-          span.t_in = lane_rays.t_in[j];
-          span.t_out = lane_rays.t_out[j];
+      ray = {cam.eye,
+             {lane_rays.dir[0][j], lane_rays.dir[1][j], lane_rays.dir[2][j]},
+             {pixel_x[j], y + 0.5}};
+      const glm::dvec3 org = eye_index;
+      const glm::dvec3 d(lane_rays.d[0][j], lane_rays.d[1][j], lane_rays.d[2][j]);
+      const bool clipped = lane_rays.clipped[j] != 0.0;
+      if (clipped) {
+        IndexRay& r = index_rays[j];
+        r.o = org;
+        r.d = d;
+        for (int a = 0; a < 3; ++a) {
+          r.step[a] = d[a] > 0.0 ? 1 : (d[a] < 0.0 ? -1 : 0);
+          r.inv_d[a] = lane_rays.inv_d[a][j];
         }
-      } else {
-        ray = cam.ray(pixel_x[j], y + 0.5);
-        org = glm::dvec3(T * glm::dvec4(ray.origin, 1.0));
-        d = glm::dmat3(T) * ray.direction;
-        GridWalker clip;
-        clipped = clip.start(org, d, dims, 0.0, INFINITY);
-        if (clipped) {
-          index_rays[j].set(org, d);
-          span.t_in = clip.t_in;
-          span.t_out = clip.t_out;
-        }
+        span.t_in = lane_rays.t_in[j];
+        span.t_out = lane_rays.t_out[j];
       }
       packet.len[j] = -1.0f;
       packet.qx[j] = packet.qy[j] = packet.qz[j] = 0.0f;
