@@ -460,6 +460,37 @@ struct MipHint {
   bool valid;
 };
 thread_local MipHint mip_hint = {{0.0, 0.0, 0.0}, false};
+// The hint each image column's last ray left, and its row: a ray's neighbour in the row above
+// (cast by the same thread, which casts a region's rows in turn) passes nearer its maximum than
+// the last ray cast, at the other end of the row before. Any point serves as a hint (the floor
+// is the value where the ray passes nearest it), so float is enough. Plain data, zeroed.
+constexpr int kHintColumns = 4096;
+struct ColumnHint {
+  float p[3];
+  int row_plus_one;  // 0: none
+};
+thread_local ColumnHint mip_column_hints[kHintColumns];
+
+bool in_hint_columns(const Ray& ray) {
+  return ray.pixel.x >= 0.0 && ray.pixel.x < kHintColumns && ray.pixel.y >= 0.0 &&
+         ray.pixel.y < 1e9;  // NaN: a ray made otherwise
+}
+// The hint for a ray: its column's, from a row at most 8 above, else the last ray's.
+MipHint hint_for(const Ray& ray) {
+  if (in_hint_columns(ray)) {
+    const ColumnHint& h = mip_column_hints[int(ray.pixel.x)];
+    const int r = int(ray.pixel.y) + 1;
+    if (h.row_plus_one != 0 && h.row_plus_one < r && h.row_plus_one >= r - 8)
+      return {{h.p[0], h.p[1], h.p[2]}, true};
+  }
+  return mip_hint;
+}
+void keep_hint(const Ray& ray, const glm::dvec3& p) {
+  mip_hint = {{p.x, p.y, p.z}, true};
+  if (in_hint_columns(ray))
+    mip_column_hints[int(ray.pixel.x)] = {{float(p.x), float(p.y), float(p.z)},
+                                          int(ray.pixel.y) + 1};
+}
 }  // namespace
 
 template <bool kCount>
@@ -580,15 +611,15 @@ template <bool kCount>
     drain();
   };
 
-  // A floor from the neighbour: the interpolant where this ray passes nearest the point the
-  // last ray's maximum was found is a value this ray reaches, so whatever lies below it
+  // A floor from a neighbour: the interpolant where this ray passes nearest the point the
+  // neighbour's maximum was found is a value this ray reaches, so whatever lies below it
   // cannot hold the maximum and is passed over from the start. The floor sits a margin below
   // that value, far beyond the rounding of the cubics, so the cell that holds the maximum is
   // never passed over and the result, to the bit, does not depend on the order rays are cast
   // in (thread counts and region sizes give the same image).
   double floor = -INFINITY;
-  if (mip_hint.valid) {
-    const glm::dvec3 hint(mip_hint.p[0], mip_hint.p[1], mip_hint.p[2]);
+  if (const MipHint from = hint_for(ray); from.valid) {
+    const glm::dvec3 hint(from.p[0], from.p[1], from.p[2]);
     const double t = std::clamp(
         glm::dot(hint - ray.origin, ray.direction) / glm::dot(ray.direction, ray.direction), a.t_in,
         a.t_out);
@@ -605,10 +636,7 @@ template <bool kCount>
     set_max(-INFINITY);
     walk();
   }
-  if (mip_max > -INFINITY) {
-    const glm::dvec3 p = ray.origin + ray.direction * t_at_max;
-    mip_hint = {{p.x, p.y, p.z}, true};
-  }
+  if (mip_max > -INFINITY) keep_hint(ray, ray.origin + ray.direction * t_at_max);
 
   show_mip(s, mip_max, &result);
 }
