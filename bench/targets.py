@@ -92,7 +92,12 @@ def main():
         "2.5 M shaded samples a view at about 65 ns each; needs packets")
     v = num(mip[2]) if mip else None
     add("MIP, every pixel, 2 threads", "<= 15 ms", v, v is not None and v <= 15,
-        "6 M cells read a view by the scalar walk; needs packets")
+        "the scalar walk reads 6 M cells a view (26 a ray, in the 2 bricks of 15 whose columns "
+        "along the ray reach its floor). Walked in lanes instead (branch mip-lanes: 4^3 boxes, "
+        "then cells, floors from the pixel above, the scalar walk solving the 2 cells a ray the "
+        "lanes cannot pass) it is only 5 % faster: a ray still reads 22 cells in 10 boxes, and "
+        "the lanes' gathers of 16 rays' cells wait on memory where one ray's walk streams. "
+        "Needs cells compacted into full vectors and box-level column bounds")
     coarse = find(table, "isosurface", "coarse")
     v = num(coarse[4]) if coarse else None
     add("coarse moving frame (16 -> 4), 2 threads, multimodal", "<= 2 ms", v,
