@@ -1,6 +1,8 @@
 // Highway with runtime dispatch: DVR samples' blends, transfer lookups and shading in lanes.
 #include "render/dvr_sample_lanes.h"
 
+#include "render/volume.h"
+
 #undef HWY_TARGET_INCLUDE
 #define HWY_TARGET_INCLUDE "render/dvr_sample_lanes.cpp"
 #include <hwy/foreach_target.h>  // IWYU pragma: keep
@@ -16,6 +18,12 @@ void SampleDvrSteps(const DvrSampleSource& src, const DvrStepRun& r, const DvrQu
   const hn::ScalableTag<double> d;
   const hn::Rebind<float, decltype(d)> df;
   const hn::Rebind<int32_t, decltype(d)> di;
+  const hn::Rebind<uint32_t, decltype(d)> du;
+  // 16-bit voxels whose byte offsets fit 32 bits are gathered in lanes.
+  const bool gather16 =
+      src.grid->holds_u16() && src.grid->bricked_voxel_count() * 2 < (size_t(1) << 31);
+  const int32_t* vox16 = static_cast<const int32_t*>(src.grid->bricked_voxels());
+  const int bricks_x = src.grid->bricks().bricks.x, bricks_y = src.grid->bricks().bricks.y;
   constexpr int kMaxLanes = HWY_MAX_BYTES / sizeof(double);
   const int lanes = int(hn::Lanes(d));
   const TransferFunction::LutView lut = src.transfer->lut();
@@ -41,14 +49,34 @@ void SampleDvrSteps(const DvrSampleSource& src, const DvrStepRun& r, const DvrQu
       const auto p = hn::Add(hn::Set(d, r.o[a]), hn::Mul(hn::Set(d, r.d[a]), mid));
       u[a] = hn::Min(hn::Max(hn::Sub(p, hn::PromoteTo(d, hn::Load(di, cell[a]))), zero), one);
     }
-    HWY_ALIGN float corner[8][kMaxLanes];
-    for (int i = 0; i < lanes; ++i) {
-      float c[8];
-      src.grid->cell_corners(cell[0][i], cell[1][i], cell[2][i], c);
-      for (int q = 0; q < 8; ++q) corner[q][i] = c[q];
-    }
     hn::Vec<decltype(d)> c[8];
-    for (int q = 0; q < 8; ++q) c[q] = hn::PromoteTo(d, hn::Load(df, corner[q]));
+    if (gather16) {
+      // A cell's corner and the next along x are adjacent 16-bit voxels of its brick's block:
+      // one 32-bit gather each pair, the same whole numbers as cell_corners reads.
+      HWY_ALIGN int32_t at[kMaxLanes];
+      for (int i = 0; i < lanes; ++i) {
+        const int x = cell[0][i], y = cell[1][i], z = cell[2][i];
+        const int brick = (x >> 3) + bricks_x * ((y >> 3) + bricks_y * (z >> 3));
+        at[i] = 2 * (brick * 729 + (x & 7) + 9 * (y & 7) + 81 * (z & 7));
+      }
+      const auto offsets = hn::Load(di, at);
+      constexpr int kCorner[8] = {0, 1, 9, 10, 81, 82, 90, 91};
+      for (int q = 0; q < 8; q += 2) {
+        const auto pair =
+            hn::GatherOffset(di, vox16, hn::Add(offsets, hn::Set(di, 2 * kCorner[q])));
+        c[q] = hn::PromoteTo(d, hn::ConvertTo(df, hn::And(pair, hn::Set(di, 0xFFFF))));
+        c[q + 1] = hn::PromoteTo(
+            d, hn::ConvertTo(df, hn::BitCast(di, hn::ShiftRight<16>(hn::BitCast(du, pair)))));
+      }
+    } else {
+      HWY_ALIGN float corner[8][kMaxLanes];
+      for (int i = 0; i < lanes; ++i) {
+        float cc[8];
+        src.grid->cell_corners(cell[0][i], cell[1][i], cell[2][i], cc);
+        for (int q = 0; q < 8; ++q) corner[q][i] = cc[q];
+      }
+      for (int q = 0; q < 8; ++q) c[q] = hn::PromoteTo(d, hn::Load(df, corner[q]));
+    }
     auto lerp = [](auto a, auto b, auto t) { return hn::Add(a, hn::Mul(hn::Sub(b, a), t)); };
     // trilinear()
     const auto x0 = lerp(c[0], c[1], u[0]), x1 = lerp(c[2], c[3], u[0]);
