@@ -248,6 +248,7 @@ template <bool kCount, bool kMerged>
   // the first, after a solved cell or at the start, can move a carried side. Likewise the
   // structures over a run of bricks without a visible structure's boundary.
   bool sides_settled = false, structures_settled = false;
+  bool lanes_root = false;  // the cell visited is the lanes' stop cell, its root in *span
   auto cell_visit = [&](size_t b, const glm::ivec3& cell, double t, double t_end) {
     const double len = t_end - t;
     count(&RayCounters::segments);
@@ -268,6 +269,13 @@ template <bool kCount, bool kMerged>
           carry_known_side(&side[i], CellMasks::test(masks_->inside(b, i), bit) ? 1 : -1, t,
                            EventKind::anatomy, i, events, &n);
       sides_settled = true;
+    } else if (!kMerged && lanes_root) {
+      // The lanes solved this cell to the bit as surface_events would (one crossing).
+      sides_settled = false;
+      count(&RayCounters::cells_loaded);
+      count(&RayCounters::cubics_solved);
+      events[n++] = {t + span->first_root, EventKind::anatomy, 0, span->first_rising};
+      side[0] = int8_t(-side[0]);
     } else {
       sides_settled = false;
       float c[8];
@@ -310,14 +318,12 @@ template <bool kCount, bool kMerged>
     // over the stretch walk_boxes would give it, without the bricks' walk around it; the walk
     // then goes on from its far face.
     const glm::ivec3 c = span->first_cell;
-    double t_exit = a.t_end;
-    for (int ax = 0; ax < 3; ++ax)
-      if (r.step[ax] != 0)
-        t_exit =
-            std::min(t_exit, (double(c[ax] + (r.step[ax] > 0 ? 1 : 0)) - r.o[ax]) * r.inv_d[ax]);
-    t_exit = std::max(a.t_start, t_exit);
+    const double t_exit = cell_exit(r, c, a.t_start, a.t_end);
     if (t_exit > a.t_start) {
-      if (!cell_visit(linear(c / kBrickCells, a.bricks), c, a.t_start, t_exit)) {
+      lanes_root = span->first_root_known;
+      const bool go = cell_visit(linear(c / kBrickCells, a.bricks), c, a.t_start, t_exit);
+      lanes_root = false;
+      if (!go) {
         finish();
         return;
       }

@@ -32,6 +32,16 @@ struct IndexRay {
   glm::dvec3 at(double t) const { return o + d * t; }
 };
 
+// Where a ray that is in cell c at t_start leaves it by its far faces (no later than t_end, no
+// earlier than t_start): the stretch a walk gives the cell it starts in.
+inline double cell_exit(const IndexRay& r, const glm::ivec3& c, double t_start, double t_end) {
+  double t_exit = t_end;
+  for (int ax = 0; ax < 3; ++ax)
+    if (r.step[ax] != 0)
+      t_exit = std::min(t_exit, (double(c[ax] + (r.step[ax] > 0 ? 1 : 0)) - r.o[ax]) * r.inv_d[ax]);
+  return std::max(t_start, t_exit);
+}
+
 // Visits in order the boxes of `size` cells (box c holds cells [c size, c size + size) per
 // axis) that the ray crosses over [t0, t1], among boxes [lo, hi]: visit(box, t_enter, t_exit)
 // returns false to stop the walk, and walk_boxes then returns false. The first box is the one

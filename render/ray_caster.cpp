@@ -8,6 +8,7 @@
 #include "render/box_walk.h"
 #include "render/cell_masks.h"
 #include "render/grid_walker.h"
+#include "render/iso_root_lanes.h"
 #include "render/ray_compositing.h"
 #include "render/row_ray_lanes.h"
 #include "render/secondary_events.h"
@@ -281,6 +282,8 @@ void RayCaster::cast_row_skipping(int x0, int y, int step, int n, PixelResult* o
   // few of a row's pixels are, and neighbours along the row stay near each other.
   IsoSkipRays packet;
   IsoSkipStops stops;
+  IsoRootCells root_cells;
+  IsoRoots roots;
   IndexRay index_rays[kIsoSkipLanes];
   Ray rays[kIsoSkipLanes];
   Span spans[kIsoSkipLanes];
@@ -294,10 +297,11 @@ void RayCaster::cast_row_skipping(int x0, int y, int step, int n, PixelResult* o
       packet.dx[j] = packet.dy[j] = packet.dz[j] = 0.0f;
     }
     vista::iso_skip(skip_grid_, packet, &stops);
-    for (int j = 0; j < m; ++j) {
-      const int k = index[j];
-      PixelResult* o = out + size_t(k) * size_t(stride);
-      Span span = spans[j];
+    bool any_cell = false;
+    for (int j = 0; j < kIsoSkipLanes; ++j) {
+      root_cells.len[j] = -1.0;
+      if (j >= m) continue;
+      Span& span = spans[j];
       const int a = stops.axis[j];
       if (!(packet.len[j] >= 0.0f)) {
       } else if (stops.from[j] == INFINITY) {
@@ -313,6 +317,37 @@ void RayCaster::cast_row_skipping(int x0, int y, int step, int n, PixelResult* o
         span.first_cell = {stops.cell[0][j], stops.cell[1][j], stops.cell[2][j]};
       } else if (stops.from[j] > 0.0f) {
         span.entry = std::max(span.entry, start[j] + double(stops.from[j]));
+      }
+      if (!span.first_cell_known) continue;
+      // The stop cell as cast_iso will visit it first: its stretch, corners and carried side.
+      const IndexRay& r = index_rays[j];
+      const double t_start = std::max(span.t_in, span.entry);
+      const double t_end = std::min(span.t_out, span.exit);
+      if (!(t_end > t_start)) continue;
+      const glm::ivec3 c = span.first_cell;
+      const double t_exit = cell_exit(r, c, t_start, t_end);
+      if (!(t_exit > t_start)) continue;
+      const glm::dvec3 p0 = r.at(t_start) - glm::dvec3(c);
+      float corners[8];
+      grid.cell_corners(c.x, c.y, c.z, corners);
+      for (int q = 0; q < 8; ++q) root_cells.corner[q][j] = corners[q];
+      for (int q = 0; q < 3; ++q) {
+        root_cells.p0[q][j] = p0[q];
+        root_cells.d[q][j] = r.d[q];
+      }
+      root_cells.len[j] = t_exit - t_start;
+      root_cells.side[j] = span.side;
+      any_cell = true;
+    }
+    if (any_cell) iso_first_roots(root_cells, scene_->anatomy_surfaces[0].value, &roots);
+    for (int j = 0; j < m; ++j) {
+      const int k = index[j];
+      PixelResult* o = out + size_t(k) * size_t(stride);
+      Span& span = spans[j];
+      if (any_cell && root_cells.len[j] >= 0.0 && roots.solved[j] != 0.0) {
+        span.first_root_known = true;
+        span.first_root = roots.s[j];
+        span.first_rising = roots.rising[j] != 0.0;
       }
       if (span.entry == INFINITY) {
         set_missed(o);
@@ -405,6 +440,7 @@ void RayCaster::cast_row_skipping(int x0, int y, int step, int n, PixelResult* o
     span.side = 0;
     span.index_ray = nullptr;
     span.first_cell_known = false;
+    span.first_root_known = false;
     pixel_x[m] = x + 0.5;
     index[m++] = k;
     if (m == kIsoSkipLanes) {

@@ -114,6 +114,10 @@ class RayCaster {
     // The cell the walk begins in, at `entry` (its face), where the lanes found it.
     bool first_cell_known = false;
     glm::ivec3 first_cell{0};
+    // That cell's one crossing, first_root mm past where the walk starts in it, where the lanes
+    // solved it (iso_root_lanes); rising: the cubic's derivative there is positive.
+    bool first_root_known = false, first_rising = false;
+    double first_root = 0.0;
   };
   // What cast_impl returns for a variant other than the general walk, written into *out (not
   // returned: a record copied in whole is read back across the stores that made it, which

@@ -20,7 +20,7 @@ vista_test(render_tests
   unit/render/progressive_refinement_test.cpp unit/render/test_modes_test.cpp unit/render/simd_minmax_test.cpp
   unit/render/geometry_primitives_test.cpp unit/render/brick_skipping_test.cpp unit/render/cell_masks_test.cpp
   unit/render/anatomy_caster_test.cpp unit/render/box_walk_test.cpp unit/render/dvr_step_scan_test.cpp unit/render/dvr_sample_lanes_test.cpp
-  unit/render/entry_map_test.cpp unit/render/iso_skip_lanes_test.cpp unit/render/row_ray_lanes_test.cpp
+  unit/render/entry_map_test.cpp unit/render/iso_skip_lanes_test.cpp unit/render/iso_root_lanes_test.cpp unit/render/row_ray_lanes_test.cpp
   unit/render/volume_upsampling_test.cpp
   unit/render/legend_pick_test.cpp
   unit/render/ray_caster_structures_test.cpp
