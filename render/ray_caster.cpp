@@ -283,6 +283,8 @@ void RayCaster::cast_row_skipping(int x0, int y, int step, int n, PixelResult* o
   IsoSkipRays packet;
   IsoSkipStops stops;
   IsoRootCells root_cells;
+  const NormalVolume* normals = scene_->anatomy_normals;
+  const ShadingTable* table = table_.get();
   IsoRoots roots;
   IndexRay index_rays[kIsoSkipLanes];
   Ray rays[kIsoSkipLanes];
@@ -338,6 +340,14 @@ void RayCaster::cast_row_skipping(int x0, int y, int step, int n, PixelResult* o
       root_cells.len[j] = t_exit - t_start;
       root_cells.side[j] = span.side;
       any_cell = true;
+      // The cell's shading-table entries, wanted when the ray is shaded below: fetched for the
+      // whole packet ahead of time, as one ray's wait on them (the table is 1 MB) left the core
+      // idle.
+      if (normals && table) {
+        uint16_t codes[8];
+        normals->cell_codes(c, codes);
+        for (int q = 0; q < 8; ++q) __builtin_prefetch(&(*table)[codes[q]]);
+      }
     }
     if (any_cell) iso_first_roots(root_cells, scene_->anatomy_surfaces[0].value, &roots);
     for (int j = 0; j < m; ++j) {
