@@ -147,6 +147,19 @@ void walk_active_cells(const AnatomyRay& a, const RenderScene& s,
                      });
 }
 
+// An anatomy surface's crossing at t in `cell` (u: where, local to it), lit from the shading
+// table and composited.
+template <bool kCount>
+void composite_anatomy_crossing(const RenderScene& s, const ShadingTable& table, Accumulator& acc,
+                                PixelResult* result, Tally<kCount>& count, double t,
+                                const glm::ivec3& cell, const glm::dvec3& u, uint8_t index,
+                                bool rising) {
+  const IsoSurface& surf = s.anatomy_surfaces[index];
+  composite_event(acc, result, count, t, EventKind::anatomy, index,
+                  lit(surf.color, table_shading(table, *s.anatomy_normals, cell, u, rising)),
+                  surf.opacity);
+}
+
 }  // namespace
 
 template <bool kCount, bool kMerged>
@@ -215,11 +228,8 @@ template <bool kCount, bool kMerged>
                                          ev.rising, ray.direction)),
             st.opacity);
       } else {
-        const IsoSurface& surf = s.anatomy_surfaces[ev.index];
-        composite_event(
-            acc, &result, count, ev.t, EventKind::anatomy, ev.index,
-            lit(surf.color, table_shading(*table_, *s.anatomy_normals, cell, u, ev.rising)),
-            surf.opacity);
+        composite_anatomy_crossing(s, *table_, acc, &result, count, ev.t, cell, u, ev.index,
+                                   ev.rising);
       }
     }
     return acc.alpha < s.opacity_cutoff;
@@ -647,6 +657,36 @@ template <bool kCount>
   show_mip(s, mip_max, &result);
 }
 
+template <bool kCount>
+bool RayCaster::cast_lanes_hit(const Ray& ray, const Span& span, RayCounters* counters,
+                               PixelResult* out, VisibilityKnots* knots) const {
+  const RenderScene& s = *scene_;
+  const glm::ivec3 c = span.first_cell;
+  // cast_iso solves the cell only where the surface may cross it; the lanes did not look.
+  if (!CellMasks::test(masks_->solve(linear(c / kBrickCells, s.anatomy->bricks().bricks), 0),
+                       CellMasks::cell_bit(c)))
+    return false;
+  for (int a = 0; a < 3; ++a)
+    if (!std::isfinite(ray.origin[a]) || !std::isfinite(ray.direction[a])) return false;
+  Tally<kCount> count{counters};
+  count(&RayCounters::rays);
+  count(&RayCounters::rays_entering);
+  count(&RayCounters::segments);
+  count(&RayCounters::cells_loaded);
+  count(&RayCounters::cubics_solved);
+  set_missed(out);
+  Accumulator acc(out, knots);
+  const double t = std::max(span.t_in, span.entry) + span.first_root;
+  const glm::dvec3 u = glm::clamp(span.index_ray->at(t) - glm::dvec3(c), 0.0, 1.0);
+  composite_anatomy_crossing(s, *table_, acc, out, count, t, c, u, 0, span.first_rising);
+  acc.finish();
+  return true;
+}
+
+template bool RayCaster::cast_lanes_hit<false>(const Ray&, const Span&, RayCounters*, PixelResult*,
+                                               VisibilityKnots*) const;
+template bool RayCaster::cast_lanes_hit<true>(const Ray&, const Span&, RayCounters*, PixelResult*,
+                                              VisibilityKnots*) const;
 template void RayCaster::cast_iso<false, false>(const Ray&, Tally<false>&, const Span*,
                                                 PixelResult*, VisibilityKnots*) const;
 template void RayCaster::cast_iso<true, false>(const Ray&, Tally<true>&, const Span*, PixelResult*,

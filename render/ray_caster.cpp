@@ -209,6 +209,8 @@ bool RayCaster::begin_frame_deferred(const RenderScene& scene, const Camera& cam
               camera.projection == Camera::Projection::perspective &&
               scene.anatomy_surfaces.size() == 1 &&
               anatomy->bricked_voxel_count() * (anatomy->holds_u16() ? 2 : 4) < (size_t(1) << 31);
+  // The one composite of a crossing leaves the ray's opacity at the surface's.
+  iso_opaque_ = iso_skip_ && !(scene.anatomy_surfaces[0].opacity < scene.opacity_cutoff);
   if (iso_skip_) {
     skip_grid_.solve = reinterpret_cast<const uint32_t*>(masks_->solve_any_words());
     skip_grid_.voxels = anatomy->bricked_voxels();
@@ -364,7 +366,9 @@ void RayCaster::cast_row_skipping(int x0, int y, int step, int n, PixelResult* o
         if (kCount) ++counters->rays;
         continue;
       }
-      cast_specialised<kCount>(rays[j], counters, &span, o, &ray_knots);
+      if (!(span.first_root_known && iso_opaque_ &&
+            cast_lanes_hit<kCount>(rays[j], span, counters, o, &ray_knots)))
+        cast_specialised<kCount>(rays[j], counters, &span, o, &ray_knots);
       store_knots(ray_knots, o, knots ? knots + size_t(k) * size_t(stride) : nullptr);
     }
     m = 0;

@@ -128,6 +128,12 @@ class RayCaster {
   // The specialised walks (anatomy_caster.cpp), for a ray already found finite, into *out
   // (set_missed before). kMerged: with the structures, the dose grid's surfaces and the
   // polygons merged in.
+  // A packet ray whose first cell's crossing the lanes solved, on a surface opaque enough to
+  // end it (iso_opaque_): the pixel cast_specialised would give it, without the walk around the
+  // one cell. False, writing nothing, where the walk would not solve that cell.
+  template <bool kCount>
+  bool cast_lanes_hit(const Ray& ray, const Span& span, RayCounters* counters, PixelResult* out,
+                      VisibilityKnots* knots) const;
   template <bool kCount, bool kMerged>
   void cast_iso(const Ray& ray, cast_detail::Tally<kCount>& count, const Span* span,
                 PixelResult* out, VisibilityKnots* knots) const;
@@ -171,7 +177,8 @@ class RayCaster {
   EntryMap structure_entry_;  // the visible structures' boundaries, for the merged DVR walk
   bool entry_map_on_ = true;
   bool iso_skip_on_ = true;
-  bool iso_skip_ = false;  // this frame's rows take the lanes' walk first
+  bool iso_skip_ = false;    // this frame's rows take the lanes' walk first
+  bool iso_opaque_ = false;  // and its surface ends a ray at its first crossing
   IsoSkipGrid skip_grid_;
   bool general_entry_ = false;  // the general walk starts at the grids' entry bounds
   // A ray whose anatomy bound is INFINITY meets nothing: the anatomy-only walks, bounds built.
