@@ -57,13 +57,14 @@ void SampleDvrSteps(const DvrSampleSource& src, const DvrStepRun& r, const DvrQu
       for (int i = 0; i < lanes; ++i) {
         const int x = cell[0][i], y = cell[1][i], z = cell[2][i];
         const int brick = (x >> 3) + bricks_x * ((y >> 3) + bricks_y * (z >> 3));
-        at[i] = 2 * (brick * 729 + (x & 7) + 9 * (y & 7) + 81 * (z & 7));
+        // RenderVolume::cell_base, in 32 bits (its size_t arithmetic measured 3 % slower here).
+        at[i] = 2 * (brick * RenderVolume::kApron2 * RenderVolume::kApron + (x & 7) +
+                     RenderVolume::kApron * (y & 7) + RenderVolume::kApron2 * (z & 7));
       }
       const auto offsets = hn::Load(di, at);
-      constexpr int kCorner[8] = {0, 1, 9, 10, 81, 82, 90, 91};
       for (int q = 0; q < 8; q += 2) {
-        const auto pair =
-            hn::GatherOffset(di, vox16, hn::Add(offsets, hn::Set(di, 2 * kCorner[q])));
+        const auto pair = hn::GatherOffset(
+            di, vox16, hn::Add(offsets, hn::Set(di, 2 * RenderVolume::kBrickCorner[q])));
         c[q] = hn::PromoteTo(d, hn::ConvertTo(df, hn::And(pair, hn::Set(di, 0xFFFF))));
         c[q + 1] = hn::PromoteTo(
             d, hn::ConvertTo(df, hn::BitCast(di, hn::ShiftRight<16>(hn::BitCast(du, pair)))));

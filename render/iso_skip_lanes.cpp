@@ -4,6 +4,8 @@
 
 #include <cmath>
 
+#include "render/volume.h"
+
 #undef HWY_TARGET_INCLUDE
 #define HWY_TARGET_INCLUDE "render/iso_skip_lanes.cpp"
 #include <hwy/foreach_target.h>  // IWYU pragma: keep
@@ -33,8 +35,6 @@ void IsoSkip(const IsoSkipGrid& g, const IsoSkipRays& rays, IsoSkipStops* out) {
   const VI seven = hn::Set(di, 7), i_zero = hn::Zero(di);
   const VI bricks_x = hn::Set(di, g.bricks[0]), bricks_y = hn::Set(di, g.bricks[1]);
   const uint32_t* solve_words = g.solve;
-  // Corner offsets within a brick's 9^3 block, x fastest.
-  constexpr int kCorner[8] = {0, 1, 9, 10, 81, 82, 90, 91};
 
   for (int i0 = 0; i0 < kIsoSkipLanes; i0 += N) {
     const float* qp[3] = {rays.qx + i0, rays.qy + i0, rays.qz + i0};
@@ -129,16 +129,20 @@ void IsoSkip(const IsoSkipGrid& g, const IsoSkipRays& rays, IsoSkipStops* out) {
         const VF s_end = hn::Min(t_min, len);
         const VF s1 = hn::Add(s_end, hn::Max(e_min, hn::Mul(rel, hn::Abs(len))));
         const VF h = hn::Mul(hn::Sub(s1, s0), hn::Set(df, 1.0f / 3.0f));
-        const VI base = hn::Add(
-            hn::Mul(b, hn::Set(di, 729)),
-            hn::Add(hn::And(c[0], seven), hn::Add(hn::Mul(hn::And(c[1], seven), hn::Set(di, 9)),
-                                                  hn::Mul(hn::And(c[2], seven), hn::Set(di, 81)))));
+        // RenderVolume::cell_base.
+        constexpr int kApron = RenderVolume::kApron, kApron2 = RenderVolume::kApron2;
+        const VI base =
+            hn::Add(hn::Mul(b, hn::Set(di, kApron2 * kApron)),
+                    hn::Add(hn::And(c[0], seven),
+                            hn::Add(hn::Mul(hn::And(c[1], seven), hn::Set(di, kApron)),
+                                    hn::Mul(hn::And(c[2], seven), hn::Set(di, kApron2)))));
         VF v[8];
         if (g.u16) {
           // A corner and the next along x are adjacent 16-bit voxels: one 32-bit load each pair.
           const int32_t* vox = static_cast<const int32_t*>(g.voxels);
           for (int k = 0; k < 8; k += 2) {
-            const VI at = hn::ShiftLeft<1>(hn::Add(base, hn::Set(di, kCorner[k])));
+            const VI at =
+                hn::ShiftLeft<1>(hn::Add(base, hn::Set(di, RenderVolume::kBrickCorner[k])));
             const VI pair = hn::GatherOffset(di, vox, at);
             v[k] = hn::ConvertTo(df, hn::And(pair, hn::Set(di, 0xFFFF)));
             v[k + 1] =
@@ -147,7 +151,8 @@ void IsoSkip(const IsoSkipGrid& g, const IsoSkipRays& rays, IsoSkipStops* out) {
         } else {
           const float* vox = static_cast<const float*>(g.voxels);
           for (int k = 0; k < 8; ++k)
-            v[k] = hn::GatherIndex(df, vox, hn::Add(base, hn::Set(di, kCorner[k])));
+            v[k] =
+                hn::GatherIndex(df, vox, hn::Add(base, hn::Set(di, RenderVolume::kBrickCorner[k])));
         }
         VF lo = v[0], hi = v[0];
         for (int k = 1; k < 8; ++k) lo = hn::Min(lo, v[k]), hi = hn::Max(hi, v[k]);

@@ -81,6 +81,21 @@ class RenderVolume {
                        : static_cast<const void*>(bricked_.data());
   }
   size_t bricked_voxel_count() const { return holds_u16() ? bricked16_.size() : bricked_.size(); }
+  // A brick's block is (kBrickCells + 1)^3 voxels, x fastest: its cells and the one-voxel apron
+  // their corners need (1.4 times the memory, for locality in the ray caster). Corner c of a
+  // cell lies kBrickCorner[c] voxels past the cell's first corner, cell_base.
+  static constexpr int kApron = kBrickCells + 1, kApron2 = kApron * kApron;
+  static constexpr int kBrickCorner[8] = {
+      0, 1, kApron, kApron + 1, kApron2, kApron2 + 1, kApron2 + kApron, kApron2 + kApron + 1};
+  // Where cell (i, j, k)'s first corner lies in bricked_voxels().
+  size_t cell_base(int i, int j, int k) const {
+    // Cells are never negative: as unsigned, the divisions and remainders by 8 are shifts and
+    // masks (signed, their rounding fix-ups were a tenth of the DVR sample loop).
+    constexpr unsigned kSide = kBrickCells;
+    const unsigned u = unsigned(i), v = unsigned(j), w = unsigned(k);
+    return brick_base(int(u / kSide), int(v / kSide), int(w / kSide)) + size_t(u % kSide) +
+           size_t(v % kSide) * kApron + size_t(w % kSide) * kApron2;
+  }
   // The voxels x-fastest, for the few that need them so (tests, other software).
   std::vector<float> linear() const;
   // Corner c of cell (i,j,k): bit 0 of c steps in i, bit 1 in j, bit 2 in k. Read from the
@@ -151,12 +166,8 @@ class RenderVolume {
   int64_t stride_y_ = 0, stride_z_ = 0;
   float min_ = 0, max_ = 0;
   BrickGrid bricks_;
-  // The voxels brick by brick, each brick with the one-voxel apron its cells' corners need
-  // (9^3 values for 8^3 cells): 1.4 times the memory, for locality in the ray caster.
-  static constexpr int kApron = kBrickCells + 1, kApron2 = kApron * kApron;
-  static constexpr int kBrickCorner[8] = {
-      0, 1, kApron, kApron + 1, kApron2, kApron2 + 1, kApron2 + kApron, kApron2 + kApron + 1};
-  // Filled whole by init's parallel layers: no zero fill first.
+  // The voxels brick by brick, each brick's block with its apron (kApron). Filled whole by
+  // init's parallel layers: no zero fill first.
   std::vector<float, BulkAllocator<float>> bricked_;          // float sources
   std::vector<uint16_t, BulkAllocator<uint16_t>> bricked16_;  // u8 and u16 sources: 2 bytes
                                                               // a voxel instead of 4
@@ -168,11 +179,6 @@ class RenderVolume {
     return (size_t(bx) +
             size_t(bricks_.bricks.x) * (size_t(by) + size_t(bricks_.bricks.y) * size_t(bz))) *
            size_t(kApron2 * kApron);
-  }
-  // Where cell (i, j, k)'s first corner lies in its brick's block.
-  size_t cell_base(int i, int j, int k) const {
-    return brick_base(i / kBrickCells, j / kBrickCells, k / kBrickCells) + size_t(i % kBrickCells) +
-           size_t(j % kBrickCells) * kApron + size_t(k % kBrickCells) * kApron2;
   }
   // Plane c of the apron copy of every brick in brick layer bz, from voxel(i, j, k).
   template <class Voxel>
