@@ -64,16 +64,18 @@ def main():
     dvr = find(orbit, "shaded DVR")
     mip = find(orbit, "MIP")
     walk = ("rays walked 16 at a time in SIMD lanes to their first cell that may hold a "
-            "crossing, then the scalar walk solves that cell. From the profile (orbit, 1 thread, "
-            "docs/performance.md): about 6 ms the lanes' walk (gathers of mask words and corners "
-            "are a dozen cycles a vector on this Zen 4; lanes idle half the steps, waiting for "
-            "the longest walk of their packet), 3 ms making the rows' rays (in lanes) and "
-            "looking up their bounds, 11 ms the scalar cell's cubic, its roots (Newton in double) "
-            "and shading, 4 ms the frame's set-up, per-pixel loop and resampling. Refilling lanes "
-            "as they finish, "
+            "crossing, that cell's crossing solved in lanes (double, to the bit of the scalar "
+            "solver; 95 % of them), its shading-table entries fetched ahead and the pixel "
+            "stored without the scalar walk. From the profile (orbit, 1 thread, "
+            "docs/performance.md), of a 20 ms frame: about 7 ms the lanes' walk (its gathers of "
+            "mask words and corners wait on memory; lanes idle half the steps, waiting for the "
+            "longest walk of their packet), 4.6 ms the rows' per-pixel bounds and the packets' "
+            "bookkeeping, 1.3 ms making the rays, 1.3 ms the roots in lanes, 1.2 ms shading, "
+            "2.3 ms the scalar walk for the 5 % of cells the lanes leave to it and rays that go "
+            "on, 1.6 ms the frame's set-up and resampling. Refilling lanes as they finish, "
             "crossing 2^3 groups in one step and sorting rays by span were each slower (branches "
-            "lane-refill, lane-groups): needs the roots and shading in the lanes too, and rows "
-            "batched across a region so lanes can be refilled")
+            "lane-refill, lane-groups): needs rows batched across a region so lanes stay full, "
+            "and the per-pixel bounds in lanes")
     v = num(iso[1]) if iso else None
     add("bone isosurface, every pixel, 1 thread", "<= 10 ms", v, v is not None and v <= 10, walk)
     v = num(iso[2]) if iso else None
