@@ -72,8 +72,21 @@ class EntryMap {
   // Both bounds of the camera's ray through the centre of pixel (x, y), inside the image,
   // looked up without the ray: entry() and exit() of that ray.
   void pixel_span(int x, int y, double* entry, double* exit) const {
-    *entry = pixel_entry(x, y);
-    *exit = enabled_ && pixels_ ? double(far_[pixel_index(x, y)]) : INFINITY;
+    pixel_span_in_tile(x, y, tile_entry(x, y), entry, exit);
+  }
+  // The same for a pixel whose tile's bound (tile_entry) the caller has looked up already.
+  void pixel_span_in_tile(int x, int y, double tile, double* entry, double* exit) const {
+    if (!enabled_) {
+      *entry = 0.0;
+      *exit = INFINITY;
+    } else if (!pixels_) {
+      *entry = tile;
+      *exit = INFINITY;
+    } else {
+      const size_t i = pixel_index(x, y);
+      *entry = std::max(tile, double(near_[i]));
+      *exit = double(far_[i]);
+    }
   }
   // Beyond this no brick that matters lies along the ray (patient mm from its origin): known
   // for the rays through pixel centres of a build with pixels, INFINITY for others.

@@ -422,18 +422,24 @@ void RayCaster::cast_row_skipping(int x0, int y, int step, int n, PixelResult* o
       }
     }
   };
+  // With step 1, each tile's bound is looked up once, at its first pixel in the row.
+  int tile_last = -1;
+  double tile = 0.0;
   for (int k = 0; k < n; ++k) {
     const int x = x0 + k * step;
     PixelResult* o = out + size_t(k) * size_t(stride);
-    if (step == 1 && x < cam.width && entry_.tile_entry(x, y) == INFINITY) {
-      // The rest of the tile's pixels in this row meet nothing either.
-      const int last = std::min(n, k + EntryMap::kTile - x % EntryMap::kTile) - 1;
-      for (;; ++k, o += stride) {
-        set_missed(o);
-        if (kCount) ++counters->rays;
-        if (k == last) break;
+    if (step == 1 && x < cam.width && k > tile_last) {
+      tile = entry_.tile_entry(x, y);
+      tile_last = std::min(n, k + EntryMap::kTile - x % EntryMap::kTile) - 1;
+      if (tile == INFINITY) {
+        // The rest of the tile's pixels in this row meet nothing either.
+        for (;; ++k, o += stride) {
+          set_missed(o);
+          if (kCount) ++counters->rays;
+          if (k == tile_last) break;
+        }
+        continue;
       }
-      continue;
     }
     if (x >= cam.width) {  // no bound: as cast_row_impl's rays without one
       cast_specialised<kCount>(cam.ray(x + 0.5, y + 0.5), counters, nullptr, o, &ray_knots);
@@ -442,7 +448,10 @@ void RayCaster::cast_row_skipping(int x0, int y, int step, int n, PixelResult* o
     }
     // Most of an image's pixels meet nothing: looked up and done before anything is made.
     double entry, exit;
-    entry_.pixel_span(x, y, &entry, &exit);
+    if (step == 1)
+      entry_.pixel_span_in_tile(x, y, tile, &entry, &exit);
+    else
+      entry_.pixel_span(x, y, &entry, &exit);
     if (entry == INFINITY) {
       set_missed(o);
       if (kCount) ++counters->rays;
