@@ -11,6 +11,8 @@ sanitize=0
 [ "${CI:-}" = "true" ] && sanitize=1
 [ "${1:-}" = "--sanitize" ] && sanitize=1
 bash scripts/setup.sh
+# No include crosses the layers' matrix (docs/architecture.md, Layers) beyond the known list.
+bash scripts/check_layers.sh
 
 jobs=$(nproc)
 run_suite() {  # build-dir, extra cmake args...

@@ -50,6 +50,11 @@ foreach(case demo probe pick bad_scene cthead stereo adaptive progressive view b
   set_tests_properties(cli.${case} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
 endforeach()
 
+# The layers' include matrix (docs/architecture.md, Layers): the repository keeps it, and the
+# script that checks it fails on a planted back edge.
+add_test(NAME scripts.check_layers
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scripts/check_layers_test.sh ${PROJECT_SOURCE_DIR})
+
 # Coverage-guided fuzzing of the parsers of outside bytes (clang with libFuzzer).
 if(VISTA_FUZZ)
   foreach(fuzzer scene_file metaimage nrrd igtl hid y4m plus_config)
