@@ -10,6 +10,7 @@
 #include "firmware-host/session/builtin_scenes.h"
 #include "io/data_directory.h"
 #include "io/scene_file.h"
+#include "render/resolve.h"
 #include "render/simd_minmax.h"
 
 namespace vista::bench {

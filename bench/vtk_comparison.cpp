@@ -12,6 +12,7 @@
 
 #include "bench/bench_support.h"
 #include "io/png_file.h"
+#include "render/resolve.h"
 
 using namespace vista;
 using namespace vista::bench;

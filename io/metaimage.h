@@ -10,8 +10,8 @@
 #include <string_view>
 #include <vector>
 
+#include "core/scalar_volume.h"
 #include "io/sample_decoding.h"
-#include "render/volume.h"
 
 namespace vista {
 

@@ -7,8 +7,8 @@
 #include <string>
 #include <vector>
 
+#include "core/scalar_volume.h"
 #include "io/sample_decoding.h"
-#include "render/volume.h"
 
 namespace vista {
 

@@ -3,7 +3,7 @@
 
 #include <filesystem>
 
-#include "render/image.h"
+#include "core/image.h"
 
 namespace vista {
 

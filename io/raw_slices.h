@@ -4,7 +4,7 @@
 #include <filesystem>
 #include <string>
 
-#include "render/volume.h"
+#include "core/scalar_volume.h"
 
 namespace vista {
 

@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "render/volume.h"
+#include "core/scalar_volume.h"
 
 namespace vista {
 

@@ -3,7 +3,7 @@
 
 #include <filesystem>
 
-#include "render/volume.h"
+#include "core/scalar_volume.h"
 
 namespace vista {
 

@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "render/image.h"
+#include "core/image.h"
 
 namespace vista {
 

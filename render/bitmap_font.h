@@ -4,7 +4,7 @@
 #include <glm/glm.hpp>
 #include <string_view>
 
-#include "render/image.h"
+#include "core/image.h"
 
 namespace vista {
 

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "core/error.h"
+#include "render/resolve.h"
 
 namespace vista {
 

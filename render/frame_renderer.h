@@ -8,8 +8,8 @@
 #include <memory>
 #include <vector>
 
+#include "core/image.h"
 #include "render/adaptive_sampling.h"
-#include "render/image.h"
 #include "render/lines.h"
 #include "render/ray_caster.h"
 #include "render/resampling.h"

@@ -8,8 +8,8 @@
 #include <glm/glm.hpp>
 #include <glm/gtc/quaternion.hpp>
 
+#include "core/image.h"
 #include "render/camera.h"
-#include "render/image.h"
 
 namespace vista {
 

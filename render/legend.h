@@ -5,7 +5,7 @@
 #include <string>
 #include <string_view>
 
-#include "render/image.h"
+#include "core/image.h"
 #include "render/render_scene.h"
 
 namespace vista {

@@ -8,8 +8,8 @@
 #include <vector>
 
 #include "core/grid_geometry.h"
+#include "core/image.h"
 #include "render/camera.h"
-#include "render/image.h"
 #include "render/sample_lattice.h"
 #include "render/worker_pool.h"
 

@@ -7,7 +7,7 @@
 #include <string_view>
 #include <vector>
 
-#include "render/image.h"
+#include "core/image.h"
 #include "render/sample_lattice.h"
 
 namespace vista {

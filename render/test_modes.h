@@ -2,8 +2,8 @@
 // assignments (Fig. 15) and a bar graph of each worker's load (Fig. 16).
 #pragma once
 
+#include "core/image.h"
 #include "render/frame_renderer.h"
-#include "render/image.h"
 
 namespace vista {
 

@@ -1,4 +1,4 @@
-// Voxel volumes in patient space: typed scalar grids as loaded, and the render-side copies.
+// The renderer's copies of voxel volumes in patient space, brick by brick.
 #pragma once
 
 #include <algorithm>
@@ -10,32 +10,10 @@
 
 #include "core/bulk_allocator.h"
 #include "core/grid_geometry.h"
+#include "core/scalar_volume.h"
 #include "render/brick_grid.h"
 
 namespace vista {
-
-enum class VoxelType { u8, u16, f32 };
-
-// A scalar grid as it comes from a file or a simulation: x fastest, then y, then z.
-struct ScalarVolume {
-  GridGeometry geometry;
-  std::variant<std::vector<uint8_t>, std::vector<uint16_t>, std::vector<float>> voxels;
-
-  VoxelType type() const { return static_cast<VoxelType>(voxels.index()); }
-  size_t size() const;
-  float at(int64_t linear_index) const;
-  // Throws InputError if the geometry is invalid, the voxel count does not match it, or a
-  // float voxel is NaN or infinite (named by its index), so none reaches the renderer.
-  void validate(const std::string& where) const;
-};
-
-// Structure membership: bit k of a voxel is set when the voxel lies inside structure k.
-inline constexpr int kMaxStructures = 32;
-struct LabelVolume {
-  GridGeometry geometry;
-  std::vector<uint32_t> bits;
-  void validate(const std::string& where) const;
-};
 
 // The renderer's copy of a scalar grid: its voxels plus the transform from patient space into
 // index space, held once, brick by brick, so one cell's eight corners are fixed offsets apart.

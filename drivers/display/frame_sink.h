@@ -4,7 +4,7 @@
 
 #include <cstdint>
 
-#include "render/image.h"
+#include "core/image.h"
 
 namespace vista {
 

@@ -3,7 +3,7 @@
 
 #include <string>
 
-#include "render/image.h"
+#include "core/image.h"
 
 namespace vista {
 

@@ -5,7 +5,7 @@
 #include <memory>
 #include <string>
 
-#include "render/image.h"
+#include "core/image.h"
 
 namespace vista {
 

@@ -6,12 +6,12 @@
 #include <string>
 #include <vector>
 
+#include "core/image.h"
 #include "firmware-host/recon/ultrasound_setup.h"
 #include "io/dicom/dicom_study.h"
 #include "io/scene_description.h"
 #include "render/camera.h"
 #include "render/frame_renderer.h"
-#include "render/image.h"
 #include "render/lines.h"
 #include "render/render_scene.h"
 

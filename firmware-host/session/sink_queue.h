@@ -9,9 +9,9 @@
 #include <thread>
 #include <vector>
 
+#include "core/image.h"
 #include "drivers/display/frame_sink.h"
 #include "firmware-host/rt/spsc_ring.h"
-#include "render/image.h"
 
 namespace vista {
 

@@ -5,8 +5,8 @@
 #include <cstdint>
 #include <span>
 
+#include "core/image.h"
 #include "drivers/v4l2/v4l2_capture.h"
-#include "render/image.h"
 
 namespace vista {
 

@@ -7,8 +7,8 @@
 #include <vector>
 
 #include "core/grid_geometry.h"
+#include "core/scalar_volume.h"
 #include "io/sample_decoding.h"
-#include "render/volume.h"
 
 namespace vista {
 

@@ -4,8 +4,8 @@
 #include <string>
 #include <vector>
 
+#include "core/scalar_volume.h"
 #include "io/dicom/image_series.h"
-#include "render/volume.h"
 
 namespace vista {
 

@@ -4,8 +4,8 @@
 #include <string>
 #include <vector>
 
+#include "core/scalar_volume.h"
 #include "render/render_scene.h"
-#include "render/volume.h"
 
 namespace vista {
 

@@ -8,7 +8,7 @@
 #include <memory>
 #include <string>
 
-#include "render/image.h"
+#include "core/image.h"
 
 namespace vista::test {
 

@@ -11,7 +11,8 @@
 #include <random>
 #include <vector>
 
-#include "render/image.h"
+#include "core/image.h"
+#include "render/resolve.h"
 
 namespace vista {
 namespace {

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include "render/resolve.h"
 #include "tests/support/test_volumes.h"
 
 namespace vista {

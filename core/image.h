@@ -1,11 +1,18 @@
-// An 8-bit RGB image: what the renderer hands to files and windows.
+// 8-bit RGB images (what the renderer hands to files and windows) and premultiplied frames.
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
 #include <glm/glm.hpp>
 #include <vector>
 
 namespace vista {
+
+// Rounds half up after clamping to [0, 1]: the same as lround there, without the libm call
+// (this runs for every channel of every displayed frame).
+inline uint8_t quantise_unit(float v) {
+  return uint8_t(std::clamp(v, 0.0f, 1.0f) * 255.0f + 0.5f);
+}
 
 struct RgbImage {
   int width = 0, height = 0;
@@ -14,7 +21,13 @@ struct RgbImage {
   RgbImage(int w, int h) : width(w), height(h), rgb(size_t(w) * h * 3, 0) {}
   uint8_t* at(int x, int y) { return &rgb[(size_t(y) * width + x) * 3]; }
   const uint8_t* at(int x, int y) const { return &rgb[(size_t(y) * width + x) * 3]; }
-  void blend(int x, int y, const glm::vec3& c, float a);
+  // Colour c over the pixel with opacity a (pixels outside are left alone).
+  void blend(int x, int y, const glm::vec3& c, float a) {
+    if (x < 0 || y < 0 || x >= width || y >= height || !(a > 0.0f)) return;
+    uint8_t* p = at(x, y);
+    a = std::min(a, 1.0f);
+    for (int i = 0; i < 3; ++i) p[i] = quantise_unit(p[i] / 255.0f * (1.0f - a) + c[i] * a);
+  }
 };
 
 // A full-resolution frame of premultiplied colour and opacity, before the background.
@@ -29,14 +42,5 @@ struct ColorImage {
   glm::vec4& at(int x, int y) { return rgba[size_t(y) * width + x]; }
   const glm::vec4& at(int x, int y) const { return rgba[size_t(y) * width + x]; }
 };
-
-// Composites the premultiplied frame over the background and quantises it.
-RgbImage resolve(const ColorImage& frame, const glm::vec3& background);
-// The same for rows [y0, y1) into an image of the frame's size, for workers sharing a frame.
-void resolve_rows(const ColorImage& frame, const glm::vec3& background, int y0, int y1,
-                  RgbImage& out);
-// Over an image of the frame's size instead of a colour (video see-through).
-void resolve_rows(const ColorImage& frame, const RgbImage& background, int y0, int y1,
-                  RgbImage& out);
 
 }  // namespace vista

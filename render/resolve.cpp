@@ -1,5 +1,5 @@
-// Frame resolve to 8-bit RGB and simple pixel blending for overlays.
-#include "render/image.h"
+// Frame resolve to 8-bit RGB, in SIMD lanes where they can take it.
+#include "render/resolve.h"
 
 #include <algorithm>
 #include <cmath>
@@ -7,20 +7,6 @@
 #include "render/resolve_lanes.h"
 
 namespace vista {
-namespace {
-// Round half up after clamping to [0, 1]: the same as lround there, without the libm call
-// (this runs for every channel of every displayed frame).
-uint8_t quantise(float v) {
-  return uint8_t(std::clamp(v, 0.0f, 1.0f) * 255.0f + 0.5f);
-}
-}  // namespace
-
-void RgbImage::blend(int x, int y, const glm::vec3& c, float a) {
-  if (x < 0 || y < 0 || x >= width || y >= height || !(a > 0.0f)) return;
-  uint8_t* p = at(x, y);
-  a = std::min(a, 1.0f);
-  for (int i = 0; i < 3; ++i) p[i] = quantise(p[i] / 255.0f * (1.0f - a) + c[i] * a);
-}
 
 RgbImage resolve(const ColorImage& frame, const glm::vec3& background) {
   RgbImage img(frame.width, frame.height);
@@ -37,7 +23,7 @@ void resolve_rows(const ColorImage& frame, const glm::vec3& background, int y0, 
     for (int x = done; x < frame.width; ++x, o += 3) {
       const glm::vec4& p = row[x];
       const glm::vec3 c = glm::vec3(p) + background * (1.0f - std::clamp(p.a, 0.0f, 1.0f));
-      for (int i = 0; i < 3; ++i) o[i] = quantise(c[i]);
+      for (int i = 0; i < 3; ++i) o[i] = quantise_unit(c[i]);
     }
   }
 }
@@ -52,7 +38,7 @@ void resolve_rows(const ColorImage& frame, const RgbImage& background, int y0, i
     for (int x = done; x < frame.width; ++x, o += 3, b += 3) {
       const glm::vec4& p = row[x];
       const float keep = (1.0f - std::clamp(p.a, 0.0f, 1.0f)) / 255.0f;
-      for (int i = 0; i < 3; ++i) o[i] = quantise(p[i] + float(b[i]) * keep);
+      for (int i = 0; i < 3; ++i) o[i] = quantise_unit(p[i] + float(b[i]) * keep);
     }
   }
 }
