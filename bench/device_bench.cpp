@@ -4,12 +4,12 @@
 #include <benchmark/benchmark.h>
 #include <linux/videodev2.h>
 
+#include "core/rt/pose_history.h"
 #include "drivers/hid/axis_device.h"
 #include "drivers/hid/imu_fusion.h"
 #include "drivers/hid/imu_tracker_packet.h"
 #include "drivers/hid/pose_tracker_report.h"
 #include "drivers/v4l2/v4l2_capture.h"
-#include "firmware-host/rt/pose_history.h"
 #include "mocks/fake_v4l2_device.h"
 #include "mocks/reference_descriptors.h"
 

@@ -5,9 +5,6 @@ configure_file(session/builtin_scenes.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/builtin
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/scenes/demo.toml
              ${PROJECT_SOURCE_DIR}/scenes/session.toml)
 
-add_library(vista_rt rt/pose_history.cpp)
-target_link_libraries(vista_rt PUBLIC vista_core PRIVATE vista_warnings)
-
 add_library(vista_devices devices/hid_reader.cpp devices/hid_sinks.cpp devices/video_reader.cpp)
 target_link_libraries(vista_devices PUBLIC vista_hid vista_v4l2 vista_rt Threads::Threads PRIVATE vista_warnings)
 

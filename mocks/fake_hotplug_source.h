@@ -8,8 +8,8 @@
 #include <thread>
 
 #include "core/monotonic_clock.h"
+#include "core/rt/spsc_ring.h"
 #include "drivers/usb/hotplug_source.h"
-#include "firmware-host/rt/spsc_ring.h"
 
 namespace vista::mocks {
 

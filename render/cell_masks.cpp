@@ -8,9 +8,9 @@
 #include <optional>
 
 #include "core/error.h"
+#include "core/rt/worker_pool.h"
 #include "render/cell_mask_lanes.h"
 #include "render/render_scene.h"
-#include "render/worker_pool.h"
 
 namespace vista {
 namespace {

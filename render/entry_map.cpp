@@ -4,9 +4,9 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/rt/worker_pool.h"
 #include "render/brick_grid.h"
 #include "render/entry_pixel_lanes.h"
-#include "render/worker_pool.h"
 
 namespace vista {
 

@@ -9,12 +9,12 @@
 #include <vector>
 
 #include "core/image.h"
+#include "core/rt/worker_pool.h"
 #include "render/adaptive_sampling.h"
 #include "render/lines.h"
 #include "render/ray_caster.h"
 #include "render/resampling.h"
 #include "render/sample_lattice.h"
-#include "render/worker_pool.h"
 
 namespace vista {
 

@@ -9,9 +9,9 @@
 
 #include "core/grid_geometry.h"
 #include "core/image.h"
+#include "core/rt/worker_pool.h"
 #include "render/camera.h"
 #include "render/sample_lattice.h"
-#include "render/worker_pool.h"
 
 namespace vista {
 

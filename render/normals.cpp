@@ -4,8 +4,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/rt/worker_pool.h"
 #include "render/normal_codes_simd.h"
-#include "render/worker_pool.h"
 
 namespace vista {
 namespace {

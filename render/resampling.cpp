@@ -6,8 +6,8 @@
 #include <string>
 
 #include "core/error.h"
+#include "core/rt/worker_pool.h"
 #include "render/adaptive_sampling.h"
-#include "render/worker_pool.h"
 
 namespace vista {
 namespace {

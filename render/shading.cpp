@@ -4,8 +4,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/rt/worker_pool.h"
 #include "render/shading_table_lanes.h"
-#include "render/worker_pool.h"
 
 namespace vista {
 

@@ -6,9 +6,9 @@
 #include <type_traits>
 
 #include "core/error.h"
+#include "core/rt/worker_pool.h"
 #include "render/simd_minmax.h"
 #include "render/trilinear.h"
-#include "render/worker_pool.h"
 
 namespace vista {
 

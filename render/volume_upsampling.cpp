@@ -5,8 +5,8 @@
 #include <cmath>
 
 #include "core/error.h"
+#include "core/rt/worker_pool.h"
 #include "render/trilinear.h"
-#include "render/worker_pool.h"
 
 namespace vista {
 

@@ -25,7 +25,7 @@ vista_test(render_tests
   unit/render/legend_pick_test.cpp
   unit/render/ray_caster_structures_test.cpp
   unit/render/contour_raster_test.cpp unit/render/head_tracked_view_test.cpp unit/render/stereo_layout_test.cpp
-  unit/render/resolve_lanes_test.cpp unit/render/worker_pool_test.cpp)
+  unit/render/resolve_lanes_test.cpp unit/core/rt/worker_pool_test.cpp)
 vista_test(io_tests unit/io/scene_file_test.cpp unit/io/raw_slices_test.cpp
   unit/io/dicom_rt_plan_test.cpp unit/io/dicom_rt_structure_set_test.cpp
   unit/io/dicom_study_test.cpp unit/io/dicom_image_series_test.cpp unit/io/dicom_rt_dose_test.cpp
@@ -73,8 +73,8 @@ target_link_libraries(realtime_tests PRIVATE ${CMAKE_DL_LIBS})
 # GCC sees the replaced new/delete pair as mismatched; they are malloc/free on both sides.
 target_compile_options(realtime_tests PRIVATE -Wno-mismatched-new-delete)
 
-vista_test(link_tests integration/dose_link_test.cpp unit/firmware-host/rt_primitives_test.cpp
-  unit/firmware-host/pose_history_test.cpp unit/firmware-host/keep_connected_test.cpp
+vista_test(link_tests integration/dose_link_test.cpp unit/core/rt/rt_primitives_test.cpp
+  unit/core/rt/pose_history_test.cpp unit/firmware-host/keep_connected_test.cpp
   integration/hid_reader_test.cpp integration/video_reader_test.cpp)
 target_link_libraries(link_tests PRIVATE vista_link)
 

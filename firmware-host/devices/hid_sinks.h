@@ -8,12 +8,12 @@
 #include <atomic>
 #include <optional>
 
+#include "core/rt/pose_history.h"
+#include "core/rt/triple_buffer.h"
 #include "drivers/hid/axis_device.h"
 #include "drivers/hid/imu_fusion.h"
 #include "drivers/hid/pose_tracker_report.h"
 #include "firmware-host/devices/hid_reader.h"
-#include "firmware-host/rt/pose_history.h"
-#include "firmware-host/rt/triple_buffer.h"
 
 namespace vista::devices {
 

@@ -9,9 +9,9 @@
 #include <string>
 #include <thread>
 
+#include "core/rt/spsc_ring.h"
 #include "drivers/v4l2/v4l2_capture.h"
 #include "firmware-host/devices/hid_reader.h"
-#include "firmware-host/rt/spsc_ring.h"
 
 namespace vista::devices {
 

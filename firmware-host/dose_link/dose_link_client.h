@@ -13,10 +13,10 @@
 #include <thread>
 #include <vector>
 
+#include "core/rt/spsc_ring.h"
+#include "core/rt/triple_buffer.h"
 #include "firmware-host/dose_link/dose_server.h"
 #include "firmware-host/dose_link/keep_connected.h"
-#include "firmware-host/rt/spsc_ring.h"
-#include "firmware-host/rt/triple_buffer.h"
 #include "io/niu/dose_slab.h"
 #include "io/niu/igtl_messages.h"
 #include "io/niu/igtl_stream.h"

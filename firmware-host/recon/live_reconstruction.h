@@ -12,10 +12,10 @@
 #include <thread>
 #include <vector>
 
+#include "core/rt/pose_history.h"
+#include "core/rt/triple_buffer.h"
 #include "firmware-host/recon/ultrasound_frames.h"
 #include "firmware-host/recon/ultrasound_setup.h"
-#include "firmware-host/rt/pose_history.h"
-#include "firmware-host/rt/triple_buffer.h"
 #include "recon/frame_mask.h"
 #include "recon/hole_filler.h"
 #include "recon/slice_paster.h"

@@ -13,11 +13,11 @@
 #include <thread>
 #include <vector>
 
+#include "core/rt/pose_history.h"
+#include "core/rt/spsc_ring.h"
 #include "firmware-host/dose_link/dose_server.h"
 #include "firmware-host/dose_link/keep_connected.h"
 #include "firmware-host/recon/ultrasound_frames.h"
-#include "firmware-host/rt/pose_history.h"
-#include "firmware-host/rt/spsc_ring.h"
 #include "io/niu/igtl_stream.h"
 #include "io/niu/tcp_socket.h"
 

@@ -10,7 +10,7 @@
 #include <thread>
 
 #include "core/error.h"
-#include "firmware-host/rt/pose_history.h"
+#include "core/rt/pose_history.h"
 #include "recon/calibration_chain.h"
 #include "recon/output_extent.h"
 #include "recon/transform_graph.h"

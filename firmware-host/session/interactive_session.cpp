@@ -20,12 +20,12 @@
 #include "firmware-host/session/video_background.h"
 
 #include <linux/videodev2.h>
+#include "core/rt/pose_history.h"
+#include "core/rt/spsc_ring.h"
+#include "core/rt/triple_buffer.h"
 #include "firmware-host/dose_link/dose_link_client.h"
 #include "firmware-host/recon/live_reconstruction.h"
 #include "firmware-host/recon/plus_server_client.h"
-#include "firmware-host/rt/pose_history.h"
-#include "firmware-host/rt/spsc_ring.h"
-#include "firmware-host/rt/triple_buffer.h"
 #include "firmware-host/session/control_panel.h"
 #include "firmware-host/session/sink_queue.h"
 #include "firmware-host/session/window_controls.h"

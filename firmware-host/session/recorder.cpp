@@ -11,9 +11,9 @@
 
 #include "core/error.h"
 #include "core/monotonic_clock.h"
+#include "core/rt/pose_history.h"
 #include "drivers/hid/pose_tracker_report.h"
 #include "drivers/v4l2/v4l2_capture.h"
-#include "firmware-host/rt/pose_history.h"
 #include "io/hid_recording.h"
 #include "io/plus_sequence.h"
 

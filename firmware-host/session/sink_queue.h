@@ -10,8 +10,8 @@
 #include <vector>
 
 #include "core/image.h"
+#include "core/rt/spsc_ring.h"
 #include "drivers/display/frame_sink.h"
-#include "firmware-host/rt/spsc_ring.h"
 
 namespace vista {
 

@@ -9,8 +9,8 @@
 
 #include "core/beam_geometry.h"
 #include "core/photon_beam_parameters.h"
+#include "core/rt/worker_pool.h"
 #include "render/volume.h"
-#include "render/worker_pool.h"
 
 namespace vista {
 

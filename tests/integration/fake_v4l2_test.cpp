@@ -9,8 +9,8 @@
 
 #include "core/error.h"
 #include "core/monotonic_clock.h"
+#include "core/rt/pose_history.h"
 #include "drivers/v4l2/v4l2_capture.h"
-#include "firmware-host/rt/pose_history.h"
 #include "mocks/fake_v4l2_device.h"
 #include "mocks/sequence_tracker.h"
 #include "tests/support/shared_sequences.h"

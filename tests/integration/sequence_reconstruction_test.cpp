@@ -7,8 +7,8 @@
 #include <cmath>
 #include <glm/gtc/matrix_transform.hpp>
 
+#include "core/rt/pose_history.h"
 #include "firmware-host/recon/sequence_reconstruction.h"
-#include "firmware-host/rt/pose_history.h"
 #include "io/data_directory.h"
 #include "recon/calibration_chain.h"
 #include "tests/support/shared_sequences.h"

@@ -7,12 +7,12 @@
 #include <filesystem>
 #include <mutex>
 
+#include "core/rt/pose_history.h"
 #include "drivers/hid/axis_device.h"
 #include "drivers/hid/imu_fusion.h"
 #include "drivers/hid/imu_tracker_packet.h"
 #include "drivers/hid/pose_tracker_report.h"
 #include "drivers/v4l2/v4l2_capture.h"
-#include "firmware-host/rt/pose_history.h"
 #include "io/data_directory.h"
 #include "mocks/fake_v4l2_device.h"
 #include "mocks/hid_replay_transport.h"

@@ -9,10 +9,10 @@
 #include <cmath>
 
 #include "core/error.h"
+#include "core/rt/worker_pool.h"
 #include "firmware-host/session/builtin_scenes.h"
 #include "firmware-host/session/scene_loader.h"
 #include "io/scene_file.h"
-#include "render/worker_pool.h"
 #include "tests/support/test_volumes.h"
 
 namespace vista {

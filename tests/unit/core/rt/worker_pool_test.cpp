@@ -1,7 +1,7 @@
 // The pool's split of [0, n) into parts: slices that tile it in order and differ by at most one
 // item, the part that holds an item found from the same split, and parallel_for visiting each
 // item once whatever the pool's size.
-#include "render/worker_pool.h"
+#include "core/rt/worker_pool.h"
 
 #include <gtest/gtest.h>
 

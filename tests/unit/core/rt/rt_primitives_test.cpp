@@ -4,8 +4,8 @@
 
 #include <thread>
 
-#include "firmware-host/rt/spsc_ring.h"
-#include "firmware-host/rt/triple_buffer.h"
+#include "core/rt/spsc_ring.h"
+#include "core/rt/triple_buffer.h"
 
 namespace vista::rt {
 namespace {

@@ -8,7 +8,7 @@
 #include <random>
 #include <thread>
 
-#include "firmware-host/rt/pose_history.h"
+#include "core/rt/pose_history.h"
 
 namespace vista::rt {
 namespace {

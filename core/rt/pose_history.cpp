@@ -1,6 +1,6 @@
 // Pose history: a sequence-locked ring whose fields are atomics, so readers never block the
 // writer and ThreadSanitizer sees no data race.
-#include "firmware-host/rt/pose_history.h"
+#include "core/rt/pose_history.h"
 
 #include <cmath>
 

@@ -1,5 +1,5 @@
 // Wake-up and completion through atomic wait/notify.
-#include "render/worker_pool.h"
+#include "core/rt/worker_pool.h"
 
 #include <algorithm>
 
