@@ -284,7 +284,7 @@ template <bool kCount, bool kMerged>
       sides_settled = false;
       count(&RayCounters::cells_loaded);
       count(&RayCounters::cubics_solved);
-      events[n++] = {t + span->first_root, EventKind::anatomy, 0, span->first_rising};
+      events[n++] = {span->first_root, EventKind::anatomy, 0, span->first_rising};
       side[0] = int8_t(-side[0]);
     } else {
       sides_settled = false;
@@ -666,8 +666,7 @@ bool RayCaster::cast_lanes_hit(const Ray& ray, const Span& span, RayCounters* co
   if (!CellMasks::test(masks_->solve(linear(c / kBrickCells, s.anatomy->bricks().bricks), 0),
                        CellMasks::cell_bit(c)))
     return false;
-  for (int a = 0; a < 3; ++a)
-    if (!std::isfinite(ray.origin[a]) || !std::isfinite(ray.direction[a])) return false;
+  if (!finite_ray(ray)) return false;
   Tally<kCount> count{counters};
   count(&RayCounters::rays);
   count(&RayCounters::rays_entering);
@@ -676,7 +675,7 @@ bool RayCaster::cast_lanes_hit(const Ray& ray, const Span& span, RayCounters* co
   count(&RayCounters::cubics_solved);
   set_missed(out);
   Accumulator acc(out, knots);
-  const double t = std::max(span.t_in, span.entry) + span.first_root;
+  const double t = span.first_root;
   const glm::dvec3 u = glm::clamp(span.index_ray->at(t) - glm::dvec3(c), 0.0, 1.0);
   composite_anatomy_crossing(s, *table_, acc, out, count, t, c, u, 0, span.first_rising);
   acc.finish();

@@ -288,6 +288,7 @@ void RayCaster::cast_row_skipping(int x0, int y, int step, int n, PixelResult* o
   const NormalVolume* normals = scene_->anatomy_normals;
   const ShadingTable* table = table_.get();
   IsoRoots roots;
+  double root_from[kIsoSkipLanes];  // where each stop cell's stretch begins along its ray
   IndexRay index_rays[kIsoSkipLanes];
   Ray rays[kIsoSkipLanes];
   Span spans[kIsoSkipLanes];
@@ -340,6 +341,7 @@ void RayCaster::cast_row_skipping(int x0, int y, int step, int n, PixelResult* o
         root_cells.d[q][j] = r.d[q];
       }
       root_cells.len[j] = t_exit - t_start;
+      root_from[j] = t_start;
       root_cells.side[j] = span.side;
       any_cell = true;
       // The cell's shading-table entries, wanted when the ray is shaded below: fetched for the
@@ -358,7 +360,7 @@ void RayCaster::cast_row_skipping(int x0, int y, int step, int n, PixelResult* o
       Span& span = spans[j];
       if (any_cell && root_cells.len[j] >= 0.0 && roots.solved[j] != 0.0) {
         span.first_root_known = true;
-        span.first_root = roots.s[j];
+        span.first_root = root_from[j] + roots.s[j];
         span.first_rising = roots.rising[j] != 0.0;
       }
       if (span.entry == INFINITY) {
@@ -488,8 +490,7 @@ void RayCaster::cast_specialised(const Ray& ray, RayCounters* counters, const Sp
   Tally<kCount> count{counters};
   count(&RayCounters::rays);
   set_missed(out);
-  for (int a = 0; a < 3; ++a)
-    if (!std::isfinite(ray.origin[a]) || !std::isfinite(ray.direction[a])) return;
+  if (!finite_ray(ray)) return;
   switch (variant_) {
     case Variant::anatomy_iso:
       return cast_iso<kCount, false>(ray, count, span, out, knots);

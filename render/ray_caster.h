@@ -114,8 +114,9 @@ class RayCaster {
     // The cell the walk begins in, at `entry` (its face), where the lanes found it.
     bool first_cell_known = false;
     glm::ivec3 first_cell{0};
-    // That cell's one crossing, first_root mm past where the walk starts in it, where the lanes
-    // solved it (iso_root_lanes); rising: the cubic's derivative there is positive.
+    // That cell's one crossing, at first_root (mm along the ray, as the walk would find it:
+    // where it starts in the cell plus the root), where the lanes solved it (iso_root_lanes);
+    // rising: the cubic's derivative there is positive.
     bool first_root_known = false, first_rising = false;
     double first_root = 0.0;
   };
@@ -125,15 +126,15 @@ class RayCaster {
   template <bool kCount>
   void cast_specialised(const Ray& ray, RayCounters* counters, const Span* span, PixelResult* out,
                         VisibilityKnots* knots) const;
-  // The specialised walks (anatomy_caster.cpp), for a ray already found finite, into *out
-  // (set_missed before). kMerged: with the structures, the dose grid's surfaces and the
-  // polygons merged in.
   // A packet ray whose first cell's crossing the lanes solved, on a surface opaque enough to
   // end it (iso_opaque_): the pixel cast_specialised would give it, without the walk around the
   // one cell. False, writing nothing, where the walk would not solve that cell.
   template <bool kCount>
   bool cast_lanes_hit(const Ray& ray, const Span& span, RayCounters* counters, PixelResult* out,
                       VisibilityKnots* knots) const;
+  // The specialised walks (anatomy_caster.cpp), for a ray already found finite, into *out
+  // (set_missed before). kMerged: with the structures, the dose grid's surfaces and the
+  // polygons merged in.
   template <bool kCount, bool kMerged>
   void cast_iso(const Ray& ray, cast_detail::Tally<kCount>& count, const Span* span,
                 PixelResult* out, VisibilityKnots* knots) const;

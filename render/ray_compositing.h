@@ -82,6 +82,13 @@ struct Accumulator {
   }
 };
 
+// A ray the walks can take: a non-finite origin or direction shows nothing.
+inline bool finite_ray(const Ray& ray) {
+  for (int a = 0; a < 3; ++a)
+    if (!std::isfinite(ray.origin[a]) || !std::isfinite(ray.direction[a])) return false;
+  return true;
+}
+
 inline void sort_events(Event* e, int n) {
   // Insertion sort: n is small, and equal depths keep their detection order.
   for (int i = 1; i < n; ++i) {

@@ -68,7 +68,7 @@ class RenderVolume {
   // Where cell (i, j, k)'s first corner lies in bricked_voxels().
   size_t cell_base(int i, int j, int k) const {
     // Cells are never negative: as unsigned, the divisions and remainders by 8 are shifts and
-    // masks (signed, their rounding fix-ups were a tenth of the DVR sample loop).
+    // masks, without the rounding fix-ups signed ones carry.
     constexpr unsigned kSide = kBrickCells;
     const unsigned u = unsigned(i), v = unsigned(j), w = unsigned(k);
     return brick_base(int(u / kSide), int(v / kSide), int(w / kSide)) + size_t(u % kSide) +
